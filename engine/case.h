@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// Case files: JSON (SI units) -> a validated CaseSpec with every default in one place.
+// Any error is a CaseError whose message is one line naming the key and the fix.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "engine/model.h"
+
+namespace bp2d {
+
+struct CaseError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class DampingKind { local, viscous, none };
+enum class FailureCriterion { fibre, axial_sign };
+
+struct SpecimenSpec {
+  double width = 0.06;               // [m]
+  double height = 0.06;              // [m]
+  double thickness = 0.05;           // plane thickness d [m]
+  double particle_diameter = 0.005;  // [m]
+  double density = 7845;             // [kg/m^3]
+  double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
+};
+
+struct ContactSpec {
+  double friction_angle_deg = 45;    // particle-particle friction angle [deg]
+  double normal_stiffness = 2.6e8;   // kn [N/m] (Table 1: 260 kN/mm)
+  double shear_stiffness = 2.6e8;    // kt [N/m]
+  double damping_ratio = 1.0;        // normal dashpot, fraction of critical (1: no rebound) [-]
+  double skin = 0.05;                // detection margin of Box2D circles, fraction of radius [-]
+};
+
+struct VoidsSpec {
+  int count = 0;
+  double radius = 0.005;             // [m]
+};
+
+struct LoadingSpec {
+  double velocity = 0.05;            // top platen speed, downward [m/s]
+  double ramp_time = 0;              // time to ramp the platen speed up to `velocity` [s]
+  double max_displacement = 1.2e-3;  // stop when the platen has travelled this far [m]
+  double platen_friction = 1.0;      // platen-particle Coulomb coefficient [-]
+  bool lateral_restraint = false;    // frictionless side walls at the specimen's faces (Fig. 8)
+  double restraint_friction = 0.0;   // side wall Coulomb coefficient [-]
+  double stop_load_fraction = 0.0;   // stop once past the peak the load falls below this x peak [-]
+};
+
+struct SolverSpec {
+  double dt = 0;                     // time step [s]; 0: dt_fraction x critical step
+  double dt_fraction = 0.5;          // default step as a fraction of the critical step [-]
+  DampingKind damping_kind = DampingKind::local;
+  double damping = 0.7;              // local: Cundall coefficient [-]; viscous: rate c [1/s]
+  int64_t max_steps = 2'000'000;
+};
+
+struct FailureSpec {
+  bool enabled = true;
+  FailureCriterion criterion = FailureCriterion::fibre;
+};
+
+struct OutputSpec {
+  int curve_every = 10;              // one curve.csv row every k steps [-]
+  int snapshots = 20;                // state snapshots spread over max_displacement [-]
+  double progress_interval = 0.5;    // terminal progress refresh [s]
+};
+
+struct CaseSpec {
+  std::string name = "case";
+  uint64_t seed = 1;
+  SpecimenSpec specimen;
+  std::array<Material, kBeamTypes> materials;  // indexed by BeamType
+  ContactSpec contact;
+  VoidsSpec voids;
+  LoadingSpec loading;
+  SolverSpec solver;
+  FailureSpec failure;
+  OutputSpec output;
+};
+
+// Parses and validates; throws CaseError. `source` names the file in messages.
+CaseSpec parse_case(const nlohmann::json& j);
+nlohmann::json read_json_file(const std::string& path);
+// Applies one `--set key.path=value` override (value parsed as JSON, else taken as a string).
+void apply_override(nlohmann::json& j, const std::string& assignment);
+// The effective case with every default filled in, as JSON (written next to the outputs).
+nlohmann::json to_json(const CaseSpec& c);
+
+}  // namespace bp2d

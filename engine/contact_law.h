@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// Compliant frictional contact of Eq. 8-9: a linear normal spring with a dashpot, and an
+// incremental tangential spring capped by Coulomb friction. Pure, in double precision.
+#pragma once
+
+#include <cmath>
+
+namespace bp2d {
+
+struct ContactLaw {
+  double kn;     // normal stiffness [N/m]
+  double kt;     // tangential stiffness [N/m]
+  double mu;     // Coulomb coefficient [-]
+  double zeta;   // normal damping, fraction of critical [-]
+};
+
+struct ContactForce {
+  double fn;  // on body B along n, >= 0 (push apart) [N]
+  double ft;  // on body B along t = (-n_y, n_x) [N]
+};
+
+// delta: overlap (> 0 in contact) [m]; vn, vt: velocity of B's contact point relative to A's,
+// along n (A -> B) and t [m/s]; m_eff: effective mass [kg]; xi: tangential spring stretch [m],
+// carried from step to step by the caller.
+inline ContactForce contact_force(const ContactLaw& law, double delta, double vn, double vt,
+                                  double m_eff, double dt, double& xi) {
+  const double c = 2.0 * law.zeta * std::sqrt(law.kn * m_eff);
+  double fn = law.kn * delta - c * vn;
+  if (fn < 0) fn = 0;  // no adhesion: the dashpot may not pull
+  xi += vt * dt;
+  double ft = -law.kt * xi;
+  const double cap = law.mu * fn;
+  if (std::abs(ft) > cap) {  // sliding: the spring keeps only what friction allows
+    ft = std::copysign(cap, ft);
+    xi = law.kt > 0 ? -ft / law.kt : 0.0;
+  }
+  return {fn, ft};
+}
+
+}  // namespace bp2d

@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: MIT
+// Integration stage: damping, then the central-difference (leapfrog) update of the paper,
+// v(t + h/2) = v(t - h/2) + h F/m, x(t + h) = x(t) + h v(t + h/2), for x, y and theta.
+#pragma once
+
+#include "engine/case.h"
+#include "engine/model.h"
+#include "engine/state.h"
+
+namespace bp2d {
+
+// Local non-viscous damping (Cundall): each force component loses damping x |F| against the
+// sign of its velocity. It removes energy in proportion to the unbalanced force, so it settles
+// quasi-static states without slowing rigid motion at constant velocity.
+// Viscous: F -= damping x m v (rate in 1/s), for comparison.
+void apply_damping(const Model& m, State& s, DampingKind kind, double damping);
+void integrate(const Model& m, State& s, double dt);
+
+}  // namespace bp2d

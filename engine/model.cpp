@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+#include "engine/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/state.h"
+
+namespace bp2d {
+
+const char* to_string(ParticleType t) { return t == ParticleType::matrix ? "matrix" : "reinforcing"; }
+const char* to_string(BeamType t) {
+  switch (t) {
+    case BeamType::matrix: return "matrix";
+    case BeamType::reinforcing: return "reinforcing";
+    case BeamType::bond: return "bond";
+  }
+  return "?";
+}
+
+double Model::min_mass() const { return p_mass.empty() ? 0 : *std::min_element(p_mass.begin(), p_mass.end()); }
+double Model::min_inertia() const {
+  return p_inertia.empty() ? 0 : *std::min_element(p_inertia.begin(), p_inertia.end());
+}
+
+void Model::add_particle(double x, double y, double radius, double density, ParticleType type) {
+  const double mass = density * std::numbers::pi * radius * radius * thickness;  // disc of thickness d
+  p_x0.push_back(x);
+  p_y0.push_back(y);
+  p_radius.push_back(radius);
+  p_mass.push_back(mass);
+  p_inertia.push_back(0.5 * mass * radius * radius);
+  p_type.push_back(type);
+  p_fixed.push_back(0);
+}
+
+int Model::add_beam(int i, int j, BeamType type, const Material& m) {
+  if (i > j) std::swap(i, j);
+  const double dx = p_x0[j] - p_x0[i], dy = p_y0[j] - p_y0[i];
+  const double l = std::hypot(dx, dy);
+  // section of the paper: h = 0.618 l, A = d h, I = d h^3 / 12, W = d h^2 / 6
+  const double h = 0.618 * l;
+  const double A = thickness * h;
+  const double I = thickness * h * h * h / 12.0;
+  b_i.push_back(i);
+  b_j.push_back(j);
+  b_type.push_back(type);
+  b_dx0.push_back(dx);
+  b_dy0.push_back(dy);
+  b_length.push_back(l);
+  b_area.push_back(A);
+  b_modulus.push_back(thickness * h * h / 6.0);
+  b_alpha.push_back(m.E * A / l);                              // Eq. 2
+  b_s.push_back(m.E * I / l);                                  // Eq. 2
+  b_beta.push_back(14.4 * m.E * I / (m.G * A * l * l));        // Eq. 2
+  b_tensile.push_back(m.tensile_strength);
+  b_compressive.push_back(m.compressive_strength);
+  b_eta.push_back(m.eta);
+  b_xi.push_back(m.xi);
+  return nb() - 1;
+}
+
+void Model::finish() {
+  const int n = np();
+  adj_start.assign(n + 1, 0);
+  for (int b = 0; b < nb(); ++b) {
+    ++adj_start[b_i[b] + 1];
+    ++adj_start[b_j[b] + 1];
+  }
+  for (int p = 0; p < n; ++p) adj_start[p + 1] += adj_start[p];
+  adj_beam.assign(adj_start[n], 0);
+  adj_other.assign(adj_start[n], 0);
+  std::vector<int32_t> fill(adj_start.begin(), adj_start.end() - 1);
+  for (int b = 0; b < nb(); ++b) {
+    adj_beam[fill[b_i[b]]] = b;
+    adj_other[fill[b_i[b]]++] = b_j[b];
+    adj_beam[fill[b_j[b]]] = b;
+    adj_other[fill[b_j[b]]++] = b_i[b];
+  }
+}
+
+void State::reset(const Model& m) {
+  const size_t n = m.np(), nb = m.nb();
+  for (auto* v : {&ux, &uy, &theta, &vx, &vy, &omega, &fx, &fy, &tau, &ext_fx, &ext_fy, &ext_tau})
+    v->assign(n, 0.0);
+  beam_status.assign(nb, BeamStatus::intact);
+  beam_break_step.assign(nb, -1);
+  intact_beams.assign(n, 0);
+  for (size_t p = 0; p < n; ++p) intact_beams[p] = m.adj_start[p + 1] - m.adj_start[p];
+  step = 0;
+  time = platen_displacement = platen_velocity = load = load_bottom = 0;
+  broken_beams = 0;
+}
+
+double State::kinetic_energy(const Model& m) const {
+  double e = 0;
+  for (int p = 0; p < m.np(); ++p)
+    e += 0.5 * (m.p_mass[p] * (vx[p] * vx[p] + vy[p] * vy[p]) + m.p_inertia[p] * omega[p] * omega[p]);
+  return e;
+}
+
+}  // namespace bp2d

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: MIT
+// The model: what was built. Constant during a run (cf. MuJoCo's mjModel).
+// Arrays are element-prefixed: p_* per particle (np), b_* per beam (nb). SI units throughout.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bp2d {
+
+enum class ParticleType : uint8_t { matrix = 0, reinforcing = 1 };
+enum class BeamType : uint8_t { matrix = 0, reinforcing = 1, bond = 2 };
+inline constexpr int kBeamTypes = 3;
+
+const char* to_string(ParticleType t);
+const char* to_string(BeamType t);
+
+// Elastic and strength properties of one beam type (Table 1, Eq. 2 and Eq. 7).
+struct Material {
+  double E = 28e9;                        // Young's modulus [Pa]
+  double G = 13e9;                        // shear modulus [Pa]
+  double tensile_strength = 31e6;         // Eq. 7 threshold, tension fibre [Pa]
+  double compressive_strength = 250e6;    // Eq. 7 threshold, compression fibre [Pa]
+  double eta = 1.0;                       // Eq. 7 scaling of the axial stress [-]
+  double xi = 1.0;                        // Eq. 7 scaling of the bending stress [-]
+  double strength_scatter = 0.0;          // relative half-width of a uniform strength scatter [-]
+};
+
+// Fixed degrees of freedom (bit mask in p_fixed).
+enum FixedDof : uint8_t { kFixX = 1, kFixY = 2, kFixTheta = 4 };
+
+struct Model {
+  std::string name;
+  double thickness = 0.05;     // plane thickness d of the beam section [m]
+
+  // particles (np)
+  std::vector<double> p_x0, p_y0;      // rest centre [m]
+  std::vector<double> p_radius;        // [m]
+  std::vector<double> p_mass;          // [kg]
+  std::vector<double> p_inertia;       // polar moment of inertia [kg m^2]
+  std::vector<ParticleType> p_type;
+  std::vector<uint8_t> p_fixed;        // FixedDof mask (tests, static solves)
+
+  // beams (nb); i < j, in build order
+  std::vector<int32_t> b_i, b_j;
+  std::vector<BeamType> b_type;
+  std::vector<double> b_dx0, b_dy0;    // rest vector x_j - x_i [m]
+  std::vector<double> b_length;        // rest length l [m]
+  std::vector<double> b_area;          // A = d h [m^2]
+  std::vector<double> b_modulus;       // section modulus W = d h^2 / 6 [m^3]
+  std::vector<double> b_alpha;         // EA/l [N/m]            (Eq. 2)
+  std::vector<double> b_s;             // EI/l [N m]            (Eq. 2)
+  std::vector<double> b_beta;          // 14.4 EI/(G A l^2) [-] (Eq. 2)
+  std::vector<double> b_tensile;       // tensile strength (after scatter) [Pa]
+  std::vector<double> b_compressive;   // compressive strength (after scatter) [Pa]
+  std::vector<double> b_eta, b_xi;     // Eq. 7 scaling factors [-]
+
+  // particle -> beams adjacency (CSR): beams of particle p are adj_beam[adj_start[p] .. adj_start[p+1])
+  std::vector<int32_t> adj_start, adj_beam, adj_other;
+
+  // specimen frame: the lattice occupies [left, right] x [bottom, top] (particle extents) [m]
+  double left = 0, right = 0, bottom = 0, top = 0;
+  double nominal_width = 0;    // width used for stress (specimen.width) [m]
+  double nominal_height = 0;   // platen gap at rest, used for strain [m]
+  int lattice_neighbours = 6;  // coordination of an interior particle
+  int voids_placed = 0;
+  std::vector<double> void_x, void_y, void_r;  // carved voids [m]
+
+  int np() const { return static_cast<int>(p_x0.size()); }
+  int nb() const { return static_cast<int>(b_i.size()); }
+  double min_mass() const;
+  double min_inertia() const;
+
+  void add_particle(double x, double y, double radius, double density, ParticleType type);
+  // Adds the beam i-j (either order), section from the plane thickness, Eq. 2 constants from m.
+  int add_beam(int i, int j, BeamType type, const Material& m);
+  // Rebuilds the adjacency lists; call after the last add_beam.
+  void finish();
+};
+
+}  // namespace bp2d

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: MIT
+// Output files of a run, streamed and flushed as the run goes, so an interrupted or failed run
+// keeps everything it wrote. Layout of the binary snapshot files: docs/outputs.md.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "engine/failure.h"
+#include "engine/model.h"
+#include "engine/state.h"
+
+namespace bp2d {
+
+struct CurveRow {
+  int64_t step;
+  double time_s, displacement_m, load_N, stress_Pa;
+  int broken_beams;
+  double kinetic_energy_J;
+};
+
+class OutputWriter {
+ public:
+  // Creates `dir` (and dir/snapshots) and opens curve.csv, cracks.csv, snapshots/index.csv.
+  OutputWriter(const std::string& dir, const Model& m);
+  void curve(const CurveRow& r);
+  void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
+  void snapshot(const Model& m, const State& s);
+  // Written whole to a temporary file, then renamed over summary.json.
+  void summary(const nlohmann::json& j);
+  void write_json(const std::string& name, const nlohmann::json& j);
+  const std::string& dir() const { return dir_; }
+  int snapshots_written() const { return snapshots_; }
+
+ private:
+  std::string dir_;
+  std::ofstream curve_, cracks_, index_;
+  int snapshots_ = 0;
+};
+
+void write_model_file(const std::string& path, const Model& m);
+
+}  // namespace bp2d

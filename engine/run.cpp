@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+#include "engine/run.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/outputs.h"
+#include "engine/simulation.h"
+#include "engine/specimen.h"
+
+namespace bp2d {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+using Clock = std::chrono::steady_clock;
+
+// Initial slope of stress against strain: least squares over the pre-peak samples between 10%
+// and 50% of the peak stress (secant at the last such sample if fewer than three).
+double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t peak_step, double peak_stress) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  double last_e = 0, last_s = 0;
+  for (const CurveRow& r : rows) {
+    if (r.step > peak_step) break;
+    if (r.stress_Pa < 0.1 * peak_stress || r.stress_Pa > 0.5 * peak_stress) continue;
+    const double e = r.displacement_m / height;
+    sx += e, sy += r.stress_Pa, sxx += e * e, sxy += e * r.stress_Pa, ++n;
+    last_e = e, last_s = r.stress_Pa;
+  }
+  if (n >= 3) {
+    const double den = n * sxx - sx * sx;
+    if (den > 0) return (n * sxy - sx * sy) / den;
+  }
+  return last_e > 0 ? last_s / last_e : 0.0;
+}
+
+bool state_finite(const State& s, int& bad) {
+  for (size_t p = 0; p < s.ux.size(); ++p)
+    if (!std::isfinite(s.ux[p]) || !std::isfinite(s.uy[p]) || !std::isfinite(s.theta[p]) ||
+        !std::isfinite(s.vx[p]) || !std::isfinite(s.vy[p]) || !std::isfinite(s.omega[p])) {
+      bad = static_cast<int>(p);
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+void request_stop() { g_stop.store(true); }
+
+RunResult run_case(const CaseSpec& c, const RunOptions& o) {
+  const auto wall0 = Clock::now();
+  // everything that can refuse the case happens before the output folder exists
+  SimulationOptions so;
+  so.force_dt = o.force;
+  so.lazy_bodies = o.lazy_bodies;
+  Simulation sim(build_specimen(c), c, so);
+  const Model& m = sim.model();
+  State& s = sim.state();
+  const std::string dir = o.out_dir.empty() ? "out/" + c.name : o.out_dir;
+  OutputWriter out(dir, m);
+  out.write_json("case.json", to_json(c));
+
+  const double area = m.nominal_width * m.thickness;  // loaded section [m^2]
+  const double dt = sim.dt();
+  if (!o.quiet)
+    std::fprintf(stderr, "bp2d %s: %d particles, %d beams, %d voids; dt = %.3g s = %.2f x critical (%.3g s, %s)\n",
+                 c.name.c_str(), m.np(), m.nb(), m.voids_placed, dt, dt / sim.stability().dt_crit,
+                 sim.stability().dt_crit, sim.stability().limiting_mode.c_str());
+
+  double output_s = 0;  // wall time spent writing outputs
+  RunResult r;
+  r.particles = m.np();
+  r.beams = m.nb();
+  auto summary = [&](const std::string& status) {
+    nlohmann::json j = {
+        {"case", c.name}, {"particles", m.np()}, {"beams", m.nb()}, {"voids", m.voids_placed},
+        {"steps", s.step}, {"dt_s", dt}, {"dt_critical_s", sim.stability().dt_crit},
+        {"dt_limiting_mode", sim.stability().limiting_mode},
+        {"wall_s", std::chrono::duration<double>(Clock::now() - wall0).count()},
+        {"peak_load_N", r.peak_load_N}, {"peak_stress_Pa", r.peak_stress_Pa},
+        {"displacement_at_peak_m", r.displacement_at_peak_m}, {"broken_beams", s.broken_beams},
+        {"young_modulus_Pa", r.young_modulus_Pa}, {"final_displacement_m", s.platen_displacement},
+        {"box2d_bodies", sim.contact_stats().bodies}, {"box2d_units_per_metre", sim.units_per_metre()},
+        {"stop_reason", r.stop_reason}, {"status", status},
+        {"stage_wall_s", {{"beams", sim.times().beams}, {"failure", sim.times().failure},
+                          {"contact", sim.times().contact}, {"integration", sim.times().integration},
+                          {"output", output_s}}},
+    };
+    out.summary(j);
+  };
+  summary("running");
+
+  g_stop.store(false);
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+
+  std::vector<CurveRow> rows;
+  std::optional<CurveRow> pending_peak;  // the peak row, if not yet written
+  int64_t peak_step = 0;
+  auto row_now = [&] {
+    return CurveRow{s.step, s.time, s.platen_displacement, s.load, s.load / area, s.broken_beams, s.kinetic_energy(m)};
+  };
+  auto write_row = [&](const CurveRow& row) {
+    out.curve(row);
+    rows.push_back(row);
+  };
+  const int every = c.output.curve_every;
+  const int nsnap = c.output.snapshots;
+  int next_snap = 0;
+  auto snap_due = [&] {
+    return nsnap > 0 && next_snap <= nsnap &&
+           s.platen_displacement >= c.loading.max_displacement * next_snap / nsnap - 1e-15;
+  };
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  auto last_progress = Clock::now();
+  int64_t last_progress_step = 0;
+  std::string status = "completed";
+
+  write_row(row_now());
+  if (snap_due()) out.snapshot(m, s), ++next_snap;
+  while (true) {
+    if (g_stop.load()) { status = "interrupted"; r.stop_reason = "interrupted by a signal"; break; }
+    if (s.platen_displacement >= c.loading.max_displacement) { r.stop_reason = "loading.max_displacement reached"; break; }
+    if (s.step >= c.solver.max_steps) { r.stop_reason = "solver.max_steps reached"; break; }
+    if (c.loading.stop_load_fraction > 0 && r.peak_load_N > 0 && s.step > peak_step &&
+        s.load < c.loading.stop_load_fraction * r.peak_load_N && s.platen_displacement > 1.5 * r.displacement_at_peak_m) {
+      r.stop_reason = "load fell below loading.stop_load_fraction of the peak";
+      break;
+    }
+    sim.step();
+    const auto to0 = Clock::now();
+    if (!sim.breaks().empty()) out.cracks(m, s, sim.breaks());
+    if (s.load > r.peak_load_N) {
+      r.peak_load_N = s.load;
+      r.peak_stress_Pa = s.load / area;
+      r.displacement_at_peak_m = s.platen_displacement;
+      peak_step = s.step;
+      pending_peak = row_now();
+    }
+    if (s.step % every == 0) {
+      CurveRow row = row_now();
+      if (pending_peak && pending_peak->step < row.step) write_row(*pending_peak);
+      pending_peak.reset();
+      write_row(row);
+      int bad = -1;
+      if (!std::isfinite(row.kinetic_energy_J) || !state_finite(s, bad)) {
+        char why[160];
+        std::snprintf(why, sizeof why, "failed: non-finite state at step %lld (particle %d); lower solver.dt",
+                      static_cast<long long>(s.step), bad);
+        status = why;
+        r.stop_reason = why;
+        break;
+      }
+    }
+    while (snap_due()) out.snapshot(m, s), ++next_snap;
+    output_s += std::chrono::duration<double>(Clock::now() - to0).count();
+    if (tty && s.step % 64 == 0) {
+      const auto now = Clock::now();
+      const double since = std::chrono::duration<double>(now - last_progress).count();
+      if (since >= c.output.progress_interval) {
+        const double rate = (s.step - last_progress_step) / since;
+        const double left_steps = (c.loading.max_displacement - s.platen_displacement) /
+                                  (c.loading.velocity * dt);
+        std::fprintf(stderr, "\r  %.4f mm  %8.2f kN  %6d broken  %8.3g steps/s  %6.0f s left   ",
+                     s.platen_displacement * 1e3, s.load * 1e-3, s.broken_beams, rate, left_steps / rate);
+        last_progress = now;
+        last_progress_step = s.step;
+      }
+    }
+  }
+  if (tty) std::fprintf(stderr, "\r%100s\r", "");
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+
+  // the last state: its row, the peak row if still unwritten, and a final snapshot
+  if (pending_peak && pending_peak->step < s.step) write_row(*pending_peak);
+  if (rows.back().step != s.step) write_row(row_now());
+  if (nsnap > 0) out.snapshot(m, s);
+
+  r.young_modulus_Pa = initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);
+  r.steps = s.step;
+  r.broken_beams = s.broken_beams;
+  r.status = status;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  summary(status);
+  if (!o.quiet)
+    std::fprintf(stderr,
+                 "bp2d %s: %s after %lld steps (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
+                 "%d beams broken; outputs in %s\n",
+                 c.name.c_str(), status.c_str(), static_cast<long long>(s.step), r.stop_reason.c_str(), r.wall_s,
+                 r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3,
+                 r.young_modulus_Pa * 1e-9, s.broken_beams, dir.c_str());
+  return r;
+}
+
+}  // namespace bp2d

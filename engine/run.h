@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// A whole loading run: build, check, step until a stop condition, stream every output.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "engine/case.h"
+
+namespace bp2d {
+
+struct RunOptions {
+  std::string out_dir;       // empty: out/<case name>
+  bool quiet = false;        // no start/end report and no progress line
+  bool force = false;        // accept a step over the stability limit
+  bool lazy_bodies = true;
+};
+
+struct RunResult {
+  std::string status;        // completed | interrupted | failed: why
+  std::string stop_reason;
+  int64_t steps = 0;
+  double wall_s = 0;
+  double peak_load_N = 0, peak_stress_Pa = 0, displacement_at_peak_m = 0;
+  double young_modulus_Pa = 0;
+  int broken_beams = 0;
+  int particles = 0, beams = 0;
+};
+
+// Throws CaseError (before any output is written) for an impossible case.
+RunResult run_case(const CaseSpec& c, const RunOptions& o);
+
+// Asks a running run_case to stop cleanly (what SIGINT does).
+void request_stop();
+
+}  // namespace bp2d

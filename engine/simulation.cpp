@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+#include "engine/simulation.h"
+
+#include <chrono>
+#include <sstream>
+
+#include "engine/beams.h"
+#include "engine/integrator.h"
+#include "engine/loading.h"
+
+namespace bp2d {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+}  // namespace
+
+Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOptions& options)
+    : model_(std::move(model)), spec_(spec) {
+  state_.reset(model_);
+  ContactSetup setup = contact_setup(spec_);
+  setup.platens = options.platens;
+  setup.lazy_bodies = options.lazy_bodies;
+  stability_ = estimate_critical_step(model_, setup.particle);
+  dt_ = spec_.solver.dt > 0 ? spec_.solver.dt : spec_.solver.dt_fraction * stability_.dt_crit;
+  if (dt_ > stability_.dt_crit && !options.force_dt) {
+    std::ostringstream s;
+    s << (spec_.solver.dt > 0 ? "solver.dt: " : "solver.dt_fraction: ") << dt_ << " s is over the stability limit "
+      << stability_.dt_crit << " s (" << stability_.limiting_mode << "); use at most that, leave solver.dt out to take "
+      << spec_.solver.dt_fraction << " x the limit, or pass --force";
+    throw CaseError(s.str());
+  }
+  contacts_ = std::make_unique<ContactWorld>(model_, state_, setup);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::step() {
+  const Model& m = model_;
+  State& s = state_;
+  const auto t0 = Clock::now();
+  s.fx = s.ext_fx;
+  s.fy = s.ext_fy;
+  s.tau = s.ext_tau;
+  accumulate_beam_forces(m, s, spec_.failure, broken_);        // Eq. 3-6, Eq. 7 check
+  const auto t1 = Clock::now();
+  if (!broken_.empty()) {
+    process_broken(m, s, broken_);                              // remove failed beams
+    contacts_->on_beams_broken(s, broken_);                     // freed pairs may now touch
+  }
+  const auto t2 = Clock::now();
+  contacts_->accumulate_contact_forces(s, dt_);                 // Eq. 8-9 via Box2D contacts
+  const auto t3 = Clock::now();
+  apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping);
+  integrate(m, s, dt_);                                         // central difference
+  advance_platen(spec_.loading, s, dt_);                        // displacement control
+  ++s.step;
+  s.time += dt_;
+  const auto t4 = Clock::now();
+  times_.beams += seconds(t0, t1);
+  times_.failure += seconds(t1, t2);
+  times_.contact += seconds(t2, t3);
+  times_.integration += seconds(t3, t4);
+}
+
+}  // namespace bp2d

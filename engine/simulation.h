@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// One time step of the beam-particle model, as a list of stages (cf. mj_step, b2World_Step).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "engine/case.h"
+#include "engine/contact_b2.h"
+#include "engine/failure.h"
+#include "engine/model.h"
+#include "engine/stability.h"
+#include "engine/state.h"
+
+namespace bp2d {
+
+struct SimulationOptions {
+  bool platens = true;       // false: a free specimen (tests)
+  bool lazy_bodies = true;   // false: every particle a Box2D body from the start
+  bool force_dt = false;     // accept a step over the stability limit
+};
+
+// Accumulated wall time per stage [s].
+struct StageTimes {
+  double beams = 0, failure = 0, contact = 0, integration = 0;
+};
+
+class Simulation {
+ public:
+  // Throws CaseError if the step is over the stability limit (unless options.force_dt).
+  Simulation(Model model, const CaseSpec& spec, const SimulationOptions& options = {});
+  ~Simulation();
+
+  void step();
+
+  const Model& model() const { return model_; }
+  const CaseSpec& spec() const { return spec_; }
+  State& state() { return state_; }
+  const State& state() const { return state_; }
+  double dt() const { return dt_; }
+  const StabilityEstimate& stability() const { return stability_; }
+  const std::vector<BreakEvent>& breaks() const { return broken_; }  // of the last step
+  const ContactStats& contact_stats() const { return contacts_->stats(); }
+  const StageTimes& times() const { return times_; }
+  double units_per_metre() const { return contacts_->units_per_metre(); }
+
+ private:
+  Model model_;
+  CaseSpec spec_;
+  State state_;
+  double dt_ = 0;
+  StabilityEstimate stability_;
+  std::unique_ptr<ContactWorld> contacts_;
+  std::vector<BreakEvent> broken_;
+  StageTimes times_;
+};
+
+}  // namespace bp2d

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// The state: what changes during a run (cf. MuJoCo's mjData). Positions are kept as double
+// displacements from the model's rest centres, so a specimen far from the origin loses nothing.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace bp2d {
+
+struct Model;
+
+enum class BeamStatus : uint8_t { intact = 0, broken_tension = 1, broken_compression = 2 };
+
+struct State {
+  // particles (np)
+  std::vector<double> ux, uy;      // displacement from the rest centre [m]
+  std::vector<double> theta;       // rotation from rest [rad], unwrapped
+  std::vector<double> vx, vy;      // velocity [m/s] (at the half step, leapfrog)
+  std::vector<double> omega;       // angular velocity [rad/s]
+  std::vector<double> fx, fy, tau; // total force [N] and torque [N m] of the last force pass
+  std::vector<double> ext_fx, ext_fy, ext_tau;  // applied external loads (tests) [N], [N m]
+
+  // beams (nb)
+  std::vector<BeamStatus> beam_status;
+  std::vector<int32_t> beam_break_step;  // step at which the beam broke, -1 if intact
+  std::vector<int32_t> intact_beams;     // intact beams per particle (np)
+
+  int64_t step = 0;
+  double time = 0;                  // [s]
+  double platen_displacement = 0;   // downward travel of the top platen [m]
+  double platen_velocity = 0;       // downward velocity of the top platen [m/s]
+  double load = 0;                  // reaction on the top platen, compression positive [N]
+  double load_bottom = 0;           // reaction on the bottom platen [N]
+  int broken_beams = 0;
+
+  void reset(const Model& m);
+  double kinetic_energy(const Model& m) const;  // [J]
+};
+
+}  // namespace bp2d

@@ -235,6 +235,7 @@ void apply_override(json& j, const std::string& assignment) {
   for (size_t k = 0; k < keys.size(); ++k) {
     if (keys[k].empty()) throw CaseError("--set " + assignment + ": empty key in the path");
     done += (done.empty() ? "" : ".") + keys[k];
+    if (node->is_null()) *node = json::object();  // a section the file left out
     if (!node->is_object()) throw CaseError(done + ": --set goes through a value that is not an object");
     if (k + 1 == keys.size()) (*node)[keys[k]] = value;
     else node = &(*node)[keys[k]];

@@ -66,7 +66,10 @@ struct ContactWorld::Impl : public b2ContactFilter {
   }
   ~Impl() override { world.SetContactFilter(nullptr); }
 
-  b2Vec2 to_b2(double x, double y) const { return b2Vec2(float(x * scale), float(y * scale)); }
+  // the one place lengths cross into Box2D: specimen frame [m] -> world, in Box2D units
+  b2Vec2 to_b2(double x, double y) const {
+    return b2Vec2(float((m.origin_x + x) * scale), float((m.origin_y + y) * scale));
+  }
 
   bool ShouldCollide(b2Fixture* a, b2Fixture* b) override {
     const uintptr_t ua = a->GetUserData().pointer, ub = b->GetUserData().pointer;

@@ -34,8 +34,14 @@ struct Model {
   std::string name;
   double thickness = 0.05;     // plane thickness d of the beam section [m]
 
+  // All positions below are in the specimen's own frame, whose origin sits at (origin_x,
+  // origin_y) in the world: the double state never carries a large offset, so a specimen far
+  // from the origin computes the very same numbers. Box2D and the output files see world
+  // coordinates (add the origin).
+  double origin_x = 0, origin_y = 0;   // [m]
+
   // particles (np)
-  std::vector<double> p_x0, p_y0;      // rest centre [m]
+  std::vector<double> p_x0, p_y0;      // rest centre, specimen frame [m]
   std::vector<double> p_radius;        // [m]
   std::vector<double> p_mass;          // [kg]
   std::vector<double> p_inertia;       // polar moment of inertia [kg m^2]

@@ -53,8 +53,8 @@ void OutputWriter::curve(const CurveRow& r) {
 void OutputWriter::cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events) {
   for (const BreakEvent& e : events) {
     const int i = m.b_i[e.beam], j = m.b_j[e.beam];
-    const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
-    const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
+    const double x = m.origin_x + 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
+    const double y = m.origin_y + 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
     cracks_ << s.step << ',' << s.time << ',' << s.platen_displacement << ',' << e.beam << ',' << i << ',' << j << ','
             << x << ',' << y << ',' << to_string(m.b_type[e.beam]) << ',' << mode_name(e.mode) << ',' << e.sigma
             << '\n';
@@ -104,17 +104,24 @@ void write_model_file(const std::string& path, const Model& m) {
   o.write("BP2DMOD1", 8);
   put(o, static_cast<uint32_t>(m.np()));
   put(o, static_cast<uint32_t>(m.nb()));
-  for (double v : {m.thickness, m.left, m.right, m.bottom, m.top, m.nominal_width, m.nominal_height}) put(o, v);
-  put_array(o, m.p_x0);
-  put_array(o, m.p_y0);
+  const double ox = m.origin_x, oy = m.origin_y;
+  for (double v : {m.thickness, ox + m.left, ox + m.right, oy + m.bottom, oy + m.top, m.nominal_width, m.nominal_height})
+    put(o, v);
+  auto shifted = [](const std::vector<double>& v, double by) {
+    std::vector<double> w(v);
+    for (double& x : w) x += by;
+    return w;
+  };
+  put_array(o, shifted(m.p_x0, ox));
+  put_array(o, shifted(m.p_y0, oy));
   put_array(o, m.p_radius);
   put_array(o, m.p_type);
   put_array(o, m.b_i);
   put_array(o, m.b_j);
   put_array(o, m.b_type);
   put(o, static_cast<uint32_t>(m.void_x.size()));
-  put_array(o, m.void_x);
-  put_array(o, m.void_y);
+  put_array(o, shifted(m.void_x, ox));
+  put_array(o, shifted(m.void_y, oy));
   put_array(o, m.void_r);
 }
 

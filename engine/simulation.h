@@ -32,6 +32,8 @@ class Simulation {
   ~Simulation();
 
   void step();
+  // Stops the top platen where it is (tests, relaxation studies).
+  void hold_platen() { spec_.loading.velocity = 0; }
 
   const Model& model() const { return model_; }
   const CaseSpec& spec() const { return spec_; }

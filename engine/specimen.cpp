@@ -25,12 +25,13 @@ std::string fmt(double x) {
 }  // namespace
 
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
-  // uniform grid of cell = spacing: neighbours lie in the 3x3 block of cells
-  const double tol = 1e-6 * spacing;
+  // uniform grid of cells a little larger than the spacing, so that neighbours always lie in
+  // the 3x3 block of cells however the coordinates round
+  const double tol = 1e-6 * spacing, cell = 1.25 * spacing;
   std::unordered_map<int64_t, std::vector<int>> cells;
   auto cell_of = [&](int p) {
-    const int64_t cx = static_cast<int64_t>(std::floor((m.p_x0[p] - m.p_x0[0]) / spacing));
-    const int64_t cy = static_cast<int64_t>(std::floor((m.p_y0[p] - m.p_y0[0]) / spacing));
+    const int64_t cx = static_cast<int64_t>(std::floor((m.p_x0[p] - m.p_x0[0]) / cell));
+    const int64_t cy = static_cast<int64_t>(std::floor((m.p_y0[p] - m.p_y0[0]) / cell));
     return std::pair{cx, cy};
   };
   auto key = [](int64_t cx, int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
@@ -117,12 +118,10 @@ Model build_specimen(const CaseSpec& c) {
     bool carved = false;
     for (size_t v = 0; v < m.void_x.size(); ++v)
       if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < R) carved = true;
-    if (!carved) m.add_particle(s.origin_x + x, s.origin_y + y, r, s.density, ParticleType::matrix);
+    if (!carved) m.add_particle(x, y, r, s.density, ParticleType::matrix);
   }
-  for (size_t v = 0; v < m.void_x.size(); ++v) {
-    m.void_x[v] += s.origin_x;
-    m.void_y[v] += s.origin_y;
-  }
+  m.origin_x = s.origin_x;
+  m.origin_y = s.origin_y;
   m.voids_placed = static_cast<int>(m.void_x.size());
   if (m.np() == 0)
     throw CaseError("defects.voids: the voids remove every particle; lower defects.voids.count or radius");

@@ -1,0 +1,16 @@
+# SPDX-License-Identifier: MIT
+include(GoogleTest)
+
+# one executable per engine topic, each headed with the file it tests
+foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism)
+  add_executable(${topic}_test ${topic}_test.cpp)
+  target_link_libraries(${topic}_test PRIVATE bp2d_cli GTest::gtest_main)
+  target_compile_definitions(${topic}_test PRIVATE
+    BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BP2D_EXE="$<TARGET_FILE:bp2d>")
+  add_dependencies(${topic}_test bp2d)
+  gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
+endif()

@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: MIT
+// Tests for tools/cli.cpp and engine/run.cpp: every bad input gets one line naming the key and
+// exit code 2 with no output folder; a good run writes every output; Ctrl-C keeps them.
+#include "tools/cli.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/fixture.h"
+
+namespace bp2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code;
+  std::string err;
+};
+
+// Runs the CLI in-process with stderr captured.
+CliRun cli(std::vector<std::string> args) {
+  args.insert(args.begin(), "bp2d");
+  std::vector<const char*> argv;
+  for (auto& a : args) argv.push_back(a.c_str());
+  testing::internal::CaptureStderr();
+  const int code = cli_main(static_cast<int>(argv.size()), argv.data());
+  return {code, testing::internal::GetCapturedStderr()};
+}
+
+const char* kSmall = R"({"name": "small", "specimen": {"width": 0.02, "height": 0.02},
+                         "loading": {"max_displacement": 2e-5}, "solver": {"dt": 1e-6}})";
+
+struct BadInput {
+  const char* what;
+  std::string json;          // case file text
+  std::vector<std::string> extra;
+  const char* key;           // must appear in the message
+};
+
+TEST(Cli, BadInputNamesTheKeyExitsTwoAndWritesNothing) {
+  test::TempDir tmp("bad");
+  const std::vector<BadInput> cases = {
+      {"unknown key", R"({"name": "b", "specimen": {"widht": 0.06}})", {}, "specimen.widht"},
+      {"unknown top key", R"({"name": "b", "solverr": {}})", {}, "solverr"},
+      {"wrong type", R"({"name": "b", "specimen": {"width": "wide"}})", {}, "specimen.width"},
+      {"wrong type bool", R"({"name": "b", "failure": {"enabled": 1}})", {}, "failure.enabled"},
+      {"negative size", R"({"name": "b", "specimen": {"height": -0.1}})", {}, "specimen.height"},
+      {"smaller than a particle", R"({"name": "b", "specimen": {"width": 0.004}})", {}, "specimen.width"},
+      {"voids remove everything",
+       R"({"name": "b", "specimen": {"width": 0.0075, "height": 0.0094},
+           "defects": {"voids": {"count": 1, "radius": 0.0037}}})", {}, "defects.voids"},
+      {"too many voids", R"({"name": "b", "defects": {"voids": {"count": 500, "radius": 0.005}}})", {},
+       "defects.voids.count"},
+      {"step over the limit", R"({"name": "b", "solver": {"dt": 5e-6}})", {}, "solver.dt"},
+      {"bad choice", R"({"name": "b", "solver": {"damping_kind": "heavy"}})", {}, "solver.damping_kind"},
+      {"not json", R"({"name": "b", )", {}, "not valid JSON"},
+      {"bad override", R"({"name": "b"})", {"--set", "specimen.width=-1"}, "specimen.width"},
+      {"override unknown key", R"({"name": "b"})", {"--set", "loading.speed=1"}, "loading.speed"},
+      {"unknown option", R"({"name": "b"})", {"--fast"}, "--fast"},
+  };
+  for (const BadInput& b : cases) {
+    const std::string file = tmp.str("case.json"), out = tmp.str("out");
+    test::write_file(file, b.json);
+    std::vector<std::string> args = {file, "--out", out};
+    args.insert(args.end(), b.extra.begin(), b.extra.end());
+    const CliRun r = cli(args);
+    EXPECT_EQ(r.code, 2) << b.what << ": " << r.err;
+    EXPECT_NE(r.err.find(b.key), std::string::npos) << b.what << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << b.what << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << b.what;
+  }
+  EXPECT_EQ(cli({tmp.str("missing.json")}).code, 2);
+  EXPECT_EQ(cli({}).code, 2);
+}
+
+TEST(Cli, ForceAcceptsAStepOverTheLimit) {
+  test::TempDir tmp("force");
+  test::write_file(tmp.str("c.json"), R"({"name": "f", "specimen": {"width": 0.02, "height": 0.02},
+      "loading": {"max_displacement": 1e-6}, "solver": {"dt": 2e-6}})");
+  EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet"}).code, 2);
+  EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet", "--force"}).code, 0);
+}
+
+TEST(Cli, RunWritesEveryOutput) {
+  test::TempDir tmp("run");
+  test::write_file(tmp.str("c.json"), kSmall);
+  const CliRun r = cli({tmp.str("c.json"), "--out", tmp.str("o"), "--set", "output.snapshots=4"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"curve.csv", "cracks.csv", "summary.json", "case.json", "model.bin", "snapshots/index.csv",
+                        "snapshots/snap_0000.bin", "snapshots/snap_0004.bin", "snapshots/snap_0005.bin"})
+    EXPECT_TRUE(fs::exists(tmp.str("o/") + f)) << f;
+  const auto s = nlohmann::json::parse(test::read_file(tmp.str("o/summary.json")));
+  for (const char* k : {"case", "particles", "beams", "steps", "dt_s", "wall_s", "peak_load_N", "peak_stress_Pa",
+                        "displacement_at_peak_m", "broken_beams", "young_modulus_Pa", "status"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_EQ(s["steps"], 400);
+  const std::string curve = test::read_file(tmp.str("o/curve.csv"));
+  EXPECT_EQ(curve.substr(0, curve.find('\n')), "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J");
+  EXPECT_GE(std::count(curve.begin(), curve.end(), '\n'), 41);
+  const std::string cracks = test::read_file(tmp.str("o/cracks.csv"));
+  EXPECT_EQ(cracks.substr(0, cracks.find('\n')), "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa");
+  // the effective case reads back as a case
+  EXPECT_EQ(cli({tmp.str("o/case.json"), "--out", tmp.str("o2"), "--quiet"}).code, 0);
+}
+
+TEST(Cli, HelpAndVersion) {
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(cli({"--help"}).code, 0);
+  EXPECT_NE(testing::internal::GetCapturedStdout().find("usage: bp2d"), std::string::npos);
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(cli({"--version"}).code, 0);
+  EXPECT_NE(testing::internal::GetCapturedStdout().find("bp2d "), std::string::npos);
+}
+
+// Ctrl-C on the real executable: status interrupted, every file kept and complete up to there.
+TEST(Cli, InterruptKeepsEveryOutput) {
+  test::TempDir tmp("int");
+  test::write_file(tmp.str("c.json"), R"({"name": "long", "loading": {"velocity": 0.0001, "max_displacement": 1e-3},
+      "solver": {"dt": 1e-6}})");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(BP2D_EXE, BP2D_EXE, tmp.str("c.json").c_str(), "--out", tmp.str("o").c_str(), "--quiet", (char*)nullptr);
+    _exit(127);
+  }
+  // wait until it is running (curve.csv has rows), then interrupt
+  for (int k = 0; k < 200; ++k) {
+    usleep(20000);
+    const std::string c = test::read_file(tmp.str("o/curve.csv"));
+    if (std::count(c.begin(), c.end(), '\n') > 20) break;
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const auto s = nlohmann::json::parse(test::read_file(tmp.str("o/summary.json")));
+  EXPECT_EQ(s["status"], "interrupted");
+  const std::string curve = test::read_file(tmp.str("o/curve.csv"));
+  EXPECT_GT(std::count(curve.begin(), curve.end(), '\n'), 20);
+  EXPECT_EQ(curve.back(), '\n');
+}
+
+}  // namespace
+}  // namespace bp2d

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: MIT
+// The same case and seed give byte-identical curve.csv and cracks.csv (Box2D's creation-order
+// determinism, one PRNG from the case seed, no FMA contraction).
+#include <gtest/gtest.h>
+
+#include "tests/fixture.h"
+#include "tools/cli.h"
+
+namespace bp2d {
+namespace {
+
+TEST(Determinism, SameCaseSameBytes) {
+  test::TempDir tmp("det");
+  const std::string c = std::string(BP2D_SOURCE_DIR) + "/cases/prism_voids.json";
+  for (const char* out : {"a", "b"}) {
+    const std::string dir = tmp.str(out);
+    const char* argv[] = {"bp2d", c.c_str(), "--out", dir.c_str(), "--quiet", "--set", "loading.max_displacement=3e-4"};
+    ASSERT_EQ(cli_main(7, argv), 0);
+  }
+  for (const char* f : {"curve.csv", "cracks.csv", "snapshots/snap_0003.bin"}) {
+    const std::string a = test::read_file(tmp.str("a/") + f), b = test::read_file(tmp.str("b/") + f);
+    EXPECT_GT(a.size(), 100u) << f;
+    EXPECT_EQ(a, b) << f;
+  }
+  const std::string cracks = test::read_file(tmp.str("a/cracks.csv"));
+  EXPECT_GT(std::count(cracks.begin(), cracks.end(), '\n'), 10);  // breakage happened: the test can fail
+}
+
+}  // namespace
+}  // namespace bp2d

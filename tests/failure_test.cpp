@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+// Tests for engine/failure.h and the beam stage's Eq. 7 check, and for the Box2D contact filter:
+// a broken pair collides, an intact pair does not.
+#include "engine/failure.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/beams.h"
+#include "engine/simulation.h"
+#include "tests/fixture.h"
+
+namespace bp2d {
+namespace {
+
+TEST(Failure, Eq7OnHandComputedCases) {
+  const double A = 1e-4, W = 1e-6;
+  // N = 1000 N -> 10 MPa; |M| max = 2 N m -> 2 MPa; eta = xi = 1
+  FailureCheck c = failure_check(FailureCriterion::fibre, 1000, 0.5, -2.0, A, W, 1, 1, 12e6, 100e6);
+  EXPECT_NEAR(c.sigma, 12e6, 1e-6);
+  EXPECT_NEAR(c.ratio, 1.0, 1e-12);
+  EXPECT_EQ(c.mode, BeamStatus::broken_tension);
+  // scaling factors: eta = 2, xi = 0.5 -> 20 + 1 = 21 MPa
+  c = failure_check(FailureCriterion::fibre, 1000, 0.5, -2.0, A, W, 2, 0.5, 42e6, 100e6);
+  EXPECT_NEAR(c.sigma, 21e6, 1e-6);
+  EXPECT_NEAR(c.ratio, 0.5, 1e-12);
+  // compression: N = -5000 N -> 50 MPa on the compressive fibre, plus 2 MPa bending
+  c = failure_check(FailureCriterion::fibre, -5000, 2.0, 0, A, W, 1, 1, 31e6, 52e6);
+  EXPECT_NEAR(c.sigma, 52e6, 1e-6);
+  EXPECT_NEAR(c.ratio, 1.0, 1e-12);
+  EXPECT_EQ(c.mode, BeamStatus::broken_compression);
+  // fibre: a compressed beam bent hard fails on its tensile fibre: -10 + 30 = 20 MPa >= 15
+  c = failure_check(FailureCriterion::fibre, -1000, 30.0, 0, A, W, 1, 1, 15e6, 250e6);
+  EXPECT_EQ(c.mode, BeamStatus::broken_tension);
+  EXPECT_NEAR(c.sigma, 20e6, 1e-6);
+  // axial_sign: the same beam is judged in compression: (10 + 30) / 250 MPa
+  c = failure_check(FailureCriterion::axial_sign, -1000, 30.0, 0, A, W, 1, 1, 15e6, 250e6);
+  EXPECT_EQ(c.mode, BeamStatus::broken_compression);
+  EXPECT_NEAR(c.sigma, 40e6, 1e-6);
+  EXPECT_NEAR(c.ratio, 0.16, 1e-12);
+  // with no bending the two criteria agree
+  for (double N : {3000.0, -3000.0}) {
+    const FailureCheck a = failure_check(FailureCriterion::fibre, N, 0, 0, A, W, 1, 1, 31e6, 250e6);
+    const FailureCheck b = failure_check(FailureCriterion::axial_sign, N, 0, 0, A, W, 1, 1, 31e6, 250e6);
+    EXPECT_EQ(a.mode, b.mode);
+    EXPECT_DOUBLE_EQ(a.ratio, b.ratio);
+  }
+}
+
+TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
+  Material mat;
+  mat.tensile_strength = 31e6;
+  Model m = test::chain(2, 0.005, 0.3, mat);
+  State s;
+  s.reset(m);
+  FailureSpec failure;
+  // stretch so that N/A sits just below, then just above, the tensile strength
+  const double N_break = mat.tensile_strength * m.b_area[0];
+  std::vector<BreakEvent> broken;
+  for (double f : {0.999, 1.001}) {
+    const double stretch = f * N_break / m.b_alpha[0];
+    s.ux[1] = stretch * std::cos(0.3);
+    s.uy[1] = stretch * std::sin(0.3);
+    s.fx.assign(2, 0);
+    s.fy.assign(2, 0);
+    s.tau.assign(2, 0);
+    accumulate_beam_forces(m, s, failure, broken);
+    if (f < 1) {
+      EXPECT_TRUE(broken.empty());
+      EXPECT_NEAR(s.fx[0], N_break * f * std::cos(0.3), 1e-6 * N_break);
+    } else {
+      ASSERT_EQ(broken.size(), 1u);
+      EXPECT_EQ(broken[0].mode, BeamStatus::broken_tension);
+      EXPECT_NEAR(broken[0].sigma, 1.001 * mat.tensile_strength, 1e-6 * mat.tensile_strength);
+      EXPECT_EQ(s.fx[0], 0.0);  // removed in the step it fails: no force
+    }
+  }
+  process_broken(m, s, broken);
+  EXPECT_EQ(s.beam_status[0], BeamStatus::broken_tension);
+  EXPECT_EQ(s.intact_beams[0], 0);
+  EXPECT_EQ(s.broken_beams, 1);
+}
+
+// Two bonded discs pressed into each other by 1% of a diameter.
+struct PressedPair {
+  CaseSpec spec;
+  Model model;
+  PressedPair(double compressive_strength) {
+    spec.loading.velocity = 0;
+    spec.solver.damping_kind = DampingKind::none;
+    Material mat;
+    mat.compressive_strength = compressive_strength;
+    mat.tensile_strength = 1e12;  // the rebound must not break it in tension
+    model = test::chain(2, 0.005, 0.0, mat);
+  }
+};
+
+TEST(Failure, IntactPairNeverCollidesBrokenPairDoes) {
+  SimulationOptions free;
+  free.platens = false;
+  {
+    PressedPair p(1e12);  // cannot break
+    Simulation sim(p.model, p.spec, free);
+    sim.state().ux[1] = -5e-5;
+    for (int k = 0; k < 10; ++k) sim.step();
+    EXPECT_EQ(sim.state().broken_beams, 0);
+    EXPECT_EQ(sim.contact_stats().active_contacts, 0);  // overlapping, but bonded
+    EXPECT_EQ(sim.contact_stats().candidate_pairs, 0);
+  }
+  {
+    PressedPair p(1e6);  // breaks in compression at once
+    Simulation sim(p.model, p.spec, free);
+    sim.state().ux[1] = -5e-5;
+    sim.step();
+    EXPECT_EQ(sim.state().broken_beams, 1);
+    EXPECT_EQ(sim.state().beam_status[0], BeamStatus::broken_compression);
+    EXPECT_EQ(sim.contact_stats().active_contacts, 1);  // the freed pair touches in the same step
+    // the contact pushes them apart: j moves away from i
+    EXPECT_GT(sim.state().vx[1], 0.0);
+    EXPECT_LT(sim.state().vx[0], 0.0);
+    // 5e-5 m overlap at 260 kN/mm: 13 kN
+    EXPECT_NEAR(sim.state().fx[1], 2.6e8 * 5e-5, 0.05 * 2.6e8 * 5e-5);
+  }
+}
+
+}  // namespace
+}  // namespace bp2d

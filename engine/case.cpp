@@ -172,6 +172,7 @@ CaseSpec parse_case(const json& j) {
     r.number("platen_friction", s.platen_friction, 0, 100, false, "");
     r.boolean("lateral_restraint", s.lateral_restraint);
     r.number("restraint_friction", s.restraint_friction, 0, 100, false, "");
+    r.number("restraint_stiffness", s.restraint_stiffness, 0, 1, true, "");
     r.number("stop_load_fraction", s.stop_load_fraction, 0, 1, false, "");
     if (s.max_displacement >= c.specimen.height)
       fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
@@ -187,6 +188,7 @@ CaseSpec parse_case(const json& j) {
     if (s.damping_kind == DampingKind::local && s.damping >= 1)
       fail("solver.damping", "local damping must be < 1 (0.7 is the usual quasi-static value)");
     r.integer("max_steps", s.max_steps, 1, INT64_MAX);
+    r.boolean("lock_rotation", s.lock_rotation);
   }
   {
     Reader r(root.sub("failure"), "failure");
@@ -268,10 +270,12 @@ json to_json(const CaseSpec& c) {
                    {"platen_friction", c.loading.platen_friction},
                    {"lateral_restraint", c.loading.lateral_restraint},
                    {"restraint_friction", c.loading.restraint_friction},
+                   {"restraint_stiffness", c.loading.restraint_stiffness},
                    {"stop_load_fraction", c.loading.stop_load_fraction}}},
       {"solver", {{"dt", c.solver.dt}, {"dt_fraction", c.solver.dt_fraction},
                   {"damping_kind", kinds[static_cast<int>(c.solver.damping_kind)]},
-                  {"damping", c.solver.damping}, {"max_steps", c.solver.max_steps}}},
+                  {"damping", c.solver.damping}, {"max_steps", c.solver.max_steps},
+                  {"lock_rotation", c.solver.lock_rotation}}},
       {"failure", {{"enabled", c.failure.enabled},
                    {"criterion", c.failure.criterion == FailureCriterion::fibre ? "fibre" : "axial_sign"}}},
       {"output", {{"curve_every", c.output.curve_every}, {"snapshots", c.output.snapshots},

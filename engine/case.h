@@ -51,6 +51,7 @@ struct LoadingSpec {
   double platen_friction = 1.0;      // platen-particle Coulomb coefficient [-]
   bool lateral_restraint = false;    // frictionless side walls at the specimen's faces (Fig. 8)
   double restraint_friction = 0.0;   // side wall Coulomb coefficient [-]
+  double restraint_stiffness = 1.0;  // side wall contact stiffness, fraction of contact.normal_stiffness [-]
   double stop_load_fraction = 0.0;   // stop once past the peak the load falls below this x peak [-]
 };
 
@@ -60,6 +61,7 @@ struct SolverSpec {
   DampingKind damping_kind = DampingKind::local;
   double damping = 0.7;              // local: Cundall coefficient [-]; viscous: rate c [1/s]
   int64_t max_steps = 2'000'000;
+  bool lock_rotation = false;        // hold every particle's rotation at zero (ablation studies)
 };
 
 struct FailureSpec {

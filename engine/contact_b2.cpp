@@ -16,6 +16,7 @@ ContactSetup contact_setup(const CaseSpec& c) {
                 std::tan(c.contact.friction_angle_deg * std::numbers::pi / 180.0), c.contact.damping_ratio};
   s.platen_mu = c.loading.platen_friction;
   s.restraint_mu = c.loading.restraint_friction;
+  s.restraint_stiffness = c.loading.restraint_stiffness;
   s.skin = c.contact.skin;
   s.lateral_restraint = c.loading.lateral_restraint;
   return s;
@@ -32,6 +33,7 @@ struct Plane {
   double nx, ny;   // unit normal pointing to the particles' side
   bool moves;      // moves with the top platen
   double mu;
+  double stiffness;  // fraction of the particle law's kn, kt
 };
 
 }  // namespace
@@ -143,13 +145,13 @@ ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& s
   const double thick = 2.0 * (m.p_radius.empty() ? 0.01 : m.p_radius[0]);
   if (setup.platens) {
     const double hx = width;  // reaches half a width beyond each side
-    w.make_wall(kTop, b2_kinematicBody, cx, m.top + thick, hx, thick, {cx, m.top, 0, -1, true, setup.platen_mu});
-    w.make_wall(kBottom, b2_staticBody, cx, m.bottom - thick, hx, thick, {cx, m.bottom, 0, 1, false, setup.platen_mu});
+    w.make_wall(kTop, b2_kinematicBody, cx, m.top + thick, hx, thick, {cx, m.top, 0, -1, true, setup.platen_mu, 1.0});
+    w.make_wall(kBottom, b2_staticBody, cx, m.bottom - thick, hx, thick, {cx, m.bottom, 0, 1, false, setup.platen_mu, 1.0});
   }
   if (setup.lateral_restraint) {
     const double hy = height;
-    w.make_wall(kLeft, b2_staticBody, m.left - thick, cy, thick, hy, {m.left, cy, 1, 0, false, setup.restraint_mu});
-    w.make_wall(kRight, b2_staticBody, m.right + thick, cy, thick, hy, {m.right, cy, -1, 0, false, setup.restraint_mu});
+    w.make_wall(kLeft, b2_staticBody, m.left - thick, cy, thick, hy, {m.left, cy, 1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
+    w.make_wall(kRight, b2_staticBody, m.right + thick, cy, thick, hy, {m.right, cy, -1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
   }
   stats_.bodies = w.world.GetBodyCount() - (setup.platens ? 2 : 0) - (setup.lateral_restraint ? 2 : 0);
 }
@@ -232,6 +234,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       h.seen = s.step;
       ContactLaw law = w.setup.particle;
       law.mu = pl.mu;
+      law.kn *= pl.stiffness;
+      law.kt *= pl.stiffness;
       const ContactForce f = contact_force(law, delta, rvx * pl.nx + rvy * pl.ny, rvx * tx + rvy * ty,
                                            m.p_mass[j], dt, h.xi);
       const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;

@@ -22,8 +22,10 @@ struct Material {
   double G = 13e9;                        // shear modulus [Pa]
   double tensile_strength = 31e6;         // Eq. 7 threshold, tension fibre [Pa]
   double compressive_strength = 250e6;    // Eq. 7 threshold, compression fibre [Pa]
-  double eta = 1.0;                       // Eq. 7 scaling of the axial stress [-]
-  double xi = 1.0;                        // Eq. 7 scaling of the bending stress [-]
+  // eta = xi = 1.7: one factor found by inverse analysis so that the Table 1 cube peaks at the
+  // paper's 30 MPa (README "Calibration")
+  double eta = 1.7;                       // Eq. 7 scaling of the axial stress [-]
+  double xi = 1.7;                        // Eq. 7 scaling of the bending stress [-]
   double strength_scatter = 0.0;          // relative half-width of a uniform strength scatter [-]
 };
 

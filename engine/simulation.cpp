@@ -32,6 +32,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
     throw CaseError(s.str());
   }
   contacts_ = std::make_unique<ContactWorld>(model_, state_, setup);
+  if (spec_.solver.lock_rotation)
+    for (uint8_t& f : model_.p_fixed) f |= kFixTheta;
 }
 
 Simulation::~Simulation() = default;

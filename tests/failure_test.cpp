@@ -49,6 +49,7 @@ TEST(Failure, Eq7OnHandComputedCases) {
 TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
   Material mat;
   mat.tensile_strength = 31e6;
+  mat.eta = 1;  // N/A itself against the strength
   Model m = test::chain(2, 0.005, 0.3, mat);
   State s;
   s.reset(m);

@@ -53,6 +53,10 @@ struct ContactWorld::Impl : public b2ContactFilter {
   // tangential spring per pair, keyed by (a, b) contact ids; stale entries dropped each step
   struct History { double xi; int64_t seen; };
   std::unordered_map<uint64_t, History> history;
+  // touching pairs of this step, (pair id, particle/wall ids), sorted so that forces add up in
+  // one order whatever order Box2D keeps its contacts in
+  struct Pair { uint64_t key; uintptr_t a, b; };
+  std::vector<Pair> pairs;
 
   Impl(const Model& model, const ContactSetup& s) : m(model), setup(s) {
     double mean_r = 0;
@@ -203,18 +207,26 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   // 2. pairs and manifolds only: dt = 0 skips Box2D's solver and integrator
   w.world.Step(0.0f, 0, 0);
 
-  // 3. forces from the double state for every pair Box2D reports touching (skin included)
-  s.load = s.load_bottom = 0;
-  stats_.candidate_pairs = stats_.active_contacts = 0;
+  // 3. the pairs Box2D reports touching (skin included), in pair-id order
+  w.pairs.clear();
   for (b2Contact* c = w.world.GetContactList(); c; c = c->GetNext()) {
     if (!c->IsTouching()) continue;
-    ++stats_.candidate_pairs;
     uintptr_t ua = c->GetFixtureA()->GetUserData().pointer, ub = c->GetFixtureB()->GetUserData().pointer;
     if (ua > ub) std::swap(ua, ub);  // particles first, walls last; i < j
     if (ua >= kWallTag) continue;  // wall against wall
     // pair id: particles are 1..np, walls np+1..np+4
     const uint64_t idb = ub >= kWallTag ? m.np() + 1 + (ub - kWallTag) : ub;
-    const uint64_t key = static_cast<uint64_t>(ua) * (m.np() + 1 + kWalls) + idb;
+    w.pairs.push_back({static_cast<uint64_t>(ua) * (m.np() + 1 + kWalls) + idb, ua, ub});
+  }
+  std::sort(w.pairs.begin(), w.pairs.end(), [](const Impl::Pair& x, const Impl::Pair& y) { return x.key < y.key; });
+
+  // 4. forces from the double state
+  s.load = s.load_bottom = 0;
+  stats_.candidate_pairs = static_cast<int>(w.pairs.size());
+  stats_.active_contacts = 0;
+  for (const Impl::Pair& pair : w.pairs) {
+    const uint64_t key = pair.key;
+    const uintptr_t ua = pair.a, ub = pair.b;
     const int j = static_cast<int>(ua - 1);  // the particle (body B)
     if (ub >= kWallTag) {
       const int wi = static_cast<int>(ub - kWallTag);

@@ -6,3 +6,8 @@ target_link_libraries(bp2d_cli PUBLIC bp2d_engine)
 add_executable(bp2d bp2d.cpp)
 target_link_libraries(bp2d PRIVATE bp2d_cli)
 set_target_properties(bp2d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# measurement behind the coupling design (README "Box2D coupling")
+add_executable(box2d_precision box2d_precision.cpp)
+target_link_libraries(box2d_precision PRIVATE box2d::box2d)
+set_target_properties(box2d_precision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

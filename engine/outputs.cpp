@@ -36,6 +36,9 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J\n";
   cracks_ = open(dir + "/cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
+  fractal_ = open(dir + "/fractal.csv");
+  fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
+  fractal_.flush();
   index_ = open(dir + "/snapshots/index.csv");
   index_ << "index,step,time_s,displacement_m,load_N,broken_beams,file\n";
   curve_.flush();
@@ -86,6 +89,12 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
          << s.broken_beams << ",snapshots/" << name << '\n';
   index_.flush();
   ++snapshots_;
+}
+
+void OutputWriter::fractal(double displacement, double load, int stage, const FractalDimension& f) {
+  fractal_ << displacement << ',' << load << ',' << stage << ',' << f.D << ',' << f.r2 << ',' << f.n_boxes_min << ','
+           << f.n_boxes_max << '\n';
+  fractal_.flush();
 }
 
 void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/failure.h"
+#include "engine/fractal.h"
 #include "engine/model.h"
 #include "engine/state.h"
 
@@ -30,6 +31,7 @@ class OutputWriter {
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
   void snapshot(const Model& m, const State& s);
+  void fractal(double displacement, double load, int stage, const FractalDimension& f);
   // Written whole to a temporary file, then renamed over summary.json.
   void summary(const nlohmann::json& j);
   void write_json(const std::string& name, const nlohmann::json& j);
@@ -38,7 +40,7 @@ class OutputWriter {
 
  private:
   std::string dir_;
-  std::ofstream curve_, cracks_, index_;
+  std::ofstream curve_, cracks_, index_, fractal_;
   int snapshots_ = 0;
 };
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/fractal.h"
 #include "engine/outputs.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
@@ -42,6 +43,16 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
     if (den > 0) return (n * sxy - sx * sy) / den;
   }
   return last_e > 0 ? last_s / last_e : 0.0;
+}
+
+// The crack of a broken beam: across it at its midpoint when it broke, perpendicular to its rest
+// direction, one rest length long (specimen frame).
+Segment crack_segment(const Model& m, const State& s, int b) {
+  const int i = m.b_i[b], j = m.b_j[b];
+  const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
+  const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
+  const double hx = -0.5 * m.b_dy0[b], hy = 0.5 * m.b_dx0[b];
+  return {x - hx, y - hy, x + hx, y + hy};
 }
 
 bool state_finite(const State& s, int& bad) {
@@ -79,6 +90,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
                  sim.stability().dt_crit, sim.stability().limiting_mode.c_str());
 
   double output_s = 0;  // wall time spent writing outputs
+  FractalDimension fractal_at_peak, fractal_final;
   RunResult r;
   r.particles = m.np();
   r.beams = m.nb();
@@ -93,6 +105,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
         {"young_modulus_Pa", r.young_modulus_Pa}, {"final_displacement_m", s.platen_displacement},
         {"box2d_bodies", sim.contact_stats().bodies}, {"box2d_units_per_metre", sim.units_per_metre()},
         {"stop_reason", r.stop_reason}, {"status", status},
+        {"fractal_dimension_at_peak", fractal_at_peak.D}, {"fractal_r2_at_peak", fractal_at_peak.r2},
+        {"fractal_dimension_final", fractal_final.D}, {"fractal_r2_final", fractal_final.r2},
         {"stage_wall_s", {{"beams", sim.times().beams}, {"failure", sim.times().failure},
                           {"contact", sim.times().contact}, {"integration", sim.times().integration},
                           {"output", output_s}}},
@@ -106,6 +120,20 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   auto old_term = std::signal(SIGTERM, on_signal);
 
   std::vector<CurveRow> rows;
+  std::vector<Segment> crack_segments;   // in break order
+  std::vector<int64_t> crack_steps;
+  // box-counting ladder: particle diameter up to the specimen's larger side, ratio sqrt(2)
+  const std::vector<double> ladder =
+      geometric_ladder(2 * m.p_radius[0], std::max(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
+  auto fractal_of = [&](int64_t up_to_step) {
+    std::vector<Segment> set;
+    for (size_t k = 0; k < crack_segments.size() && crack_steps[k] <= up_to_step; ++k) set.push_back(crack_segments[k]);
+    return box_counting(set, m.left, m.bottom, ladder);
+  };
+  auto snapshot = [&] {
+    out.fractal(s.platen_displacement, s.load, out.snapshots_written(), fractal_of(s.step));
+    out.snapshot(m, s);
+  };
   std::optional<CurveRow> pending_peak;  // the peak row, if not yet written
   int64_t peak_step = 0;
   auto row_now = [&] {
@@ -128,7 +156,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   std::string status = "completed";
 
   write_row(row_now());
-  if (snap_due()) out.snapshot(m, s), ++next_snap;
+  if (snap_due()) snapshot(), ++next_snap;
   while (true) {
     if (g_stop.load()) { status = "interrupted"; r.stop_reason = "interrupted by a signal"; break; }
     if (s.platen_displacement >= c.loading.max_displacement) { r.stop_reason = "loading.max_displacement reached"; break; }
@@ -140,7 +168,13 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
     }
     sim.step();
     const auto to0 = Clock::now();
-    if (!sim.breaks().empty()) out.cracks(m, s, sim.breaks());
+    if (!sim.breaks().empty()) {
+      out.cracks(m, s, sim.breaks());
+      for (const BreakEvent& e : sim.breaks()) {
+        crack_segments.push_back(crack_segment(m, s, e.beam));
+        crack_steps.push_back(s.step);
+      }
+    }
     if (s.load > r.peak_load_N) {
       r.peak_load_N = s.load;
       r.peak_stress_Pa = s.load / area;
@@ -163,7 +197,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
         break;
       }
     }
-    while (snap_due()) out.snapshot(m, s), ++next_snap;
+    while (snap_due()) snapshot(), ++next_snap;
     output_s += std::chrono::duration<double>(Clock::now() - to0).count();
     if (tty && s.step % 64 == 0) {
       const auto now = Clock::now();
@@ -186,7 +220,9 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   // the last state: its row, the peak row if still unwritten, and a final snapshot
   if (pending_peak && pending_peak->step < s.step) write_row(*pending_peak);
   if (rows.back().step != s.step) write_row(row_now());
-  if (nsnap > 0) out.snapshot(m, s);
+  if (nsnap > 0) snapshot();
+  fractal_at_peak = fractal_of(peak_step);
+  fractal_final = fractal_of(s.step);
 
   r.young_modulus_Pa = initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);
   r.steps = s.step;

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+#include "engine/fractal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
+
+namespace bp2d {
+
+std::vector<double> geometric_ladder(double eps_min, double eps_max, double ratio) {
+  std::vector<double> l;
+  for (double e = eps_min; e <= eps_max * (1 + 1e-12); e *= ratio) l.push_back(e);
+  return l;
+}
+
+long count_boxes(const std::vector<Segment>& segments, double ox, double oy, double eps) {
+  std::unordered_set<uint64_t> cells;
+  auto mark = [&](int64_t cx, int64_t cy) {
+    cells.insert((static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy));
+  };
+  constexpr double inf = INFINITY;
+  for (const Segment& s : segments) {
+    // grid traversal (Amanatides & Woo) in grid units: every cell the segment passes through
+    const double ax = (s.x0 - ox) / eps, ay = (s.y0 - oy) / eps, bx = (s.x1 - ox) / eps, by = (s.y1 - oy) / eps;
+    const double dx = bx - ax, dy = by - ay;
+    int64_t cx = static_cast<int64_t>(std::floor(ax)), cy = static_cast<int64_t>(std::floor(ay));
+    const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+    double t_max_x = dx != 0 ? ((step_x > 0 ? cx + 1 : cx) - ax) / dx : inf;
+    double t_max_y = dy != 0 ? ((step_y > 0 ? cy + 1 : cy) - ay) / dy : inf;
+    const double t_dx = dx != 0 ? 1.0 / std::abs(dx) : inf, t_dy = dy != 0 ? 1.0 / std::abs(dy) : inf;
+    mark(cx, cy);
+    while (std::min(t_max_x, t_max_y) <= 1.0) {
+      if (t_max_x < t_max_y) {
+        cx += step_x, t_max_x += t_dx;
+      } else if (t_max_y < t_max_x) {
+        cy += step_y, t_max_y += t_dy;
+      } else {  // through a corner: the two side cells touch it too
+        mark(cx + step_x, cy);
+        mark(cx, cy + step_y);
+        cx += step_x, cy += step_y, t_max_x += t_dx, t_max_y += t_dy;
+      }
+      mark(cx, cy);
+    }
+  }
+  return static_cast<long>(cells.size());
+}
+
+FractalDimension box_counting(const std::vector<Segment>& segments, double ox, double oy,
+                              const std::vector<double>& ladder) {
+  FractalDimension f;
+  if (segments.empty() || ladder.size() < 2) return f;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  for (double eps : ladder) {
+    const long n = count_boxes(segments, ox, oy, eps);
+    f.counts.push_back({eps, n});
+    const double x = std::log(eps), y = std::log(static_cast<double>(n));
+    sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
+  }
+  const double n = static_cast<double>(ladder.size());
+  const double cov = sxy - sx * sy / n, vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
+  f.D = -cov / vx;
+  f.r2 = vy > 0 ? cov * cov / (vx * vy) : 1.0;
+  f.n_boxes_max = f.counts.front().boxes;
+  f.n_boxes_min = f.counts.back().boxes;
+  f.eps_min = ladder.front();
+  f.eps_max = ladder.back();
+  return f;
+}
+
+}  // namespace bp2d

@@ -150,5 +150,22 @@ TEST(Cli, InterruptKeepsEveryOutput) {
   EXPECT_EQ(curve.back(), '\n');
 }
 
+// Inverse analysis on a small specimen: both targets met within 2 %, and the written case, run
+// again, gives them.
+TEST(Cli, CalibrateMeetsItsTargets) {
+  test::TempDir tmp("cal");
+  test::write_file(tmp.str("c.json"), R"({"name": "cal", "specimen": {"width": 0.03, "height": 0.03},
+      "loading": {"max_displacement": 3e-4}, "solver": {"dt": 1e-6}})");
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-modulus", "9e9", "--target-strength", "25e6",
+                        "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("matched"), std::string::npos) << r.err;
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  const auto s = nlohmann::json::parse(test::read_file(tmp.str("check/summary.json")));
+  EXPECT_NEAR(s["young_modulus_Pa"].get<double>(), 9e9, 0.02 * 9e9);
+  EXPECT_NEAR(s["peak_stress_Pa"].get<double>(), 25e6, 0.02 * 25e6);
+  EXPECT_EQ(cli({"calibrate", tmp.str("c.json"), "--target-modulus", "abc"}).code, 2);
+}
+
 }  // namespace
 }  // namespace bp2d

@@ -11,12 +11,14 @@
 
 #include "engine/case.h"
 #include "engine/run.h"
+#include "tools/calibrate.h"
 
 namespace bp2d {
 namespace {
 
 const char* kUsage =
     "usage: bp2d CASE.json [--out DIR] [--set key.path=value ...] [--quiet] [--force]\n"
+    "       bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
     "\n"
     "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"
     "  --out DIR          output folder (default out/<case name>)\n"
@@ -36,6 +38,7 @@ int bad_input(const std::string& msg) {
 }  // namespace
 
 int cli_main(int argc, const char* const* argv) {
+  if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
   std::string case_path;
   std::vector<std::string> sets;
   RunOptions opts;

@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: MIT
+#include "tools/calibrate.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/case.h"
+#include "engine/run.h"
+
+namespace bp2d {
+namespace {
+
+using json = nlohmann::json;
+
+const char* kUsage =
+    "usage: bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
+    "                      [--out DIR] [--tolerance 0.02] [--max-runs 30]\n"
+    "Adjusts the beams' E (with G/E kept) until the initial modulus of stress against platen strain\n"
+    "matches E [Pa], then k = eta = xi of Eq. 7 until the peak stress matches S [Pa]; with\n"
+    "--target-ratio the compressive strength is set to tensile_strength / ratio first. Writes the\n"
+    "calibrated case to DIR/calibrated.json (default out/<name>_calibration/).\n";
+
+struct Calibrator {
+  json base;
+  std::string dir;
+  int runs = 0;
+  double wall = 0;
+
+  // One real run of the case with the given beam E and k; returns (E0, peak stress).
+  std::pair<double, double> run(double E, double G, double k, bool failure) {
+    json j = base;
+    for (const char* t : {"matrix", "reinforcing", "bond"}) {
+      if (!j["materials"].contains(t) && std::string(t) != "matrix") continue;
+      j["materials"][t]["E"] = E;
+      j["materials"][t]["G"] = G;
+      j["materials"][t]["eta"] = k;
+      j["materials"][t]["xi"] = k;
+    }
+    j["failure"]["enabled"] = failure;
+    j["output"]["snapshots"] = 0;
+    if (!failure) {
+      // the initial modulus needs only the elastic start: a tenth of the run, enough rows to fit
+      const double dmax = j["loading"].value("max_displacement", 1.2e-3);
+      j["loading"]["max_displacement"] = 0.1 * dmax;
+    }
+    const CaseSpec spec = parse_case(j);
+    RunOptions o;
+    o.quiet = true;
+    o.out_dir = dir + "/run";
+    const auto t0 = std::chrono::steady_clock::now();
+    RunResult r = run_case(spec, o);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++runs;
+    // with failure off the fit runs over 10-50 % of the last stress: the elastic start
+    return {r.young_modulus_Pa, r.peak_stress_Pa};
+  }
+};
+
+bool parse_double(const char* s, double& out) {
+  char* end = nullptr;
+  out = std::strtod(s, &end);
+  return end && *end == 0 && std::isfinite(out);
+}
+
+}  // namespace
+
+int calibrate_main(int argc, const char* const* argv) {
+  std::string case_path, out_dir;
+  double target_E = 0, target_S = 0, ratio = 0, tol = 0.02, max_runs = 30;
+  for (int a = 2; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto number = [&](double& v) {
+      if (a + 1 >= argc || !parse_double(argv[a + 1], v)) {
+        std::fprintf(stderr, "bp2d: error: %s needs a number, e.g. %s 2.0e10\n", arg.c_str(), arg.c_str());
+        return false;
+      }
+      ++a;
+      return true;
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (arg == "--target-modulus") {
+      if (!number(target_E)) return 2;
+    } else if (arg == "--target-strength") {
+      if (!number(target_S)) return 2;
+    } else if (arg == "--target-ratio") {
+      if (!number(ratio)) return 2;
+    } else if (arg == "--tolerance") {
+      if (!number(tol)) return 2;
+    } else if (arg == "--max-runs") {
+      if (!number(max_runs)) return 2;
+    } else if (arg == "--out" && a + 1 < argc) {
+      out_dir = argv[++a];
+    } else if (!arg.empty() && arg[0] != '-' && case_path.empty()) {
+      case_path = arg;
+    } else {
+      std::fprintf(stderr, "bp2d: error: calibrate: unexpected argument %s; see bp2d calibrate --help\n", arg.c_str());
+      return 2;
+    }
+  }
+  if (case_path.empty() || target_E <= 0 || target_S <= 0) {
+    std::fprintf(stderr, "bp2d: error: calibrate needs CASE.json, --target-modulus E > 0 and --target-strength S > 0 [Pa]\n");
+    return 2;
+  }
+  try {
+    Calibrator c;
+    c.base = read_json_file(case_path);
+    const CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
+    c.dir = out_dir.empty() ? "out/" + spec0.name + "_calibration" : out_dir;
+    if (!c.base.contains("materials")) c.base["materials"] = json::object();
+    if (!c.base["materials"].contains("matrix")) c.base["materials"]["matrix"] = json::object();
+    const Material& m0 = spec0.materials[0];
+    if (ratio > 0) {
+      for (auto& [type, mat] : c.base["materials"].items())
+        mat["compressive_strength"] = spec0.materials[0].tensile_strength / ratio;
+      std::fprintf(stderr, "calibrate: compressive strength set to %.4g Pa (ft/fc = %.4g)\n",
+                   m0.tensile_strength / ratio, ratio);
+    }
+    const double g_over_e = m0.G / m0.E;
+
+    // 1. modulus: the lattice alone is linear in the beams' E (the closed form), but the platen
+    //    contacts in series are not: a proportional first step, then secant steps on E0(E)
+    double E = m0.E, k = m0.eta;
+    double E0 = c.run(E, g_over_e * E, k, false).first;
+    std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (target %.4g)\n", c.runs, E, E0,
+                 target_E);
+    double E_prev = E, E0_prev = E0;
+    E = E * target_E / E0;  // first guess: proportional
+    while (c.runs < max_runs) {
+      E0 = c.run(E, g_over_e * E, k, false).first;
+      std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (%.2f%% off)\n", c.runs, E, E0,
+                   100 * (E0 / target_E - 1));
+      if (std::abs(E0 / target_E - 1) <= tol / 2) break;
+      const double slope = (E0 - E0_prev) / (E - E_prev);
+      E_prev = E, E0_prev = E0;
+      E = slope > 0 ? E + (target_E - E0) / slope : E * target_E / E0;
+      if (!(E > 0)) throw CaseError("--target-modulus: not reachable: the platen contacts' compliance caps the modulus");
+    }
+
+    // 2. strength: the peak falls with k (measured ~ k^-1.1 near Table 1); secant on log S(log k)
+    auto [E0k, S] = c.run(E, g_over_e * E, k, true);
+    std::fprintf(stderr, "calibrate: run %2d  k = eta = xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, S,
+                 100 * (S / target_S - 1));
+    double k_prev = k, S_prev = S;
+    k = k * S / target_S;
+    while (std::abs(S / target_S - 1) > tol / 2 && c.runs < max_runs) {
+      std::tie(E0k, S) = c.run(E, g_over_e * E, k, true);
+      std::fprintf(stderr, "calibrate: run %2d  k = eta = xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, S,
+                   100 * (S / target_S - 1));
+      if (std::abs(S / target_S - 1) <= tol / 2) break;
+      const double a = (std::log(S) - std::log(S_prev)) / (std::log(k) - std::log(k_prev));
+      k_prev = k, S_prev = S;
+      // the peak of a brittle lattice is not smooth in k: fall back to proportional steps when
+      // the local slope is not a falling one
+      k = (std::isfinite(a) && a < -0.2) ? k * std::pow(target_S / S, 1.0 / a) : k * S / target_S;
+      if (!(k > 0)) throw CaseError("--target-strength: no factor k reaches it");
+    }
+    const bool ok_E = std::abs(E0k / target_E - 1) <= tol, ok_S = std::abs(S / target_S - 1) <= tol;
+
+    json out = c.base;
+    for (auto& [type, mat] : out["materials"].items()) {
+      mat["E"] = E;
+      mat["G"] = g_over_e * E;
+      mat["eta"] = k;
+      mat["xi"] = k;
+    }
+    out["$comment"] = "calibrated by bp2d calibrate: initial modulus " + std::to_string(E0k) + " Pa, peak " +
+                      std::to_string(S) + " Pa";
+    const std::string path = c.dir + "/calibrated.json";
+    std::ofstream(path) << out.dump(2) << '\n';
+    std::fprintf(stderr,
+                 "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = xi = %.4g; initial modulus %.4g Pa "
+                 "(%.2f%%), peak %.4g Pa (%.2f%%); wrote %s\n",
+                 ok_E && ok_S ? "matched" : "NOT matched", c.runs, c.wall, E, g_over_e * E, k, E0k,
+                 100 * (E0k / target_E - 1), S, 100 * (S / target_S - 1), path.c_str());
+    return ok_E && ok_S ? 0 : 1;
+  } catch (const CaseError& e) {
+    std::fprintf(stderr, "bp2d: error: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace bp2d

@@ -10,7 +10,9 @@
 // - the grid is anchored at a fixed origin (for cracks: the specimen's lower-left corner), never
 //   shifted to minimise the count;
 // - the ladder is geometric, eps_k = eps_min * ratio^k up to eps_max; for cracks eps_min is the
-//   particle diameter, eps_max the specimen's larger side, ratio sqrt(2);
+//   particle diameter, eps_max half the specimen's smaller side (larger boxes no longer tile
+//   it: a fully cracked cube would read D = 1.47 with boxes up to its size, 2.0 up to half),
+//   ratio sqrt(2);
 // - D is minus the least-squares slope of log N against log eps over the whole ladder.
 #pragma once
 

@@ -39,6 +39,9 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   fractal_ = open(dir + "/fractal.csv");
   fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
   fractal_.flush();
+  fractal_boxes_ = open(dir + "/fractal_boxes.csv");
+  fractal_boxes_ << "stage,displacement_m,eps_m,boxes\n";
+  fractal_boxes_.flush();
   index_ = open(dir + "/snapshots/index.csv");
   index_ << "index,step,time_s,displacement_m,load_N,broken_beams,file\n";
   curve_.flush();
@@ -91,10 +94,12 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
   ++snapshots_;
 }
 
-void OutputWriter::fractal(double displacement, double load, int stage, const FractalDimension& f) {
+void OutputWriter::fractal(double displacement, double load, const std::string& stage, const FractalDimension& f) {
   fractal_ << displacement << ',' << load << ',' << stage << ',' << f.D << ',' << f.r2 << ',' << f.n_boxes_min << ','
            << f.n_boxes_max << '\n';
   fractal_.flush();
+  for (const BoxCount& c : f.counts) fractal_boxes_ << stage << ',' << displacement << ',' << c.eps << ',' << c.boxes << '\n';
+  fractal_boxes_.flush();
 }
 
 void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) {

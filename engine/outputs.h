@@ -31,7 +31,9 @@ class OutputWriter {
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
   void snapshot(const Model& m, const State& s);
-  void fractal(double displacement, double load, int stage, const FractalDimension& f);
+  // one fractal.csv row and the box counts behind it in fractal_boxes.csv; stage is the
+  // snapshot index, or "peak" for the crack pattern at the peak load
+  void fractal(double displacement, double load, const std::string& stage, const FractalDimension& f);
   // Written whole to a temporary file, then renamed over summary.json.
   void summary(const nlohmann::json& j);
   void write_json(const std::string& name, const nlohmann::json& j);
@@ -40,7 +42,7 @@ class OutputWriter {
 
  private:
   std::string dir_;
-  std::ofstream curve_, cracks_, index_, fractal_;
+  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_;
   int snapshots_ = 0;
 };
 

@@ -122,16 +122,17 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   std::vector<CurveRow> rows;
   std::vector<Segment> crack_segments;   // in break order
   std::vector<int64_t> crack_steps;
-  // box-counting ladder: particle diameter up to the specimen's larger side, ratio sqrt(2)
+  // box-counting ladder: particle diameter up to half the specimen's smaller side (so that even
+  // the largest boxes tile it at least 2 x 2), ratio sqrt(2)
   const std::vector<double> ladder =
-      geometric_ladder(2 * m.p_radius[0], std::max(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
+      geometric_ladder(2 * m.p_radius[0], 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
   auto fractal_of = [&](int64_t up_to_step) {
     std::vector<Segment> set;
     for (size_t k = 0; k < crack_segments.size() && crack_steps[k] <= up_to_step; ++k) set.push_back(crack_segments[k]);
     return box_counting(set, m.left, m.bottom, ladder);
   };
   auto snapshot = [&] {
-    out.fractal(s.platen_displacement, s.load, out.snapshots_written(), fractal_of(s.step));
+    out.fractal(s.platen_displacement, s.load, std::to_string(out.snapshots_written()), fractal_of(s.step));
     out.snapshot(m, s);
   };
   std::optional<CurveRow> pending_peak;  // the peak row, if not yet written
@@ -222,6 +223,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   if (rows.back().step != s.step) write_row(row_now());
   if (nsnap > 0) snapshot();
   fractal_at_peak = fractal_of(peak_step);
+  out.fractal(r.displacement_at_peak_m, r.peak_load_N, "peak", fractal_at_peak);
   fractal_final = fractal_of(s.step);
 
   r.young_modulus_Pa = initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);

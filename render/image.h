@@ -3,6 +3,7 @@
 // the CPU: text backgrounds, legends, the load-displacement plot and the sheet layout.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>

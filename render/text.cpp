@@ -163,6 +163,15 @@ void draw_text(Image& im, double x, double y, const std::string& s, const TextSt
   });
 }
 
+void draw_text_halo(Image& im, double x, double y, const std::string& s, const TextStyle& st, int halo) {
+  TextStyle white = st;
+  white.colour = kWhite;
+  for (int dy = -halo; dy <= halo; ++dy)
+    for (int dx = -halo; dx <= halo; ++dx)
+      if ((dx || dy) && dx * dx + dy * dy <= halo * halo + 1) draw_text(im, x + dx, y + dy, s, white);
+  draw_text(im, x, y, s, st);
+}
+
 void draw_text_up(Image& im, double x, double y, const std::string& s, const TextStyle& st) {
   if (!fonts_available()) return;
   double along = 0;  // distance along the (upward) baseline from (x, y) to the text start

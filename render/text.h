@@ -30,6 +30,8 @@ inline double text_height(const TextStyle& st) { return text_ascent(st) + text_d
 
 // draws with the baseline at y; x is the left end, centre or right end by st.align
 void draw_text(Image& im, double x, double y, const std::string& s, const TextStyle& st);
+// the same over a white halo `halo` pixels wide, to stay readable over lines
+void draw_text_halo(Image& im, double x, double y, const std::string& s, const TextStyle& st, int halo);
 // draws rotated a quarter turn anticlockwise (reads bottom to top); (x, y) is the baseline's
 // start for Align::left, its middle for Align::centre
 void draw_text_up(Image& im, double x, double y, const std::string& s, const TextStyle& st);

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+// bp2d's offline renderer: images (and optionally a video) of a finished or running run, made
+// from the files the run wrote (model.bin, snapshots/, curve.csv, cracks.csv). See
+// render/README.md for what each image shows.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace bp2d {
+
+struct RenderOptions {
+  // Stages drawn as frames/crack_NNNN.png (+ velocity_NNNN.png) and as the panels of
+  // crack_history.png: `frames` stages taken from the snapshots nearest to the displacements
+  // D/frames, 2D/frames, ..., D (D = the last snapshot's platen displacement), or, when
+  // `at_displacements_m` is not empty, the snapshots nearest to those displacements [m].
+  // frames = 0 and no `at_displacements_m`: no stage images (and no GL context, unless video).
+  int frames = 4;
+  std::vector<double> at_displacements_m;
+  bool video = false;        // video.mp4: every snapshot in order, H.264 through ffmpeg
+  int video_fps = 25;
+  int width = 1000;          // of frames, video and curve.png [px]
+  int height = 0;            // of frames and video; 0: from the specimen's aspect
+  double magnification = 1;  // displacements drawn this many times larger (about the rest positions)
+  std::string crack_colour = "mode";  // "mode": tension red, compression blue; "stage": ramp over the break step
+  bool velocity = true;       // also frames/velocity_NNNN.png
+  bool full_velocity = false; // velocity arrows show (vx, vy) instead of vx alone
+  bool curve = true;          // curve.png (needs no GL)
+  bool quiet = false;         // no report on stdout (warnings and errors still go to stderr)
+};
+
+// Writes into out_dir (a run's output folder): frames/crack_NNNN.png and frames/velocity_NNNN.png
+// (NNNN = the snapshot's index), crack_history.png, curve.png, and video.mp4 when asked.
+// Returns 0 on success (also when the video was asked for but ffmpeg is not on PATH: a warning),
+// 2 when out_dir is not a bp2d run or an option is out of range, 1 when a file cannot be read or
+// written; errors are reported on stderr as one line "bp2d: error: ...".
+int render_outputs(const std::string& out_dir, const RenderOptions& options);
+
+}  // namespace bp2d

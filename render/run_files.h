@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+// Readers for the files a bp2d run writes (docs/outputs.md). Self-contained: no engine code.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bp2d::render {
+
+// a file that is missing, truncated or not what its name says; what() names the file
+struct RunFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// model.bin
+struct RunModel {
+  double thickness = 0, left = 0, right = 0, bottom = 0, top = 0, nominal_width = 0, nominal_height = 0;  // [m]
+  std::vector<double> x0, y0, radius;  // rest centres and radii [m]
+  std::vector<uint8_t> particle_type;  // 0 matrix, 1 reinforcing
+  std::vector<int32_t> beam_i, beam_j;
+  std::vector<uint8_t> beam_type;  // 0 matrix, 1 reinforcing, 2 bond
+  std::vector<double> void_x, void_y, void_r;
+  size_t np() const { return x0.size(); }
+  size_t nb() const { return beam_i.size(); }
+};
+
+// snapshots/snap_NNNN.bin
+struct RunSnapshot {
+  int64_t step = 0;
+  double time = 0, platen_displacement = 0, load = 0;
+  std::vector<double> ux, uy, theta, vx, vy, omega;
+  std::vector<uint8_t> beam_status;  // 0 intact, 1 broken in tension, 2 broken in compression
+};
+
+// a row of snapshots/index.csv
+struct SnapshotEntry {
+  int index = 0;
+  int64_t step = 0;
+  double time = 0, displacement = 0, load = 0;
+  int64_t broken_beams = 0;
+  std::string file;  // relative to the run folder
+};
+
+// a row of curve.csv
+struct CurveRow {
+  int64_t step = 0;
+  double time = 0, displacement = 0, load = 0, stress = 0;
+  int64_t broken_beams = 0;
+  double kinetic_energy = 0;
+};
+
+// a row of cracks.csv
+struct CrackRow {
+  int64_t step = 0;
+  double time = 0, displacement = 0;
+  int32_t beam = -1, i = -1, j = -1;
+  double x = 0, y = 0;
+  std::string type, mode;
+  double sigma = 0;
+};
+
+RunModel read_model(const std::string& path);
+// checks the counts against the model
+RunSnapshot read_snapshot(const std::string& path, const RunModel& m);
+// rows whose fields do not parse (a line cut by an interrupted run) are skipped
+std::vector<SnapshotEntry> read_snapshot_index(const std::string& path);
+std::vector<CurveRow> read_curve(const std::string& path);
+std::vector<CrackRow> read_cracks(const std::string& path);
+
+// the "case" name and loading.lateral_restraint from summary.json / case.json, found by a plain
+// key search (no JSON library); empty / false when absent
+std::string read_case_name(const std::string& run_dir);
+bool read_lateral_restraint(const std::string& run_dir);
+
+}  // namespace bp2d::render
+
+namespace bp2d::render {
+
+// a folder that holds no bp2d run (no model.bin, a model.bin of another kind, no snapshot index)
+struct NotARunError : RunFileError {
+  using RunFileError::RunFileError;
+};
+
+// what the images need from a run folder, read once
+struct RunData {
+  std::string dir, name;                 // name: the case name, else the folder's name
+  RunModel model;
+  std::vector<SnapshotEntry> snapshots;  // index.csv order
+  std::vector<CurveRow> curve;           // empty without curve.csv
+  std::vector<CrackRow> cracks;          // empty without cracks.csv
+  bool lateral_restraint = false;
+  std::vector<int64_t> break_step;       // per beam, from cracks.csv; -1 when not listed
+  int64_t first_break_step = 0;          // the stage colour ramp runs over these steps
+  int64_t last_step = 1;
+  double diameter = 0;                   // mean particle diameter [m]
+};
+
+// throws NotARunError, or RunFileError for a damaged file; warnings (no curve.csv) go to stderr
+RunData load_run(const std::string& dir);
+// snapshot k of run.snapshots
+RunSnapshot load_snapshot(const RunData& run, size_t k);
+
+}  // namespace bp2d::render

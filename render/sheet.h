@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: MIT
+// crack_history.png: the crack images of the stages side by side, panels (a), (b), ... each
+// labelled with its displacement and load, under a title and over one shared legend.
+#pragma once
+
+#include <vector>
+
+#include "render/frame.h"
+
+namespace bp2d::render {
+
+// snaps[k] is run.snapshots[stages[k]]; panel_width: of each panel
+Image draw_sheet(GlContext& gl, const RunData& run, const std::vector<size_t>& stages,
+                 const std::vector<const RunSnapshot*>& snaps, const Box& world, int panel_width,
+                 const FrameStyle& st);
+
+}  // namespace bp2d::render

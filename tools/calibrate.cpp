@@ -22,7 +22,8 @@ const char* kUsage =
     "usage: bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
     "                      [--out DIR] [--tolerance 0.02] [--max-runs 30]\n"
     "Adjusts the beams' E (with G/E kept) until the initial modulus of stress against platen strain\n"
-    "matches E [Pa], then k = eta = xi of Eq. 7 until the peak stress matches S [Pa]; with\n"
+    "matches E [Pa], then Eq. 7's eta and xi by one factor (their ratio kept) until the peak stress\n"
+    "matches S [Pa]; with\n"
     "--target-ratio the compressive strength is set to tensile_strength / ratio first. Writes the\n"
     "calibrated case to DIR/calibrated.json (default out/<name>_calibration/).\n";
 
@@ -32,7 +33,10 @@ struct Calibrator {
   int runs = 0;
   double wall = 0;
 
-  // One real run of the case with the given beam E and k; returns (E0, peak stress).
+  double xi_over_eta = 1;
+
+  // One real run of the case with the given beam E and eta = k (xi = k x xi/eta); returns
+  // (E0, peak stress).
   std::pair<double, double> run(double E, double G, double k, bool failure) {
     json j = base;
     for (const char* t : {"matrix", "reinforcing", "bond"}) {
@@ -40,7 +44,7 @@ struct Calibrator {
       j["materials"][t]["E"] = E;
       j["materials"][t]["G"] = G;
       j["materials"][t]["eta"] = k;
-      j["materials"][t]["xi"] = k;
+      j["materials"][t]["xi"] = k * xi_over_eta;
     }
     j["failure"]["enabled"] = failure;
     j["output"]["snapshots"] = 0;
@@ -124,6 +128,7 @@ int calibrate_main(int argc, const char* const* argv) {
                    m0.tensile_strength / ratio, ratio);
     }
     const double g_over_e = m0.G / m0.E;
+    c.xi_over_eta = m0.xi / m0.eta;
 
     // 1. modulus: the lattice alone is linear in the beams' E (the closed form), but the platen
     //    contacts in series are not: a proportional first step, then secant steps on E0(E)
@@ -146,13 +151,13 @@ int calibrate_main(int argc, const char* const* argv) {
 
     // 2. strength: the peak falls with k (measured ~ k^-1.1 near Table 1); secant on log S(log k)
     auto [E0k, S] = c.run(E, g_over_e * E, k, true);
-    std::fprintf(stderr, "calibrate: run %2d  k = eta = xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, S,
+    std::fprintf(stderr, "calibrate: run %2d  eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, k * c.xi_over_eta, S,
                  100 * (S / target_S - 1));
     double k_prev = k, S_prev = S;
     k = k * S / target_S;
     while (std::abs(S / target_S - 1) > tol / 2 && c.runs < max_runs) {
       std::tie(E0k, S) = c.run(E, g_over_e * E, k, true);
-      std::fprintf(stderr, "calibrate: run %2d  k = eta = xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, S,
+      std::fprintf(stderr, "calibrate: run %2d  eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, k * c.xi_over_eta, S,
                    100 * (S / target_S - 1));
       if (std::abs(S / target_S - 1) <= tol / 2) break;
       const double a = (std::log(S) - std::log(S_prev)) / (std::log(k) - std::log(k_prev));
@@ -169,16 +174,16 @@ int calibrate_main(int argc, const char* const* argv) {
       mat["E"] = E;
       mat["G"] = g_over_e * E;
       mat["eta"] = k;
-      mat["xi"] = k;
+      mat["xi"] = k * c.xi_over_eta;
     }
     out["$comment"] = "calibrated by bp2d calibrate: initial modulus " + std::to_string(E0k) + " Pa, peak " +
                       std::to_string(S) + " Pa";
     const std::string path = c.dir + "/calibrated.json";
     std::ofstream(path) << out.dump(2) << '\n';
     std::fprintf(stderr,
-                 "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = xi = %.4g; initial modulus %.4g Pa "
+                 "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g; initial modulus %.4g Pa "
                  "(%.2f%%), peak %.4g Pa (%.2f%%); wrote %s\n",
-                 ok_E && ok_S ? "matched" : "NOT matched", c.runs, c.wall, E, g_over_e * E, k, E0k,
+                 ok_E && ok_S ? "matched" : "NOT matched", c.runs, c.wall, E, g_over_e * E, k, k * c.xi_over_eta, E0k,
                  100 * (E0k / target_E - 1), S, 100 * (S / target_S - 1), path.c_str());
     return ok_E && ok_S ? 0 : 1;
   } catch (const CaseError& e) {

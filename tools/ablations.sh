@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# What the cube's peak and softening need: the shipped case, then one change at a time.
+# Prints the markdown table quoted in README "Why it peaks and softens".
+#   tools/ablations.sh [CASE]        (default cases/cube.json)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+case_file="${1:-cases/cube.json}"
+out=$(mktemp -d)
+row() {
+  local label="$1"; shift
+  ./build/bp2d "$case_file" --quiet --out "$out/r" "$@"
+  python3 - "$out/r" "$label" <<'PY'
+import csv, json, sys
+d, label = sys.argv[1], sys.argv[2]
+s = json.load(open(d + "/summary.json"))
+rows = list(csv.DictReader(open(d + "/curve.csv")))
+dp, pk = s["displacement_at_peak_m"], s["peak_load_N"]
+after = [float(r["load_N"]) for r in rows if float(r["displacement_m"]) >= 2 * dp]
+final = float(rows[-1]["displacement_m"])
+rising = dp >= 0.98 * final
+if rising or not after:
+    soft = "no peak: still rising at %.2f mm" % (final * 1e3)
+else:
+    soft = "%.0f %% of the peak at 2x its displacement" % (100 * after[0] / pk)
+print("| %s | %.1f MPa at %.3f mm | %d | %s |" % (label, s["peak_stress_Pa"] / 1e6, dp * 1e3, s["broken_beams"], soft))
+PY
+}
+echo "| change | peak | broken beams | after the peak |"
+echo "|---|---|---|---|"
+row "none (as shipped)"
+row "\`xi = 0\` (no bending term)" --set materials.matrix.xi=0
+row "\`eta = 0\` (no axial term)" --set materials.matrix.eta=0
+row "\`solver.lock_rotation = true\`" --set solver.lock_rotation=true
+row "\`loading.platen_friction = 0\`" --set loading.platen_friction=0
+row "\`contact.friction_angle_deg = 0\`" --set contact.friction_angle_deg=0
+row "\`failure.criterion = axial_sign\`" --set failure.criterion=axial_sign
+row "\`strength_scatter = 0\` (homogeneous)" --set materials.matrix.strength_scatter=0
+row "strengths read as GPa" --set materials.matrix.tensile_strength=31e9 --set materials.matrix.compressive_strength=250e9
+row "\`solver.damping = 0.5\`" --set solver.damping=0.5
+row "\`solver.damping = 0.9\`" --set solver.damping=0.9
+row "\`loading.velocity = 0.02\`" --set loading.velocity=0.02
+row "\`loading.velocity = 0.01\`" --set loading.velocity=0.01
+rm -rf "$out"

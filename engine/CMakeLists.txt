@@ -14,6 +14,7 @@ add_library(bp2d_engine STATIC
   model.cpp
   beams.cpp
   fractal.cpp
+  health.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")

@@ -224,6 +224,10 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   s.load = s.load_bottom = 0;
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
   stats_.active_contacts = 0;
+  stats_.max_overlap = 0;
+  auto note_overlap = [&](double fraction, int a, int b) {
+    if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
+  };
   for (const Impl::Pair& pair : w.pairs) {
     const uint64_t key = pair.key;
     const uintptr_t ua = pair.a, ub = pair.b;
@@ -237,6 +241,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       const double delta = m.p_radius[j] - dist;
       if (delta <= 0) continue;
       ++stats_.active_contacts;
+      note_overlap(delta / m.p_radius[j], j, -1);
       const double tx = -pl.ny, ty = pl.nx;
       const double vpx = 0, vpy = pl.moves ? -s.platen_velocity : 0.0;
       const double rvx = s.vx[j] - s.omega[j] * m.p_radius[j] * tx - vpx;
@@ -266,6 +271,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     const double delta = ra + rb - dist;
     if (delta <= 0 || dist == 0) continue;
     ++stats_.active_contacts;
+    note_overlap(delta / std::min(ra, rb), a, b);
     const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
     const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
     const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);

@@ -36,6 +36,8 @@ struct ContactStats {
   int bodies = 0;               // live Box2D bodies (particles)
   int candidate_pairs = 0;      // Box2D contacts touching with the skin, last step
   int active_contacts = 0;      // with a positive overlap in double, last step
+  double max_overlap = 0;       // largest overlap, fraction of the smaller radius, last step
+  int max_overlap_a = -1, max_overlap_b = -1;  // its pair (-1: a wall)
 };
 
 class ContactWorld {

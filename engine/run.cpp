@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/fractal.h"
+#include "engine/health.h"
 #include "engine/outputs.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
@@ -53,16 +54,6 @@ Segment crack_segment(const Model& m, const State& s, int b) {
   const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
   const double hx = -0.5 * m.b_dy0[b], hy = 0.5 * m.b_dx0[b];
   return {x - hx, y - hy, x + hx, y + hy};
-}
-
-bool state_finite(const State& s, int& bad) {
-  for (size_t p = 0; p < s.ux.size(); ++p)
-    if (!std::isfinite(s.ux[p]) || !std::isfinite(s.uy[p]) || !std::isfinite(s.theta[p]) ||
-        !std::isfinite(s.vx[p]) || !std::isfinite(s.vy[p]) || !std::isfinite(s.omega[p])) {
-      bad = static_cast<int>(p);
-      return false;
-    }
-  return true;
 }
 
 }  // namespace
@@ -119,6 +110,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   auto old_int = std::signal(SIGINT, on_signal);
   auto old_term = std::signal(SIGTERM, on_signal);
 
+  const HealthLimits limits = health_limits(m, c.loading.velocity);
+  double work_in = 0;  // by the top platen [J]
   std::vector<CurveRow> rows;
   std::vector<Segment> crack_segments;   // in break order
   std::vector<int64_t> crack_steps;
@@ -168,6 +161,13 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
       break;
     }
     sim.step();
+    work_in += s.load * s.platen_velocity * dt;
+    if (std::string why = check_health(m, s, sim.contact_stats(), limits, work_in); !why.empty()) {
+      status = why;
+      r.stop_reason = why;
+      if (!o.quiet) std::fprintf(stderr, "%sbp2d %s: %s\n", tty ? "\n" : "", c.name.c_str(), why.c_str());
+      break;
+    }
     const auto to0 = Clock::now();
     if (!sim.breaks().empty()) {
       out.cracks(m, s, sim.breaks());
@@ -188,15 +188,6 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
       if (pending_peak && pending_peak->step < row.step) write_row(*pending_peak);
       pending_peak.reset();
       write_row(row);
-      int bad = -1;
-      if (!std::isfinite(row.kinetic_energy_J) || !state_finite(s, bad)) {
-        char why[160];
-        std::snprintf(why, sizeof why, "failed: non-finite state at step %lld (particle %d); lower solver.dt",
-                      static_cast<long long>(s.step), bad);
-        status = why;
-        r.stop_reason = why;
-        break;
-      }
     }
     while (snap_due()) snapshot(), ++next_snap;
     output_s += std::chrono::duration<double>(Clock::now() - to0).count();
@@ -232,7 +223,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   r.status = status;
   r.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary(status);
-  if (!o.quiet)
+  if (!o.quiet && status.rfind("failed", 0) == 0)
+    std::fprintf(stderr, "bp2d %s: stopped at step %lld, %.2f s; every output up to it kept in %s\n", c.name.c_str(),
+                 static_cast<long long>(s.step), r.wall_s, dir.c_str());
+  else if (!o.quiet)
     std::fprintf(stderr,
                  "bp2d %s: %s after %lld steps (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
                  "%d beams broken; outputs in %s\n",

@@ -90,6 +90,22 @@ TEST(Cli, ForceAcceptsAStepOverTheLimit) {
   EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet", "--force"}).code, 0);
 }
 
+// Forced over the limit, the run is caught at the step it blows up, says why in one line, and
+// keeps what it wrote.
+TEST(Cli, BlowUpIsCaughtAndOutputsKept) {
+  test::TempDir tmp("blow");
+  test::write_file(tmp.str("c.json"), R"({"name": "b", "solver": {"dt": 2.6e-6}})");
+  const CliRun r = cli({tmp.str("c.json"), "--out", tmp.str("o"), "--force"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("blow-up"), std::string::npos) << r.err;
+  const auto s = nlohmann::json::parse(test::read_file(tmp.str("o/summary.json")));
+  const std::string status = s["status"];
+  EXPECT_EQ(status.rfind("failed: ", 0), 0u) << status;
+  EXPECT_LT(s["steps"].get<int>(), 2000);
+  const std::string curve = test::read_file(tmp.str("o/curve.csv"));
+  EXPECT_GE(std::count(curve.begin(), curve.end(), '\n'), 2);
+}
+
 TEST(Cli, RunWritesEveryOutput) {
   test::TempDir tmp("run");
   test::write_file(tmp.str("c.json"), kSmall);

@@ -123,5 +123,27 @@ TEST(Failure, IntactPairNeverCollidesBrokenPairDoes) {
   }
 }
 
+// A compressed pair whose beam breaks hands over to the softer contact spring: the contact may
+// not inject energy (there is no position correction; the contact stores less than the beam did).
+TEST(Failure, BreakingUnderCompressionInjectsNoEnergy) {
+  SimulationOptions free;
+  free.platens = false;
+  PressedPair p(1e6);
+  Simulation sim(p.model, p.spec, free);
+  sim.state().ux[1] = -5e-5;
+  const double stored = beam_energy_total(sim.model(), sim.state());  // before the step
+  double worst = 0;
+  for (int k = 0; k < 2000; ++k) {
+    sim.step();
+    const State& s = sim.state();
+    const double overlap = std::max(0.0, 0.005 - (0.005 + s.ux[1] - s.ux[0]));
+    const double contact = 0.5 * 2.6e8 * overlap * overlap;
+    worst = std::max(worst, s.kinetic_energy(sim.model()) + contact);
+  }
+  EXPECT_EQ(sim.state().broken_beams, 1);
+  std::printf("  stored in the beam %.4g J, largest kinetic + contact energy after the break %.4g J\n", stored, worst);
+  EXPECT_LE(worst, stored);
+}
+
 }  // namespace
 }  // namespace bp2d

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+#include "engine/health.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace bp2d {
+
+HealthLimits health_limits(const Model& m, double loading_velocity) {
+  HealthLimits h;
+  // a chain of the stiffest beam and the lightest particle: c = l sqrt(k / m)
+  double c2 = 0;
+  for (int b = 0; b < m.nb(); ++b) {
+    const double mass = std::min(m.p_mass[m.b_i[b]], m.p_mass[m.b_j[b]]);
+    c2 = std::max(c2, m.b_alpha[b] * m.b_length[b] * m.b_length[b] / mass);
+  }
+  h.max_speed = c2 > 0 ? std::sqrt(c2) : INFINITY;
+  double mass = 0;
+  for (double p : m.p_mass) mass += p;
+  h.energy_floor = 0.5 * mass * loading_velocity * loading_velocity + 1e-12;
+  return h;
+}
+
+std::string check_health(const Model& m, const State& s, const ContactStats& contacts, const HealthLimits& limits,
+                         double work_in) {
+  char why[256];
+  const long long step = static_cast<long long>(s.step);
+  double ke = 0;
+  const double v2max = limits.max_speed * limits.max_speed;
+  for (int p = 0; p < m.np(); ++p) {
+    const double v2 = s.vx[p] * s.vx[p] + s.vy[p] * s.vy[p];
+    if (!std::isfinite(s.ux[p] + s.uy[p] + s.theta[p] + v2 + s.omega[p])) {
+      std::snprintf(why, sizeof why, "failed: non-finite state at step %lld (particle %d); lower solver.dt", step, p);
+      return why;
+    }
+    if (v2 > v2max) {
+      std::snprintf(why, sizeof why,
+                    "failed: particle %d moves at %.3g m/s at step %lld, faster than the lattice's wave speed "
+                    "%.3g m/s (blow-up); lower solver.dt",
+                    p, std::sqrt(v2), step, limits.max_speed);
+      return why;
+    }
+    ke += 0.5 * (m.p_mass[p] * v2 + m.p_inertia[p] * s.omega[p] * s.omega[p]);
+  }
+  if (contacts.max_overlap > limits.max_overlap) {
+    std::snprintf(why, sizeof why,
+                  "failed: particles %d and %d overlap by %.0f%% of a radius at step %lld (blow-up or a far too soft "
+                  "contact); lower solver.dt or raise contact.normal_stiffness",
+                  contacts.max_overlap_a, contacts.max_overlap_b, 100 * contacts.max_overlap, step);
+    return why;
+  }
+  if (ke > limits.energy_factor * (work_in + limits.energy_floor)) {
+    std::snprintf(why, sizeof why,
+                  "failed: kinetic energy %.3g J at step %lld exceeds the work put in by the platens (%.3g J): "
+                  "energy is being created (blow-up); lower solver.dt",
+                  ke, step, work_in);
+    return why;
+  }
+  return {};
+}
+
+}  // namespace bp2d

@@ -328,10 +328,25 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
   size_t capped = 0;
   bool loose = false;
   if (vel) {
+    // particles with no intact beam left are loose: thrown off by the fracture, they can be
+    // orders of magnitude faster than the specimen and would shrink every other arrow to nothing
+    std::vector<uint8_t> bonded(m.np(), 0);
+    for (size_t b = 0; b < m.nb(); ++b)
+      if (!snap.beam_status[b]) bonded[m.beam_i[b]] = bonded[m.beam_j[b]] = 1;
+    const size_t n_bonded = static_cast<size_t>(std::count(bonded.begin(), bonded.end(), 1));
+    if (n_bonded == 0) bonded.assign(m.np(), 1);  // nothing bonded (or no beams): every particle counts
+    loose = n_bonded > 0 && n_bonded < m.np();
+    auto speed_of = [&](const Arrow& a) { return st.full_velocity ? std::hypot(a.vx, a.vy) : std::abs(a.vx); };
     std::vector<Arrow> arrows;
     if (m.np() <= kArrowsPerParticleMax) {
-      for (size_t p = 0; p < m.np(); ++p) arrows.push_back({X[p], Y[p], snap.vx[p], snap.vy[p]});
+      // an arrow per particle; the scale is the fastest bonded one, faster loose ones are capped
+      for (size_t p = 0; p < m.np(); ++p) {
+        arrows.push_back({X[p], Y[p], snap.vx[p], snap.vy[p]});
+        if (bonded[p]) vmax = std::max(vmax, speed_of(arrows.back()));
+      }
+      for (const Arrow& a : arrows) capped += speed_of(a) > vmax;
     } else {
+      // an arrow per cell of a grid over the rest positions: the mean of its bonded particles
       const double W = m.right - m.left, H = m.top - m.bottom;
       cell = std::max(2 * run.diameter, std::sqrt(W * H / 2500.0));
       const int nx = std::max(1, static_cast<int>(std::ceil(W / cell))), ny = std::max(1, static_cast<int>(std::ceil(H / cell)));
@@ -341,29 +356,17 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
       };
       std::vector<Sum> sums(static_cast<size_t>(nx) * ny);
       for (size_t p = 0; p < m.np(); ++p) {
+        if (!bonded[p]) continue;
         const int cx = std::clamp(static_cast<int>(std::floor((m.x0[p] - m.left) / cell)), 0, nx - 1);
         const int cy = std::clamp(static_cast<int>(std::floor((m.y0[p] - m.bottom) / cell)), 0, ny - 1);
         Sum& s = sums[static_cast<size_t>(cy) * nx + cx];
         s.x += X[p], s.y += Y[p], s.vx += snap.vx[p], s.vy += snap.vy[p], ++s.n;
       }
       for (const Sum& s : sums)
-        if (s.n) arrows.push_back({s.x / s.n, s.y / s.n, s.vx / s.n, s.vy / s.n});
-    }
-    // the scale: the fastest particle still bonded to another (loose ones thrown off by the
-    // fracture would shrink every other arrow to nothing); faster loose ones are capped
-    auto speed_of = [&](const Arrow& a) { return st.full_velocity ? std::hypot(a.vx, a.vy) : std::abs(a.vx); };
-    if (cell > 0) {
-      for (const Arrow& a : arrows) vmax = std::max(vmax, speed_of(a));
-    } else {
-      std::vector<uint8_t> bonded(m.np(), 0);
-      for (size_t b = 0; b < m.nb(); ++b)
-        if (!snap.beam_status[b]) bonded[m.beam_i[b]] = bonded[m.beam_j[b]] = 1;
-      for (size_t p = 0; p < m.np(); ++p)
-        if (bonded[p]) vmax = std::max(vmax, speed_of(arrows[p]));
-      if (!(vmax > 0))
-        for (const Arrow& a : arrows) vmax = std::max(vmax, speed_of(a));
-      for (const Arrow& a : arrows) capped += speed_of(a) > vmax;
-      loose = std::count(bonded.begin(), bonded.end(), 0) > 0;
+        if (s.n) {
+          arrows.push_back({s.x / s.n, s.y / s.n, s.vx / s.n, s.vy / s.n});
+          vmax = std::max(vmax, speed_of(arrows.back()));
+        }
     }
     const double spacing = (cell > 0 ? cell : run.diameter) * f.scale;
     const double lmax = 0.9 * spacing, width = std::clamp(0.12 * spacing, 1.0, 0.12 * spacing + 1.0);
@@ -397,21 +400,30 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
       x += text_width(tag + "  ", style(f.font_px, kInk, Weight::bold));
     }
     draw_text(im, x, base1, "d = " + mm(snap.platen_displacement, dec) + "    F = " + kN(snap.load), style(f.font_px));
-    std::vector<std::string> parts;
-    if (vel)
-      parts.push_back(st.full_velocity ? "velocity (vx, vy)" : "horizontal velocity vx");
-    else
-      parts.push_back(std::to_string(broken) + (broken == 1 ? " broken beam" : " broken beams"));
-    if (mag != 1) parts.push_back("displacements \u00d7" + general(mag));
-    parts.push_back("snapshot " + std::to_string(e.index));
-    parts.push_back("step " + std::to_string(snap.step));
-    parts.push_back("t = " + sig(snap.time * 1e3, 4) + " ms");
+    // the parts that fit, chosen with the run's largest numbers so that every frame of the run
+    // shows the same parts
+    const SnapshotEntry& last = run.snapshots.back();
+    auto parts_of = [&](size_t nbroken, int index, int64_t step, double time) {
+      std::vector<std::string> p;
+      if (vel)
+        p.push_back(st.full_velocity ? "velocity (vx, vy)" : "horizontal velocity vx");
+      else
+        p.push_back(std::to_string(nbroken) + (nbroken == 1 ? " broken beam" : " broken beams"));
+      if (mag != 1) p.push_back("displacements \u00d7" + general(mag));
+      p.push_back("snapshot " + std::to_string(index));
+      p.push_back("step " + std::to_string(step));
+      p.push_back("t = " + sig(time * 1e3, 4) + " ms");
+      return p;
+    };
+    const std::vector<std::string> parts = parts_of(broken, e.index, snap.step, snap.time);
+    const std::vector<std::string> widest = parts_of(std::max<size_t>(m.nb(), 10), std::max(last.index, 10),
+                                                     std::max<int64_t>(run.last_step, 10), -last.time * 1.0001);
     const TextStyle ss = style(f.small_px, kGreyInk);
-    std::string line;
-    for (const std::string& p : parts) {
-      const std::string next = line.empty() ? p : line + "  \u00b7  " + p;
-      if (text_width(next, ss) > f.w - 2 * f.pad) break;
-      line = next;
+    std::string line, probe;
+    for (size_t k = 0; k < parts.size(); ++k) {
+      probe += (k ? "  \u00b7  " : "") + widest[k];
+      if (text_width(probe, ss) > f.w - 2 * f.pad) break;
+      line += (k ? "  \u00b7  " : "") + parts[k];
     }
     draw_text(im, f.pad, base1 + text_descent(style(f.font_px)) + 0.35 * f.font_px + text_ascent(ss), line, ss);
   }
@@ -449,8 +461,10 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
         const double room = x0 + w - (x0 + lmax + 0.3 * s);
         std::vector<std::string> texts;
         if (cell > 0) {
-          texts = {" = " + speed(vmax) + " (largest " + comp + " of the means over " + length_label(cell) + " cells)",
-                   " = " + speed(vmax) + " (largest cell mean)", " = " + speed(vmax)};
+          const std::string what = " of the means over " + length_label(cell) + " cells";
+          texts = {" = " + speed(vmax) + " (largest " + comp + what + (loose ? ", loose particles left out)" : ")"),
+                   " = " + speed(vmax) + " (largest " + comp + what + ")", " = " + speed(vmax) + " (largest cell mean)",
+                   " = " + speed(vmax)};
         } else if (capped > 0) {
           const std::string n = std::to_string(capped);
           texts = {" = " + speed(vmax) + " (largest " + comp + " of bonded particles; " + n +

@@ -158,10 +158,17 @@ int run_render(const std::string& dir, const RenderOptions& o) {
     std::string line = "bp2d render: " + dir + ":";
     if (!stages.empty()) {
       const int dec = mm_decimals(run.snapshots.back().displacement);
-      for (size_t k = 0; k < stages.size(); ++k) {
-        const SnapshotEntry& e = run.snapshots[stages[k]];
-        line += (k ? ", " : " stages ") + stage_tag(static_cast<int>(k)) + " " + mm(e.displacement, dec) +
-                " (snapshot " + std::to_string(e.index) + ")";
+      if (stages.size() <= 6) {
+        for (size_t k = 0; k < stages.size(); ++k) {
+          const SnapshotEntry& e = run.snapshots[stages[k]];
+          line += (k ? ", " : " stages ") + stage_tag(static_cast<int>(k)) + " " + mm(e.displacement, dec) +
+                  " (snapshot " + std::to_string(e.index) + ")";
+        }
+      } else {
+        const SnapshotEntry &a = run.snapshots[stages.front()], &b = run.snapshots[stages.back()];
+        line += " " + std::to_string(stages.size()) + " stages " + stage_tag(0) + "\u2013" +
+                stage_tag(static_cast<int>(stages.size() - 1)) + " from " + mm(a.displacement, dec) + " (snapshot " +
+                std::to_string(a.index) + ") to " + mm(b.displacement, dec) + " (snapshot " + std::to_string(b.index) + ")";
       }
       line += ";";
     }

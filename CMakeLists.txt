@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BP2D_TESTS "Build the GoogleTest suites" ON)
+option(BP2D_RENDER "Build the OSMesa renderer (images and video)" ON)
 
 # Reproducibility: no fused multiply-add contraction, so the same binary gives the same bytes
 # whatever the optimiser decides.
@@ -20,6 +21,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(engine)
+if(BP2D_RENDER)
+  add_subdirectory(render)
+endif()
 add_subdirectory(tools)
 
 if(BP2D_TESTS)

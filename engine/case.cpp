@@ -201,6 +201,15 @@ CaseSpec parse_case(const json& j) {
     r.integer("curve_every", c.output.curve_every, 1, 1'000'000'000);
     r.integer("snapshots", c.output.snapshots, 0, 100'000);
     r.number("progress_interval", c.output.progress_interval, 0, kInf, true, "s");
+    r.integer("frames", c.output.frames, 0, 1000);
+    r.boolean("video", c.output.video);
+    r.integer("image_width", c.output.image_width, 64, 16384);
+    r.number("magnification", c.output.magnification, 0, 1e6, true, "");
+    r.text("crack_colour", c.output.crack_colour);
+    if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage")
+      fail("output.crack_colour", "must be \"mode\" or \"stage\", got \"" + c.output.crack_colour + "\"");
+    if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
+      fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
   }
   return c;
 }
@@ -279,7 +288,9 @@ json to_json(const CaseSpec& c) {
       {"failure", {{"enabled", c.failure.enabled},
                    {"criterion", c.failure.criterion == FailureCriterion::fibre ? "fibre" : "axial_sign"}}},
       {"output", {{"curve_every", c.output.curve_every}, {"snapshots", c.output.snapshots},
-                  {"progress_interval", c.output.progress_interval}}},
+                  {"progress_interval", c.output.progress_interval}, {"frames", c.output.frames},
+                  {"video", c.output.video}, {"image_width", c.output.image_width},
+                  {"magnification", c.output.magnification}, {"crack_colour", c.output.crack_colour}}},
   };
 }
 

@@ -73,6 +73,12 @@ struct OutputSpec {
   int curve_every = 10;              // one curve.csv row every k steps [-]
   int snapshots = 20;                // state snapshots spread over max_displacement [-]
   double progress_interval = 0.5;    // terminal progress refresh [s]
+  // images, drawn from the snapshots after the run (render/); none by default: no GL context
+  int frames = 0;                    // crack-history stages (frames/, crack_history.png, curve.png)
+  bool video = false;                // video.mp4 of every snapshot
+  int image_width = 1000;            // [px]
+  double magnification = 1;          // displacements drawn this many times larger [-]
+  std::string crack_colour = "mode"; // "mode" (tension/compression) or "stage" (when it broke)
 };
 
 struct CaseSpec {

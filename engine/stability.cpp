@@ -10,6 +10,7 @@ namespace bp2d {
 
 StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& contact) {
   StabilityEstimate e;
+  // Gershgorin row sums of M^-1/2 K M^-1/2 over the beams
   std::vector<double> row(3 * static_cast<size_t>(m.np()), 0.0);
   auto dof_mass = [&](int dof) { return dof % 3 == 2 ? m.p_inertia[dof / 3] : m.p_mass[dof / 3]; };
   for (int b = 0; b < m.nb(); ++b) {
@@ -20,24 +21,51 @@ StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& conta
       for (int c = 0; c < 6; ++c)
         row[dofs[r]] += std::abs(K(r, c)) / std::sqrt(dof_mass(dofs[r]) * dof_mass(dofs[c]));
   }
-  double lambda = 0;
-  int arg = -1;
-  for (size_t d = 0; d < row.size(); ++d)
-    if (row[d] > lambda) lambda = row[d], arg = static_cast<int>(d);
-  e.dt_beams = lambda > 0 ? 2.0 / std::sqrt(lambda) : INFINITY;
+  double lambda_beams = 0;
+  for (double r : row) lambda_beams = std::max(lambda_beams, r);
+  e.dt_beams = lambda_beams > 0 ? 2.0 / std::sqrt(lambda_beams) : INFINITY;
 
-  const double m_min = m.min_mass();
-  const double w2 = (2.0 * contact.kn + 4.0 * contact.kt) / m_min;
-  const double z = contact.zeta;
-  e.dt_contacts = w2 > 0 ? 2.0 * (std::sqrt(1.0 + z * z) - z) / std::sqrt(w2) : INFINITY;
-
-  if (e.dt_beams <= e.dt_contacts) {
-    e.dt_crit = e.dt_beams;
-    e.limiting_particle = arg / 3;
-    e.limiting_mode = arg % 3 == 2 ? "rotation (bending)" : "translation (axial/shear)";
-  } else {
-    e.dt_crit = e.dt_contacts;
-    e.limiting_mode = "contact";
+  // Contacts take the place of missing or broken beams: equal discs touch at most six
+  // neighbours, so each particle gets (6 - its beams) contact springs on top of its beams. Per
+  // contact, the row sums of the pair's stiffness kn n n' + kt g_t' g_t (g_t including the
+  // rolling r theta terms) are at most (2.42 (kn + kt) + 2.83 kt) / m for a translation and
+  // 8 kt / m for the rotation (I = m r^2 / 2). The dashpot lowers the limit of the mode it
+  // damps: 2 (sqrt(1 + z^2) - z) / omega with z = zeta sqrt(contact share).
+  const double kn = contact.kn, kt = contact.kt;
+  auto contact_rows = [&](int slots, double mass, double& lt, double& ln, double& lr) {
+    lt = slots * (2.42 * (kn + kt) + 2.83 * kt) / mass;  // translation, all terms
+    ln = slots * 2.42 * kn / mass;                       // its normal (damped) part
+    lr = slots * 8.0 * kt / mass;                        // rotation
+  };
+  // the dashpot acts on the normal part only: z = zeta sqrt(normal share of the row)
+  auto limit = [&](double lam, double damped) {
+    const double z = damped > 0 ? contact.zeta * std::sqrt(damped / lam) : 0.0;
+    return 2.0 * (std::sqrt(1.0 + z * z) - z) / std::sqrt(lam);
+  };
+  e.dt_crit = INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
+    const int slots = std::max(0, 6 - (m.adj_start[p + 1] - m.adj_start[p]));
+    double lt, ln, lr;
+    contact_rows(slots, m.p_mass[p], lt, ln, lr);
+    for (int d = 0; d < 3; ++d) {
+      const double lc = d == 2 ? lr : lt;
+      const double lam = row[3 * p + d] + lc;
+      if (lam <= 0) continue;
+      const double dt = limit(lam, d == 2 ? 0.0 : ln);
+      if (dt < e.dt_crit) {
+        e.dt_crit = dt;
+        e.limiting_particle = p;
+        e.limiting_mode = slots > 0 ? (d == 2 ? "rotation (bending + contact)" : "translation (beams + contact)")
+                                    : (d == 2 ? "rotation (bending)" : "translation (axial/shear)");
+      }
+    }
+  }
+  // a particle that has lost every beam, with six contacts: reported, not enforced (the bound
+  // is loose by the Gershgorin factor, ~2 in omega^2 on a hexagonal lattice)
+  {
+    double lt, ln, lr;
+    contact_rows(6, m.min_mass(), lt, ln, lr);
+    e.dt_contacts = std::min(limit(lt, ln), limit(lr, 0.0));
   }
   return e;
 }

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: MIT
-// Critical time step of the explicit scheme, 2 / omega_max.
+// Critical time step of the explicit scheme, 2 / omega_max, bounded from below (safe).
 //
-// Beams: omega_max^2 is bounded by the largest Gershgorin row sum of the mass-normalised lattice
-// stiffness M^-1/2 K M^-1/2 (axial, shear and rotational terms of every beam, each particle's
-// own mass and inertia). This is an upper bound, so the step it gives is safe.
-// Contacts: the pair mode of the stiffest contact on the lightest particle,
-// omega^2 = (2 kn + 4 kt) / m, with the dashpot's reduction of the central-difference limit,
-// 2 (sqrt(1 + zeta^2) - zeta) / omega.
+// omega_max^2 is bounded by the largest Gershgorin row sum of the mass-normalised stiffness
+// M^-1/2 K M^-1/2: every beam's axial, shear and rotational terms with each particle's own mass
+// and inertia, plus, for each of a particle's missing neighbours (up to the six of a hexagonal
+// packing), one contact spring, since a contact can only take the place of a missing or broken
+// beam. The contact dashpot's reduction of the central-difference limit is included. dt_crit is
+// enforced; dt_contacts, the same bound for a particle that has lost all six beams to contacts,
+// is reported only (it is loose: measured stable well above it, docs/stability.md).
 #pragma once
 
 #include <string>
@@ -17,9 +18,9 @@
 namespace bp2d {
 
 struct StabilityEstimate {
-  double dt_crit = 0;        // min of the two [s]
-  double dt_beams = 0;       // [s]
-  double dt_contacts = 0;    // [s]
+  double dt_crit = 0;        // the lattice with its boundary contacts: enforced [s]
+  double dt_beams = 0;       // the beams alone [s]
+  double dt_contacts = 0;    // six contacts, no beam (granular): reported [s]
   int limiting_particle = -1;
   std::string limiting_mode; // "translation (axial/shear)", "rotation (bending)", "contact"
 };

@@ -15,6 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/fixture.h"
+#ifdef BP2D_HAVE_RENDER
+#include "render/gl_context.h"
+#endif
 
 namespace bp2d {
 namespace {
@@ -128,6 +131,23 @@ TEST(Cli, RunWritesEveryOutput) {
   // the effective case reads back as a case
   EXPECT_EQ(cli({tmp.str("o/case.json"), "--out", tmp.str("o2"), "--quiet"}).code, 0);
 }
+
+#ifdef BP2D_HAVE_RENDER
+// A run that asks for no image creates no GL context and writes no PNG; one that asks does both.
+TEST(Cli, ImagesOnlyWhenAsked) {
+  test::TempDir tmp("img");
+  test::write_file(tmp.str("c.json"), kSmall);
+  const int before = render::gl_contexts_created();
+  ASSERT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("none"), "--quiet"}).code, 0);
+  EXPECT_EQ(render::gl_contexts_created(), before);
+  for (const auto& e : fs::recursive_directory_iterator(tmp.str("none")))
+    EXPECT_NE(e.path().extension(), ".png") << e.path();
+  ASSERT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("some"), "--quiet", "--frames", "2"}).code, 0);
+  EXPECT_GT(render::gl_contexts_created(), before);
+  EXPECT_TRUE(fs::exists(tmp.str("some/crack_history.png")));
+  EXPECT_TRUE(fs::exists(tmp.str("some/curve.png")));
+}
+#endif
 
 TEST(Cli, HelpAndVersion) {
   testing::internal::CaptureStdout();

@@ -2,6 +2,10 @@
 # The command line lives in a library so that the tests drive it exactly as a user does.
 add_library(bp2d_cli STATIC cli.cpp calibrate.cpp)
 target_link_libraries(bp2d_cli PUBLIC bp2d_engine)
+if(TARGET bp2d_render)
+  target_link_libraries(bp2d_cli PUBLIC bp2d_render)
+  target_compile_definitions(bp2d_cli PUBLIC BP2D_HAVE_RENDER=1)
+endif()
 
 add_executable(bp2d bp2d.cpp)
 target_link_libraries(bp2d PRIVATE bp2d_cli)
@@ -11,3 +15,8 @@ set_target_properties(bp2d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_
 add_executable(box2d_precision box2d_precision.cpp)
 target_link_libraries(box2d_precision PRIVATE box2d::box2d)
 set_target_properties(box2d_precision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# linear static reference of the lattice between its platens (tools/study, docs/numerics.md)
+add_executable(elastic_reference elastic_reference.cpp)
+target_link_libraries(elastic_reference PRIVATE bp2d_engine)
+set_target_properties(elastic_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

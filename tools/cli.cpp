@@ -12,6 +12,10 @@
 #include "engine/case.h"
 #include "engine/run.h"
 #include "tools/calibrate.h"
+#ifdef BP2D_HAVE_RENDER
+#include "render/render.h"
+#include "render/render_cli.h"
+#endif
 
 namespace bp2d {
 namespace {
@@ -19,6 +23,7 @@ namespace {
 const char* kUsage =
     "usage: bp2d CASE.json [--out DIR] [--set key.path=value ...] [--quiet] [--force]\n"
     "       bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
+    "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
     "\n"
     "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"
     "  --out DIR          output folder (default out/<case name>)\n"
@@ -27,6 +32,8 @@ const char* kUsage =
     "  --quiet            no report and no progress line\n"
     "  --force            run even with a time step over the stability limit\n"
     "  --eager-bodies     make every particle a Box2D body from the start (for comparison)\n"
+    "  --frames N         draw N crack-history stages after the run (output.frames)\n"
+    "  --video            write video.mp4 of the run (output.video; needs ffmpeg)\n"
     "  --help, --version\n"
     "Exit codes: 0 done (completed or interrupted), 1 the run failed, 2 bad input.\n";
 
@@ -39,6 +46,13 @@ int bad_input(const std::string& msg) {
 
 int cli_main(int argc, const char* const* argv) {
   if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "render") {
+#ifdef BP2D_HAVE_RENDER
+    return render_main(argc, argv);
+#else
+    return bad_input("this bp2d was built without the renderer (cmake -DBP2D_RENDER=ON)");
+#endif
+  }
   std::string case_path;
   std::vector<std::string> sets;
   RunOptions opts;
@@ -71,6 +85,12 @@ int cli_main(int argc, const char* const* argv) {
       opts.force = true;
     } else if (arg == "--eager-bodies") {
       opts.lazy_bodies = false;
+    } else if (arg == "--frames") {
+      const char* v = value("--frames");
+      if (!v) return bad_input("--frames needs a count, e.g. --frames 4");
+      sets.push_back(std::string("output.frames=") + v);
+    } else if (arg == "--video") {
+      sets.push_back("output.video=true");
     } else if (!arg.empty() && arg[0] == '-') {
       return bad_input("unknown option " + arg + "; see bp2d --help");
     } else if (case_path.empty()) {
@@ -85,7 +105,24 @@ int cli_main(int argc, const char* const* argv) {
     for (const std::string& s : sets) apply_override(j, s);
     const CaseSpec spec = parse_case(j);
     const RunResult r = run_case(spec, opts);
-    return r.status.rfind("failed", 0) == 0 ? 1 : 0;
+    int code = r.status.rfind("failed", 0) == 0 ? 1 : 0;
+    if (spec.output.frames > 0 || spec.output.video) {
+#ifdef BP2D_HAVE_RENDER
+      // drawn from the snapshots the run wrote, also after a failed or interrupted run
+      RenderOptions ro;
+      ro.frames = spec.output.frames;
+      ro.video = spec.output.video;
+      ro.width = spec.output.image_width;
+      ro.magnification = spec.output.magnification;
+      ro.crack_colour = spec.output.crack_colour;
+      ro.quiet = opts.quiet;
+      const int rc = render_outputs(opts.out_dir.empty() ? "out/" + spec.name : opts.out_dir, ro);
+      if (rc != 0 && code == 0) code = rc;
+#else
+      std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
+#endif
+    }
+    return code;
   } catch (const CaseError& e) {
     return bad_input(e.what());
   } catch (const std::exception& e) {

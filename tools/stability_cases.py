@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""Stiff and extreme cases, each run for real and reported as stable / caught / refused with the
+step count reached; writes docs/stability.md.   tools/stability_cases [--out DIR]"""
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BP2D = os.path.join(ROOT, "build", "bp2d")
+CUBE = os.path.join(ROOT, "cases", "cube.json")
+
+# (label, extra bp2d args); every run of the cube unless it says otherwise
+CASES = [
+    ("Table 1 cube, dt = 1 us (0.58 x critical)", []),
+    ("time step 0.99 x critical", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=0.99"]),
+    ("time step 1.2 x the estimate, not forced", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2"]),
+    ("time step 1.2 x the estimate, --force (0.84 x the exact limit)",
+     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2", "--force"]),
+    ("time step 1.6 x the estimate, --force (1.1 x the exact limit)",
+     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.6", "--force"]),
+    ("beams 1000x stiffer (E = 28 TPa), dt = 1 us", ["--set", "materials.matrix.E=28e12", "--set", "materials.matrix.G=13e12"]),
+    ("beams 1000x stiffer, default step",
+     ["--set", "materials.matrix.E=28e12", "--set", "materials.matrix.G=13e12", "--set", "solver.dt=0",
+      "--set", "loading.max_displacement=3e-4"]),
+    ("particles 1000x lighter, dt = 1 us", ["--set", "specimen.density=7.845"]),
+    ("particles 1000x lighter, default step", ["--set", "specimen.density=7.845", "--set", "solver.dt=0",
+                                               "--set", "loading.max_displacement=3e-4"]),
+    ("0.1 mm particles (12 across), default step",
+     ["--set", "specimen.particle_diameter=1e-4", "--set", "specimen.width=1.2e-3", "--set", "specimen.height=1.2e-3",
+      "--set", "loading.max_displacement=2.4e-5", "--set", "loading.velocity=0.001", "--set", "solver.dt=0"]),
+    ("50 mm particles (12 across), default step",
+     ["--set", "specimen.particle_diameter=0.05", "--set", "specimen.width=0.6", "--set", "specimen.height=0.6",
+      "--set", "loading.max_displacement=1.2e-2", "--set", "loading.velocity=0.5", "--set", "solver.dt=0"]),
+    ("500 particles wide, 1000 diameters (5 m) from the origin",
+     ["--set", "specimen.width=2.5", "--set", "specimen.height=0.2", "--set", "specimen.origin_x=5",
+      "--set", "specimen.origin_y=5", "--set", "loading.max_displacement=2.5e-4", "--set", "output.snapshots=0"]),
+    ("500 particles wide, 10,000 diameters (50 m) from the origin",
+     ["--set", "specimen.width=2.5", "--set", "specimen.height=0.2", "--set", "specimen.origin_x=50",
+      "--set", "specimen.origin_y=50", "--set", "loading.max_displacement=2.5e-4", "--set", "output.snapshots=0"]),
+    ("loading at 10 m/s (dynamic)", ["--set", "loading.velocity=10"]),
+    ("every beam broken at once (granular collapse)",
+     ["--set", "materials.matrix.tensile_strength=1", "--set", "materials.matrix.compressive_strength=1"]),
+    ("strengths with extreme scatter (99 %)", ["--set", "materials.matrix.strength_scatter=0.99"]),
+    ("no damping", ["--set", "solver.damping_kind=none"]),
+]
+
+
+def main():
+    out = sys.argv[sys.argv.index("--out") + 1] if "--out" in sys.argv else os.path.join(ROOT, "out", "stability")
+    doc = os.path.join(ROOT, "docs", "stability.md")
+    t0 = time.time()
+    rows = []
+    for k, (label, args) in enumerate(CASES):
+        d = os.path.join(out, "case%02d" % k)
+        p = subprocess.run([BP2D, CUBE, "--out", d, "--quiet"] + args, capture_output=True, text=True)
+        if p.returncode == 2:
+            verdict, steps, note = "refused", 0, p.stderr.strip().replace("bp2d: error: ", "")
+        else:
+            s = json.load(open(os.path.join(d, "summary.json")))
+            steps = s["steps"]
+            if s["status"].startswith("failed"):
+                verdict, note = "caught", s["status"][len("failed: "):]
+            else:
+                verdict = "stable"
+                note = "%s; dt = %.3g s (%.2f x critical), peak %.1f MPa, %d of %d beams broken, %.1f s" % (
+                    s["stop_reason"], s["dt_s"], s["dt_s"] / s["dt_critical_s"], s["peak_stress_Pa"] / 1e6,
+                    s["broken_beams"], s["beams"], s["wall_s"])
+        rows.append((label, verdict, steps, note))
+        print("%-60s %-8s %8d" % (label, verdict, steps), flush=True)
+    with open(doc, "w") as f:
+        f.write("# Stability on stiff and extreme cases\n\n")
+        f.write("Produced by `tools/stability_cases` (%s, %.0f s): each row is a real run of `cases/cube.json` "
+                "with the changes named. *stable*: the run completed; *caught*: bp2d stopped it at the step "
+                "named, with the cause, keeping its outputs (exit 1); *refused*: bad input, nothing run "
+                "(exit 2). The critical-step estimate is 0.70 of the exact limit on a small block "
+                "(`stability_test`), so a forced step a little over the estimate can still be stable.\n\n"
+                % (time.strftime("%Y-%m-%d"), time.time() - t0))
+        f.write("| case | verdict | steps | what bp2d said or measured |\n|---|---|---|---|\n")
+        for label, verdict, steps, note in rows:
+            f.write("| %s | %s | %d | %s |\n" % (label, verdict, steps, note.replace("|", "/")))
+    print("stability: wrote %s (%.0f s)" % (doc, time.time() - t0))
+
+
+if __name__ == "__main__":
+    main()

@@ -48,6 +48,8 @@ struct Calibrator {
     }
     j["failure"]["enabled"] = failure;
     j["output"]["snapshots"] = 0;
+    j["output"]["frames"] = 0;
+    j["output"]["video"] = false;
     if (!failure) {
       // the initial modulus needs only the elastic start: a tenth of the run, enough rows to fit
       const double dmax = j["loading"].value("max_displacement", 1.2e-3);

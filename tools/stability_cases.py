@@ -15,13 +15,12 @@ CUBE = os.path.join(ROOT, "cases", "cube.json")
 
 # (label, extra bp2d args); every run of the cube unless it says otherwise
 CASES = [
-    ("Table 1 cube, dt = 1 us (0.58 x critical)", []),
+    ("Table 1 cube, dt = 1 us", []),
     ("time step 0.99 x critical", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=0.99"]),
-    ("time step 1.2 x the estimate, not forced", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2"]),
-    ("time step 1.2 x the estimate, --force (0.84 x the exact limit)",
-     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2", "--force"]),
-    ("time step 1.6 x the estimate, --force (1.1 x the exact limit)",
-     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.6", "--force"]),
+    ("time step 1.2 x the bound, not forced", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2"]),
+    ("time step 1.2 x the bound, --force", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2", "--force"]),
+    ("time step 1.6 x the bound, --force", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.6", "--force"]),
+    ("time step 2.5 x the bound, --force", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=2.5", "--force"]),
     ("beams 1000x stiffer (E = 28 TPa), dt = 1 us", ["--set", "materials.matrix.E=28e12", "--set", "materials.matrix.G=13e12"]),
     ("beams 1000x stiffer, default step",
      ["--set", "materials.matrix.E=28e12", "--set", "materials.matrix.G=13e12", "--set", "solver.dt=0",
@@ -31,7 +30,7 @@ CASES = [
                                                "--set", "loading.max_displacement=3e-4"]),
     ("0.1 mm particles (12 across), default step",
      ["--set", "specimen.particle_diameter=1e-4", "--set", "specimen.width=1.2e-3", "--set", "specimen.height=1.2e-3",
-      "--set", "loading.max_displacement=2.4e-5", "--set", "loading.velocity=0.001", "--set", "solver.dt=0"]),
+      "--set", "loading.max_displacement=2.4e-5", "--set", "loading.velocity=0.02", "--set", "solver.dt=0"]),
     ("50 mm particles (12 across), default step",
      ["--set", "specimen.particle_diameter=0.05", "--set", "specimen.width=0.6", "--set", "specimen.height=0.6",
       "--set", "loading.max_displacement=1.2e-2", "--set", "loading.velocity=0.5", "--set", "solver.dt=0"]),
@@ -56,7 +55,8 @@ def main():
     rows = []
     for k, (label, args) in enumerate(CASES):
         d = os.path.join(out, "case%02d" % k)
-        p = subprocess.run([BP2D, CUBE, "--out", d, "--quiet"] + args, capture_output=True, text=True)
+        p = subprocess.run([BP2D, CUBE, "--out", d, "--quiet", "--set", "output.frames=0"] + args,
+                           capture_output=True, text=True)
         if p.returncode == 2:
             verdict, steps, note = "refused", 0, p.stderr.strip().replace("bp2d: error: ", "")
         else:
@@ -76,8 +76,9 @@ def main():
         f.write("Produced by `tools/stability_cases` (%s, %.0f s): each row is a real run of `cases/cube.json` "
                 "with the changes named. *stable*: the run completed; *caught*: bp2d stopped it at the step "
                 "named, with the cause, keeping its outputs (exit 1); *refused*: bad input, nothing run "
-                "(exit 2). The critical-step estimate is 0.70 of the exact limit on a small block "
-                "(`stability_test`), so a forced step a little over the estimate can still be stable.\n\n"
+                "(exit 2). The critical step is a safe bound (beams: 0.70 of the exact limit on a small block, "
+                "`stability_test`; contacts are counted in every free neighbour slot), so a forced step a "
+                "little over it can still be stable.\n\n"
                 % (time.strftime("%Y-%m-%d"), time.time() - t0))
         f.write("| case | verdict | steps | what bp2d said or measured |\n|---|---|---|---|\n")
         for label, verdict, steps, note in rows:

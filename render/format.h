@@ -37,7 +37,12 @@ inline int mm_decimals(double ref_m) {
   return std::clamp(2 - static_cast<int>(std::floor(std::log10(ref))), 0, 6);
 }
 inline std::string mm(double metres, int decimals) { return fixed(metres * 1e3, decimals) + " mm"; }
-inline std::string kN(double newtons) { return sig(newtons / 1e3, 4) + " kN"; }
+// four significant digits, but never more than three decimals (a load of a few mN reads 0.000 kN,
+// not a string of zeros that overflows the frame's header)
+inline std::string kN(double newtons) {
+  const double v = newtons / 1e3;
+  return (std::abs(v) < 1 ? fixed(v, 3) : sig(v, 4)) + " kN";
+}
 
 // speed with a unit that keeps the number readable
 inline std::string speed(double v) {

@@ -15,6 +15,7 @@ add_library(bp2d_engine STATIC
   beams.cpp
   fractal.cpp
   health.cpp
+  static_run.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")

@@ -180,6 +180,7 @@ CaseSpec parse_case(const json& j) {
   {
     Reader r(root.sub("solver"), "solver");
     SolverSpec& s = c.solver;
+    r.choice("type", s.type, {{"dynamic", SolverType::dynamic}, {"static", SolverType::static_lattice}});
     r.number("dt", s.dt, 0, kInf, false, "s");
     r.number("dt_fraction", s.dt_fraction, 0, 10, true, "");
     r.choice("damping_kind", s.damping_kind,
@@ -281,7 +282,7 @@ json to_json(const CaseSpec& c) {
                    {"restraint_friction", c.loading.restraint_friction},
                    {"restraint_stiffness", c.loading.restraint_stiffness},
                    {"stop_load_fraction", c.loading.stop_load_fraction}}},
-      {"solver", {{"dt", c.solver.dt}, {"dt_fraction", c.solver.dt_fraction},
+      {"solver", {{"type", c.solver.type == SolverType::dynamic ? "dynamic" : "static"}, {"dt", c.solver.dt}, {"dt_fraction", c.solver.dt_fraction},
                   {"damping_kind", kinds[static_cast<int>(c.solver.damping_kind)]},
                   {"damping", c.solver.damping}, {"max_steps", c.solver.max_steps},
                   {"lock_rotation", c.solver.lock_rotation}}},

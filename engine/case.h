@@ -21,6 +21,7 @@ struct CaseError : std::runtime_error {
 
 enum class DampingKind { local, viscous, none };
 enum class FailureCriterion { fibre, axial_sign };
+enum class SolverType { dynamic, static_lattice };
 
 struct SpecimenSpec {
   double width = 0.06;               // [m]
@@ -56,6 +57,9 @@ struct LoadingSpec {
 };
 
 struct SolverSpec {
+  // dynamic: the explicit beam-particle model; static: the classic lattice way (Schlangen & van
+  // Mier): linear static solves, the most critical beam removed at each step, no contact
+  SolverType type = SolverType::dynamic;
   double dt = 0;                     // time step [s]; 0: dt_fraction x critical step
   double dt_fraction = 0.5;          // default step as a fraction of the critical step [-]
   DampingKind damping_kind = DampingKind::local;

@@ -17,6 +17,7 @@
 #include "engine/outputs.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
+#include "engine/static_run.h"
 
 namespace bp2d {
 namespace {
@@ -61,6 +62,7 @@ Segment crack_segment(const Model& m, const State& s, int b) {
 void request_stop() { g_stop.store(true); }
 
 RunResult run_case(const CaseSpec& c, const RunOptions& o) {
+  if (c.solver.type == SolverType::static_lattice) return run_static(c, o);
   const auto wall0 = Clock::now();
   // everything that can refuse the case happens before the output folder exists
   SimulationOptions so;

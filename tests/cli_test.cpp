@@ -149,6 +149,25 @@ TEST(Cli, ImagesOnlyWhenAsked) {
 }
 #endif
 
+// solver.type = static (linear solves, one beam removed at a time) on the shipped cube against
+// the dynamic solver: the same elastic slope (2 %: the dynamic one is fitted between 10 and 50 %
+// of the peak) and a peak of the same size (15 %: no dynamics, no contact after breakage).
+TEST(Cli, StaticLatticeSolverAgreesWithTheDynamicOne) {
+  test::TempDir tmp("static");
+  const std::string c = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
+  ASSERT_EQ(cli({c, "--out", tmp.str("dyn"), "--quiet", "--set", "output.frames=0"}).code, 0);
+  ASSERT_EQ(cli({c, "--out", tmp.str("sta"), "--quiet", "--set", "output.frames=0", "--set", "solver.type=static"}).code, 0);
+  const auto d = nlohmann::json::parse(test::read_file(tmp.str("dyn/summary.json")));
+  const auto s = nlohmann::json::parse(test::read_file(tmp.str("sta/summary.json")));
+  const double Ed = d["young_modulus_Pa"], Es = s["young_modulus_Pa"], Pd = d["peak_stress_Pa"], Ps = s["peak_stress_Pa"];
+  std::printf("  initial modulus: dynamic %.4g Pa, static %.4g Pa; peak: dynamic %.4g Pa, static %.4g Pa\n", Ed, Es, Pd, Ps);
+  EXPECT_NEAR(Es, Ed, 0.02 * Ed);
+  EXPECT_NEAR(Ps, Pd, 0.15 * Pd);
+  EXPECT_GT(s["broken_beams"].get<int>(), 10);
+  const std::string cracks = test::read_file(tmp.str("sta/cracks.csv"));
+  EXPECT_EQ(static_cast<int>(std::count(cracks.begin(), cracks.end(), '\n')) - 1, s["broken_beams"].get<int>());
+}
+
 TEST(Cli, HelpAndVersion) {
   testing::internal::CaptureStdout();
   EXPECT_EQ(cli({"--help"}).code, 0);

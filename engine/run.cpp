@@ -225,16 +225,21 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   r.status = status;
   r.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary(status);
-  if (!o.quiet && status.rfind("failed", 0) == 0)
-    std::fprintf(stderr, "bp2d %s: stopped at step %lld, %.2f s; every output up to it kept in %s\n", c.name.c_str(),
-                 static_cast<long long>(s.step), r.wall_s, dir.c_str());
-  else if (!o.quiet)
-    std::fprintf(stderr,
-                 "bp2d %s: %s after %lld steps (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
-                 "%d beams broken; outputs in %s\n",
-                 c.name.c_str(), status.c_str(), static_cast<long long>(s.step), r.stop_reason.c_str(), r.wall_s,
-                 r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3,
-                 r.young_modulus_Pa * 1e-9, s.broken_beams, dir.c_str());
+  if (!o.quiet) {
+    if (status.rfind("failed", 0) == 0)
+      std::fprintf(stderr, "bp2d %s: stopped at step %lld, %.2f s; every output up to it kept in %s\n", c.name.c_str(),
+                   static_cast<long long>(s.step), r.wall_s, dir.c_str());
+    else
+      std::fprintf(stderr,
+                   "bp2d %s: %s after %lld steps (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
+                   "%d beams broken; outputs in %s\n",
+                   c.name.c_str(), status.c_str(), static_cast<long long>(s.step), r.stop_reason.c_str(), r.wall_s,
+                   r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3,
+                   r.young_modulus_Pa * 1e-9, s.broken_beams, dir.c_str());
+    const StageTimes& t = sim.times();
+    std::fprintf(stderr, "bp2d %s: stages: beams %.2f s, failure %.2f s, contact %.2f s, integration %.2f s, output %.2f s\n",
+                 c.name.c_str(), t.beams, t.failure, t.contact, t.integration, output_s);
+  }
   return r;
 }
 

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "tools/cli.h"
 
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -116,8 +119,17 @@ int cli_main(int argc, const char* const* argv) {
       ro.magnification = spec.output.magnification;
       ro.crack_colour = spec.output.crack_colour;
       ro.quiet = opts.quiet;
-      const int rc = render_outputs(opts.out_dir.empty() ? "out/" + spec.name : opts.out_dir, ro);
+      const std::string dir = opts.out_dir.empty() ? "out/" + spec.name : opts.out_dir;
+      const auto t0 = std::chrono::steady_clock::now();
+      const int rc = render_outputs(dir, ro);
+      const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (rc != 0 && code == 0) code = rc;
+      // the rendering stage joins the run's timing breakdown
+      nlohmann::json summary = read_json_file(dir + "/summary.json");
+      summary["stage_wall_s"]["render"] = render_s;
+      std::ofstream(dir + "/summary.json.tmp") << summary.dump(2) << '\n';
+      std::filesystem::rename(dir + "/summary.json.tmp", dir + "/summary.json");
+      if (!opts.quiet) std::fprintf(stderr, "bp2d %s: stages: render %.2f s\n", spec.name.c_str(), render_s);
 #else
       std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
 #endif

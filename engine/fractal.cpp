@@ -6,6 +6,9 @@
 #include <cstdint>
 #include <unordered_set>
 
+#include "engine/model.h"
+#include "engine/state.h"
+
 namespace bp2d {
 
 std::vector<double> geometric_ladder(double eps_min, double eps_max, double ratio) {
@@ -66,6 +69,22 @@ FractalDimension box_counting(const std::vector<Segment>& segments, double ox, d
   f.eps_min = ladder.front();
   f.eps_max = ladder.back();
   return f;
+}
+
+Segment crack_segment(const Model& m, const State& s, int b) {
+  const int i = m.b_i[b], j = m.b_j[b];
+  const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
+  const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
+  const double hx = -0.5 * m.b_dy0[b], hy = 0.5 * m.b_dx0[b];  // half the beam turned by 90 degrees
+  return {x - hx, y - hy, x + hx, y + hy};
+}
+
+std::vector<double> crack_ladder(const Model& m) {
+  return geometric_ladder(2 * m.p_radius[0], 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
+}
+
+FractalDimension crack_dimension(const Model& m, const std::vector<Segment>& cracks) {
+  return box_counting(cracks, m.left, m.bottom, crack_ladder(m));
 }
 
 }  // namespace bp2d

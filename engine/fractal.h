@@ -42,4 +42,11 @@ long count_boxes(const std::vector<Segment>& segments, double origin_x, double o
 FractalDimension box_counting(const std::vector<Segment>& segments, double origin_x, double origin_y,
                               const std::vector<double>& ladder);
 
+// For crack patterns (the rules above): the crack of broken beam b in state s (specimen frame),
+// the ladder of a model, and D of a set of cracks with the grid at the specimen's corner.
+struct Model;
+struct State;
+Segment crack_segment(const Model& m, const State& s, int b);
+std::vector<double> crack_ladder(const Model& m);
+FractalDimension crack_dimension(const Model& m, const std::vector<Segment>& cracks);
 }  // namespace bp2d

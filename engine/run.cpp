@@ -47,16 +47,6 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
   return last_e > 0 ? last_s / last_e : 0.0;
 }
 
-// The crack of a broken beam: across it at its midpoint when it broke, perpendicular to its rest
-// direction, one rest length long (specimen frame).
-Segment crack_segment(const Model& m, const State& s, int b) {
-  const int i = m.b_i[b], j = m.b_j[b];
-  const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
-  const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
-  const double hx = -0.5 * m.b_dy0[b], hy = 0.5 * m.b_dx0[b];
-  return {x - hx, y - hy, x + hx, y + hy};
-}
-
 }  // namespace
 
 void request_stop() { g_stop.store(true); }
@@ -117,14 +107,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   std::vector<CurveRow> rows;
   std::vector<Segment> crack_segments;   // in break order
   std::vector<int64_t> crack_steps;
-  // box-counting ladder: particle diameter up to half the specimen's smaller side (so that even
-  // the largest boxes tile it at least 2 x 2), ratio sqrt(2)
-  const std::vector<double> ladder =
-      geometric_ladder(2 * m.p_radius[0], 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
   auto fractal_of = [&](int64_t up_to_step) {
     std::vector<Segment> set;
     for (size_t k = 0; k < crack_segments.size() && crack_steps[k] <= up_to_step; ++k) set.push_back(crack_segments[k]);
-    return box_counting(set, m.left, m.bottom, ladder);
+    return crack_dimension(m, set);
   };
   auto snapshot = [&] {
     out.fractal(s.platen_displacement, s.load, std::to_string(out.snapshots_written()), fractal_of(s.step));

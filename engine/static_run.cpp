@@ -86,8 +86,6 @@ RunResult run_static(const CaseSpec& c, const RunOptions& o) {
   r.particles = m.np();
   r.beams = m.nb();
   std::string status = "completed";
-  const std::vector<double> ladder =
-      geometric_ladder(2 * m.p_radius[0], 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
   std::vector<Segment> segments;
   int next_snap = 0;
   const int nsnap = c.output.snapshots;
@@ -150,7 +148,7 @@ RunResult run_static(const CaseSpec& c, const RunOptions& o) {
     if (s.load > r.peak_load_N) r.peak_load_N = s.load, r.displacement_at_peak_m = delta;
     set_state(delta);
     while (nsnap > 0 && next_snap <= nsnap && delta >= c.loading.max_displacement * next_snap / nsnap) {
-      out.fractal(delta, s.load, std::to_string(out.snapshots_written()), box_counting(segments, m.left, m.bottom, ladder));
+      out.fractal(delta, s.load, std::to_string(out.snapshots_written()), crack_dimension(m, segments));
       out.snapshot(m, s);
       ++next_snap;
     }
@@ -158,16 +156,13 @@ RunResult run_static(const CaseSpec& c, const RunOptions& o) {
     const BreakEvent e{b_best, c_best.sigma * (delta / best), c_best.mode};
     process_broken(m, s, {e});
     out.cracks(m, s, {e});
-    const int i = m.b_i[b_best], j = m.b_j[b_best];
-    const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]), y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
-    segments.push_back({x + 0.5 * m.b_dy0[b_best], y - 0.5 * m.b_dx0[b_best], x - 0.5 * m.b_dy0[b_best],
-                        y + 0.5 * m.b_dx0[b_best]});
+    segments.push_back(crack_segment(m, s, b_best));
     last_delta = delta;
   }
   if (event >= c.solver.max_steps) r.stop_reason = "solver.max_steps reached";
   if (nsnap > 0) {
     out.fractal(s.platen_displacement, s.load, std::to_string(out.snapshots_written()),
-                box_counting(segments, m.left, m.bottom, ladder));
+                crack_dimension(m, segments));
     out.snapshot(m, s);
   }
   r.peak_stress_Pa = r.peak_load_N / area;

@@ -3,6 +3,7 @@
 # Fresh machine to result in one command (Debian 12):
 #   tools/bootstrap.sh run [bp2d args...]   install what is missing, build (Release), run cases/prism_voids.json
 #   tools/bootstrap.sh test                 the same set-up, then every test (ctest over gtest)
+#   tools/bootstrap.sh build                the set-up only (the tools call it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,7 +30,8 @@ cmake --build build
 what="${1:-run}"
 [ $# -gt 0 ] && shift
 case "$what" in
+  build) ;;
   run)  exec ./build/bp2d cases/prism_voids.json "$@" ;;
   test) cd build && exec ctest --output-on-failure -j2 "$@" ;;
-  *)    echo "usage: tools/bootstrap.sh run|test" >&2; exit 2 ;;
+  *)    echo "usage: tools/bootstrap.sh run|test|build" >&2; exit 2 ;;
 esac

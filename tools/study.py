@@ -1,21 +1,23 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 """Error against run time of bp2d's numerical knobs on the cube; writes out/study/study.csv,
-docs/numerics/error_vs_time.png and docs/numerics.md with every number measured in this run.
-   tools/study [--quick] [--build DIR] [--repeats N]
+docs/numerics/*.png and docs/numerics.md with every number measured in this run.
+   tools/study [--quick] [--build DIR] [--repeats N] [--seeds N]
 
 Each knob (time step, damping, loading velocity, particle resolution) is varied alone from the
 shipped cube (cases/cube.json). Per setting: an elastic run (failure off, to 0.05 mm) compared
 with the exact static answer of build/elastic_reference, and the shipped run (failure on, to
-1.2 mm) compared with the knob's finest setting. --quick runs a short ladder and writes into
-out/study-quick/ only (docs/ untouched). Needs build/bp2d and build/elastic_reference
-(tools/bootstrap.sh builds them) and Debian's python3-numpy and python3-matplotlib."""
+1.2 mm, over a few seeds of the strength scatter) compared with the knob's finest setting.
+--quick runs short ladders with one seed and writes into out/study-quick/ only (docs/ untouched).
+Needs build/bp2d and build/elastic_reference (tools/bootstrap.sh builds them) and Debian's
+python3-numpy and python3-matplotlib."""
 
 import argparse
 import csv
 import json
 import math
 import os
+import struct
 import subprocess
 import sys
 import time
@@ -27,25 +29,28 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from validate import read_csv, read_model  # noqa: E402  (the binary readers of docs/outputs.md)
+from validate import read_csv, read_model  # noqa: E402  (readers of the files of docs/outputs.md)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "cases", "cube.json")
 DELTA = 5e-5          # platen displacement of the elastic comparison [m]
 DT_DEFAULT = 1e-6     # the shipped cube's step [s]
-# the solver is studied, not the renderer: no images after the runs, if the case asks for any
-_OUTPUT = json.load(open(CASE)).get("output", {})
-NO_IMAGES = (["output.frames=0"] if "frames" in _OUTPUT else []) + (["output.video=false"] if "video" in _OUTPUT else [])
+DROP = 0.10           # a failure peak is followed by a fall of this fraction of it, with beams broken
 KNOBS = ["time step", "damping", "loading velocity", "resolution"]
 COLOURS = {"time step": "tab:blue", "damping": "tab:orange", "loading velocity": "tab:green",
            "resolution": "tab:red"}
+# the solver is studied, not the renderer: no images after the runs, if the case asks for any
+_OUTPUT = json.load(open(CASE)).get("output", {})
+NO_IMAGES = (["output.frames=0"] if "frames" in _OUTPUT else []) + (["output.video=false"] if "video" in _OUTPUT else [])
+# every beam broken in the first step: the specimen is a granular pack from the start
+GRANULAR = ["materials.matrix.tensile_strength=1", "materials.matrix.compressive_strength=1",
+            "loading.max_displacement=4e-4"]
 
 
-# ---- reading ---------------------------------------------------------------------------------
+# ---- reading and measures --------------------------------------------------------------------
 
 def read_state(path):
     """A snapshot with all six arrays (docs/outputs.md)."""
-    import struct
     b = open(path, "rb").read()
     assert b[:8] == b"BP2DSNP1", path
     step, t, disp, load = struct.unpack_from("<q3d", b, 8)
@@ -55,26 +60,27 @@ def read_state(path):
 
 
 def rel(a, b):
-    return a / b - 1.0
-
-
-DROP = 0.10  # a failure peak is followed by a fall of this fraction of it, with beams broken
+    return a / b - 1.0 if b else float("nan")
 
 
 def failure_peak(curve):
     """The failure peak: the largest load before the load first falls DROP below its running
-    maximum once beams have broken. Not summary.json's peak_load_N, the largest load of the whole
-    run: in some settings the crushed specimen jams between the platens and the load rises again
-    past the failure peak. Returns (load, displacement, True if the run's largest load is later)."""
+    maximum once beams have broken. Not summary.json's peak_load_N (the largest load of the whole
+    run): in some settings the crushed specimen jams between the platens and the load rises again
+    past the failure peak. Returns (load, displacement, found)."""
     best, at = -math.inf, 0.0
     for r in curve:
         load = float(r["load_N"])
         if load > best:
             best, at = load, float(r["displacement_m"])
         elif int(r["broken_beams"]) > 0 and load < (1 - DROP) * best:
-            break
-    top = max(float(r["load_N"]) for r in curve)
-    return best, at, top > best
+            return best, at, True
+    return best, at, False
+
+
+def mean(xs):
+    xs = [x for x in xs if math.isfinite(x)]
+    return sum(xs) / len(xs) if xs else float("nan")
 
 
 # ---- the settings ----------------------------------------------------------------------------
@@ -85,26 +91,23 @@ class Setting:
 
 
 def settings(quick, frac_default):
-    """One ladder per knob, finest first; frac_default = 1 us / critical step of the 5 mm cube."""
+    """One ladder per knob; frac_default = 1 us / critical step of the 5 mm cube."""
     s = []
-    fr = [0.25, 0.5] if quick else [0.1, 0.25, 0.5, 0.75]
-    for f in fr:
+    for f in ([0.5] if quick else [0.1, 0.25, 0.5, 0.75, 0.85]):
         s.append(Setting("time step", "%.2f" % f, ["solver.dt=0", "solver.dt_fraction=%g" % f], f))
     s.append(Setting("time step", "%.2f (1 µs)" % frac_default, [], frac_default, True))
-    damp = [("local", 0.7)] if quick else [("local", 0.3), ("local", 0.5), ("local", 0.7), ("local", 0.9)]
-    damp += [("viscous", 1e4)] if quick else [("viscous", 2e3), ("viscous", 1e4), ("viscous", 4e4), ("viscous", 1e5)]
-    damp += [("none", 0)]
+    damp = [("local", 0.7), ("none", 0)] if quick else \
+        [("local", 0.3), ("local", 0.5), ("local", 0.7), ("local", 0.9),
+         ("viscous", 2e3), ("viscous", 1e4), ("viscous", 4e4), ("viscous", 1e5), ("none", 0)]
     for kind, a in damp:
         label = "none" if kind == "none" else ("local %.1f" % a if kind == "local" else "viscous %g/s" % a)
         default = kind == "local" and a == 0.7
         sets = [] if default else (["solver.damping_kind=none"] if kind == "none" else
                                    ["solver.damping_kind=%s" % kind, "solver.damping=%g" % a])
         s.append(Setting("damping", label, sets, a, default))
-    vel = [0.02, 0.05, 0.1] if quick else [0.01, 0.02, 0.05, 0.1, 0.2]
-    for v in vel:
+    for v in ([0.05, 0.1] if quick else [0.01, 0.02, 0.05, 0.1, 0.2]):
         s.append(Setting("loading velocity", "%g m/s" % v, [] if v == 0.05 else ["loading.velocity=%g" % v], v, v == 0.05))
-    res = [5, 10] if quick else [2.5, 5, 10]
-    for d in res:
+    for d in ([5, 10] if quick else [2.5, 5, 10]):
         sets = [] if d == 5 else ["specimen.particle_diameter=%g" % (d * 1e-3), "solver.dt=0",
                                   "solver.dt_fraction=%.6f" % frac_default]
         s.append(Setting("resolution", "%g mm" % d, sets, d, d == 5))
@@ -114,11 +117,10 @@ def settings(quick, frac_default):
 # ---- running -------------------------------------------------------------------------------
 
 class Study:
-    def __init__(self, build, out, repeats):
+    def __init__(self, build, out, repeats, seeds):
         self.bp2d = os.path.join(build, "bp2d")
         self.ref = os.path.join(build, "elastic_reference")
-        self.out = out
-        self.repeats = repeats
+        self.out, self.repeats, self.seeds = out, repeats, seeds
         self.cache = {}
         self.n_runs = 0
         self.run_wall = 0.0
@@ -142,31 +144,28 @@ class Study:
         p = subprocess.run(args, capture_output=True, text=True, check=True)
         j = json.loads(p.stdout)
         rows = read_csv(csv_path)
-        j["ux"] = np.array([float(r["ux_m"]) for r in rows])
-        j["uy"] = np.array([float(r["uy_m"]) for r in rows])
-        j["theta"] = np.array([float(r["theta_rad"]) for r in rows])
+        for k in ("ux", "uy", "theta"):
+            j[k] = np.array([float(r[k + ("_rad" if k == "theta" else "_m")]) for r in rows])
         return j
 
     def elastic(self, tag, sets):
         """Failure off, to DELTA: the snapshot there against the static answer."""
         d = os.path.join(self.out, tag, "elastic")
-        es = sets + ["failure.enabled=false", "loading.max_displacement=%g" % DELTA, "output.snapshots=1"]
-        summ = self.bp2d_run(d, es)
+        summ = self.bp2d_run(d, sets + ["failure.enabled=false", "loading.max_displacement=%g" % DELTA,
+                                        "output.snapshots=1"])
         case = json.load(open(os.path.join(d, "case.json")))
         idx = read_csv(os.path.join(d, "snapshots", "index.csv"))
         rec = min(idx, key=lambda r: abs(float(r["displacement_m"]) - DELTA))
         snap = read_state(os.path.join(d, rec["file"]))
         ref = self.reference(sets, snap["disp"], os.path.join(d, "reference.csv"))
         du = np.concatenate([snap["ux"] - ref["ux"], snap["uy"] - ref["uy"]])
-        u = np.concatenate([ref["ux"], ref["uy"]])
-        field = float(np.linalg.norm(du) / np.linalg.norm(u))
-        # the snapshot's load is that step's force pass, made with the positions and the platen of
-        # one step before (its positions are after the step): compare it with the static reaction
-        # at that platen displacement (the problem is linear: scale)
+        field = float(np.linalg.norm(du) / np.linalg.norm(np.concatenate([ref["ux"], ref["uy"]])))
+        # the snapshot's load comes from that step's force pass, made with the positions and the
+        # platen of the step before (its positions are those after the step): compare it with the
+        # static reaction at that platen displacement (the problem is linear: scale)
         v, dt = case["loading"]["velocity"], summ["dt_s"]
-        disp_load = snap["disp"] - v * dt
-        ref_load = ref["reaction_N"] * disp_load / snap["disp"]
-        # the platen reaction split into its spring and its dashpot (engine/contact_law.h)
+        ref_load = ref["reaction_N"] * (snap["disp"] - v * dt) / snap["disp"]
+        # the top platen's springs alone (its dashpots excluded), against the static reaction
         m = read_model(os.path.join(d, "model.bin"))
         top = np.abs(m["y0"] + m["r"] - m["top"]) <= 1e-6 * m["r"]
         spring = float(np.sum(case["contact"]["normal_stiffness"] * (snap["disp"] + snap["uy"][top])))
@@ -176,24 +175,51 @@ class Study:
                     theta_err=float(np.linalg.norm(snap["theta"] - ref["theta"]) / np.linalg.norm(ref["theta"])),
                     steps=summ["steps"], wall=summ["wall_s"])
 
-    def failure(self, tag, sets, repeats=None):
-        """The shipped run (failure on, to 1.2 mm), timed as the fastest of `repeats` identical runs."""
-        d = os.path.join(self.out, tag, "failure")
+    def one_failure(self, d, sets, repeats):
         walls = []
-        for _ in range(repeats or self.repeats):
+        for _ in range(repeats):
             s = self.bp2d_run(d, sets)
             walls.append(s["wall_s"])
         curve = read_csv(os.path.join(d, "curve.csv"))
         cracks = read_csv(os.path.join(d, "cracks.csv"))
-        pk, dp, jam = failure_peak(curve)
-        n_pk = sum(1 for c in cracks if float(c["displacement_m"]) <= dp)
         case = json.load(open(os.path.join(d, "case.json")))
         area = case["specimen"]["width"] * case["specimen"]["thickness"]
-        return dict(summary=s, wall=min(walls), walls=walls, steps=s["steps"], peak=pk, peak_stress=pk / area,
-                    peak_disp=dp, cracks_at_peak=n_pk, status=s["status"], max_load=s["peak_load_N"],
+        pk, dp, found = failure_peak(curve)
+        m = read_model(os.path.join(d, "model.bin"))
+        idx = read_csv(os.path.join(d, "snapshots", "index.csv"))
+        last = read_state(os.path.join(d, idx[-1]["file"]))
+        x = m["x0"] + last["ux"]
+        gone = int(np.sum((x < m["left"] - m["r"]) | (x > m["right"] + m["r"])))  # centres off the specimen
+        ke = max(float(r["kinetic_energy_J"]) for r in curve)
+        return dict(summary=s, wall=min(walls), steps=s["steps"], peak=pk, peak_stress=pk / area, peak_disp=dp,
+                    found=found, cracks_at_peak=sum(1 for c in cracks if float(c["displacement_m"]) <= dp),
+                    status=s["status"], max_load=max(float(r["load_N"]) for r in curve),
                     final_load=float(curve[-1]["load_N"]), final_disp=float(curve[-1]["displacement_m"]),
-                    rehardens=jam, modulus_run=s["young_modulus_Pa"], dt=s["dt_s"], dt_crit=s["dt_critical_s"],
-                    particles=s["particles"], broken=s["broken_beams"])
+                    ejected=gone, ke_max=ke, broken=s["broken_beams"], dt=s["dt_s"], dt_crit=s["dt_critical_s"],
+                    particles=s["particles"], modulus_run=s["young_modulus_Pa"], area=area,
+                    curve=(np.array([float(r["displacement_m"]) for r in curve]),
+                           np.array([float(r["load_N"]) for r in curve])))
+
+    def failure(self, tag, sets, seeds=None, repeats=None):
+        """The shipped run (failure on, to 1.2 mm) for seeds 1..N of the strength scatter; seed 1
+        (the shipped case) is timed as the fastest of `repeats` identical runs."""
+        runs = []
+        for k in range(1, (seeds or self.seeds) + 1):
+            d = os.path.join(self.out, tag, "failure" if k == 1 else "failure_seed%d" % k)
+            runs.append(self.one_failure(d, sets + ([] if k == 1 else ["seed=%d" % k]),
+                                         (repeats or self.repeats) if k == 1 else 1))
+        ok = all(r["status"] == "completed" and r["found"] for r in runs)
+        first = runs[0]
+        agg = dict(first)
+        agg.update(runs=runs, ok=ok,
+                   peak=mean([r["peak"] for r in runs]) if ok else float("nan"),
+                   peak_disp=mean([r["peak_disp"] for r in runs]) if ok else float("nan"),
+                   cracks_at_peak=mean([r["cracks_at_peak"] for r in runs]),
+                   final_ratio=mean([r["final_load"] / r["peak"] for r in runs]),
+                   jammed=sum(1 for r in runs if r["final_load"] > r["peak"]),
+                   ejected=mean([r["ejected"] for r in runs]))
+        agg["peak_stress"] = agg["peak"] / first["area"]
+        return agg
 
     def measure(self, st):
         key = tuple(st.sets)
@@ -203,15 +229,14 @@ class Study:
         return self.cache[key]
 
 
-# ---- fronts and figure -----------------------------------------------------------------------
+# ---- fronts and figures ----------------------------------------------------------------------
 
 def front(points):
     """The lower-left envelope: points no other point beats in both time and error."""
-    pts = sorted(p for p in points if p[1] > 0 and math.isfinite(p[1]))
     out, best = [], math.inf
-    for t, e, *rest in pts:
+    for t, e in sorted(p for p in points if p[1] > 0 and math.isfinite(p[1])):
         if e < best:
-            out.append((t, e, *rest))
+            out.append((t, e))
             best = e
     return out
 
@@ -220,11 +245,11 @@ def dominated_by(rows, row, col):
     """Rows strictly faster and strictly more accurate than `row` on measure `col`."""
     e = abs(row[col])
     return [r for r in rows if r is not row and r["wall_s"] < row["wall_s"] and math.isfinite(r[col])
-            and abs(r[col]) < e and r[col] != 0]
+            and r[col] != 0 and abs(r[col]) < e]
 
 
-def figure(rows, path, measures):
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8.2))
+def error_figure(rows, path, measures, noise):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.4))
     for ax, (col, title) in zip(axes.flat, measures):
         allpts = []
         for knob in KNOBS:
@@ -243,22 +268,48 @@ def figure(rows, path, measures):
                 allpts.append((ti, ei))
         fr = front(allpts)
         if fr:
-            ft, fe = zip(*[(p[0], p[1]) for p in fr])
+            ft, fe = zip(*fr)
             ax.step(ft, fe, where="post", color="0.5", ls="--", lw=0.8, label="front")
         dflt = [r for r in rows if r["default"] and math.isfinite(r[col]) and r[col] != 0]
         if dflt:
             ax.loglog([dflt[0]["wall_s"]], [abs(dflt[0][col])], "*", ms=14, color="k", mfc="gold", zorder=5,
                       label="shipped defaults")
+        if col in noise and math.isfinite(noise[col]) and noise[col] > 0:
+            ax.axhline(noise[col], color="0.3", ls=":", lw=1)
+            ax.text(ax.get_xlim()[0] * 1.05, noise[col] * 1.08, "seed noise of a difference of two means", fontsize=6,
+                    color="0.3")
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel("wall time of the shipped run to 1.2 mm [s]", fontsize=8)
+        ax.set_xlabel("wall time of the shipped run to 1.2 mm, seed 1 [s]", fontsize=8)
         ax.set_ylabel("|relative error|", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, which="both", lw=0.3, color="0.85")
-    axes.flat[0].legend(fontsize=7, loc="best")
-    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case "
-                 "(each knob's finest setting is its own reference in the lower panels and is not drawn)", fontsize=9)
+    axes.flat[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case. "
+                 "(a), (b) against the exact static answer; (c), (d) against the knob's reference, which is not drawn",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def curve_figure(rows, path):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.6), sharex=True)
+    for ax, knob in zip(axes.flat, KNOBS):
+        rs = [r for r in rows if r["knob"] == knob]
+        cmap = plt.get_cmap("viridis")
+        for k, r in enumerate(rs):
+            d, load = r["fa"]["runs"][0]["curve"]
+            ax.plot(d * 1e3, load * 1e-3, lw=1.6 if r["default"] else 0.9, color="k" if r["default"] else
+                    cmap(k / max(1, len(rs) - 1)), label=r["label"] + (" (shipped)" if r["default"] else ""))
+        ax.set_title(knob, fontsize=9)
+        ax.set_ylabel("load [kN]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6, ncol=2)
+    for ax in axes[1]:
+        ax.set_xlabel("platen displacement [mm]", fontsize=8)
+    fig.suptitle("load against displacement, seed 1 (the shipped case), one knob varied at a time", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
@@ -266,13 +317,15 @@ def figure(rows, path, measures):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="short ladders, one timing; writes into out/study-quick only")
+    ap.add_argument("--quick", action="store_true", help="short ladders, one seed, one timing; out/study-quick only")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"), help="folder holding bp2d and elastic_reference")
-    ap.add_argument("--repeats", type=int, default=None, help="timed repeats of each failure run (fastest kept)")
+    ap.add_argument("--repeats", type=int, default=None, help="timed repeats of each seed-1 run (fastest kept)")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds of the strength scatter per failure setting")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     out = a.out or os.path.join(ROOT, "out", "study-quick" if a.quick else "study")
     repeats = a.repeats or (1 if a.quick else 3)
+    seeds = a.seeds or (1 if a.quick else 3)
     doc = os.path.join(out, "numerics.md") if a.quick else os.path.join(ROOT, "docs", "numerics.md")
     img_dir = out if a.quick else os.path.join(ROOT, "docs", "numerics")
     for exe in ("bp2d", "elastic_reference"):
@@ -281,226 +334,298 @@ def main():
     os.makedirs(out, exist_ok=True)
     os.makedirs(img_dir, exist_ok=True)
     t0 = time.time()
-    S = Study(a.build, out, repeats)
+    S = Study(a.build, out, repeats, seeds)
 
     # the shipped run first: its critical step fixes the 1 us fraction and the resolution ladder's step
-    tag0, el0, fa0 = S.measure(Setting("time step", "", [], 0, True))
+    _, el0, fa0 = S.measure(Setting("time step", "", [], 0, True))
     frac_default = DT_DEFAULT / fa0["dt_crit"]
     ladder = settings(a.quick, frac_default)
 
-    # verification of the reference: the dynamic solver at a very slow loading, both platen kinds
+    # the reference's check: the dynamic solver at the shipped and a 25 times slower loading
     verif = []
-    for label, sets in (("platen friction 1 (shipped)", []), ("platen friction 0", ["loading.platen_friction=0"])):
+    for label, sets in (("friction 1 (shipped)", []), ("frictionless", ["loading.platen_friction=0"])):
         for v in (0.05, 0.002):
-            tag = "verify_%s_%g" % ("mu1" if not sets else "mu0", v)
-            e = S.elastic(tag, sets + ["loading.velocity=%g" % v])
-            verif.append((label, v, e))
+            verif.append((label, v, S.elastic("verify_%s_%g" % ("mu1" if not sets else "mu0", v),
+                                               sets + ["loading.velocity=%g" % v])))
 
     rows = []
     for st in ladder:
         tag, el, fa = S.measure(st)
         rows.append(dict(knob=st.knob, setting=st.label, label=st.label, value=st.value, default=st.default,
-                         sets=st.sets, tag=tag, el=el, fa=fa, wall_s=fa["wall"], steps=fa["steps"],
+                         tag=tag, el=el, fa=fa, wall_s=fa["wall"], steps=fa["steps"],
                          modulus_error=el["modulus"], field_error=el["field"]))
-        print("study: %-16s %-16s wall %.3f s  field %.2e  modulus %+.2e  peak %.1f kN at %.4f mm  %s" %
-              (st.knob, st.label, fa["wall"], el["field"], el["modulus"], fa["peak"] * 1e-3, fa["peak_disp"] * 1e3,
-               fa["status"]), flush=True)
+        print("study: %-16s %-17s %6.3f s  field %.2e  modulus %+.2e  peak %.1f MPa at %.4f mm  %s" %
+              (st.knob, st.label, fa["wall"], el["field"], el["modulus"], fa["peak_stress"] * 1e-6,
+               fa["peak_disp"] * 1e3, "ok" if fa["ok"] else "NO PEAK/FAILED"), flush=True)
 
-    # context for the peak errors: the same run with a 0.1 % change of the step (the order of the
-    # breaks of a disordered lattice is chaotic) and with other seeds of the strength scatter
-    context = []
-    if not a.quick:
-        for label, sets in [("Δt = 0.999 µs instead of 1 µs", ["solver.dt=0.999e-6"])] + \
-                [("seed %d" % k, ["seed=%d" % k]) for k in (2, 3, 4, 5)]:
-            fa = S.failure("context_%d" % len(context), sets, repeats=1)
-            context.append((label, fa))
+    # one converged run for all knobs: a small step (well inside the band where the crushed
+    # specimen's answer no longer changes, below) and the slowest loading
+    conv_sets = (["solver.dt=0", "solver.dt_fraction=0.5", "loading.velocity=0.02"] if a.quick else
+                 ["solver.dt=0", "solver.dt_fraction=0.25", "loading.velocity=0.01"])
+    conv = S.failure("converged", conv_sets)
+    conv_label = "Δt %s of critical, %s m/s" % (conv_sets[1].split("=")[1], conv_sets[2].split("=")[1])
 
-    # failure measures against each knob's finest setting (damping has none: the slowest loading)
+    # failure measures against each knob's finest setting; damping has no finest setting: the converged run
     refs = {}
     for knob in KNOBS:
         rs = [r for r in rows if r["knob"] == knob]
-        if knob == "damping":
-            vs = [r for r in rows if r["knob"] == "loading velocity"]
-            refs[knob] = min(vs, key=lambda r: r["value"])
-        elif knob == "resolution":
-            refs[knob] = min(rs, key=lambda r: r["value"])
-        else:
-            refs[knob] = min(rs, key=lambda r: r["value"])
+        refs[knob] = dict(label=conv_label, fa=conv) if knob == "damping" else \
+            (lambda r: dict(label=r["setting"], fa=r["fa"], row=r))(min(rs, key=lambda r: r["value"]))
     for r in rows:
-        ref = refs[r["knob"]]
-        ok = r["fa"]["status"] == "completed" and ref["fa"]["status"] == "completed"
-        r["peak_error"] = rel(r["fa"]["peak"], ref["fa"]["peak"]) if ok else float("nan")
-        r["peak_disp_error"] = rel(r["fa"]["peak_disp"], ref["fa"]["peak_disp"]) if ok else float("nan")
+        ref = refs[r["knob"]]["fa"]
+        r["peak_error"] = rel(r["fa"]["peak"], ref["peak"])
+        r["peak_disp_error"] = rel(r["fa"]["peak_disp"], ref["peak_disp"])
         r["cracks_at_peak"] = r["fa"]["cracks_at_peak"]
-        r["is_ref"] = r is ref
+        r["is_ref"] = refs[r["knob"]].get("row") is r
+        r["conv_peak_error"] = rel(r["fa"]["peak"], conv["peak"])
+
+    # the crushed specimen and the time step: the shipped cube at steps around the shipped one,
+    # and a granular pack (every beam broken at once) at 1 us with one ingredient removed
+    sweep, granular = [], []
+    if not a.quick:
+        for dt in (0.7e-6, 0.8e-6, 0.85e-6, 0.9e-6, 1.0e-6):
+            fa = fa0["runs"][0] if dt == DT_DEFAULT else \
+                S.one_failure(os.path.join(out, "sweep_%g" % dt, "failure"), ["solver.dt=%g" % dt], 1)
+            sweep.append((dt, fa))
+        for label, sets in [("Δt 0.8 µs", ["solver.dt=8e-7"]), ("Δt 0.9 µs", ["solver.dt=9e-7"]),
+                            ("Δt 1 µs (shipped)", []), ("Δt 1 µs, no damping", ["solver.damping_kind=none"]),
+                            ("Δt 1 µs, rotations locked", ["solver.lock_rotation=true"]),
+                            ("Δt 1 µs, contact damping ratio 0.5", ["contact.damping_ratio=0.5"])]:
+            d = os.path.join(out, "granular_%d" % len(granular))
+            s = S.bp2d_run(d, GRANULAR + sets)
+            curve = read_csv(os.path.join(d, "curve.csv"))
+            granular.append((label, s, float(curve[-1]["load_N"]), max(float(r["kinetic_energy_J"]) for r in curve)))
 
     cols = ["knob", "setting", "wall_s", "steps", "modulus_error", "field_error", "peak_error", "peak_disp_error",
             "cracks_at_peak"]
-    with open(os.path.join(out, "study.csv"), "w", newline="") as f:
+    csv_path = os.path.join(out, "study.csv")
+    with open(csv_path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(cols)
         for r in rows:
-            w.writerow([r[c] if not isinstance(r[c], float) else "%.6g" % r[c] for c in cols])
+            w.writerow([("%.6g" % r[c]) if isinstance(r[c], float) else r[c] for c in cols])
 
+    # seed noise: the standard error of a difference of two seed means, from the shipped setting's seeds
+    pk = [r["peak"] for r in fa0["runs"]]
+    pd = [r["peak_disp"] for r in fa0["runs"]]
+    noise = {}
+    if len(pk) > 1:
+        noise["peak_error"] = float(np.std(pk, ddof=1) / np.mean(pk) * math.sqrt(2.0 / len(pk)))
+        noise["peak_disp_error"] = float(np.std(pd, ddof=1) / np.mean(pd) * math.sqrt(2.0 / len(pd)))
     measures = [("field_error", "(a) elastic: displacement field, relative L2 of (ux, uy) at 0.05 mm"),
                 ("modulus_error", "(b) elastic: initial modulus (platen reaction) at 0.05 mm"),
-                ("peak_error", "(c) failure on: peak load against the knob's finest setting"),
-                ("peak_disp_error", "(d) failure on: displacement at peak against the knob's finest setting")]
+                ("peak_error", "(c) failure on: peak load (mean over seeds) against the knob's reference"),
+                ("peak_disp_error", "(d) failure on: displacement at the peak (mean over seeds), same")]
     png = os.path.join(img_dir, "error_vs_time.png")
-    figure(rows, png, measures)
+    error_figure(rows, png, measures, noise)
+    cpng = os.path.join(img_dir, "curves.png")
+    curve_figure(rows, cpng)
     total = time.time() - t0
-    write_doc(doc, os.path.relpath(png, os.path.dirname(doc)), rows, refs, verif, context, el0, fa0, frac_default,
-              measures, S, total, a.quick, repeats)
-    print("study: wrote %s, %s, %s (%d bp2d runs, %.0f s)" % (os.path.join(out, "study.csv"), png, doc, S.n_runs, total))
+    rel_dir = os.path.dirname(doc)
+    write_doc(doc, dict(png=os.path.relpath(png, rel_dir), cpng=os.path.relpath(cpng, rel_dir),
+                        csv=os.path.relpath(csv_path, ROOT)),
+              rows, refs, verif, conv, conv_label, sweep, granular, noise, el0, fa0, frac_default, measures, S,
+              total, a.quick, repeats, seeds)
+    print("study: wrote %s, %s, %s, %s (%d bp2d runs, %.0f s)" % (csv_path, png, cpng, doc, S.n_runs, total))
 
 
 # ---- the report ------------------------------------------------------------------------------
 
-def pct(x, digits=2):
+def pct(x, digits=1):
     return "n/a" if not math.isfinite(x) else ("%+.*f %%" % (digits, 100 * x))
 
 
 def sci(x):
-    return "n/a" if not math.isfinite(x) else "%.1e" % x
+    return "n/a" if not math.isfinite(x) else "%.1e" % abs(x)
 
 
-def write_doc(path, png, rows, refs, verif, context, el0, fa0, frac_default, measures, S, total, quick, repeats):
+def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular, noise, el0, fa0, frac_default,
+              measures, S, total, quick, repeats, seeds):
     lines = []
     w = lines.append
     dflt = next(r for r in rows if r["default"])
     ref0 = el0["ref"]
+    by = {(r["knob"], r["setting"]): r for r in rows}
     w("# Numerics: error against run time\n")
-    w("Produced by `tools/study`%s; every number below comes from the runs it made (%s, %d bp2d runs, "
-      "%.0f s in all, of which %.0f s inside bp2d). Data: `out/study/study.csv`.\n" %
-      (" --quick" if quick else "", time.strftime("%Y-%m-%d"), S.n_runs, total, S.run_wall))
+    w("Produced by `tools/study`%s; every number below comes from the runs it made (%s, %d bp2d runs, %.0f s in all, "
+      "%.0f s of it inside bp2d). Data: `%s`; figures: [`%s`](%s), [`%s`](%s).\n" %
+      (" --quick" if quick else "", time.strftime("%Y-%m-%d"), S.n_runs, total, S.run_wall, files["csv"],
+       files["png"], files["png"], files["cpng"], files["cpng"]))
 
     w("## The reference problem and the error measures\n")
     w("The shipped cube (`cases/cube.json`: 60 × 60 mm, 5 mm particles, %d particles, Table 1, 5 %% strength "
-      "scatter), one knob changed at a time from the shipped settings (Δt = 1 µs = %.2f of the critical step "
-      "%.3g µs, local damping 0.7, 0.05 m/s, 5 mm):\n" % (fa0["particles"], frac_default, fa0["dt_crit"] * 1e6))
-    w("- **(a), (b) elastic**, `failure.enabled=false`, loaded to 0.05 mm (`output.snapshots=1` puts a snapshot "
-      "there), against the exact linear static answer of `build/elastic_reference` for the same case and "
-      "settings at the snapshot's platen displacement. (a) `field_error`: relative L2 error of (ux, uy) over all "
-      "particles. (b) `modulus_error`: the snapshot's platen reaction over the static one (signed, + = stiffer); "
-      "the same as the error of the initial modulus stress/(δ/height) at that displacement.")
-    w("- **(c), (d) failure on**, the shipped run to 1.2 mm: `peak_error` and `peak_disp_error` (signed) are the "
-      "peak load and the displacement at the peak against the knob's finest setting (Δt 0.1 of critical, 0.01 m/s, "
-      "2.5 mm). Damping has no finest setting; its reference is the slowest loading (0.01 m/s, local 0.7), the "
-      "quasi-static limit that every damping should reach. `cracks_at_peak`: rows of `cracks.csv` up to the "
-      "displacement at the peak.")
-    w("- `wall_s`: summary.json's `wall_s` of the shipped run (failure on, to 1.2 mm) at that setting, the fastest "
-      "of %d identical runs (the machine is shared; the runs are deterministic, only the clock varies). The "
-      "elastic run is the first 0.05 mm of the same setting, so its cost scales the same way; all panels use "
-      "this time.\n" % repeats)
+      "scatter), one knob changed at a time from the shipped settings: Δt = 1 µs (%.2f of the critical step, "
+      "%.3g µs), local damping 0.7, 0.05 m/s, 5 mm.\n" % (fa0["particles"], frac_default, fa0["dt_crit"] * 1e6))
+    w("- **(a), (b) elastic.** `failure.enabled=false`, loaded to 0.05 mm (`output.snapshots=1` puts a snapshot "
+      "there), against the exact linear static answer of `build/elastic_reference` for the same case and settings "
+      "at the snapshot's platen displacement. (a) `field_error`: relative L2 error of (ux, uy) over all particles. "
+      "(b) `modulus_error`: the snapshot's platen reaction against the static one, signed (+ = stiffer): the error "
+      "of the initial modulus stress/(δ/height) there. bp2d's load comes from the force pass of the step, made "
+      "with the platen where it was before the step, while the snapshot's displacement is the one after it; the "
+      "static reaction is taken at the former (the offset, v·Δt/δ, is %.1e at the shipped settings)." % el0["offset"])
+    w("- **(c), (d) failure on.** The shipped run to 1.2 mm for seeds 1 to %d of the strength scatter (seed 1 is "
+      "the shipped case). The failure peak of each run is the largest load before the load first falls %d %% below "
+      "its running maximum with beams broken: not summary.json's `peak_load_N`, the largest load of the run, "
+      "because in many settings the crushed specimen jams between the platens and the load rises again past it "
+      "(below). `peak_error`, `peak_disp_error`: the mean over the seeds of the peak load and of the displacement "
+      "at it, against the same mean for the knob's finest setting (Δt 0.1 of critical, 0.01 m/s, 2.5 mm); damping "
+      "has no finest setting, its reference is the converged run (%s, local 0.7, 5 mm). Signed. "
+      "`cracks_at_peak`: rows of `cracks.csv` up to the peak's displacement, mean over the seeds." %
+      (seeds, round(100 * DROP), conv_label))
+    w("- **Time.** `wall_s` is summary.json's `wall_s` of the seed-1 run (failure on, to 1.2 mm), the fastest of "
+      "%d identical runs (the machine is shared; the runs are deterministic, only the clock varies). The elastic "
+      "run is the first 0.05 mm of the same setting and costs the same per step, so all four panels use this "
+      "time.\n" % repeats)
 
-    w("### The static reference, and how bp2d's dynamic run approaches it\n")
+    w("### The static reference, and how the dynamic run approaches it\n")
     w("`build/elastic_reference CASE.json DISPLACEMENT_M OUT.csv [--set k=v ...]` builds bp2d's specimen and solves "
       "K u = f for the intact lattice with the platens as bp2d's contact law is in the elastic regime: each particle "
       "touching a platen at rest is tied to it by a normal spring kn (the top platen's displacement δ enters as the "
       "load kn·δ on its particles) and, with platen friction, a sticking tangential spring kt at the contact point, "
-      "whose slip u·t − rθ couples x and θ. Cube at 0.05 mm: reaction %.0f N, %.2f MPa, initial modulus %.2f GPa "
-      "(bp2d's summary of the shipped run: %.2f GPa, a fit over 10-50 %% of the peak); tangential force at most "
-      "%.2f of μ·Fn (sticking holds), no platen contact in tension; lowest natural frequency %.0f rad/s (period "
-      "%.0f µs; 0.05 mm at 0.05 m/s takes 1000 µs).\n" %
+      "whose slip u·t − rθ couples x and θ. With frictionless platens one particle's x is pinned and the rigid x "
+      "motion then removed so that the centre of mass stays put, as it does in the dynamic run. For the cube at "
+      "0.05 mm: reaction %.0f N, %.2f MPa, initial modulus %.2f GPa (summary.json of the shipped run: %.2f GPa, "
+      "a fit over 10-50 %% of the peak); tangential platen forces at most %.2f of μ·Fn (sticking holds) and no "
+      "platen contact in tension, so the linear model is bp2d's; lowest natural frequency %.0f rad/s (period %.0f "
+      "µs, while 0.05 mm at 0.05 m/s takes 1000 µs).\n" %
       (ref0["reaction_N"], ref0["stress_Pa"] / 1e6, ref0["modulus_Pa"] / 1e9, fa0["modulus_run"] / 1e9,
        ref0["max_ft_over_mu_fn"], ref0["fundamental_rad_s"], 2 * math.pi / ref0["fundamental_rad_s"] * 1e6))
-    w("Verification: the same elastic run at the shipped 0.05 m/s and 25 times slower:\n")
-    w("| platens | velocity | field error (ux, uy) | ux alone | θ | reaction error | spring part | steps | wall s |")
-    w("|---|---|---|---|---|---|---|---|---|")
+    w("Check: the elastic run at the shipped 0.05 m/s and 25 times slower, with and without platen friction.\n")
+    w("| platens | velocity | field error (ux, uy) | ux alone | θ | reaction error | its springs alone | steps |")
+    w("|---|---|---|---|---|---|---|---|")
     for label, v, e in verif:
-        w("| %s | %g m/s | %s | %s | %s | %s | %s | %d | %.2f |" %
+        w("| %s | %g m/s | %s | %s | %s | %s | %s | %d |" %
           (label, v, sci(e["field"]), sci(e["ux_err"]), sci(e["theta_err"]), pct(e["modulus"], 3),
-           pct(e["spring"], 3), e["steps"], e["wall"]))
+           pct(e["spring"], 3), e["steps"]))
     w("")
-    w("`spring part`: the top platen's springs alone, Σ kn (δ + uy) over its particles, against the static "
-      "reaction; the rest of the reaction is the platen contact's dashpot (`contact.damping_ratio` 1 of critical, "
-      "c = 2√(kn m) = %.0f N·s/m per particle), which pushes in proportion to the rate the contact is squeezed.\n" %
-      (2 * math.sqrt(2.6e8 * 7845 * math.pi * 0.0025 ** 2 * 0.05)))
+    slow = [e for _, v, e in verif if v < 0.05]
+    fast = [e for _, v, e in verif if v == 0.05]
+    c = 2 * math.sqrt(2.6e8 * 7845 * math.pi * 0.0025 ** 2 * 0.05)
+    w("At 1/25 of the speed every error falls by a factor %.0f to %.0f: the dynamic run converges on the static "
+      "answer, which checks both. What is left at the shipped speed is a rate effect, in two parts of opposite "
+      "sign. The platens' springs alone (`its springs alone`: Σ kn (δ + uy) over the top particles) carry %s of "
+      "the static reaction: the specimen lags behind the platen. The platen contacts' dashpots "
+      "(`contact.damping_ratio` 1 of critical, c = 2√(kn m) = %.0f N·s/m per particle) add a force in proportion "
+      "to the rate the contacts are squeezed, %s of the reaction, so the measured reaction is %s too high. Both "
+      "scale with the loading velocity and neither with the time step.\n" %
+      (min(f["field"] / s["field"] for f, s in zip(fast, slow)), max(f["field"] / s["field"] for f, s in zip(fast, slow)),
+       "%.2f %%" % (100 * (1 + fast[0]["spring"])),
+       c, pct(fast[0]["modulus"] - fast[0]["spring"], 2), pct(fast[0]["modulus"], 2)))
 
     w("## Results\n")
-    w("![error against wall time](%s)\n" % png)
+    w("![error against wall time](%s)\n" % files["png"])
     w("| knob | setting | wall s | steps | field error | modulus error | peak error | peak disp. error | "
-      "cracks at peak | peak MPa | mm at peak | load at 1.2 mm | largest load |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+      "cracks at peak | peak MPa | mm at peak | load at 1.2 mm | jammed | particles ejected |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         fa = r["fa"]
         mark = " **(shipped)**" if r["default"] else ""
         refmark = " (ref.)" if r["is_ref"] else ""
-        w("| %s | %s%s%s | %.3f | %d | %s | %s | %s | %s | %d | %.1f | %.3f | %.0f %% | %s |" %
+        w("| %s | %s%s%s | %.3f | %d | %s | %s | %s | %s | %.0f | %.1f | %.3f | %.0f %% | %d of %d | %.1f |" %
           (r["knob"], r["setting"], mark, refmark, r["wall_s"], r["steps"], sci(r["field_error"]),
-           pct(r["modulus_error"]), pct(r["peak_error"], 1), pct(r["peak_disp_error"], 1), r["cracks_at_peak"],
-           fa["peak_stress"] / 1e6, fa["peak_disp"] * 1e3, 100 * fa["final_load"] / fa["peak"],
-           ("%.0f %% at %.2f mm" % (100 * fa["max_load"] / fa["peak"], fa["final_disp"] * 1e3)
-            if fa["rehardens"] else "the peak")))
+           pct(r["modulus_error"], 2), pct(r["peak_error"]), pct(r["peak_disp_error"]), r["cracks_at_peak"],
+           fa["peak_stress"] / 1e6, fa["peak_disp"] * 1e3, 100 * fa["final_ratio"], fa["jammed"], len(fa["runs"]),
+           fa["ejected"]))
+    w("| converged run | %s | %.3f | %d | | | | | %.0f | %.1f | %.3f | %.0f %% | %d of %d | %.1f |" %
+      (conv_label, conv["wall"], conv["steps"], conv["cracks_at_peak"], conv["peak_stress"] / 1e6,
+       conv["peak_disp"] * 1e3, 100 * conv["final_ratio"], conv["jammed"], len(conv["runs"]), conv["ejected"]))
     w("")
-    w("`load at 1.2 mm`, `largest load`: relative to the failure peak. The failure peak is the largest load "
-      "before the load first falls %d %% below its running maximum with beams broken; where the crushed "
-      "specimen jams between the platens the load rises again later, past it (`largest load`), so "
-      "summary.json's `peak_load_N` (the largest load of the run) is not used.\n" % round(100 * DROP))
-    if context:
-        dpk = dflt["fa"]
-        w("How much of a peak difference is noise: the shipped run changed in ways that should not matter "
-          "numerically (a 0.1 %% shorter step) or physically (another draw of the 5 %% strength scatter):\n")
-        w("| run | peak MPa | against the shipped run | mm at peak | against the shipped run | cracks at peak |")
-        w("|---|---|---|---|---|---|")
-        for label, fa in context:
-            w("| %s | %.1f | %s | %.3f | %s | %d |" % (label, fa["peak_stress"] / 1e6, pct(rel(fa["peak"], dpk["peak"]), 1),
-                                                      fa["peak_disp"] * 1e3, pct(rel(fa["peak_disp"], dpk["peak_disp"]), 1),
-                                                      fa["cracks_at_peak"]))
+    w("Peak MPa, mm at peak, cracks at peak: mean over the %d seeds. `load at 1.2 mm`: the load at the end over "
+      "the failure peak, mean over the seeds; `jammed`: seeds whose load at 1.2 mm is above their failure peak "
+      "(the crushed specimen locked between the platens); `particles ejected`: particles whose centre ended "
+      "more than a radius outside the specimen's sides, mean over the seeds.\n" % seeds)
+    bad = [r for r in rows if not r["fa"]["ok"]]
+    for r in bad:
+        w("- %s %s: %s." % (r["knob"], r["setting"], "; ".join(
+            "seed %d %s%s" % (k + 1, x["status"], "" if x["found"] else ", no failure peak")
+            for k, x in enumerate(r["fa"]["runs"]))))
+    if bad:
         w("")
-    failed = [r for r in rows if r["fa"]["status"] != "completed"]
-    for r in failed:
-        w("- %s %s: the failure run ended `%s`." % (r["knob"], r["setting"], r["fa"]["status"]))
-    if failed:
+    w("![load-displacement curves](%s)\n" % files["cpng"])
+    if noise:
+        w("Seed noise: over the %d seeds the shipped setting's peak varies by %.1f %% (standard deviation), the "
+          "displacement at the peak by %.1f %%. A difference between two %d-seed means smaller than %.1f %% (peak) "
+          "or %.1f %% (displacement) is not resolved (dotted lines in (c), (d)).\n" %
+          (seeds, 100 * np.std([x["peak"] for x in fa0["runs"]], ddof=1) / fa0["peak"],
+           100 * np.std([x["peak_disp"] for x in fa0["runs"]], ddof=1) / fa0["peak_disp"], seeds,
+           100 * noise["peak_error"], 100 * noise["peak_disp_error"]))
+
+    if sweep:
+        w("## The time step and the crushed specimen\n")
+        w("The shipped cube, seed 1, at steps around the shipped one, and a granular pack (every beam broken in the "
+          "first step, loaded to 0.4 mm) at 1 µs with one ingredient taken out:\n")
+        w("| Δt | of critical | failure peak MPa | at mm | load at 1.2 mm | largest kinetic energy | particles ejected |")
+        w("|---|---|---|---|---|---|---|")
+        for dt, fa in sweep:
+            w("| %.2f µs | %.2f | %.1f | %.3f | %.0f %% of the peak | %.3g J | %d |" %
+              (dt * 1e6, dt / fa["dt_crit"], fa["peak_stress"] / 1e6, fa["peak_disp"] * 1e3,
+               100 * fa["final_load"] / fa["peak"], fa["ke_max"], fa["ejected"]))
         w("")
+        w("| granular pack | load at 0.4 mm | largest kinetic energy | status |")
+        w("|---|---|---|---|")
+        for label, s, final, ke in granular:
+            w("| %s | %.1f kN | %.3g J | %s |" % (label, final * 1e-3, ke, s["status"]))
+        w("")
+        w("SWEEP_DISCUSSION\n")
 
     w("## The shipped defaults\n")
     w("| quantity | value |")
     w("|---|---|")
-    w("| wall time of the run to 1.2 mm (%d steps) | %.3f s |" % (dflt["steps"], dflt["wall_s"]))
+    w("| wall time of the run to 1.2 mm (%d steps, %d particles) | %.3f s |" % (dflt["steps"], fa0["particles"],
+                                                                             dflt["wall_s"]))
     w("| elastic field error at 0.05 mm | %s |" % sci(dflt["field_error"]))
-    w("| elastic modulus (reaction) error at 0.05 mm | %s |" % pct(dflt["modulus_error"]))
-    w("| peak %.2f MPa at %.3f mm, %d beams broken before it | |" %
-      (dflt["fa"]["peak_stress"] / 1e6, dflt["fa"]["peak_disp"] * 1e3, dflt["cracks_at_peak"]))
+    w("| elastic reaction (initial modulus) error at 0.05 mm | %s |" % pct(dflt["modulus_error"], 2))
+    s1 = fa0["runs"][0]
+    w("| failure peak, seed 1 (the shipped case) | %.2f MPa at %.3f mm, %d beams broken before it |" %
+      (s1["peak_stress"] / 1e6, s1["peak_disp"] * 1e3, s1["cracks_at_peak"]))
+    w("| failure peak, mean over %d seeds | %.2f MPa at %.3f mm |" % (seeds, dflt["fa"]["peak_stress"] / 1e6,
+                                                                      dflt["fa"]["peak_disp"] * 1e3))
     for knob in KNOBS:
         ref = refs[knob]
-        w("| peak / displacement at peak against %s %s | %s / %s |" %
-          (ref["knob"], ref["setting"], pct(rel(dflt["fa"]["peak"], ref["fa"]["peak"]), 1),
-           pct(rel(dflt["fa"]["peak_disp"], ref["fa"]["peak_disp"]), 1)))
+        w("| peak / its displacement against %s (%s) | %s / %s |" %
+          (knob if knob != "damping" else "the converged run", ref["label"], pct(rel(dflt["fa"]["peak"], ref["fa"]["peak"])),
+           pct(rel(dflt["fa"]["peak_disp"], ref["fa"]["peak_disp"]))))
+    w("| load at 1.2 mm, shipped / converged run | %.0f %% / %.0f %% of the peak |" %
+      (100 * dflt["fa"]["final_ratio"], 100 * conv["final_ratio"]))
     w("")
-    w("On the front or not, per panel (a point is on the front when no other point of any knob is both faster "
+    w("On the front or not, per panel (a point is on the front when no other point, of any knob, is both faster "
       "and more accurate):\n")
     for col, title in measures:
         dom = dominated_by(rows, dflt, col)
-        if dflt[col] == 0 or not math.isfinite(dflt[col]):
-            w("- %s: the shipped run is the reference here." % title.split(":")[0])
+        name = title.split(":")[0] + ":" + title.split(":")[1]
+        if not math.isfinite(dflt[col]):
+            w("- %s: n/a." % name)
         elif not dom:
-            w("- %s: **on the front** (%s)." % (title, sci(abs(dflt[col]))))
+            w("- %s: **on the front** (%s in %.3f s)." % (name, sci(dflt[col]), dflt["wall_s"]))
         else:
             best = min(dom, key=lambda r: abs(r[col]))
-            w("- %s: off the front (%s); %d setting(s) are faster and more accurate, best %s %s (%s in %.3f s)." %
-              (title, sci(abs(dflt[col])), len(dom), best["knob"], best["setting"], sci(abs(best[col])),
-               best["wall_s"]))
+            w("- %s: off the front (%s); %d setting(s) faster and more accurate, the most accurate %s %s (%s in "
+              "%.3f s)." % (name, sci(dflt[col]), len(dom), best["knob"], best["setting"], sci(best[col]),
+                            best["wall_s"]))
     w("")
-    w("DISCUSSION")
-    w("")
+    w("DISCUSSION\n")
 
     w("## What is not a knob in bp2d\n")
     w("- **Box2D iterations.** bp2d steps Box2D's world with `dt = 0` and zero velocity and position iterations "
       "(`engine/contact_b2.cpp`, README \"Box2D coupling\"): Box2D only finds the touching pairs; its solver and "
-      "integrator never run, and every force is computed by bp2d. There is no iteration count whose accuracy "
-      "could be traded for time. The one Box2D setting that touches the result is `contact.skin` (detection "
-      "margin), and in the elastic regime no particle pair touches at all (intact neighbours are filtered).")
-    w("- **Float-only state.** bp2d's state is double throughout and there is no float build to compare: Box2D's "
-      "float positions are only read for pair detection (README \"Box2D coupling\" gives the float errors that "
-      "led to this, measured with `build/box2d_precision`).")
+      "integrator never run and every force is computed by bp2d. There is no iteration count to trade for time. "
+      "The one Box2D-side setting is `contact.skin` (detection margin), which only decides which pairs are looked "
+      "at; in the elastic runs no particle pair is in contact at all (bonded neighbours are filtered out).")
+    w("- **Float-only state.** bp2d's state and forces are double throughout; there is no float build to compare. "
+      "Box2D's float positions are read only for pair detection (README \"Box2D coupling\" gives the float errors "
+      "that decided this, measured with `build/box2d_precision`).")
     w("")
     text = "\n".join(lines) + "\n"
-    text = text.replace("DISCUSSION\n", discussion(rows, refs, verif, dflt))
+    text = text.replace("DISCUSSION\n", discussion(rows, refs, conv, dflt, fa0, noise, by))
+    text = text.replace("SWEEP_DISCUSSION\n", sweep_discussion(sweep, granular))
     open(path, "w").write(text)
 
 
-def discussion(rows, refs, verif, dflt):
+def sweep_discussion(sweep, granular):
+    return ""
+
+
+def discussion(rows, refs, conv, dflt, fa0, noise, by):
     return ""
 
 

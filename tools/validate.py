@@ -289,10 +289,11 @@ def main():
       "(260 kN/mm per particle), in series at both ends, so the measured initial modulus is %.1f GPa "
       "and the peak comes at %.3f mm. Fig. 3 runs to 1.15 mm with the peak \"at the same level and "
       "position\" as the experiment; the figure's data are not in the text, so the position cannot be "
-      "checked here. A peak several times later than 0.14 mm needs a compliance several times that of "
+      "checked here. A peak several times later than %.2f mm needs a compliance several times that of "
       "the lattice: the testing machine's, which the LVDTs on the platen include and the paper's model "
       "would have to include to match. Table 1 gives no such stiffness.\n" %
-      (30e6 / 22.4e9 * h * 1e3, h * 1e3, s["young_modulus_Pa"] / 1e9, s["displacement_at_peak_m"] * 1e3))
+      (30e6 / 22.4e9 * h * 1e3, h * 1e3, s["young_modulus_Pa"] / 1e9, s["displacement_at_peak_m"] * 1e3,
+       s["displacement_at_peak_m"] * 1e3))
 
     w("## Failure mode, measured\n")
     w("Bands: for each inclined family (rising to the right, 15-75°; falling, 105-165°) the straight "
@@ -331,14 +332,21 @@ def main():
     w("")
 
     w("## Snapback\n")
-    w("| case | largest load drop within 1 % of the peak displacement, after the peak |")
-    w("|---|---|")
+    w("Under displacement control a snapback shows as a drop steeper than the specimen's own elastic "
+      "slope: the equilibrium path turns back (it would need the platen to retreat) and the run falls to "
+      "the lower branch. Measure: the largest load drop after the peak within 1 % of the peak "
+      "displacement, as a multiple of what the initial stiffness E0·A/H gives over that 1 %; above 1 is "
+      "a snapback.\n")
+    w("| case | largest drop within 1 % of the peak displacement | × initial stiffness | snapback |")
+    w("|---|---|---|---|")
     for name, r in runs.items():
-        w("| %s | %.0f %% of the peak |" % (name, 100 * snapback(r)))
+        drop = snapback(r)
+        s_ = r.summary
+        k0 = s_["young_modulus_Pa"] * r.model["nominal_width"] * r.model["thickness"] / r.model["nominal_height"]
+        ratio = drop * s_["peak_load_N"] / (k0 * 0.01 * s_["displacement_at_peak_m"])
+        w("| %s | %.0f %% of the peak | %.1f | %s |" % (name, 100 * drop, ratio, "yes" if ratio > 1 else "no"))
     w("")
-    w("Under displacement control a snapback shows as a near-vertical drop: the equilibrium path "
-      "turns back and the displacement-controlled run jumps down to the lower branch. The paper's "
-      "simulated curve shows it; bp2d's drops are the same phenomenon seen through displacement control.\n")
+    w("The paper's simulated cube curve snaps back.\n")
 
     w("## Fractal dimension of the crack pattern\n")
     Dpk = s["fractal_dimension_at_peak"]

@@ -49,7 +49,9 @@ struct LoadingSpec {
   double velocity = 0.05;            // top platen speed, downward [m/s]
   double ramp_time = 0;              // time to ramp the platen speed up to `velocity` [s]
   double max_displacement = 1.2e-3;  // stop when the platen has travelled this far [m]
-  double platen_friction = 1.0;      // platen-particle Coulomb coefficient [-]
+  // 0.2, a lubricated steel platen: from 0.3 up, a fully broken (still perfectly packed) specimen
+  // jams between the platens at small steps (README "Known limit")
+  double platen_friction = 0.2;      // platen-particle Coulomb coefficient [-]
   bool lateral_restraint = false;    // frictionless side walls at the specimen's faces (Fig. 8)
   double restraint_friction = 0.0;   // side wall Coulomb coefficient [-]
   double restraint_stiffness = 1.0;  // side wall contact stiffness, fraction of contact.normal_stiffness [-]

@@ -21,7 +21,7 @@ namespace bp2d {
 
 struct ContactSetup {
   ContactLaw particle;          // particle-particle law
-  double platen_mu = 1.0;       // platen Coulomb coefficient [-]
+  double platen_mu = 0.2;       // platen Coulomb coefficient [-]
   double restraint_mu = 0.0;    // side wall Coulomb coefficient [-]
   double restraint_stiffness = 1.0;  // side wall stiffness, fraction of the particle law's [-]
   double skin = 0.05;           // detection margin, fraction of the radius [-]

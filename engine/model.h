@@ -22,10 +22,10 @@ struct Material {
   double G = 13e9;                        // shear modulus [Pa]
   double tensile_strength = 31e6;         // Eq. 7 threshold, tension fibre [Pa]
   double compressive_strength = 250e6;    // Eq. 7 threshold, compression fibre [Pa]
-  // eta = 1.8, xi = 1.4: found by inverse analysis so that the Table 1 cube peaks at the paper's
-  // 30 MPa with the paper's D = 1.4 just before (README "Calibration")
-  double eta = 1.8;                       // Eq. 7 scaling of the axial stress [-]
-  double xi = 1.4;                        // Eq. 7 scaling of the bending stress [-]
+  // eta = 1.7, xi = 1.32: found by inverse analysis so that the Table 1 cube peaks at the paper's
+  // 30 MPa (README "Calibration")
+  double eta = 1.7;                       // Eq. 7 scaling of the axial stress [-]
+  double xi = 1.32;                       // Eq. 7 scaling of the bending stress [-]
   double strength_scatter = 0.0;          // relative half-width of a uniform strength scatter [-]
 };
 

@@ -33,6 +33,9 @@ row "\`xi = 0\` (no bending term)" --set materials.matrix.xi=0
 row "\`eta = 0\` (no axial term)" --set materials.matrix.eta=0
 row "\`solver.lock_rotation = true\`" --set solver.lock_rotation=true
 row "\`loading.platen_friction = 0\`" --set loading.platen_friction=0
+row "\`loading.platen_friction = 1.0\`" --set loading.platen_friction=1.0
+row "\`loading.platen_friction = 1.0\`, \`solver.dt = 0.5e-6\`" --set loading.platen_friction=1.0 --set solver.dt=0.5e-6
+row "\`solver.dt = 0.5e-6\`" --set solver.dt=0.5e-6
 row "\`contact.friction_angle_deg = 0\`" --set contact.friction_angle_deg=0
 row "\`failure.criterion = axial_sign\`" --set failure.criterion=axial_sign
 row "\`strength_scatter = 0\` (homogeneous)" --set materials.matrix.strength_scatter=0

@@ -208,13 +208,14 @@ class Study:
             d = os.path.join(self.out, tag, "failure" if k == 1 else "failure_seed%d" % k)
             runs.append(self.one_failure(d, sets + ([] if k == 1 else ["seed=%d" % k]),
                                          (repeats or self.repeats) if k == 1 else 1))
-        ok = all(r["status"] == "completed" and r["found"] for r in runs)
+        ok = all(r["status"] == "completed" for r in runs)
+        found = [r for r in runs if r["found"] and r["status"] == "completed"]
         first = runs[0]
         agg = dict(first)
-        agg.update(runs=runs, ok=ok,
-                   peak=mean([r["peak"] for r in runs]) if ok else float("nan"),
-                   peak_disp=mean([r["peak_disp"] for r in runs]) if ok else float("nan"),
-                   cracks_at_peak=mean([r["cracks_at_peak"] for r in runs]),
+        agg.update(runs=runs, ok=ok and bool(found), n_found=len(found),
+                   peak=mean([r["peak"] for r in found]),
+                   peak_disp=mean([r["peak_disp"] for r in found]),
+                   cracks_at_peak=mean([r["cracks_at_peak"] for r in found]),
                    final_ratio=mean([r["final_load"] / r["peak"] for r in runs]),
                    jammed=sum(1 for r in runs if r["final_load"] > r["peak"]),
                    ejected=mean([r["ejected"] for r in runs]))
@@ -251,7 +252,7 @@ def dominated_by(rows, row, col):
 def error_figure(rows, path, measures, noise):
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.4))
     for ax, (col, title) in zip(axes.flat, measures):
-        allpts = []
+        allpts, labels = [], []
         for knob in KNOBS:
             rs = [r for r in rows if r["knob"] == knob and math.isfinite(r[col]) and r[col] != 0]
             if not rs:
@@ -264,8 +265,9 @@ def error_figure(rows, path, measures, noise):
             else:
                 ax.loglog(t, e, "o-", ms=4, lw=1, color=c, label=knob)
             for r, ti, ei in zip(rs, t, e):
-                ax.annotate(r["label"], (ti, ei), fontsize=6, color=c, xytext=(3, 2), textcoords="offset points")
                 allpts.append((ti, ei))
+                if not r["default"]:  # the star marks the shipped setting of every knob
+                    labels.append((r["label"], ti, ei, c))
         fr = front(allpts)
         if fr:
             ft, fe = zip(*fr)
@@ -278,15 +280,24 @@ def error_figure(rows, path, measures, noise):
             ax.axhline(noise[col], color="0.3", ls=":", lw=1)
             ax.text(ax.get_xlim()[0] * 1.05, noise[col] * 1.08, "seed noise of a difference of two means", fontsize=6,
                     color="0.3")
+        placed = []
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        for text, ti, ei, c in labels:  # skip a label that would sit on one already placed
+            fx = math.log(ti / x0) / math.log(x1 / x0)
+            fy = math.log(ei / y0) / math.log(y1 / y0)
+            if any(abs(fx - px) < 0.11 and abs(fy - py) < 0.035 for px, py in placed):
+                continue
+            placed.append((fx, fy))
+            ax.annotate(text, (ti, ei), fontsize=6, color=c, xytext=(3, 2), textcoords="offset points")
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("wall time of the shipped run to 1.2 mm, seed 1 [s]", fontsize=8)
         ax.set_ylabel("|relative error|", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, which="both", lw=0.3, color="0.85")
     axes.flat[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case. "
-                 "(a), (b) against the exact static answer; (c), (d) against the knob's reference, which is not drawn",
-                 fontsize=9)
+    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case (star)\n"
+                 "(a), (b) against the exact static answer; (c), (d) against the knob's reference run, not drawn; "
+                 "grey dashes: the front", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -296,11 +307,11 @@ def curve_figure(rows, path):
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.6), sharex=True)
     for ax, knob in zip(axes.flat, KNOBS):
         rs = [r for r in rows if r["knob"] == knob]
-        cmap = plt.get_cmap("viridis")
-        for k, r in enumerate(rs):
+        palette = iter(plt.get_cmap("tab10").colors)
+        for r in rs:
             d, load = r["fa"]["runs"][0]["curve"]
-            ax.plot(d * 1e3, load * 1e-3, lw=1.6 if r["default"] else 0.9, color="k" if r["default"] else
-                    cmap(k / max(1, len(rs) - 1)), label=r["label"] + (" (shipped)" if r["default"] else ""))
+            ax.plot(d * 1e3, load * 1e-3, lw=1.8 if r["default"] else 0.9, color="k" if r["default"] else
+                    next(palette), label=r["label"] + (" (shipped)" if r["default"] else ""), zorder=3 if r["default"] else 2)
         ax.set_title(knob, fontsize=9)
         ax.set_ylabel("load [kN]", fontsize=8)
         ax.tick_params(labelsize=7)
@@ -517,30 +528,35 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     w("| knob | setting | wall s | steps | field error | modulus error | peak error | peak disp. error | "
       "cracks at peak | peak MPa | mm at peak | load at 1.2 mm | jammed | particles ejected |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    def peak_cell(fa):
+        n = len(fa["runs"])
+        return "%.1f%s" % (fa["peak_stress"] / 1e6, "" if fa["n_found"] == n else " (%d of %d)" % (fa["n_found"], n))
+
     for r in rows:
         fa = r["fa"]
         mark = " **(shipped)**" if r["default"] else ""
         refmark = " (ref.)" if r["is_ref"] else ""
-        w("| %s | %s%s%s | %.3f | %d | %s | %s | %s | %s | %.0f | %.1f | %.3f | %.0f %% | %d of %d | %.1f |" %
+        w("| %s | %s%s%s | %.3f | %d | %s | %s | %s | %s | %.0f | %s | %.3f | %.0f %% | %d of %d | %.1f |" %
           (r["knob"], r["setting"], mark, refmark, r["wall_s"], r["steps"], sci(r["field_error"]),
            pct(r["modulus_error"], 2), pct(r["peak_error"]), pct(r["peak_disp_error"]), r["cracks_at_peak"],
-           fa["peak_stress"] / 1e6, fa["peak_disp"] * 1e3, 100 * fa["final_ratio"], fa["jammed"], len(fa["runs"]),
+           peak_cell(fa), fa["peak_disp"] * 1e3, 100 * fa["final_ratio"], fa["jammed"], len(fa["runs"]),
            fa["ejected"]))
-    w("| converged run | %s | %.3f | %d | | | | | %.0f | %.1f | %.3f | %.0f %% | %d of %d | %.1f |" %
-      (conv_label, conv["wall"], conv["steps"], conv["cracks_at_peak"], conv["peak_stress"] / 1e6,
+    w("| converged run | %s | %.3f | %d | | | | | %.0f | %s | %.3f | %.0f %% | %d of %d | %.1f |" %
+      (conv_label, conv["wall"], conv["steps"], conv["cracks_at_peak"], peak_cell(conv),
        conv["peak_disp"] * 1e3, 100 * conv["final_ratio"], conv["jammed"], len(conv["runs"]), conv["ejected"]))
     w("")
     w("Peak MPa, mm at peak, cracks at peak: mean over the %d seeds. `load at 1.2 mm`: the load at the end over "
       "the failure peak, mean over the seeds; `jammed`: seeds whose load at 1.2 mm is above their failure peak "
       "(the crushed specimen locked between the platens); `particles ejected`: particles whose centre ended "
       "more than a radius outside the specimen's sides, mean over the seeds.\n" % seeds)
-    bad = [r for r in rows if not r["fa"]["ok"]]
-    for r in bad:
-        w("- %s %s: %s." % (r["knob"], r["setting"], "; ".join(
-            "seed %d %s%s" % (k + 1, x["status"], "" if x["found"] else ", no failure peak")
-            for k, x in enumerate(r["fa"]["runs"]))))
+    bad = [(r["knob"] + " " + r["setting"], r["fa"]) for r in rows] + [("converged run", conv)]
+    bad = [(name, fa) for name, fa in bad if fa["n_found"] < len(fa["runs"]) or not fa["ok"]]
+    for name, fa in bad:
+        w("- %s: %s." % (name, "; ".join(
+            "seed %d %s%s" % (k + 1, x["status"], "" if x["found"] else ", no load drop of %d %%: no failure peak"
+                              % round(100 * DROP)) for k, x in enumerate(fa["runs"]))))
     if bad:
-        w("")
+        w("  Means are over the seeds that have a failure peak.\n")
     w("![load-displacement curves](%s)\n" % files["cpng"])
     if noise:
         w("Seed noise: over the %d seeds the shipped setting's peak varies by %.1f %% (standard deviation), the "
@@ -557,16 +573,17 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
         w("| Δt | of critical | failure peak MPa | at mm | load at 1.2 mm | largest kinetic energy | particles ejected |")
         w("|---|---|---|---|---|---|---|")
         for dt, fa in sweep:
-            w("| %.2f µs | %.2f | %.1f | %.3f | %.0f %% of the peak | %.3g J | %d |" %
-              (dt * 1e6, dt / fa["dt_crit"], fa["peak_stress"] / 1e6, fa["peak_disp"] * 1e3,
-               100 * fa["final_load"] / fa["peak"], fa["ke_max"], fa["ejected"]))
+            w("| %.2f µs | %.2f | %s | %.3f | %.0f %% of the peak | %.3g J | %d |" %
+              (dt * 1e6, dt / fa["dt_crit"], "%.1f" % (fa["peak_stress"] / 1e6) if fa["found"] else "none",
+               fa["peak_disp"] * 1e3, 100 * fa["final_load"] / fa["peak"], fa["ke_max"], fa["ejected"]))
         w("")
         w("| granular pack | load at 0.4 mm | largest kinetic energy | status |")
         w("|---|---|---|---|")
         for label, s, final, ke in granular:
             w("| %s | %.1f kN | %.3g J | %s |" % (label, final * 1e-3, ke, s["status"]))
         w("")
-        w("SWEEP_DISCUSSION\n")
+        w("@@SWEEP@@")
+        w("")
 
     w("## The shipped defaults\n")
     w("| quantity | value |")
@@ -603,7 +620,8 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
               "%.3f s)." % (name, sci(dflt[col]), len(dom), best["knob"], best["setting"], sci(best[col]),
                             best["wall_s"]))
     w("")
-    w("DISCUSSION\n")
+    w("@@DISCUSSION@@")
+    w("")
 
     w("## What is not a knob in bp2d\n")
     w("- **Box2D iterations.** bp2d steps Box2D's world with `dt = 0` and zero velocity and position iterations "
@@ -616,17 +634,163 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
       "that decided this, measured with `build/box2d_precision`).")
     w("")
     text = "\n".join(lines) + "\n"
-    text = text.replace("DISCUSSION\n", discussion(rows, refs, conv, dflt, fa0, noise, by))
-    text = text.replace("SWEEP_DISCUSSION\n", sweep_discussion(sweep, granular))
+    text = text.replace("@@DISCUSSION@@", discussion(rows, refs, conv, dflt, fa0, noise, by))
+    text = text.replace("@@SWEEP@@", sweep_discussion(sweep, granular, dflt, conv))
     open(path, "w").write(text)
 
 
-def sweep_discussion(sweep, granular):
-    return ""
+def sweep_discussion(sweep, granular, dflt, conv):
+    jam = [(dt, fa) for dt, fa in sweep if fa["final_load"] > fa["peak"]]
+    gone = [(dt, fa) for dt, fa in sweep if fa["final_load"] <= fa["peak"]]
+    out = []
+    if jam and gone and max(dt for dt, _ in jam) < min(dt for dt, _ in gone):
+        dj, dg = max(dt for dt, _ in jam), min(dt for dt, _ in gone)
+        out.append(
+            "Up to %.2f µs (%.2f of the critical step) the crushed cube jams between the platens: the load at 1.2 mm "
+            "is %s of the failure peak, the largest kinetic energy %.3g J or less and %s. From %.2f µs (%.2f) up it "
+            "is blown apart: kinetic energy up to %.3g J, %d to %d particles thrown off the sides, the load falls "
+            "to nothing. The shipped 1 µs is in that band." %
+            (dj * 1e6, dj / jam[0][1]["dt_crit"],
+             " to ".join("%.0f %%" % (100 * v) for v in sorted({min(fa["final_load"] / fa["peak"] for _, fa in jam),
+                                                                   max(fa["final_load"] / fa["peak"] for _, fa in jam)})),
+             max(fa["ke_max"] for _, fa in jam),
+             "no particle leaves" if all(fa["ejected"] == 0 for _, fa in jam) else
+             "at most %d particles leave" % max(fa["ejected"] for _, fa in jam),
+             dg * 1e6, dg / gone[0][1]["dt_crit"], max(fa["ke_max"] for _, fa in gone),
+             min(fa["ejected"] for _, fa in gone), max(fa["ejected"] for _, fa in gone)))
+    else:
+        out.append("This run shows no single step below which the crushed cube jams and above which it is blown "
+                   "apart (table).")
+    g = {label: (s, final, ke) for label, s, final, ke in granular}
+    base = g.get("Δt 0.8 µs")
+    shipped = g.get("Δt 1 µs (shipped)")
+    if base and shipped:
+        held = [label for label, (s, final, ke) in g.items() if final > 0.5 * base[1] and "1 µs" in label]
+        lost = shipped[1] < 0.5 * base[1]
+        if lost:
+            out.append(
+                "The granular pack isolates it: at 1 µs with the shipped local damping it is blown apart (kinetic "
+                "energy %.3g J, %.1f kN left at 0.4 mm) while at 0.8 µs it carries %.1f kN with %.2g J; %s carry the "
+                "load as well. Kinetic energy that appears only when damping is switched on is made by the "
+                "integration, not by the model. A likely mechanism: local damping takes sign(v) from the half-step "
+                "velocity, and in a mode close to the stability limit the velocity changes sign every step, so in "
+                "that mode the damping force pushes along the motion; with the contact dashpot at 1 of critical the "
+                "contact modes are that close (the critical step is %.3g µs with damping ratio 1, %.3g µs with 0.5). "
+                "bp2d's blow-up check does not stop these runs: the kinetic energy stays below the work the platens "
+                "put in." %
+                (shipped[2], shipped[1] * 1e-3, base[1] * 1e-3, base[2],
+                 ", ".join("1 µs " + lab.split("1 µs, ")[1] for lab in held if "1 µs, " in lab) or "no variant at 1 µs",
+                 shipped[0]["dt_critical_s"] * 1e6,
+                 g.get("Δt 1 µs, contact damping ratio 0.5", shipped)[0]["dt_critical_s"] * 1e6))
+    out.append(
+        "So the shipped cube's softening (load at 1.2 mm %.0f %% of the peak, mean over the seeds) is not a "
+        "converged answer of the model: the converged run (%s) jams in %d of %d seeds and ends at %.0f %% of its "
+        "failure peak." % (100 * dflt["fa"]["final_ratio"], "smaller step, slower loading", conv["jammed"],
+                          len(conv["runs"]), 100 * conv["final_ratio"]))
+    return "\n\n".join(out) + "\n"
 
 
 def discussion(rows, refs, conv, dflt, fa0, noise, by):
-    return ""
+    out = []
+    ts = [r for r in rows if r["knob"] == "time step"]
+    vel = sorted([r for r in rows if r["knob"] == "loading velocity"], key=lambda r: r["value"])
+    damp = [r for r in rows if r["knob"] == "damping"]
+    res = sorted([r for r in rows if r["knob"] == "resolution"], key=lambda r: r["value"])
+    loc = [r for r in damp if r["setting"].startswith("local") or r["setting"] == "none"]
+    visc = [r for r in damp if r["setting"].startswith("viscous")]
+    f_ts = [r["field_error"] for r in ts]
+    m_ts = [r["modulus_error"] for r in ts]
+    w1dt = fa0["dt"] * dflt["el"]["ref"]["fundamental_rad_s"]
+    out.append("## Reading the plot\n")
+    txt = ("**Elastic, (a) and (b).** The time step does not move the elastic error: from %s to %s of the critical "
+           "step the field error stays between %.2e and %.2e and the reaction error between %s and %s. What is left "
+           "is the rate effect described above, not a discretisation error: the deformation is carried by the low "
+           "modes, for which the central-difference error is of order (ω Δt)², and ω₁Δt = %.3f at the shipped step. "
+           "So the largest stable step is the cheapest equally accurate one." %
+           (ts[0]["setting"], ts[-1]["setting"].split(" ")[0], min(f_ts), max(f_ts), pct(min(m_ts), 2),
+            pct(max(m_ts), 2), w1dt))
+    if len(vel) >= 3:
+        lv = np.log([r["value"] for r in vel])
+        pe = np.polyfit(lv, np.log([r["field_error"] for r in vel]), 1)[0]
+        pt = np.polyfit(lv, np.log([r["wall_s"] for r in vel]), 1)[0]
+        txt += (" The loading velocity is the knob that matters: over its ladder the field error goes as v^%.2f and "
+                "the wall time as v^%.2f, so error × time is nearly constant along that curve, and it is the front "
+                "in (a) and (b): ten times less error costs about ten times the time (%s: %.1e in %.2f s)." %
+                (pe, pt, vel[0]["setting"], vel[0]["field_error"], vel[0]["wall_s"]))
+    if loc and visc:
+        fl = [r["field_error"] for r in loc]
+        txt += (" Damping hardly matters here: local 0.3 to 0.9 and none give field errors between %.2e and %.2e "
+                "(the start-up ringing is gone by 0.05 mm, taken out by the platen dashpots even without damping); "
+                "viscous damping drags the platen-driven motion itself (c·m·v on every particle) and its error grows "
+                "with the rate, to %.1e at %s." % (min(fl), max(fl), max(r["field_error"] for r in visc),
+                                                    max(visc, key=lambda r: r["value"])["setting"]))
+    if len(res) >= 2:
+        txt += (" Finer particles lower the error (%s) as the dashpots' share of the reaction shrinks with the "
+                "particle, at a cost that grows like the particle count times the number of steps (%s s)." %
+                (", ".join("%s %.1e" % (r["setting"], r["field_error"]) for r in res),
+                 ", ".join("%.3f" % r["wall_s"] for r in res)))
+    out.append(txt + "\n")
+
+    dflt_conv = rel(dflt["fa"]["peak"], conv["peak"])
+    dflt_conv_d = rel(dflt["fa"]["peak_disp"], conv["peak_disp"])
+    txt = ("**Failure, (c) and (d).** The failure peak (the first load drop of %d %% or more) of the shipped "
+           "settings, %.1f MPa at %.3f mm over the seeds, is %s in load and %s in displacement from the converged "
+           "run's (%.1f MPa at %.3f mm), at 1/%.0f of its cost. The displacement at the peak is the noisier measure "
+           "(seed noise above)." %
+           (round(100 * DROP), dflt["fa"]["peak_stress"] / 1e6, dflt["fa"]["peak_disp"] * 1e3, pct(dflt_conv),
+            pct(dflt_conv_d), conv["peak_stress"] / 1e6, conv["peak_disp"] * 1e3, conv["wall"] / dflt["wall_s"]))
+    if len(vel) >= 3:
+        slowish = [r for r in vel if r["value"] <= 0.05]
+        txt += (" Loading velocity: from %s to 0.05 m/s the peak moves by %s at most; at %s it is %s (a dynamic "
+                "overshoot)." % (vel[0]["setting"], pct(max(abs(r["peak_error"]) for r in slowish)),
+                                 vel[-1]["setting"], pct(vel[-1]["peak_error"])))
+    if ts:
+        txt += (" Time step: every step in the ladder below the shipped one gives a higher failure peak (%s MPa, "
+                "shipped %.1f MPa)" % (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts if not r["default"]),
+                                       dflt["fa"]["peak_stress"] / 1e6)
+                if all(r["fa"]["peak"] > dflt["fa"]["peak"] for r in ts if not r["default"]) else
+                " Time step: the failure peaks of the ladder are %s MPa (shipped %.1f MPa)" %
+                (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts if not r["default"]),
+                 dflt["fa"]["peak_stress"] / 1e6))
+        txt += ", and what follows the peak changes in kind (next section)."
+    if res and all("ref" in r["el"] for r in res):
+        txt += (" Resolution is not a numerical knob of one model here: at a fixed specimen size and a fixed "
+                "contact stiffness per particle, the platens' compliance changes with the number of particles "
+                "touching them, so the static initial modulus itself is %s GPa at %s, and Eq. 7's beams change "
+                "with the diameter; its peak differences (%s) are between different models." %
+                (", ".join("%.1f" % (r["el"]["ref"]["modulus_Pa"] / 1e9) for r in res),
+                 ", ".join(r["setting"] for r in res),
+                 ", ".join("%s %s" % (r["setting"], pct(r["peak_error"])) for r in res if not r["is_ref"])))
+    txt += (" Each knob in (c) and (d) is measured against its own reference, so the front drawn across knobs "
+            "there mixes different errors; the common yardstick is the converged run (table above).")
+    out.append(txt + "\n")
+
+    dom_a = dominated_by(rows, dflt, "field_error")
+    dom_b = dominated_by(rows, dflt, "modulus_error")
+    near_b = ""
+    if dom_b:
+        best = min(dom_b, key=lambda r: abs(r["modulus_error"]))
+        near_b = (" In (b) it is beaten only by %s, by %.0f %% in error and %.0f %% in time (that setting skips "
+                  "the damping pass): it is at the front." %
+                  (best["setting"], 100 * (1 - abs(best["modulus_error"]) / abs(dflt["modulus_error"])),
+                   100 * (1 - best["wall_s"] / dflt["wall_s"])))
+    txt = ("**The shipped defaults.** For the elastic answer they are %s the front%s: the step is the "
+           "largest the stability bound allows, local damping 0.7 costs nothing in accuracy, and 0.05 m/s gives "
+           "a 0.5 %% stiffer initial response at 1/%.0f of the time of 0.01 m/s." %
+           ("on" if not dom_a else "near", near_b, by[("loading velocity", "0.01 m/s")]["wall_s"] / dflt["wall_s"]
+            if ("loading velocity", "0.01 m/s") in by else float("nan")))
+    txt += (" For failure they are fast and their peak is within %s of the converged run's, but the time step "
+            "is in the band where the crushed specimen is blown apart by the integration (next section), so the "
+            "post-peak branch is not converged: the shipped run is not on the front for the complete "
+            "load-displacement curve at any cost, because every faster setting shares that step." % pct(abs(dflt_conv)))
+    ok_ts = [r for r in ts if r["fa"]["jammed"] == len(r["fa"]["runs"])]
+    if ok_ts:
+        cheapest = min(ok_ts, key=lambda r: r["wall_s"])
+        txt += (" The cheapest step of the ladder whose post-peak branch agrees with the converged run (every "
+                "seed jams) is %s of critical, at %.3f s (%.1fx the shipped run)." %
+                (cheapest["setting"], cheapest["wall_s"], cheapest["wall_s"] / dflt["wall_s"]))
+    out.append(txt + "\n")
+    return "\n".join(out)
 
 
 if __name__ == "__main__":

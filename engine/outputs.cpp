@@ -31,6 +31,8 @@ std::ofstream open(const std::string& path, std::ios::openmode mode = std::ios::
 }  // namespace
 
 OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
+  // a run into a folder that held an earlier one: its snapshots must not pass for this run's
+  std::filesystem::remove_all(dir + "/snapshots");
   std::filesystem::create_directories(dir + "/snapshots");
   curve_ = open(dir + "/curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J\n";

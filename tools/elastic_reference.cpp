@@ -320,6 +320,9 @@ int main(int argc, char** argv) {
     for (int p = 0; p < m.np(); ++p)
       out << p << ',' << m.origin_x + m.p_x0[p] << ',' << m.origin_y + m.p_y0[p] << ',' << r.u[3 * p] << ','
           << r.u[3 * p + 1] << ',' << r.u[3 * p + 2] << '\n';
+    std::vector<int> sliding;
+    for (const elastic::WallSpring& w : r.springs)
+      if (w.sliding) sliding.push_back(w.p);
     nlohmann::json o = {
         {"case", c.name}, {"particles", m.np()}, {"beams", m.nb()},
         {"displacement_m", delta}, {"height_m", m.nominal_height}, {"strain", r.strain},
@@ -327,7 +330,7 @@ int main(int argc, char** argv) {
         {"stress_Pa", r.stress}, {"modulus_Pa", r.modulus},
         {"top_contacts", r.top}, {"bottom_contacts", r.bottom}, {"side_contacts", r.side},
         {"tangential_springs", c.loading.platen_friction > 0}, {"pinned_x_particle", r.pinned},
-        {"contacts_in_tension", r.tension}, {"contacts_sliding", r.sliding},
+        {"contacts_in_tension", r.tension}, {"contacts_sliding", r.sliding}, {"sliding_particles", sliding},
         {"active_set_iterations", r.iterations},
         {"max_ft_over_mu_fn", r.max_ft_over_mu_fn},
         {"relative_residual", r.residual}, {"fundamental_rad_s", r.omega1}, {"ok", r.ok},

@@ -42,9 +42,10 @@ COLOURS = {"time step": "tab:blue", "damping": "tab:orange", "loading velocity":
 # the solver is studied, not the renderer: no images after the runs, if the case asks for any
 _OUTPUT = json.load(open(CASE)).get("output", {})
 NO_IMAGES = (["output.frames=0"] if "frames" in _OUTPUT else []) + (["output.video=false"] if "video" in _OUTPUT else [])
-# every beam broken in the first step: the specimen is a granular pack from the start
+# every beam broken in the first step: the specimen is a dense granular pack from the start, kept
+# confined by frictional platens (a probe of the integration with many contacts per particle)
 GRANULAR = ["materials.matrix.tensile_strength=1", "materials.matrix.compressive_strength=1",
-            "loading.max_displacement=4e-4"]
+            "loading.max_displacement=4e-4", "loading.platen_friction=1"]
 
 
 # ---- reading and measures --------------------------------------------------------------------
@@ -122,6 +123,7 @@ class Study:
         self.ref = os.path.join(build, "elastic_reference")
         self.out, self.repeats, self.seeds = out, repeats, seeds
         self.cache = {}
+        self.timed = []   # (folder, sets) of the seed-1 runs, timed again at the end
         self.n_runs = 0
         self.run_wall = 0.0
 
@@ -169,7 +171,8 @@ class Study:
         m = read_model(os.path.join(d, "model.bin"))
         top = np.abs(m["y0"] + m["r"] - m["top"]) <= 1e-6 * m["r"]
         spring = float(np.sum(case["contact"]["normal_stiffness"] * (snap["disp"] + snap["uy"][top])))
-        return dict(summary=summ, snap=snap, ref=ref, field=field, modulus=rel(snap["load"], ref_load),
+        return dict(summary=summ, summary_path=os.path.join(d, "summary.json"), snap=snap, ref=ref, field=field,
+                    modulus=rel(snap["load"], ref_load),
                     offset=v * dt / snap["disp"], spring=rel(spring, ref["reaction_N"]),
                     ux_err=float(np.linalg.norm(snap["ux"] - ref["ux"]) / np.linalg.norm(ref["ux"])),
                     theta_err=float(np.linalg.norm(snap["theta"] - ref["theta"]) / np.linalg.norm(ref["theta"])),
@@ -180,6 +183,7 @@ class Study:
         for _ in range(repeats):
             s = self.bp2d_run(d, sets)
             walls.append(s["wall_s"])
+        self.timed.append((d, sets))
         curve = read_csv(os.path.join(d, "curve.csv"))
         cracks = read_csv(os.path.join(d, "cracks.csv"))
         case = json.load(open(os.path.join(d, "case.json")))
@@ -206,13 +210,12 @@ class Study:
         runs = []
         for k in range(1, (seeds or self.seeds) + 1):
             d = os.path.join(self.out, tag, "failure" if k == 1 else "failure_seed%d" % k)
-            runs.append(self.one_failure(d, sets + ([] if k == 1 else ["seed=%d" % k]),
-                                         (repeats or self.repeats) if k == 1 else 1))
+            runs.append(self.one_failure(d, sets + ([] if k == 1 else ["seed=%d" % k]), 1))
         ok = all(r["status"] == "completed" for r in runs)
         found = [r for r in runs if r["found"] and r["status"] == "completed"]
         first = runs[0]
         agg = dict(first)
-        agg.update(runs=runs, ok=ok and bool(found), n_found=len(found),
+        agg.update(runs=runs, ok=ok and bool(found), n_found=len(found), sets=list(sets),
                    peak=mean([r["peak"] for r in found]),
                    peak_disp=mean([r["peak_disp"] for r in found]),
                    cracks_at_peak=mean([r["cracks_at_peak"] for r in found]),
@@ -228,6 +231,16 @@ class Study:
             tag = "run%02d" % len(self.cache)
             self.cache[key] = (tag, self.elastic(tag, st.sets), self.failure(tag, st.sets))
         return self.cache[key]
+
+    def retime(self):
+        """Every setting's seed-1 run again, repeats - 1 more rounds over all of them (interleaved, so
+        that a burst of load from elsewhere on the machine does not hit one setting's every repeat);
+        the runs are deterministic, only the fastest wall time is kept."""
+        for _ in range(self.repeats - 1):
+            for tag, _, fa in self.cache.values():
+                s = self.bp2d_run(os.path.join(self.out, tag, "failure"), fa["sets"])
+                fa["wall"] = min(fa["wall"], s["wall_s"])
+                fa["runs"][0]["wall"] = fa["wall"]
 
 
 # ---- fronts and figures ----------------------------------------------------------------------
@@ -249,9 +262,10 @@ def dominated_by(rows, row, col):
             and r[col] != 0 and abs(r[col]) < e]
 
 
-def error_figure(rows, path, measures, noise):
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8.4))
+def error_figure(rows, path, measures, spread):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 9))
     for ax, (col, title) in zip(axes.flat, measures):
+        common = col in ("field_error", "modulus_error")  # one reference for every knob
         allpts, labels = [], []
         for knob in KNOBS:
             rs = [r for r in rows if r["knob"] == knob and math.isfinite(r[col]) and r[col] != 0]
@@ -266,19 +280,24 @@ def error_figure(rows, path, measures, noise):
                 ax.loglog(t, e, "o-", ms=4, lw=1, color=c, label=knob)
             for r, ti, ei in zip(rs, t, e):
                 allpts.append((ti, ei))
-                if not r["default"]:  # the star marks the shipped setting of every knob
+                if not r["default"]:  # the stars mark the shipped settings
                     labels.append((r["label"], ti, ei, c))
-        fr = front(allpts)
-        if fr:
-            ft, fe = zip(*fr)
-            ax.step(ft, fe, where="post", color="0.5", ls="--", lw=0.8, label="front")
-        dflt = [r for r in rows if r["default"] and math.isfinite(r[col]) and r[col] != 0]
-        if dflt:
-            ax.loglog([dflt[0]["wall_s"]], [abs(dflt[0][col])], "*", ms=14, color="k", mfc="gold", zorder=5,
-                      label="shipped defaults")
-        if col in noise and math.isfinite(noise[col]) and noise[col] > 0:
-            ax.axhline(noise[col], color="0.3", ls=":", lw=1)
-            ax.text(ax.get_xlim()[0] * 1.05, noise[col] * 1.08, "seed noise of a difference of two means", fontsize=6,
+            if not common:  # the shipped setting against this knob's reference
+                for r in rs:
+                    if r["default"]:
+                        ax.loglog([r["wall_s"]], [abs(r[col])], "*", ms=13, color=c, mec="k", zorder=5)
+        if common:
+            fr = front(allpts)
+            if fr:
+                ft, fe = zip(*fr)
+                ax.step(ft, fe, where="post", color="0.5", ls="--", lw=0.8, label="front")
+            dflt = [r for r in rows if r["default"] and math.isfinite(r[col]) and r[col] != 0]
+            if dflt:
+                ax.loglog([dflt[0]["wall_s"]], [abs(dflt[0][col])], "*", ms=14, color="gold", mec="k", zorder=5,
+                          label="shipped defaults")
+        elif col in spread and math.isfinite(spread[col]) and spread[col] > 0:
+            ax.axhline(spread[col], color="0.3", ls=":", lw=1)
+            ax.text(ax.get_xlim()[0] * 1.05, spread[col] * 1.08, "spread over seeds of the shipped run", fontsize=6,
                     color="0.3")
         placed = []
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
@@ -295,9 +314,10 @@ def error_figure(rows, path, measures, noise):
         ax.tick_params(labelsize=7)
         ax.grid(True, which="both", lw=0.3, color="0.85")
     axes.flat[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case (star)\n"
-                 "(a), (b) against the exact static answer; (c), (d) against the knob's reference run, not drawn; "
-                 "grey dashes: the front", fontsize=9)
+    fig.suptitle("bp2d cube: error against run time, one knob varied at a time from the shipped case\n"
+                 "(a), (b): against the exact static answer; gold star: the shipped defaults; grey dashes: the front\n"
+                 "(c), (d): each knob against its own reference run (not drawn); star: the shipped setting, in that "
+                 "knob's colour", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -312,7 +332,7 @@ def curve_figure(rows, path):
             d, load = r["fa"]["runs"][0]["curve"]
             ax.plot(d * 1e3, load * 1e-3, lw=1.8 if r["default"] else 0.9, color="k" if r["default"] else
                     next(palette), label=r["label"] + (" (shipped)" if r["default"] else ""), zorder=3 if r["default"] else 2)
-        ax.set_title(knob, fontsize=9)
+        ax.set_title(knob + (" (fraction of the critical step)" if knob == "time step" else ""), fontsize=9)
         ax.set_ylabel("load [kN]", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.legend(fontsize=6, ncol=2)
@@ -335,7 +355,7 @@ def main():
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     out = a.out or os.path.join(ROOT, "out", "study-quick" if a.quick else "study")
-    repeats = a.repeats or (1 if a.quick else 3)
+    repeats = a.repeats or (1 if a.quick else 5)
     seeds = a.seeds or (1 if a.quick else 3)
     doc = os.path.join(out, "numerics.md") if a.quick else os.path.join(ROOT, "docs", "numerics.md")
     img_dir = out if a.quick else os.path.join(ROOT, "docs", "numerics")
@@ -354,11 +374,15 @@ def main():
 
     # the reference's check: the dynamic solver at the shipped and a 25 times slower loading
     verif = []
-    for label, sets in (("friction 1 (shipped)", []), ("frictionless", ["loading.platen_friction=0"])):
+    mu = json.load(open(os.path.join(out, "run00", "elastic", "case.json")))["loading"]["platen_friction"]
+    for label, sets in (("friction %g (shipped)" % mu, []), ("frictionless", ["loading.platen_friction=0"])):
         for v in (0.05, 0.002):
             verif.append((label, v, S.elastic("verify_%s_%g" % ("mu1" if not sets else "mu0", v),
                                                sets + ["loading.velocity=%g" % v])))
 
+    for st in ladder:
+        S.measure(st)
+    S.retime()
     rows = []
     for st in ladder:
         tag, el, fa = S.measure(st)
@@ -399,6 +423,7 @@ def main():
                 S.one_failure(os.path.join(out, "sweep_%g" % dt, "failure"), ["solver.dt=%g" % dt], 1)
             sweep.append((dt, fa))
         for label, sets in [("Δt 0.8 µs", ["solver.dt=8e-7"]), ("Δt 0.9 µs", ["solver.dt=9e-7"]),
+                            ("Δt 0.95 µs", ["solver.dt=9.5e-7"]),
                             ("Δt 1 µs (shipped)", []), ("Δt 1 µs, no damping", ["solver.damping_kind=none"]),
                             ("Δt 1 µs, rotations locked", ["solver.lock_rotation=true"]),
                             ("Δt 1 µs, contact damping ratio 0.5", ["contact.damping_ratio=0.5"])]:
@@ -416,31 +441,40 @@ def main():
         for r in rows:
             w.writerow([("%.6g" % r[c]) if isinstance(r[c], float) else r[c] for c in cols])
 
-    # seed noise: the standard error of a difference of two seed means, from the shipped setting's seeds
-    pk = [r["peak"] for r in fa0["runs"]]
-    pd = [r["peak_disp"] for r in fa0["runs"]]
-    noise = {}
-    if len(pk) > 1:
-        noise["peak_error"] = float(np.std(pk, ddof=1) / np.mean(pk) * math.sqrt(2.0 / len(pk)))
-        noise["peak_disp_error"] = float(np.std(pd, ddof=1) / np.mean(pd) * math.sqrt(2.0 / len(pd)))
+    # spread over the seeds of the shipped setting: the specimen-to-specimen variation of the peak
+    spread = {}
+    if len(fa0["runs"]) > 1:
+        for col, key in (("peak_error", "peak"), ("peak_disp_error", "peak_disp")):
+            v = [r[key] for r in fa0["runs"]]
+            spread[col] = float(np.std(v, ddof=1) / np.mean(v))
     measures = [("field_error", "(a) elastic: displacement field, relative L2 of (ux, uy) at 0.05 mm"),
                 ("modulus_error", "(b) elastic: initial modulus (platen reaction) at 0.05 mm"),
                 ("peak_error", "(c) failure on: peak load (mean over seeds) against the knob's reference"),
                 ("peak_disp_error", "(d) failure on: displacement at the peak (mean over seeds), same")]
     png = os.path.join(img_dir, "error_vs_time.png")
-    error_figure(rows, png, measures, noise)
+    error_figure(rows, png, measures, spread)
     cpng = os.path.join(img_dir, "curves.png")
     curve_figure(rows, cpng)
     total = time.time() - t0
     rel_dir = os.path.dirname(doc)
     write_doc(doc, dict(png=os.path.relpath(png, rel_dir), cpng=os.path.relpath(cpng, rel_dir),
                         csv=os.path.relpath(csv_path, ROOT)),
-              rows, refs, verif, conv, conv_label, sweep, granular, noise, el0, fa0, frac_default, measures, S,
+              rows, refs, verif, conv, conv_label, sweep, granular, spread, el0, fa0, frac_default, measures, S,
               total, a.quick, repeats, seeds)
     print("study: wrote %s, %s, %s, %s (%d bp2d runs, %.0f s)" % (csv_path, png, cpng, doc, S.n_runs, total))
 
 
 # ---- the report ------------------------------------------------------------------------------
+
+def corners_slide(el):
+    """True if the sliding platen contacts are exactly the end particles of the top and bottom rows."""
+    m = read_model(os.path.join(os.path.dirname(el["summary_path"]), "model.bin"))
+    ends = set()
+    for row in (np.abs(m["y0"] + m["r"] - m["top"]) <= 1e-6 * m["r"], np.abs(m["y0"] - m["r"] - m["bottom"]) <= 1e-6 * m["r"]):
+        idx = np.nonzero(row)[0]
+        ends |= {int(idx[np.argmin(m["x0"][idx])]), int(idx[np.argmax(m["x0"][idx])])}
+    return set(el["ref"].get("sliding_particles", [])) == ends
+
 
 def pct(x, digits=1):
     return "n/a" if not math.isfinite(x) else ("%+.*f %%" % (digits, 100 * x))
@@ -450,7 +484,7 @@ def sci(x):
     return "n/a" if not math.isfinite(x) else "%.1e" % abs(x)
 
 
-def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular, noise, el0, fa0, frac_default,
+def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular, spread, el0, fa0, frac_default,
               measures, S, total, quick, repeats, seeds):
     lines = []
     w = lines.append
@@ -477,14 +511,16 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     w("- **(c), (d) failure on.** The shipped run to 1.2 mm for seeds 1 to %d of the strength scatter (seed 1 is "
       "the shipped case). The failure peak of each run is the largest load before the load first falls %d %% below "
       "its running maximum with beams broken: not summary.json's `peak_load_N`, the largest load of the run, "
-      "because in many settings the crushed specimen jams between the platens and the load rises again past it "
-      "(below). `peak_error`, `peak_disp_error`: the mean over the seeds of the peak load and of the displacement "
+      "because where the broken specimen stays wedged between the platens the load can rise again past it "
+      "(%d of the %d failure runs of this study). `peak_error`, `peak_disp_error`: the mean over the seeds of the peak load and of the displacement "
       "at it, against the same mean for the knob's finest setting (Δt 0.1 of critical, 0.01 m/s, 2.5 mm); damping "
       "has no finest setting, its reference is the converged run (%s, local 0.7, 5 mm). Signed. "
       "`cracks_at_peak`: rows of `cracks.csv` up to the peak's displacement, mean over the seeds." %
-      (seeds, round(100 * DROP), conv_label))
+      (seeds, round(100 * DROP), sum(1 for r in rows for x in r["fa"]["runs"] if x["max_load"] > x["peak"]),
+       sum(len(r["fa"]["runs"]) for r in rows), conv_label))
     w("- **Time.** `wall_s` is summary.json's `wall_s` of the seed-1 run (failure on, to 1.2 mm), the fastest of "
-      "%d identical runs (the machine is shared; the runs are deterministic, only the clock varies). The elastic "
+      "%d identical runs, taken in rounds over all settings (the machine is shared; the runs are deterministic, "
+      "only the clock varies). The elastic "
       "run is the first 0.05 mm of the same setting and costs the same per step, so all four panels use this "
       "time.\n" % repeats)
 
@@ -492,15 +528,20 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     w("`build/elastic_reference CASE.json DISPLACEMENT_M OUT.csv [--set k=v ...]` builds bp2d's specimen and solves "
       "K u = f for the intact lattice with the platens as bp2d's contact law is in the elastic regime: each particle "
       "touching a platen at rest is tied to it by a normal spring kn (the top platen's displacement δ enters as the "
-      "load kn·δ on its particles) and, with platen friction, a sticking tangential spring kt at the contact point, "
-      "whose slip u·t − rθ couples x and θ. With frictionless platens one particle's x is pinned and the rigid x "
+      "load kn·δ on its particles) and, with platen friction, a tangential spring kt at the contact point, whose "
+      "slip u·t − rθ couples x and θ; a contact whose spring would carry more than μ·Fn slides and carries μ·Fn "
+      "instead (an active set, as bp2d's Coulomb cap acts under monotonic loading). With frictionless platens one particle's x is pinned and the rigid x "
       "motion then removed so that the centre of mass stays put, as it does in the dynamic run. For the cube at "
       "0.05 mm: reaction %.0f N, %.2f MPa, initial modulus %.2f GPa (summary.json of the shipped run: %.2f GPa, "
-      "a fit over 10-50 %% of the peak); tangential platen forces at most %.2f of μ·Fn (sticking holds) and no "
-      "platen contact in tension, so the linear model is bp2d's; lowest natural frequency %.0f rad/s (period %.0f "
-      "µs, while 0.05 mm at 0.05 m/s takes 1000 µs).\n" %
+      "a fit over 10-50 %% of the peak); %s; no platen contact in tension; lowest natural frequency %.0f rad/s "
+      "(period %.0f µs, while 0.05 mm at 0.05 m/s takes 1000 µs).\n" %
       (ref0["reaction_N"], ref0["stress_Pa"] / 1e6, ref0["modulus_Pa"] / 1e9, fa0["modulus_run"] / 1e9,
-       ref0["max_ft_over_mu_fn"], ref0["fundamental_rad_s"], 2 * math.pi / ref0["fundamental_rad_s"] * 1e6))
+       ("%d of the %d platen contacts slide%s and the others stick, at most %.2f of μ·Fn" %
+        (ref0["contacts_sliding"], ref0["top_contacts"] + ref0["bottom_contacts"],
+         " (the particles at the ends of the top and bottom rows)" if corners_slide(el0) else "",
+         ref0["max_ft_over_mu_fn"])
+        if ref0["contacts_sliding"] else "every platen contact sticks, at most %.2f of μ·Fn" % ref0["max_ft_over_mu_fn"]),
+       ref0["fundamental_rad_s"], 2 * math.pi / ref0["fundamental_rad_s"] * 1e6))
     w("Check: the elastic run at the shipped 0.05 m/s and 25 times slower, with and without platen friction.\n")
     w("| platens | velocity | field error (ux, uy) | ux alone | θ | reaction error | its springs alone | steps |")
     w("|---|---|---|---|---|---|---|---|")
@@ -512,14 +553,16 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     slow = [e for _, v, e in verif if v < 0.05]
     fast = [e for _, v, e in verif if v == 0.05]
     c = 2 * math.sqrt(2.6e8 * 7845 * math.pi * 0.0025 ** 2 * 0.05)
-    w("At 1/25 of the speed every error falls by a factor %.0f to %.0f: the dynamic run converges on the static "
-      "answer, which checks both. What is left at the shipped speed is a rate effect, in two parts of opposite "
+    w("At 1/25 of the speed the field error falls by a factor %.0f to %.0f and the reaction error by %.0f to %.0f: "
+      "the dynamic run converges on the static answer, which checks both. What is left at the shipped speed is a rate effect, in two parts of opposite "
       "sign. The platens' springs alone (`its springs alone`: Σ kn (δ + uy) over the top particles) carry %s of "
       "the static reaction: the specimen lags behind the platen. The platen contacts' dashpots "
       "(`contact.damping_ratio` 1 of critical, c = 2√(kn m) = %.0f N·s/m per particle) add a force in proportion "
       "to the rate the contacts are squeezed, %s of the reaction, so the measured reaction is %s too high. Both "
       "scale with the loading velocity and neither with the time step.\n" %
       (min(f["field"] / s["field"] for f, s in zip(fast, slow)), max(f["field"] / s["field"] for f, s in zip(fast, slow)),
+       min(f["modulus"] / s["modulus"] for f, s in zip(fast, slow)),
+       max(f["modulus"] / s["modulus"] for f, s in zip(fast, slow)),
        "%.2f %%" % (100 * (1 + fast[0]["spring"])),
        c, pct(fast[0]["modulus"] - fast[0]["spring"], 2), pct(fast[0]["modulus"], 2)))
 
@@ -558,18 +601,16 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     if bad:
         w("  Means are over the seeds that have a failure peak.\n")
     w("![load-displacement curves](%s)\n" % files["cpng"])
-    if noise:
-        w("Seed noise: over the %d seeds the shipped setting's peak varies by %.1f %% (standard deviation), the "
-          "displacement at the peak by %.1f %%. A difference between two %d-seed means smaller than %.1f %% (peak) "
-          "or %.1f %% (displacement) is not resolved (dotted lines in (c), (d)).\n" %
-          (seeds, 100 * np.std([x["peak"] for x in fa0["runs"]], ddof=1) / fa0["peak"],
-           100 * np.std([x["peak_disp"] for x in fa0["runs"]], ddof=1) / fa0["peak_disp"], seeds,
-           100 * noise["peak_error"], 100 * noise["peak_disp_error"]))
-
+    if spread:
+        w("Spread over the %d seeds of the shipped setting (standard deviation): %.1f %% in the peak, %.1f %% in its "
+          "displacement: the specimen-to-specimen variation (dotted lines in (c), (d)). A knob's error below it is "
+          "smaller than the difference between two specimens; the comparisons themselves are paired (same seeds), so "
+          "they resolve much less.\n" % (len(fa0["runs"]), 100 * spread["peak_error"], 100 * spread["peak_disp_error"]))
     if sweep:
-        w("## The time step and the crushed specimen\n")
-        w("The shipped cube, seed 1, at steps around the shipped one, and a granular pack (every beam broken in the "
-          "first step, loaded to 0.4 mm) at 1 µs with one ingredient taken out:\n")
+        w("## After the peak: the time step and dense contact packings\n")
+        w("The shipped cube, seed 1, at steps around the shipped one; then a probe of the integration with many "
+          "contacts per particle: a dense granular pack (every beam broken in the first step), kept confined by "
+          "platens of friction 1, loaded to 0.4 mm, at steps up to 1 µs and at 1 µs with one ingredient taken out.\n")
         w("| Δt | of critical | failure peak MPa | at mm | load at 1.2 mm | largest kinetic energy | particles ejected |")
         w("|---|---|---|---|---|---|---|")
         for dt, fa in sweep:
@@ -577,7 +618,7 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
               (dt * 1e6, dt / fa["dt_crit"], "%.1f" % (fa["peak_stress"] / 1e6) if fa["found"] else "none",
                fa["peak_disp"] * 1e3, 100 * fa["final_load"] / fa["peak"], fa["ke_max"], fa["ejected"]))
         w("")
-        w("| granular pack | load at 0.4 mm | largest kinetic energy | status |")
+        w("| confined granular pack | load at 0.4 mm | largest kinetic energy | status |")
         w("|---|---|---|---|")
         for label, s, final, ke in granular:
             w("| %s | %.1f kN | %.3g J | %s |" % (label, final * 1e-3, ke, s["status"]))
@@ -595,7 +636,7 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     s1 = fa0["runs"][0]
     w("| failure peak, seed 1 (the shipped case) | %.2f MPa at %.3f mm, %d beams broken before it |" %
       (s1["peak_stress"] / 1e6, s1["peak_disp"] * 1e3, s1["cracks_at_peak"]))
-    w("| failure peak, mean over %d seeds | %.2f MPa at %.3f mm |" % (seeds, dflt["fa"]["peak_stress"] / 1e6,
+    w("| failure peak, mean over %d seed(s) | %.2f MPa at %.3f mm |" % (seeds, dflt["fa"]["peak_stress"] / 1e6,
                                                                       dflt["fa"]["peak_disp"] * 1e3))
     for knob in KNOBS:
         ref = refs[knob]
@@ -605,9 +646,9 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     w("| load at 1.2 mm, shipped / converged run | %.0f %% / %.0f %% of the peak |" %
       (100 * dflt["fa"]["final_ratio"], 100 * conv["final_ratio"]))
     w("")
-    w("On the front or not, per panel (a point is on the front when no other point, of any knob, is both faster "
-      "and more accurate):\n")
-    for col, title in measures:
+    w("On the front or not in (a), (b), where every knob has the same reference (a point is on the front when no "
+      "other point, of any knob, is both faster and more accurate); (c), (d) below:\n")
+    for col, title in measures[:2]:
         dom = dominated_by(rows, dflt, col)
         name = title.split(":")[0] + ":" + title.split(":")[1]
         if not math.isfinite(dflt[col]):
@@ -616,9 +657,9 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
             w("- %s: **on the front** (%s in %.3f s)." % (name, sci(dflt[col]), dflt["wall_s"]))
         else:
             best = min(dom, key=lambda r: abs(r[col]))
-            w("- %s: off the front (%s); %d setting(s) faster and more accurate, the most accurate %s %s (%s in "
-              "%.3f s)." % (name, sci(dflt[col]), len(dom), best["knob"], best["setting"], sci(best[col]),
-                            best["wall_s"]))
+            w("- %s: not strictly on the front (%s in %.3f s): %d setting(s) faster and more accurate, the most "
+              "accurate %s %s (%s in %.3f s)." % (name, sci(dflt[col]), dflt["wall_s"], len(dom), best["knob"],
+                                                  best["setting"], sci(best[col]), best["wall_s"]))
     w("")
     w("@@DISCUSSION@@")
     w("")
@@ -634,63 +675,78 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
       "that decided this, measured with `build/box2d_precision`).")
     w("")
     text = "\n".join(lines) + "\n"
-    text = text.replace("@@DISCUSSION@@", discussion(rows, refs, conv, dflt, fa0, noise, by))
-    text = text.replace("@@SWEEP@@", sweep_discussion(sweep, granular, dflt, conv))
+    text = text.replace("@@DISCUSSION@@", discussion(rows, refs, conv, dflt, fa0, spread, by))
+    text = text.replace("@@SWEEP@@", sweep_discussion(sweep, granular, rows, dflt, conv))
     open(path, "w").write(text)
 
 
-def sweep_discussion(sweep, granular, dflt, conv):
-    jam = [(dt, fa) for dt, fa in sweep if fa["final_load"] > fa["peak"]]
-    gone = [(dt, fa) for dt, fa in sweep if fa["final_load"] <= fa["peak"]]
+def sweep_discussion(sweep, granular, rows, dflt, conv):
+    if not sweep:
+        return ""
     out = []
-    if jam and gone and max(dt for dt, _ in jam) < min(dt for dt, _ in gone):
-        dj, dg = max(dt for dt, _ in jam), min(dt for dt, _ in gone)
-        out.append(
-            "Up to %.2f µs (%.2f of the critical step) the crushed cube jams between the platens: the load at 1.2 mm "
-            "is %s of the failure peak, the largest kinetic energy %.3g J or less and %s. From %.2f µs (%.2f) up it "
-            "is blown apart: kinetic energy up to %.3g J, %d to %d particles thrown off the sides, the load falls "
-            "to nothing. The shipped 1 µs is in that band." %
-            (dj * 1e6, dj / jam[0][1]["dt_crit"],
-             " to ".join("%.0f %%" % (100 * v) for v in sorted({min(fa["final_load"] / fa["peak"] for _, fa in jam),
-                                                                   max(fa["final_load"] / fa["peak"] for _, fa in jam)})),
-             max(fa["ke_max"] for _, fa in jam),
-             "no particle leaves" if all(fa["ejected"] == 0 for _, fa in jam) else
-             "at most %d particles leave" % max(fa["ejected"] for _, fa in jam),
-             dg * 1e6, dg / gone[0][1]["dt_crit"], max(fa["ke_max"] for _, fa in gone),
-             min(fa["ejected"] for _, fa in gone), max(fa["ejected"] for _, fa in gone)))
+    pk = [fa["peak_stress"] for _, fa in sweep if fa["found"]]
+    fr = [fa["final_load"] / fa["peak"] for _, fa in sweep]
+    txt = ("The failure peak is the same at every step of the sweep (%.1f to %.1f MPa). " %
+           (min(pk) / 1e6, max(pk) / 1e6) if pk else "")
+    if max(fr) - min(fr) > 0.3:
+        ts = [r for r in rows if r["knob"] == "time step"]
+        below = [x for r in ts if not r["default"] for x in r["fa"]["runs"]]
+        at = [x for r in ts if r["default"] for x in r["fa"]["runs"]]
+        txt += ("What is left at 1.2 mm is not: from %.0f %% to %.0f %% of the peak between these steps (broken "
+                "pieces that stay wedged between the platens carry load; otherwise the specimen falls apart). Over "
+                "the time-step ladder's seeds, %d of %d runs at steps below the shipped one and %d of %d at the "
+                "shipped step end above half their peak; at the two finest steps of the ladder the seeds end at "
+                "%s of their peak, and the converged run's seeds end at %s. So the post-peak branch of a single run is "
+                "not converged in the time step: it changes from run to run, and only its statistics over seeds "
+                "can be compared." %
+                (100 * min(fr), 100 * max(fr), sum(1 for x in below if x["final_load"] > 0.5 * x["peak"]), len(below),
+                 sum(1 for x in at if x["final_load"] > 0.5 * x["peak"]), len(at),
+                 ", ".join("%.0f %%" % (100 * x["final_load"] / x["peak"])
+                           for r in sorted(ts, key=lambda r: r["value"])[:2] for x in r["fa"]["runs"]),
+                 ", ".join("%.0f %%" % (100 * x["final_load"] / x["peak"]) for x in conv["runs"])))
     else:
-        out.append("This run shows no single step below which the crushed cube jams and above which it is blown "
-                   "apart (table).")
+        txt += ("What is left at 1.2 mm is also about the same (%.0f %% to %.0f %% of the peak)." %
+                (100 * min(fr), 100 * max(fr)))
+    out.append(txt)
     g = {label: (s, final, ke) for label, s, final, ke in granular}
-    base = g.get("Δt 0.8 µs")
-    shipped = g.get("Δt 1 µs (shipped)")
+    base, shipped = g.get("Δt 0.8 µs"), g.get("Δt 1 µs (shipped)")
     if base and shipped:
-        held = [label for label, (s, final, ke) in g.items() if final > 0.5 * base[1] and "1 µs" in label]
-        lost = shipped[1] < 0.5 * base[1]
-        if lost:
-            out.append(
-                "The granular pack isolates it: at 1 µs with the shipped local damping it is blown apart (kinetic "
-                "energy %.3g J, %.1f kN left at 0.4 mm) while at 0.8 µs it carries %.1f kN with %.2g J; %s carry the "
-                "load as well. Kinetic energy that appears only when damping is switched on is made by the "
-                "integration, not by the model. A likely mechanism: local damping takes sign(v) from the half-step "
-                "velocity, and in a mode close to the stability limit the velocity changes sign every step, so in "
-                "that mode the damping force pushes along the motion; with the contact dashpot at 1 of critical the "
-                "contact modes are that close (the critical step is %.3g µs with damping ratio 1, %.3g µs with 0.5). "
-                "bp2d's blow-up check does not stop these runs: the kinetic energy stays below the work the platens "
-                "put in." %
-                (shipped[2], shipped[1] * 1e-3, base[1] * 1e-3, base[2],
-                 ", ".join("1 µs " + lab.split("1 µs, ")[1] for lab in held if "1 µs, " in lab) or "no variant at 1 µs",
-                 shipped[0]["dt_critical_s"] * 1e6,
-                 g.get("Δt 1 µs, contact damping ratio 0.5", shipped)[0]["dt_critical_s"] * 1e6))
-    out.append(
-        "So the shipped cube's softening (load at 1.2 mm %.0f %% of the peak, mean over the seeds) is not a "
-        "converged answer of the model: the converged run (%s) jams in %d of %d seeds and ends at %.0f %% of its "
-        "failure peak." % (100 * dflt["fa"]["final_ratio"], "smaller step, slower loading", conv["jammed"],
-                          len(conv["runs"]), 100 * conv["final_ratio"]))
+        steps = {float(lab.split(" ")[1]): v for lab, v in g.items() if "," not in lab}  # µs -> (summary, load, ke)
+        calm = sorted(dt for dt, v in steps.items() if v[2] < 10 * base[2])
+        hot = sorted(dt for dt, v in steps.items() if v[2] > 100 * base[2])
+        variants = [(lab.split("1 µs, ")[1], v) for lab, v in g.items() if "1 µs, " in lab]
+        if hot and calm and max(calm) < min(hot):
+            cured = [lab for lab, v in variants if v[2] < 10 * base[2]]
+            z05 = g.get("Δt 1 µs, contact damping ratio 0.5")
+            txt = ("The confined pack shows a numerical instability at the shipped step. Up to %.2f µs it carries "
+                   "%.0f kN at 0.4 mm with at most %.2g J of kinetic energy; from %.2f µs (%.2f of the critical step) "
+                   "it is blown apart (%s). %s Kinetic energy that appears only with damping switched on is made by "
+                   "the integration, not by the model. A likely mechanism: local damping takes sign(v) from the "
+                   "half-step velocity, which in a mode near the stability limit changes sign every step, so in that "
+                   "mode the damping force pushes along the motion; with the contact dashpot at 1 of critical the "
+                   "contact modes are that near (the critical step is %.3g µs with damping ratio 1%s). bp2d's blow-up "
+                   "check does not stop these runs: the kinetic energy stays below the work the platens put in. The "
+                   "shipped cube does not show it clearly in this study (its broken pieces are not packed and "
+                   "confined like this; its peak is the same down to 0.1 of the critical step and its post-peak runs "
+                   "scatter without a trend in the step), but a confined broken specimen (side walls, rough "
+                   "platens) can; there the step should stay at or below %.2f µs." %
+                   (max(calm), steps[max(calm)][1] * 1e-3, max(steps[dt][2] for dt in calm), min(hot),
+                    min(hot) * 1e-6 / shipped[0]["dt_critical_s"],
+                    ", ".join("%.2g J and %.1f kN left at %.2f µs" % (steps[dt][2], steps[dt][1] * 1e-3, dt) for dt in hot),
+                    ("At 1 µs it holds with %s." % " or with ".join(cured)) if cured else
+                    "No variant at 1 µs holds it.",
+                    shipped[0]["dt_critical_s"] * 1e6,
+                    ", %.3g µs with 0.5" % (z05[0]["dt_critical_s"] * 1e6) if z05 else "", max(calm)))
+        elif not hot:
+            txt = ("The confined pack holds at every step of the probe (largest kinetic energy %.2g J at 1 µs, %.2g J "
+                   "at 0.8 µs): no sign of an instability of the contact phase." % (shipped[2], base[2]))
+        else:
+            txt = ("The confined pack's kinetic energy does not separate into calm and blown-apart steps (table).")
+        out.append(txt)
     return "\n\n".join(out) + "\n"
 
 
-def discussion(rows, refs, conv, dflt, fa0, noise, by):
+def discussion(rows, refs, conv, dflt, fa0, spread, by):
     out = []
     ts = [r for r in rows if r["knob"] == "time step"]
     vel = sorted([r for r in rows if r["knob"] == "loading velocity"], key=lambda r: r["value"])
@@ -735,25 +791,28 @@ def discussion(rows, refs, conv, dflt, fa0, noise, by):
     dflt_conv_d = rel(dflt["fa"]["peak_disp"], conv["peak_disp"])
     txt = ("**Failure, (c) and (d).** The failure peak (the first load drop of %d %% or more) of the shipped "
            "settings, %.1f MPa at %.3f mm over the seeds, is %s in load and %s in displacement from the converged "
-           "run's (%.1f MPa at %.3f mm), at 1/%.0f of its cost. The displacement at the peak is the noisier measure "
-           "(seed noise above)." %
+           "run's (%.1f MPa at %.3f mm, %s), which costs %.0f times as much." %
            (round(100 * DROP), dflt["fa"]["peak_stress"] / 1e6, dflt["fa"]["peak_disp"] * 1e3, pct(dflt_conv),
-            pct(dflt_conv_d), conv["peak_stress"] / 1e6, conv["peak_disp"] * 1e3, conv["wall"] / dflt["wall_s"]))
+            pct(dflt_conv_d), conv["peak_stress"] / 1e6, conv["peak_disp"] * 1e3, refs["damping"]["label"],
+            conv["wall"] / dflt["wall_s"]))
+    if ts:
+        e = [abs(r["peak_error"]) for r in ts if math.isfinite(r["peak_error"])]
+        txt += (" Time step: the peak is converged over the whole ladder (%s MPa, within %s of the finest step)." %
+                (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts), pct(max(e)).replace("+", ""))
+                if e and max(e) < 0.01 else
+                " Time step: the peaks of the ladder are %s MPa, up to %s from the finest step." %
+                (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts), pct(max(e)) if e else "n/a"))
     if len(vel) >= 3:
         slowish = [r for r in vel if r["value"] <= 0.05]
-        txt += (" Loading velocity: from %s to 0.05 m/s the peak moves by %s at most; at %s it is %s (a dynamic "
-                "overshoot)." % (vel[0]["setting"], pct(max(abs(r["peak_error"]) for r in slowish)),
-                                 vel[-1]["setting"], pct(vel[-1]["peak_error"])))
-    if ts:
-        txt += (" Time step: every step in the ladder below the shipped one gives a higher failure peak (%s MPa, "
-                "shipped %.1f MPa)" % (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts if not r["default"]),
-                                       dflt["fa"]["peak_stress"] / 1e6)
-                if all(r["fa"]["peak"] > dflt["fa"]["peak"] for r in ts if not r["default"]) else
-                " Time step: the failure peaks of the ladder are %s MPa (shipped %.1f MPa)" %
-                (", ".join("%.1f" % (r["fa"]["peak_stress"] / 1e6) for r in ts if not r["default"]),
-                 dflt["fa"]["peak_stress"] / 1e6))
-        txt += ", and what follows the peak changes in kind (next section)."
-    if res and all("ref" in r["el"] for r in res):
+        txt += (" Loading velocity: from %s to 0.05 m/s the peak moves by %s at most; faster it overshoots (%s)." %
+                (vel[0]["setting"], pct(max(abs(r["peak_error"]) for r in slowish)),
+                 ", ".join("%s %s" % (r["setting"], pct(r["peak_error"])) for r in vel if r["value"] > 0.05)))
+    if loc:
+        vd = by.get(("loading velocity", "0.05 m/s"))
+        txt += (" Damping, every setting at 0.05 m/s against the converged run (so the velocity's own %s is in each "
+                "number): %s." % (pct(vd["peak_error"]) if vd else "share",
+                                  ", ".join("%s %s" % (r["setting"], pct(r["peak_error"])) for r in damp)))
+    if res:
         txt += (" Resolution is not a numerical knob of one model here: at a fixed specimen size and a fixed "
                 "contact stiffness per particle, the platens' compliance changes with the number of particles "
                 "touching them, so the static initial modulus itself is %s GPa at %s, and Eq. 7's beams change "
@@ -761,34 +820,50 @@ def discussion(rows, refs, conv, dflt, fa0, noise, by):
                 (", ".join("%.1f" % (r["el"]["ref"]["modulus_Pa"] / 1e9) for r in res),
                  ", ".join(r["setting"] for r in res),
                  ", ".join("%s %s" % (r["setting"], pct(r["peak_error"])) for r in res if not r["is_ref"])))
-    txt += (" Each knob in (c) and (d) is measured against its own reference, so the front drawn across knobs "
-            "there mixes different errors; the common yardstick is the converged run (table above).")
     out.append(txt + "\n")
 
     dom_a = dominated_by(rows, dflt, "field_error")
     dom_b = dominated_by(rows, dflt, "modulus_error")
-    near_b = ""
-    if dom_b:
+    txt = "**The shipped defaults.** "
+    if not dom_a:
+        txt += "In (a) they are on the front. "
+    else:
+        txt += "In (a) they are off the front, beaten by %s. " % ", ".join(r["setting"] for r in dom_a)
+    if not dom_b:
+        txt += "In (b) they are on the front. "
+    else:
         best = min(dom_b, key=lambda r: abs(r["modulus_error"]))
-        near_b = (" In (b) it is beaten only by %s, by %.0f %% in error and %.0f %% in time (that setting skips "
-                  "the damping pass): it is at the front." %
-                  (best["setting"], 100 * (1 - abs(best["modulus_error"]) / abs(dflt["modulus_error"])),
-                   100 * (1 - best["wall_s"] / dflt["wall_s"])))
-    txt = ("**The shipped defaults.** For the elastic answer they are %s the front%s: the step is the "
-           "largest the stability bound allows, local damping 0.7 costs nothing in accuracy, and 0.05 m/s gives "
-           "a 0.5 %% stiffer initial response at 1/%.0f of the time of 0.01 m/s." %
-           ("on" if not dom_a else "near", near_b, by[("loading velocity", "0.01 m/s")]["wall_s"] / dflt["wall_s"]
-            if ("loading velocity", "0.01 m/s") in by else float("nan")))
-    txt += (" For failure they are fast and their peak is within %s of the converged run's, but the time step "
-            "is in the band where the crushed specimen is blown apart by the integration (next section), so the "
-            "post-peak branch is not converged: the shipped run is not on the front for the complete "
-            "load-displacement curve at any cost, because every faster setting shares that step." % pct(abs(dflt_conv)))
-    ok_ts = [r for r in ts if r["fa"]["jammed"] == len(r["fa"]["runs"])]
-    if ok_ts:
-        cheapest = min(ok_ts, key=lambda r: r["wall_s"])
-        txt += (" The cheapest step of the ladder whose post-peak branch agrees with the converged run (every "
-                "seed jams) is %s of critical, at %.3f s (%.1fx the shipped run)." %
-                (cheapest["setting"], cheapest["wall_s"], cheapest["wall_s"] / dflt["wall_s"]))
+        txt += ("In (b) only %s beats them, by %.0f %% in error and %.0f %% in time (that setting skips the damping "
+                "pass): they are at the front. " %
+                (" and ".join("%s %s" % (r["knob"], r["setting"]) for r in dom_b),
+                 100 * (1 - abs(best["modulus_error"]) / abs(dflt["modulus_error"])),
+                 100 * (1 - best["wall_s"] / dflt["wall_s"])))
+    v01 = by.get(("loading velocity", "0.01 m/s"))
+    txt += ("The step is the largest the stability bound allows, which costs nothing in accuracy; local damping "
+            "0.7 is as accurate as any; the velocity sets the error%s." %
+            (": 0.05 m/s gives a %s stiffer initial response at 1/%.0f of the time of 0.01 m/s (%s)" %
+             (pct(dflt["modulus_error"], 2), v01["wall_s"] / dflt["wall_s"], pct(v01["modulus_error"], 2)) if v01 else ""))
+    per = []
+    for knob in KNOBS:
+        rs = [r for r in rows if r["knob"] == knob]
+        d = next((r for r in rs if r["default"]), None)
+        if d is None or not math.isfinite(d["peak_error"]):
+            continue
+        dom = [r for r in rs if r is not d and r["wall_s"] < d["wall_s"] and math.isfinite(r["peak_error"])
+               and abs(r["peak_error"]) < abs(d["peak_error"])]
+        same = [r["wall_s"] for r in rs if r["steps"] == d["steps"] and r["setting"] != "none"]
+        note = ("; these settings all take %d steps, their wall times (%.3f to %.3f s) differ by the clock's noise "
+                "and the cost of the damping pass, so which is faster says little" %
+                (d["steps"], min(same), max(same))) if knob == "damping" and len(same) > 1 else ""
+        per.append("%s: %s%s" % (knob, pct(d["peak_error"]),
+                                 " (on its curve's front%s)" % note if not dom else
+                                 " (%s %s faster and closer%s)" % (", ".join(r["setting"] for r in dom),
+                                                                   "is" if len(dom) == 1 else "are", note)))
+    txt += (" For the failure peak, against each knob's reference: %s. Against the converged run they are %s off "
+            "at 1/%.0f of its cost." % ("; ".join(per), pct(dflt_conv), conv["wall"] / dflt["wall_s"]))
+    txt += (" After the peak single runs scatter (next section), so no setting puts the post-peak branch of one run "
+            "on a front." if any(abs(x["final_load"] / x["peak"] - y["final_load"] / y["peak"]) > 0.3
+                                  for r in ts for x in r["fa"]["runs"] for y in r["fa"]["runs"]) else "")
     out.append(txt + "\n")
     return "\n".join(out)
 

@@ -10,13 +10,15 @@ inline double sign(double v) { return (v > 0) - (v < 0); }
 
 }  // namespace
 
-void apply_damping(const Model& m, State& s, DampingKind kind, double damping) {
+void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt) {
   const int n = m.np();
   if (kind == DampingKind::local) {
+    const double h = 0.5 * dt;
     for (int p = 0; p < n; ++p) {
-      s.fx[p] -= damping * std::abs(s.fx[p]) * sign(s.vx[p]);
-      s.fy[p] -= damping * std::abs(s.fy[p]) * sign(s.vy[p]);
-      s.tau[p] -= damping * std::abs(s.tau[p]) * sign(s.omega[p]);
+      const double im = 1.0 / m.p_mass[p], ii = 1.0 / m.p_inertia[p];
+      s.fx[p] -= damping * std::abs(s.fx[p]) * sign(s.vx[p] + h * s.fx[p] * im);
+      s.fy[p] -= damping * std::abs(s.fy[p]) * sign(s.vy[p] + h * s.fy[p] * im);
+      s.tau[p] -= damping * std::abs(s.tau[p]) * sign(s.omega[p] + h * s.tau[p] * ii);
     }
   } else if (kind == DampingKind::viscous) {
     for (int p = 0; p < n; ++p) {

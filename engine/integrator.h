@@ -11,9 +11,12 @@ namespace bp2d {
 
 // Local non-viscous damping (Cundall): each force component loses damping x |F| against the
 // sign of its velocity. It removes energy in proportion to the unbalanced force, so it settles
-// quasi-static states without slowing rigid motion at constant velocity.
+// quasi-static states without slowing rigid motion at constant velocity. The sign is taken from
+// the on-step velocity v(t - h/2) + h/2 F/m, as YADE does, not from the half-step velocity alone:
+// in modes near the stability limit the half-step velocity flips sign every step and the
+// damping would then push instead of brake (measured: a broken cube blown apart at 1 us).
 // Viscous: F -= damping x m v (rate in 1/s), for comparison.
-void apply_damping(const Model& m, State& s, DampingKind kind, double damping);
+void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt);
 void integrate(const Model& m, State& s, double dt);
 
 }  // namespace bp2d

@@ -89,7 +89,7 @@ void State::reset(const Model& m) {
   intact_beams.assign(n, 0);
   for (size_t p = 0; p < n; ++p) intact_beams[p] = m.adj_start[p + 1] - m.adj_start[p];
   step = 0;
-  time = platen_displacement = platen_velocity = load = load_bottom = 0;
+  time = platen_displacement = platen_velocity = load = load_bottom = load_displacement = 0;
   broken_beams = 0;
 }
 

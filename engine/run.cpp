@@ -119,7 +119,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   std::optional<CurveRow> pending_peak;  // the peak row, if not yet written
   int64_t peak_step = 0;
   auto row_now = [&] {
-    return CurveRow{s.step, s.time, s.platen_displacement, s.load, s.load / area, s.broken_beams, s.kinetic_energy(m)};
+    // load and displacement of the same force pass (the platen has moved on since)
+    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / area, s.broken_beams, s.kinetic_energy(m)};
   };
   auto write_row = [&](const CurveRow& row) {
     out.curve(row);
@@ -167,7 +168,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
     if (s.load > r.peak_load_N) {
       r.peak_load_N = s.load;
       r.peak_stress_Pa = s.load / area;
-      r.displacement_at_peak_m = s.platen_displacement;
+      r.displacement_at_peak_m = s.load_displacement;
       peak_step = s.step;
       pending_peak = row_now();
     }

@@ -53,8 +53,9 @@ void Simulation::step() {
   }
   const auto t2 = Clock::now();
   contacts_->accumulate_contact_forces(s, dt_);                 // Eq. 8-9 via Box2D contacts
+  s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
-  apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping);
+  apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
   integrate(m, s, dt_);                                         // central difference
   advance_platen(spec_.loading, s, dt_);                        // displacement control
   ++s.step;

@@ -31,6 +31,7 @@ struct State {
   double platen_displacement = 0;   // downward travel of the top platen [m]
   double platen_velocity = 0;       // downward velocity of the top platen [m/s]
   double load = 0;                  // reaction on the top platen, compression positive [N]
+  double load_displacement = 0;     // platen displacement at which `load` was evaluated [m]
   double load_bottom = 0;           // reaction on the bottom platen [N]
   int broken_beams = 0;
 

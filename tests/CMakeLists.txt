@@ -2,7 +2,7 @@
 include(GoogleTest)
 
 # one executable per engine topic, each headed with the file it tests
-foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal)
+foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference)
   add_executable(${topic}_test ${topic}_test.cpp)
   target_link_libraries(${topic}_test PRIVATE bp2d_cli GTest::gtest_main)
   target_compile_definitions(${topic}_test PRIVATE

@@ -47,6 +47,18 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
   return last_e > 0 ? last_s / last_e : 0.0;
 }
 
+// The failure peak: the largest load before the load first falls 10 % below its running maximum
+// with beams broken. A broken specimen can jam and climb past it later (README "Known limit"),
+// so the largest load of the run is not always the strength. Index into rows, or -1.
+int failure_peak(const std::vector<CurveRow>& rows) {
+  int best = -1;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (best < 0 || rows[k].load_N > rows[best].load_N) best = static_cast<int>(k);
+    if (best >= 0 && rows[k].broken_beams > 0 && rows[k].load_N < 0.9 * rows[best].load_N) return best;
+  }
+  return -1;
+}
+
 }  // namespace
 
 void request_stop() { g_stop.store(true); }
@@ -74,6 +86,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
 
   double output_s = 0;  // wall time spent writing outputs
   FractalDimension fractal_at_peak, fractal_final;
+  CurveRow failure{0, 0, 0, 0, 0, 0, 0};  // see failure_peak()
   RunResult r;
   r.particles = m.np();
   r.beams = m.nb();
@@ -86,6 +99,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
         {"peak_load_N", r.peak_load_N}, {"peak_stress_Pa", r.peak_stress_Pa},
         {"displacement_at_peak_m", r.displacement_at_peak_m}, {"broken_beams", s.broken_beams},
         {"young_modulus_Pa", r.young_modulus_Pa}, {"final_displacement_m", s.platen_displacement},
+        {"failure_peak_load_N", failure.load_N}, {"failure_peak_stress_Pa", failure.stress_Pa},
+        {"displacement_at_failure_peak_m", failure.displacement_m},
         {"box2d_bodies", sim.contact_stats().bodies}, {"box2d_units_per_metre", sim.units_per_metre()},
         {"stop_reason", r.stop_reason}, {"status", status},
         {"fractal_dimension_at_peak", fractal_at_peak.D}, {"fractal_r2_at_peak", fractal_at_peak.r2},
@@ -206,7 +221,11 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   out.fractal(r.displacement_at_peak_m, r.peak_load_N, "peak", fractal_at_peak);
   fractal_final = fractal_of(s.step);
 
-  r.young_modulus_Pa = initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);
+  // the initial slope is fitted below the strength: the failure peak where there is one
+  if (const int k = failure_peak(rows); k >= 0) failure = rows[k];
+  r.young_modulus_Pa = failure.load_N > 0
+                           ? initial_modulus(rows, m.nominal_height, failure.step, failure.stress_Pa)
+                           : initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);
   r.steps = s.step;
   r.broken_beams = s.broken_beams;
   r.status = status;

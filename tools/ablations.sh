@@ -15,19 +15,19 @@ import csv, json, sys
 d, label = sys.argv[1], sys.argv[2]
 s = json.load(open(d + "/summary.json"))
 rows = list(csv.DictReader(open(d + "/curve.csv")))
-dp, pk = s["displacement_at_peak_m"], s["peak_load_N"]
-after = [float(r["load_N"]) for r in rows if float(r["displacement_m"]) >= 2 * dp]
-final = float(rows[-1]["displacement_m"])
-rising = dp >= 0.98 * final
-if rising or not after:
-    soft = "no peak: still rising at %.2f mm" % (final * 1e3)
+fp, fd = s["failure_peak_load_N"], s["displacement_at_failure_peak_m"]
+if fp > 0:
+    failure = "%.1f MPa at %.3f mm" % (s["failure_peak_stress_Pa"] / 1e6, fd * 1e3)
+    after = [float(r["load_N"]) for r in rows if float(r["displacement_m"]) >= 2 * fd]
+    soft = "%.0f %% of it at 2x its displacement" % (100 * after[0] / fp) if after else "-"
 else:
-    soft = "%.0f %% of the peak at 2x its displacement" % (100 * after[0] / pk)
-print("| %s | %.1f MPa at %.3f mm | %d | %s |" % (label, s["peak_stress_Pa"] / 1e6, dp * 1e3, s["broken_beams"], soft))
+    failure, soft = "none (the load never falls 10 %)", "-"
+largest = "%.1f MPa at %.3f mm" % (s["peak_stress_Pa"] / 1e6, s["displacement_at_peak_m"] * 1e3)
+print("| %s | %s | %s | %d | %s |" % (label, failure, largest, s["broken_beams"], soft))
 PY
 }
-echo "| change | peak | broken beams | after the peak |"
-echo "|---|---|---|---|"
+echo "| change | failure peak | largest load | broken beams | after the failure peak |"
+echo "|---|---|---|---|---|"
 row "none (as shipped)"
 row "\`xi = 0\` (no bending term)" --set materials.matrix.xi=0
 row "\`eta = 0\` (no axial term)" --set materials.matrix.eta=0

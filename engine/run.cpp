@@ -95,6 +95,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
         {"case", c.name}, {"particles", m.np()}, {"beams", m.nb()}, {"voids", m.voids_placed},
         {"steps", s.step}, {"dt_s", dt}, {"dt_critical_s", sim.stability().dt_crit},
         {"dt_limiting_mode", sim.stability().limiting_mode},
+        {"dt_granular_bound_s", sim.stability().dt_contacts},
         {"wall_s", std::chrono::duration<double>(Clock::now() - wall0).count()},
         {"peak_load_N", r.peak_load_N}, {"peak_stress_Pa", r.peak_stress_Pa},
         {"displacement_at_peak_m", r.displacement_at_peak_m}, {"broken_beams", s.broken_beams},

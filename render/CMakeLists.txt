@@ -15,6 +15,7 @@ add_library(bp2d_render STATIC
   gl_context.cpp
   frame.cpp
   plot.cpp
+  fractal_plot.cpp
   sheet.cpp
   video.cpp
   render.cpp

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "render/format.h"
+#include "render/fractal_plot.h"
 #include "render/frame.h"
 #include "render/gl_context.h"
 #include "render/plot.h"
@@ -76,6 +77,30 @@ int run_render(const std::string& dir, const RenderOptions& o) {
     }
     save(draw_curve_plot(run, marks, std::max(o.width, 480)), dir + "/curve.png");
     wrote.push_back("curve.png");
+  }
+
+  // fractal.png (Fig. 9): the box counts of the frame stages and of the peak, when the run has them
+  if (o.curve) {
+    const auto counts = read_fractal_boxes(dir);
+    std::vector<FractalSeries> series;
+    const int dec = mm_decimals(run.snapshots.empty() ? 1e-3 : run.snapshots.back().displacement);
+    for (size_t k = 0; k < stages.size(); ++k)
+      for (const auto& [stage, fs] : counts)
+        if (stage == std::to_string(stages[k])) {
+          series.push_back(fs);
+          series.back().label = stage_tag(static_cast<int>(k)) + " " + mm(run.snapshots[stages[k]].displacement, dec);
+        }
+    for (const auto& [stage, fs] : counts)
+      if (stage == "peak") {
+        series.push_back(fs);
+        series.back().label = "at the peak";
+      }
+    try {
+      save(draw_fractal_plot(run.name, series, std::max(o.width, 480)), dir + "/fractal.png");
+      wrote.push_back("fractal.png");
+    } catch (const std::invalid_argument&) {
+      // no stage with cracks: no plot
+    }
   }
 
   std::string video_note;

@@ -146,6 +146,10 @@ TEST(Cli, ImagesOnlyWhenAsked) {
   EXPECT_GT(render::gl_contexts_created(), before);
   EXPECT_TRUE(fs::exists(tmp.str("some/crack_history.png")));
   EXPECT_TRUE(fs::exists(tmp.str("some/curve.png")));
+  // a run with cracks also gets the box-counting plot (Fig. 9)
+  const std::string cube = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
+  ASSERT_EQ(cli({cube, "--out", tmp.str("cube"), "--quiet", "--frames", "2", "--set", "loading.max_displacement=3e-4"}).code, 0);
+  EXPECT_TRUE(fs::exists(tmp.str("cube/fractal.png")));
 }
 #endif
 

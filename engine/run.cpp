@@ -218,8 +218,6 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   if (pending_peak && pending_peak->step < s.step) write_row(*pending_peak);
   if (rows.back().step != s.step) write_row(row_now());
   if (nsnap > 0) snapshot();
-  fractal_at_peak = fractal_of(peak_step);
-  out.fractal(r.displacement_at_peak_m, r.peak_load_N, "peak", fractal_at_peak);
   fractal_final = fractal_of(s.step);
 
   // the initial slope is fitted below the strength: the failure peak where there is one
@@ -227,6 +225,14 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   r.young_modulus_Pa = failure.load_N > 0
                            ? initial_modulus(rows, m.nominal_height, failure.step, failure.stress_Pa)
                            : initial_modulus(rows, m.nominal_height, peak_step, r.peak_stress_Pa);
+  // the crack pattern at the strength: the failure peak where there is one
+  if (failure.load_N > 0) {
+    fractal_at_peak = fractal_of(failure.step);
+    out.fractal(failure.displacement_m, failure.load_N, "peak", fractal_at_peak);
+  } else {
+    fractal_at_peak = fractal_of(peak_step);
+    out.fractal(r.displacement_at_peak_m, r.peak_load_N, "peak", fractal_at_peak);
+  }
   r.steps = s.step;
   r.broken_beams = s.broken_beams;
   r.status = status;

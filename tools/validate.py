@@ -69,6 +69,13 @@ class Run:
     def __init__(self, d):
         self.dir = d
         self.summary = json.load(open(os.path.join(d, "summary.json")))
+        # "the peak" below is the failure peak (the strength): the largest load before the load
+        # first falls 10 % below its running maximum; a broken specimen can re-harden past it
+        s = self.summary
+        s["largest_stress_Pa"], s["displacement_at_largest_m"] = s["peak_stress_Pa"], s["displacement_at_peak_m"]
+        if s.get("failure_peak_load_N", 0) > 0:
+            s["peak_load_N"], s["peak_stress_Pa"] = s["failure_peak_load_N"], s["failure_peak_stress_Pa"]
+            s["displacement_at_peak_m"] = s["displacement_at_failure_peak_m"]
         self.curve = read_csv(os.path.join(d, "curve.csv"))
         self.cracks = read_csv(os.path.join(d, "cracks.csv"))
         self.fractal = read_csv(os.path.join(d, "fractal.csv"))
@@ -145,13 +152,15 @@ def snapback(run):
     """Largest load drop after the peak within 1 % of the peak displacement (a vertical drop under
     displacement control is where the equilibrium path turns back)."""
     dp = run.summary["displacement_at_peak_m"]
-    ipk = int(np.argmax(run.load))
+    ipk = int(np.argmin(np.abs(run.disp - dp)))
     best = 0.0
     for i in range(ipk, len(run.load)):
         j = i
         while j + 1 < len(run.load) and run.disp[j + 1] - run.disp[i] <= 0.01 * dp:
             j += 1
         best = max(best, (run.load[i] - run.load[i:j + 1].min()) / run.load[ipk])
+        if run.disp[i] > 2 * dp:
+            break
     return best
 
 
@@ -275,13 +284,16 @@ def main():
     cube, prism, voids, restr = (runs[c] for c in CASES)
     s = cube.summary
     w("## Peak\n")
-    w("| case | peak stress [MPa] | paper | displacement at peak [mm] | initial modulus [GPa] |")
-    w("|---|---|---|---|---|")
+    w("The peak is the failure peak: the largest load before the load first falls 10 % below its "
+      "running maximum (`failure_peak_*` in summary.json); the largest load of the run is given too.\n")
+    w("| case | peak stress [MPa] | paper | displacement at peak [mm] | initial modulus [GPa] | largest stress of the run [MPa] |")
+    w("|---|---|---|---|---|---|")
     for name, r in runs.items():
         paper = "30 (specimen strength)" if name == "cube" else "-"
-        w("| %s | %.1f | %s | %.3f | %.1f |" % (name, r.summary["peak_stress_Pa"] / 1e6, paper,
-                                             r.summary["displacement_at_peak_m"] * 1e3,
-                                             r.summary["young_modulus_Pa"] / 1e9))
+        w("| %s | %.1f | %s | %.3f | %.1f | %.1f at %.3f mm |" % (
+            name, r.summary["peak_stress_Pa"] / 1e6, paper, r.summary["displacement_at_peak_m"] * 1e3,
+            r.summary["young_modulus_Pa"] / 1e9, r.summary["largest_stress_Pa"] / 1e6,
+            r.summary["displacement_at_largest_m"] * 1e3))
     h = cube.model["nominal_height"]
     w("")
     w("The lattice of Table 1 alone has E = 22.4 GPa (homogenisation), so 30 MPa would come at "

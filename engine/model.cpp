@@ -20,9 +20,6 @@ const char* to_string(BeamType t) {
 }
 
 double Model::min_mass() const { return p_mass.empty() ? 0 : *std::min_element(p_mass.begin(), p_mass.end()); }
-double Model::min_inertia() const {
-  return p_inertia.empty() ? 0 : *std::min_element(p_inertia.begin(), p_inertia.end());
-}
 
 void Model::add_particle(double x, double y, double radius, double density, ParticleType type) {
   const double mass = density * std::numbers::pi * radius * radius * thickness;  // disc of thickness d

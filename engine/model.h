@@ -78,7 +78,6 @@ struct Model {
   int np() const { return static_cast<int>(p_x0.size()); }
   int nb() const { return static_cast<int>(b_i.size()); }
   double min_mass() const;
-  double min_inertia() const;
 
   void add_particle(double x, double y, double radius, double density, ParticleType type);
   // Adds the beam i-j (either order), section from the plane thickness, Eq. 2 constants from m.

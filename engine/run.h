@@ -30,7 +30,4 @@ struct RunResult {
 // Throws CaseError (before any output is written) for an impossible case.
 RunResult run_case(const CaseSpec& c, const RunOptions& o);
 
-// Asks a running run_case to stop cleanly (what SIGINT does).
-void request_stop();
-
 }  // namespace bp2d

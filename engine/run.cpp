@@ -61,7 +61,6 @@ int failure_peak(const std::vector<CurveRow>& rows) {
 
 }  // namespace
 
-
 RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   if (c.solver.type == SolverType::static_lattice) return run_static(c, o);
   const auto wall0 = Clock::now();

@@ -2,7 +2,11 @@
 include(GoogleTest)
 
 # one executable per engine topic, each headed with the file it tests
-foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference)
+foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference
+              output_folder hostile_input contact_frame)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
+    continue()
+  endif()
   add_executable(${topic}_test ${topic}_test.cpp)
   target_link_libraries(${topic}_test PRIVATE bp2d_cli GTest::gtest_main)
   target_compile_definitions(${topic}_test PRIVATE
@@ -14,3 +18,6 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
 endif()
+
+# fuzz targets: their corpora (seeds and every crash found) replayed as regression tests
+add_subdirectory(fuzz)

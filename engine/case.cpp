@@ -119,8 +119,10 @@ CaseSpec parse_case(const json& j) {
   CaseSpec c;
   Reader root(j, "");
   root.text("name", c.name);
-  if (c.name.empty() || c.name.find_first_of("/\\") != std::string::npos)
-    fail("name", "must be a non-empty name without slashes, got \"" + c.name + "\"");
+  // the name is the default output folder's: a plain file name, never a path
+  if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of(std::string("/\\\0", 3)) != std::string::npos ||
+      c.name.size() > 200)
+    fail("name", "must be a plain file name (no slashes, not . or .., at most 200 characters)");
   root.integer("seed", c.seed, 0, INT64_MAX);
   root.has("$comment");  // free text for humans, ignored
 
@@ -189,6 +191,7 @@ CaseSpec parse_case(const json& j) {
     if (s.damping_kind == DampingKind::local && s.damping >= 1)
       fail("solver.damping", "local damping must be < 1 (0.7 is the usual quasi-static value)");
     r.integer("max_steps", s.max_steps, 1, INT64_MAX);
+    r.number("max_wall_s", s.max_wall_s, 0, kInf, false, "s");
     r.boolean("lock_rotation", s.lock_rotation);
   }
   {
@@ -285,6 +288,7 @@ json to_json(const CaseSpec& c) {
       {"solver", {{"type", c.solver.type == SolverType::dynamic ? "dynamic" : "static"}, {"dt", c.solver.dt}, {"dt_fraction", c.solver.dt_fraction},
                   {"damping_kind", kinds[static_cast<int>(c.solver.damping_kind)]},
                   {"damping", c.solver.damping}, {"max_steps", c.solver.max_steps},
+                  {"max_wall_s", c.solver.max_wall_s},
                   {"lock_rotation", c.solver.lock_rotation}}},
       {"failure", {{"enabled", c.failure.enabled},
                    {"criterion", c.failure.criterion == FailureCriterion::fibre ? "fibre" : "axial_sign"}}},

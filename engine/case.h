@@ -67,6 +67,7 @@ struct SolverSpec {
   DampingKind damping_kind = DampingKind::local;
   double damping = 0.7;              // local: Cundall coefficient [-]; viscous: rate c [1/s]
   int64_t max_steps = 2'000'000;
+  double max_wall_s = 0;             // stop cleanly (status interrupted) after this wall time [s]; 0: no limit
   bool lock_rotation = false;        // hold every particle's rotation at zero (ablation studies)
 };
 

@@ -16,9 +16,29 @@ add_library(bp2d_engine STATIC
   fractal.cpp
   health.cpp
   static_run.cpp
+  run_folder.cpp
+  run_control.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE box2d::box2d)
+
+# the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
+find_package(Git QUIET)
+set(BP2D_GIT_HASH "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE BP2D_GIT_HASH
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_rc)
+  if(NOT git_rc EQUAL 0)
+    set(BP2D_GIT_HASH "unknown")
+  endif()
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(git_dir AND EXISTS ${git_dir}/logs/HEAD)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${git_dir}/logs/HEAD)
+  endif()
+endif()
+set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")

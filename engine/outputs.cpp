@@ -1,7 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "engine/outputs.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -22,40 +27,57 @@ void put_array(std::ofstream& o, const std::vector<T>& v) {
 }
 
 std::ofstream open(const std::string& path, std::ios::openmode mode = std::ios::out) {
+  errno = 0;
   std::ofstream o(path, mode);
-  if (!o) throw std::runtime_error("cannot write " + path);
+  if (!o) throw OutputError(path, errno);
   o.precision(17);
   return o;
 }
 
+// flush and check at once, while errno still holds the failed write's reason
+void flush_checked(std::ofstream& o, const std::string& path) {
+  errno = 0;
+  o.flush();
+  if (!o) throw OutputError(path, errno);
+}
+
+void close_checked(std::ofstream& o, const std::string& path) {
+  errno = 0;
+  o.close();
+  if (!o) throw OutputError(path, errno);
+}
+
 }  // namespace
 
+OutputError::OutputError(const std::string& file, int err)
+    : std::runtime_error(file + ": " + (err ? std::strerror(err) : "write failed")) {}
+
 OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
-  // a run into a folder that held an earlier one: its snapshots must not pass for this run's
-  std::filesystem::remove_all(dir + "/snapshots");
-  std::filesystem::create_directories(dir + "/snapshots");
+  std::error_code ec;
+  std::filesystem::create_directories(dir + "/snapshots", ec);
+  if (ec) throw OutputError(dir + "/snapshots", ec.value());
   curve_ = open(dir + "/curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J\n";
+  flush_checked(curve_, dir + "/curve.csv");
   cracks_ = open(dir + "/cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
+  flush_checked(cracks_, dir + "/cracks.csv");
   fractal_ = open(dir + "/fractal.csv");
   fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
-  fractal_.flush();
+  flush_checked(fractal_, dir + "/fractal.csv");
   fractal_boxes_ = open(dir + "/fractal_boxes.csv");
   fractal_boxes_ << "stage,displacement_m,eps_m,boxes\n";
-  fractal_boxes_.flush();
+  flush_checked(fractal_boxes_, dir + "/fractal_boxes.csv");
   index_ = open(dir + "/snapshots/index.csv");
   index_ << "index,step,time_s,displacement_m,load_N,broken_beams,file\n";
-  curve_.flush();
-  cracks_.flush();
-  index_.flush();
+  flush_checked(index_, dir + "/snapshots/index.csv");
   write_model_file(dir + "/model.bin", m);
 }
 
 void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
          << r.broken_beams << ',' << r.kinetic_energy_J << '\n';
-  curve_.flush();
+  flush_checked(curve_, dir_ + "/curve.csv");
 }
 
 void OutputWriter::cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events) {
@@ -67,13 +89,14 @@ void OutputWriter::cracks(const Model& m, const State& s, const std::vector<Brea
             << x << ',' << y << ',' << to_string(m.b_type[e.beam]) << ',' << mode_name(e.mode) << ',' << e.sigma
             << '\n';
   }
-  if (!events.empty()) cracks_.flush();
+  if (!events.empty()) flush_checked(cracks_, dir_ + "/cracks.csv");
 }
 
 void OutputWriter::snapshot(const Model& m, const State& s) {
   char name[64];
   std::snprintf(name, sizeof name, "snap_%04d.bin", snapshots_);
-  std::ofstream o = open(dir_ + "/snapshots/" + name, std::ios::binary);
+  const std::string path = dir_ + "/snapshots/" + name;
+  std::ofstream o = open(path, std::ios::binary);
   o.write("BP2DSNP1", 8);
   put(o, static_cast<int64_t>(s.step));
   put(o, s.time);
@@ -89,31 +112,51 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
   put_array(o, s.omega);
   static_assert(sizeof(BeamStatus) == 1);
   put_array(o, s.beam_status);
-  o.close();
+  close_checked(o, path);
+  // listed only once whole: the index never names a cut snapshot
   index_ << snapshots_ << ',' << s.step << ',' << s.time << ',' << s.platen_displacement << ',' << s.load << ','
          << s.broken_beams << ",snapshots/" << name << '\n';
-  index_.flush();
+  flush_checked(index_, dir_ + "/snapshots/index.csv");
   ++snapshots_;
 }
 
 void OutputWriter::fractal(double displacement, double load, const std::string& stage, const FractalDimension& f) {
   fractal_ << displacement << ',' << load << ',' << stage << ',' << f.D << ',' << f.r2 << ',' << f.n_boxes_min << ','
            << f.n_boxes_max << '\n';
-  fractal_.flush();
+  flush_checked(fractal_, dir_ + "/fractal.csv");
   for (const BoxCount& c : f.counts) fractal_boxes_ << stage << ',' << displacement << ',' << c.eps << ',' << c.boxes << '\n';
-  fractal_boxes_.flush();
+  flush_checked(fractal_boxes_, dir_ + "/fractal_boxes.csv");
 }
 
-void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) {
-  const std::string path = dir_ + "/" + name, tmp = path + ".tmp";
-  {
-    std::ofstream o = open(tmp);
-    o << j.dump(2) << '\n';
+void write_json_atomic(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream o = open(tmp);
+  o << j.dump(2) << '\n';
+  close_checked(o, tmp);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw OutputError(path, ec.value());
+}
+
+void write_summary(const std::string& path, const nlohmann::json& j) {
+  try {
+    write_json_atomic(path, j);
+  } catch (const OutputError& first) {
+    std::error_code ec;
+    std::filesystem::remove(path + ".tmp", ec);
+    const std::string text = j.dump(2) + '\n';
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) throw first;
+    const bool ok = ::pwrite(fd, text.data(), text.size(), 0) == static_cast<ssize_t>(text.size()) &&
+                    ::ftruncate(fd, static_cast<off_t>(text.size())) == 0;
+    ::close(fd);
+    if (!ok) throw first;
   }
-  std::filesystem::rename(tmp, path);
 }
 
-void OutputWriter::summary(const nlohmann::json& j) { write_json("summary.json", j); }
+void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) { write_json_atomic(dir_ + "/" + name, j); }
+
+void OutputWriter::summary(const nlohmann::json& j) { write_summary(dir_ + "/summary.json", j); }
 
 void write_model_file(const std::string& path, const Model& m) {
   std::ofstream o = open(path, std::ios::binary);
@@ -139,6 +182,7 @@ void write_model_file(const std::string& path, const Model& m) {
   put_array(o, shifted(m.void_x, ox));
   put_array(o, shifted(m.void_y, oy));
   put_array(o, m.void_r);
+  close_checked(o, path);
 }
 
 }  // namespace bp2d

@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Output files of a run, streamed and flushed as the run goes, so an interrupted or failed run
-// keeps everything it wrote. Layout of the binary snapshot files: docs/outputs.md.
+// keeps everything it wrote. Every write is checked: a full disk or a file size limit throws
+// OutputError naming the file, never a run that says `completed` over cut files. Layout of the
+// files: docs/outputs.md.
 #pragma once
 
 #include <cstdint>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,9 +27,15 @@ struct CurveRow {
   double kinetic_energy_J;
 };
 
+// a write that failed: what() is "<file>: <reason>"
+struct OutputError : std::runtime_error {
+  OutputError(const std::string& file, int err);
+};
+
 class OutputWriter {
  public:
-  // Creates `dir` (and dir/snapshots) and opens curve.csv, cracks.csv, snapshots/index.csv.
+  // Creates dir/snapshots in the run folder `dir` (made by RunFolder) and opens curve.csv,
+  // cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
   OutputWriter(const std::string& dir, const Model& m);
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
@@ -47,5 +56,11 @@ class OutputWriter {
 };
 
 void write_model_file(const std::string& path, const Model& m);
+// Written whole to path.tmp, checked, then renamed over path: a reader sees the old or the new.
+void write_json_atomic(const std::string& path, const nlohmann::json& j);
+// summary.json: atomically where it can; on a full disk rewritten in place, since the blocks of
+// the file already there still take what fits in them (a few KB in a 4 KB block) where a new
+// file gets none, so a run that failed on a full disk can still say so.
+void write_summary(const std::string& path, const nlohmann::json& j);
 
 }  // namespace bp2d

@@ -11,13 +11,15 @@ namespace bp2d {
 
 struct RunOptions {
   std::string out_dir;       // empty: out/<case name>
+  bool overwrite = false;    // replace an earlier bp2d run in the folder (never anything else)
   bool quiet = false;        // no start/end report and no progress line
   bool force = false;        // accept a step over the stability limit
   bool lazy_bodies = true;
+  std::string command_line;  // recorded in summary.json
 };
 
 struct RunResult {
-  std::string status;        // completed | interrupted | failed: why
+  std::string status;        // completed | interrupted | failed: why (exit_code() in run_control.h)
   std::string stop_reason;
   int64_t steps = 0;
   double wall_s = 0;
@@ -27,7 +29,12 @@ struct RunResult {
   int particles = 0, beams = 0;
 };
 
-// Throws CaseError (before any output is written) for an impossible case.
+// Throws CaseError (before any output is written) for an impossible case or an output folder
+// bp2d may not write (run_folder.h). A failed write ends the run as `failed: <file>: <reason>`.
 RunResult run_case(const CaseSpec& c, const RunOptions& o);
+
+// The run's output folder, and what chose it (named in messages): --out, or the case's name.
+std::string output_dir(const CaseSpec& c, const RunOptions& o);
+std::string output_flag(const RunOptions& o);
 
 }  // namespace bp2d

@@ -88,7 +88,7 @@ TEST(Cli, BadInputNamesTheKeyExitsTwoAndWritesNothing) {
 TEST(Cli, ForceAcceptsAStepOverTheLimit) {
   test::TempDir tmp("force");
   test::write_file(tmp.str("c.json"), R"({"name": "f", "specimen": {"width": 0.02, "height": 0.02},
-      "loading": {"max_displacement": 1e-6}, "solver": {"dt": 2e-6}})");
+      "loading": {"max_displacement": 1e-5}, "solver": {"dt": 2e-6}})");
   EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet"}).code, 2);
   EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet", "--force"}).code, 0);
 }
@@ -201,7 +201,7 @@ TEST(Cli, InterruptKeepsEveryOutput) {
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(WEXITSTATUS(status), 3);  // interrupted: told apart from completed
   const auto s = nlohmann::json::parse(test::read_file(tmp.str("o/summary.json")));
   EXPECT_EQ(s["status"], "interrupted");
   const std::string curve = test::read_file(tmp.str("o/curve.csv"));

@@ -59,6 +59,7 @@ struct Calibrator {
     RunOptions o;
     o.quiet = true;
     o.out_dir = dir + "/run";
+    o.overwrite = true;  // each trial replaces the last
     const auto t0 = std::chrono::steady_clock::now();
     RunResult r = run_case(spec, o);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -13,7 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/case.h"
+#include "engine/outputs.h"
 #include "engine/run.h"
+#include "engine/run_control.h"
 #include "tools/calibrate.h"
 #ifdef BP2D_HAVE_RENDER
 #include "render/render.h"
@@ -24,12 +26,13 @@ namespace bp2d {
 namespace {
 
 const char* kUsage =
-    "usage: bp2d CASE.json [--out DIR] [--set key.path=value ...] [--quiet] [--force]\n"
+    "usage: bp2d CASE.json [--out DIR] [--overwrite] [--set key.path=value ...] [--quiet] [--force]\n"
     "       bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
     "\n"
     "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"
-    "  --out DIR          output folder (default out/<case name>)\n"
+    "  --out DIR          output folder (default out/<case name>): new, empty, or an earlier bp2d run\n"
+    "  --overwrite        replace the earlier bp2d run in the output folder (never anything else)\n"
     "  --set key=value    override a case value by its path, e.g. --set specimen.width=0.1\n"
     "                     --set failure.enabled=false (value parsed as JSON, else a string)\n"
     "  --quiet            no report and no progress line\n"
@@ -38,7 +41,8 @@ const char* kUsage =
     "  --frames N         draw N crack-history stages after the run (output.frames)\n"
     "  --video            write video.mp4 of the run (output.video; needs ffmpeg)\n"
     "  --help, --version\n"
-    "Exit codes: 0 done (completed or interrupted), 1 the run failed, 2 bad input.\n";
+    "Exit codes: 0 completed, 1 the run failed (a blow-up, a failed write), 2 bad input,\n"
+    "            3 interrupted (Ctrl-C, SIGTERM, solver.max_wall_s); outputs are kept in every case.\n";
 
 int bad_input(const std::string& msg) {
   std::fprintf(stderr, "bp2d: error: %s\n", msg.c_str());
@@ -59,6 +63,10 @@ int cli_main(int argc, const char* const* argv) {
   std::string case_path;
   std::vector<std::string> sets;
   RunOptions opts;
+  for (int a = 0; a < argc; ++a) {
+    if (a) opts.command_line += ' ';
+    opts.command_line += argv[a];
+  }
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     auto value = [&](const char* flag) -> const char* {
@@ -82,6 +90,8 @@ int cli_main(int argc, const char* const* argv) {
       sets.push_back(v);
     } else if (arg.rfind("--set=", 0) == 0) {
       sets.push_back(arg.substr(6));
+    } else if (arg == "--overwrite") {
+      opts.overwrite = true;
     } else if (arg == "--quiet" || arg == "-q") {
       opts.quiet = true;
     } else if (arg == "--force") {
@@ -108,7 +118,7 @@ int cli_main(int argc, const char* const* argv) {
     for (const std::string& s : sets) apply_override(j, s);
     const CaseSpec spec = parse_case(j);
     const RunResult r = run_case(spec, opts);
-    int code = r.status.rfind("failed", 0) == 0 ? 1 : 0;
+    int code = exit_code(r.status);
     if (spec.output.frames > 0 || spec.output.video) {
 #ifdef BP2D_HAVE_RENDER
       // drawn from the snapshots the run wrote, also after a failed or interrupted run
@@ -119,7 +129,7 @@ int cli_main(int argc, const char* const* argv) {
       ro.magnification = spec.output.magnification;
       ro.crack_colour = spec.output.crack_colour;
       ro.quiet = opts.quiet;
-      const std::string dir = opts.out_dir.empty() ? "out/" + spec.name : opts.out_dir;
+      const std::string dir = output_dir(spec, opts);
       const auto t0 = std::chrono::steady_clock::now();
       const int rc = render_outputs(dir, ro);
       const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -127,8 +137,7 @@ int cli_main(int argc, const char* const* argv) {
       // the rendering stage joins the run's timing breakdown
       nlohmann::json summary = read_json_file(dir + "/summary.json");
       summary["stage_wall_s"]["render"] = render_s;
-      std::ofstream(dir + "/summary.json.tmp") << summary.dump(2) << '\n';
-      std::filesystem::rename(dir + "/summary.json.tmp", dir + "/summary.json");
+      write_json_atomic(dir + "/summary.json", summary);
       if (!opts.quiet) std::fprintf(stderr, "bp2d %s: stages: render %.2f s\n", spec.name.c_str(), render_s);
 #else
       std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
@@ -137,6 +146,9 @@ int cli_main(int argc, const char* const* argv) {
     return code;
   } catch (const CaseError& e) {
     return bad_input(e.what());
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "bp2d: error: %s\n", e.what());
+    return kExitFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bp2d: error: %s\n", e.what());
     return 1;

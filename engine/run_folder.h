@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// The output folder of a run. bp2d writes only into a folder that is new, empty, or a bp2d run
+// of its own (told by a marker file) and then only with --overwrite; it holds an advisory lock
+// on the marker while it writes (released by the kernel when the process dies), so a second run
+// into the same folder is refused; and it clears every file of the earlier run before writing.
+#pragma once
+
+#include <string>
+
+namespace bp2d {
+
+// the marker file that tells a folder is a bp2d run, and carries the lock
+inline constexpr const char* kRunMarker = ".bp2d-run";
+
+// Whether `dir` can take a run, without touching it. Throws CaseError (exit 2) naming `flag`
+// (the option or key that chose the folder) and the fix: a file, a folder that is not a bp2d
+// run, an earlier run without `overwrite`, a run being written right now, a path bp2d cannot
+// create or write.
+void check_run_folder(const std::string& dir, bool overwrite, const std::string& flag);
+
+class RunFolder {
+ public:
+  // Creates `dir`, takes the lock and removes every file an earlier run left. Throws CaseError
+  // as check_run_folder, and when another run took the lock in the meantime.
+  RunFolder(const std::string& dir, bool overwrite, const std::string& flag);
+  ~RunFolder();
+  RunFolder(const RunFolder&) = delete;
+  RunFolder& operator=(const RunFolder&) = delete;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  int lock_fd_ = -1;
+};
+
+}  // namespace bp2d

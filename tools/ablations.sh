@@ -9,7 +9,7 @@ case_file="${1:-cases/cube.json}"
 out=$(mktemp -d)
 row() {
   local label="$1"; shift
-  ./build/bp2d "$case_file" --quiet --out "$out/r" --set output.frames=0 "$@"
+  ./build/bp2d "$case_file" --quiet --overwrite --out "$out/r" --set output.frames=0 "$@"
   python3 - "$out/r" "$label" <<'PY'
 import csv, json, sys
 d, label = sys.argv[1], sys.argv[2]

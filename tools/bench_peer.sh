@@ -26,7 +26,7 @@ for size in "${sizes[@]}"; do
   esac
   : > "$out/b" ; : > "$out/l"
   for r in $(seq "$reps"); do
-    ./build/bp2d cases/cube.json --quiet --out "$out/run" --set specimen.width=$w --set specimen.height=$h \
+    ./build/bp2d cases/cube.json --quiet --overwrite --out "$out/run" --set specimen.width=$w --set specimen.height=$h \
       --set solver.max_steps=$steps --set loading.max_displacement=0.05 --set output.snapshots=0 --set output.frames=0 \
       --set output.curve_every=100
     python3 - "$out/run/summary.json" >> "$out/b" <<'PY'

@@ -31,7 +31,7 @@ what="${1:-run}"
 [ $# -gt 0 ] && shift
 case "$what" in
   build) ;;
-  run)  exec ./build/bp2d cases/prism_voids.json "$@" ;;
+  run)  exec ./build/bp2d cases/prism_voids.json --overwrite "$@" ;;
   test) cd build && exec ctest --output-on-failure -j2 "$@" ;;
   *)    echo "usage: tools/bootstrap.sh run|test|build" >&2; exit 2 ;;
 esac

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 out=$(mktemp -d)
 big="--set specimen.width=1.25 --set specimen.height=1.7335 --set solver.max_steps=2000 --set output.snapshots=0 --set output.curve_every=100"
 field() { python3 -c "import json,sys; s=json.load(open('$1/summary.json')); print(eval(sys.argv[1]))" "$2"; }
-run() { /usr/bin/time -f %e -o "$out/t" ./build/bp2d "$@" --quiet; cat "$out/t"; }
+run() { /usr/bin/time -f %e -o "$out/t" ./build/bp2d "$@" --quiet --overwrite; cat "$out/t"; }
 
 echo "| saving | scene | with it | without it | ratio |"
 echo "|---|---|---|---|---|"

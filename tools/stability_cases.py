@@ -55,7 +55,7 @@ def main():
     rows = []
     for k, (label, args) in enumerate(CASES):
         d = os.path.join(out, "case%02d" % k)
-        p = subprocess.run([BP2D, CUBE, "--out", d, "--quiet", "--set", "output.frames=0"] + args,
+        p = subprocess.run([BP2D, CUBE, "--out", d, "--overwrite", "--quiet", "--set", "output.frames=0"] + args,
                            capture_output=True, text=True)
         if p.returncode == 2:
             verdict, steps, note = "refused", 0, p.stderr.strip().replace("bp2d: error: ", "")

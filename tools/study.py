@@ -128,7 +128,7 @@ class Study:
         self.run_wall = 0.0
 
     def bp2d_run(self, out, sets):
-        args = [self.bp2d, CASE, "--quiet", "--out", out]
+        args = [self.bp2d, CASE, "--quiet", "--overwrite", "--out", out]
         for x in NO_IMAGES + sets:
             args += ["--set", x]
         p = subprocess.run(args, capture_output=True, text=True)

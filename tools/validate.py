@@ -89,7 +89,7 @@ class Run:
 
 
 def run_case(case, out, sets=()):
-    args = [BP2D, os.path.join(ROOT, "cases", case + ".json"), "--out", out, "--quiet", "--set", "output.frames=0"]
+    args = [BP2D, os.path.join(ROOT, "cases", case + ".json"), "--out", out, "--overwrite", "--quiet", "--set", "output.frames=0"]
     for s in sets:
         args += ["--set", s]
     subprocess.run(args, check=True)

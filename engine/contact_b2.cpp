@@ -50,6 +50,7 @@ struct ContactWorld::Impl : public b2ContactFilter {
   b2Body* wall_body[kWalls] = {nullptr, nullptr, nullptr, nullptr};
   Plane plane[kWalls];
   double synced_platen = 0;
+  double top_rest_x = 0, top_rest_y = 0;  // the top platen's centre at rest, specimen frame [m]
   // tangential spring per pair, keyed by (a, b) contact ids; stale entries dropped each step
   struct History { double xi; int64_t seen; };
   std::unordered_map<uint64_t, History> history;
@@ -72,9 +73,11 @@ struct ContactWorld::Impl : public b2ContactFilter {
   }
   ~Impl() override { world.SetContactFilter(nullptr); }
 
-  // the one place lengths cross into Box2D: specimen frame [m] -> world, in Box2D units
+  // the one place lengths cross into Box2D: specimen frame [m] -> Box2D units. Box2D works in
+  // the specimen's frame, never the world's: a float32 position 1e4 m out (1e7 units) is good to
+  // a unit, a fifth of a particle. m.origin_x/y belongs to the output files alone.
   b2Vec2 to_b2(double x, double y) const {
-    return b2Vec2(float((m.origin_x + x) * scale), float((m.origin_y + y) * scale));
+    return b2Vec2(float((setup.test_b2_shift_x + x) * scale), float((setup.test_b2_shift_y + y) * scale));
   }
 
   bool ShouldCollide(b2Fixture* a, b2Fixture* b) override {
@@ -149,6 +152,8 @@ ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& s
   const double thick = 2.0 * (m.p_radius.empty() ? 0.01 : m.p_radius[0]);
   if (setup.platens) {
     const double hx = width;  // reaches half a width beyond each side
+    w.top_rest_x = cx;
+    w.top_rest_y = m.top + thick;
     w.make_wall(kTop, b2_kinematicBody, cx, m.top + thick, hx, thick, {cx, m.top, 0, -1, true, setup.platen_mu, 1.0});
     w.make_wall(kBottom, b2_staticBody, cx, m.bottom - thick, hx, thick, {cx, m.bottom, 0, 1, false, setup.platen_mu, 1.0});
   }
@@ -198,9 +203,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     }
   }
   if (w.wall_body[kTop] && std::abs(s.platen_displacement - w.synced_platen) > w.sync_tolerance) {
-    const b2Vec2 p0 = w.wall_body[kTop]->GetPosition();
-    const float dy = float((w.synced_platen - s.platen_displacement) * w.scale);
-    w.wall_body[kTop]->SetTransform(b2Vec2(p0.x, p0.y + dy), 0.0f);
+    // absolute pose, from the rest centre and the travel in double, one cast: nothing accumulates
+    w.wall_body[kTop]->SetTransform(w.to_b2(w.top_rest_x, w.top_rest_y - s.platen_displacement), 0.0f);
     w.synced_platen = s.platen_displacement;
   }
 

@@ -28,6 +28,9 @@ struct ContactSetup {
   bool platens = true;          // top (moving) and bottom (fixed) platens
   bool lateral_restraint = false;
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
+  // tests only: shift Box2D's frame by this much [m] (as when it was given world coordinates),
+  // to show that the audit catches what float32 then misses
+  double test_b2_shift_x = 0, test_b2_shift_y = 0;
 };
 
 ContactSetup contact_setup(const CaseSpec& c);

@@ -2,6 +2,7 @@
 #include "engine/contact_b2.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <unordered_map>
@@ -27,6 +28,7 @@ namespace {
 // fixture user data: particle p is p + 1; walls carry a tag above every particle index
 constexpr uintptr_t kWallTag = uintptr_t(1) << 40;
 enum Wall { kTop = 0, kBottom = 1, kLeft = 2, kRight = 3, kWalls = 4 };
+const char* const kWallName[kWalls] = {"top platen", "bottom platen", "left wall", "right wall"};
 
 struct Plane {
   double x0, y0;   // a point of the plane at rest [m]
@@ -34,7 +36,37 @@ struct Plane {
   bool moves;      // moves with the top platen
   double mu;
   double stiffness;  // fraction of the particle law's kn, kt
+  double lo = 0, hi = 0;  // extent of the wall's face along the plane (x for platens, y for side walls) [m]
 };
+
+// Calls f(i, j) once for every pair of points closer than `reach` (and some farther): a cell grid
+// of cells `reach` wide, sorted by (row, column), each point against the rest of its cell, the
+// next cell of its row and three cells of the next row. In double, independent of Box2D.
+template <class F>
+void for_each_close_pair(const std::vector<double>& x, const std::vector<double>& y, double reach,
+                         std::vector<std::pair<uint64_t, int>>& cells, F&& f) {
+  const int n = static_cast<int>(x.size());
+  if (n < 2 || !(reach > 0)) return;
+  double xmin = x[0], ymin = y[0];
+  for (int p = 1; p < n; ++p) xmin = std::min(xmin, x[p]), ymin = std::min(ymin, y[p]);
+  auto cell = [&](double v, double vmin) {
+    const double c = std::floor((v - vmin) / reach);
+    return static_cast<uint64_t>(std::clamp(c, 0.0, 2147483646.0));  // NaN -> 0 (health's to catch)
+  };
+  cells.resize(n);
+  for (int p = 0; p < n; ++p) cells[p] = {cell(y[p], ymin) << 32 | cell(x[p], xmin), p};
+  std::sort(cells.begin(), cells.end());
+  auto row_from = [&](uint64_t key) {
+    return std::lower_bound(cells.begin(), cells.end(), std::pair<uint64_t, int>{key, -1}) - cells.begin();
+  };
+  for (int k = 0; k < n; ++k) {
+    const uint64_t key = cells[k].first, row = key >> 32, col = key & 0xffffffffu;
+    const int i = cells[k].second;
+    for (int l = k + 1; l < n && cells[l].first <= key + 1; ++l) f(i, cells[l].second);  // own cell, next one
+    const uint64_t up = (row + 1) << 32, c0 = col > 0 ? col - 1 : 0;
+    for (auto l = row_from(up | c0); l < n && cells[l].first <= (up | (col + 1)); ++l) f(i, cells[l].second);
+  }
+}
 
 }  // namespace
 
@@ -58,6 +90,33 @@ struct ContactWorld::Impl : public b2ContactFilter {
   // one order whatever order Box2D keeps its contacts in
   struct Pair { uint64_t key; uintptr_t a, b; };
   std::vector<Pair> pairs;
+  // the audit's own view: which wall pairs Box2D reported this step (bit w per particle), the
+  // smallest rest gap of two particles no beam ever linked, scratch for the cell grid
+  std::vector<uint8_t> wall_reported;
+  std::vector<int> near_wall[2];  // particles within a radius of the platens [0], of the side walls [1]
+  double r_max = 0;
+  double min_rest_gap = 0;
+  std::vector<std::pair<uint64_t, int>> cells;
+  std::vector<double> ax, ay;
+
+  uint64_t pair_key(int a, int b) const {  // particles a < b
+    return static_cast<uint64_t>(a + 1) * (m.np() + 1 + kWalls) + static_cast<uint64_t>(b + 1);
+  }
+  bool reported(int a, int b) const {
+    const uint64_t key = pair_key(a, b);
+    auto it = std::lower_bound(pairs.begin(), pairs.end(), key, [](const Pair& p, uint64_t k) { return p.key < k; });
+    return it != pairs.end() && it->key == key;
+  }
+  bool bonded(int i, int j, const State& s) const {
+    for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
+      if (m.adj_other[k] == j && s.beam_status[m.adj_beam[k]] == BeamStatus::intact) return true;
+    return false;
+  }
+  // signed distance of particle p's centre from wall w's plane, exactly as the force uses it
+  double wall_distance(int p, const Plane& pl, const State& s) const {
+    const double shift = pl.moves ? -s.platen_displacement : 0.0;
+    return (m.p_x0[p] - pl.x0) * pl.nx + (m.p_y0[p] - pl.y0 - shift) * pl.ny + s.ux[p] * pl.nx + s.uy[p] * pl.ny;
+  }
 
   Impl(const Model& model, const ContactSetup& s) : m(model), setup(s) {
     double mean_r = 0;
@@ -70,6 +129,17 @@ struct ContactWorld::Impl : public b2ContactFilter {
     body.assign(m.np(), nullptr);
     synced_x.assign(m.np(), 0);
     synced_y.assign(m.np(), 0);
+    wall_reported.assign(m.np(), 0);
+    for (double r : m.p_radius) r_max = std::max(r_max, r);
+    // rest gaps of pairs no beam links (second neighbours: (sqrt 3 - 1) d), looked for up to
+    // 2 r_max; farther ones are at least that
+    min_rest_gap = 2 * r_max;
+    for_each_close_pair(m.p_x0, m.p_y0, 4 * r_max, cells, [&](int i, int j) {
+      for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
+        if (m.adj_other[k] == j) return;
+      const double gap = std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - m.p_radius[i] - m.p_radius[j];
+      min_rest_gap = std::min(min_rest_gap, gap);
+    });
   }
   ~Impl() override { world.SetContactFilter(nullptr); }
 
@@ -130,6 +200,8 @@ struct ContactWorld::Impl : public b2ContactFilter {
     fd.userData.pointer = kWallTag + w;
     wall_body[w]->CreateFixture(&fd);
     plane[w] = pl;
+    plane[w].lo = pl.nx == 0 ? cx - hx : cy - hy;
+    plane[w].hi = pl.nx == 0 ? cx + hx : cy + hy;
   }
 };
 
@@ -218,6 +290,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     uintptr_t ua = c->GetFixtureA()->GetUserData().pointer, ub = c->GetFixtureB()->GetUserData().pointer;
     if (ua > ub) std::swap(ua, ub);  // particles first, walls last; i < j
     if (ua >= kWallTag) continue;  // wall against wall
+    if ((w.setup.test_drop_pairs == 1 && ub >= kWallTag) || (w.setup.test_drop_pairs == 2 && ub < kWallTag)) continue;
+    if (ub >= kWallTag) w.wall_reported[ua - 1] |= uint8_t(1u << (ub - kWallTag));
     // pair id: particles are 1..np, walls np+1..np+4
     const uint64_t idb = ub >= kWallTag ? m.np() + 1 + (ub - kWallTag) : ub;
     w.pairs.push_back({static_cast<uint64_t>(ua) * (m.np() + 1 + kWalls) + idb, ua, ub});
@@ -239,9 +313,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     if (ub >= kWallTag) {
       const int wi = static_cast<int>(ub - kWallTag);
       const Plane& pl = w.plane[wi];
-      const double shift = pl.moves ? -s.platen_displacement : 0.0;  // the top platen moves down
-      const double dist = (m.p_x0[j] - pl.x0) * pl.nx + (m.p_y0[j] - pl.y0 - shift) * pl.ny +
-                          s.ux[j] * pl.nx + s.uy[j] * pl.ny;
+      const double dist = w.wall_distance(j, pl, s);  // the top platen moves down
       const double delta = m.p_radius[j] - dist;
       if (delta <= 0) continue;
       ++stats_.active_contacts;
@@ -293,11 +365,115 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     s.tau[a] -= ra * f.ft;
     s.tau[b] -= rb * f.ft;
   }
+  if (w.setup.audit_every > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    stats_.missed = false;
+    stats_.missed_overlap = 0;
+    const bool full = s.step % w.setup.audit_every == 0;
+    audit_walls(s, full);
+    if (full) audit_pairs(s);
+    stats_.audit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  for (const Impl::Pair& pair : w.pairs)
+    if (pair.b >= kWallTag) w.wall_reported[pair.a - 1] = 0;
+
   // drop the springs of pairs that no longer touch (map order does not touch any number)
   if (w.history.size() > 2 * static_cast<size_t>(stats_.active_contacts) + 64) {
     for (auto it = w.history.begin(); it != w.history.end();)
       it = it->second.seen < s.step ? w.history.erase(it) : std::next(it);
   }
+}
+
+void ContactWorld::note_miss(double fraction, int a, int b, const char* wall) {
+  if (fraction <= stats_.missed_overlap) return;
+  stats_.missed = true;
+  stats_.missed_overlap = fraction;
+  stats_.missed_a = a;
+  stats_.missed_b = b;
+  stats_.missed_wall = wall;
+}
+
+// Every wall against the particles, in double, whether or not they are Box2D bodies: the overlap
+// with the wall's plane, over the wall's face. `all`: every particle, which also lists those
+// within a radius of a wall; otherwise only those listed (a particle farther away would have to
+// cover a radius between two full passes to touch unseen, 25 m/s at the cube's 1 us step and
+// 100 steps apart, and the next full pass would still see the overlap).
+void ContactWorld::audit_walls(const State& s, bool all) {
+  Impl& w = *impl_;
+  const Model& m = w.m;
+  const double tol = w.setup.audit_tolerance, keep = 1.0 - tol;
+  const double* r = m.p_radius.data();
+  const uint8_t* seen = w.wall_reported.data();
+  for (int axis = 0; axis < 2; ++axis) {
+    const int wa = axis == 0 ? kBottom : kLeft, wb = axis == 0 ? kTop : kRight;  // facing each other
+    if (!w.wall_body[wa]) continue;
+    const Plane &pa = w.plane[wa], &pb = w.plane[wb];
+    const bool horizontal = axis == 0;
+    const double* q0 = horizontal ? m.p_y0.data() : m.p_x0.data();  // across the planes
+    const double* uq = horizontal ? s.uy.data() : s.ux.data();
+    const double* a0 = horizontal ? m.p_x0.data() : m.p_y0.data();  // along them
+    const double* ua = horizontal ? s.ux.data() : s.uy.data();
+    const double sa = horizontal ? pa.ny : pa.nx, sb = horizontal ? pb.ny : pb.nx;
+    const double at_a = (horizontal ? pa.y0 : pa.x0) - (pa.moves ? s.platen_displacement : 0.0);
+    const double at_b = (horizontal ? pb.y0 : pb.x0) - (pb.moves ? s.platen_displacement : 0.0);
+    // overlap past the tolerance [m] of particle p with each wall
+    auto over_a = [&](int p) { return keep * r[p] - sa * ((q0[p] + uq[p]) - at_a); };
+    auto over_b = [&](int p) { return keep * r[p] - sb * ((q0[p] + uq[p]) - at_b); };
+    auto check = [&](int p, int wi, double over) {
+      const double along = a0[p] + ua[p];
+      if (over > 0 && !(seen[p] >> wi & 1u) && along >= w.plane[wi].lo && along <= w.plane[wi].hi)
+        note_miss(over / r[p] + tol, p, -1, kWallName[wi]);
+    };
+    std::vector<int>& near = w.near_wall[axis];
+    if (all) {
+      near.clear();
+      for (int p = 0; p < m.np(); ++p) {
+        const double oa = over_a(p), ob = over_b(p);
+        if (std::max(oa, ob) > -r[p]) near.push_back(p);
+        check(p, wa, oa);
+        check(p, wb, ob);
+      }
+    } else {
+      for (int p : near) {
+        check(p, wa, over_a(p));
+        check(p, wb, over_b(p));
+      }
+    }
+  }
+}
+
+void ContactWorld::audit_pairs(const State& s) {
+  Impl& w = *impl_;
+  const Model& m = w.m;
+  const double tol = w.setup.audit_tolerance;
+  ++stats_.pair_audits;
+  auto check = [&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    const double dx = (m.p_x0[b] - m.p_x0[a]) + (s.ux[b] - s.ux[a]);
+    const double dy = (m.p_y0[b] - m.p_y0[a]) + (s.uy[b] - s.uy[a]);
+    const double rmin = std::min(m.p_radius[a], m.p_radius[b]);
+    const double reach = m.p_radius[a] + m.p_radius[b] - tol * rmin;
+    if (dx * dx + dy * dy >= reach * reach) return;
+    if (w.bonded(a, b, s) || w.reported(a, b)) return;
+    note_miss((m.p_radius[a] + m.p_radius[b] - std::sqrt(dx * dx + dy * dy)) / rmin, a, b, "");
+  };
+  // A pair no beam ever linked is min_rest_gap apart at rest; it can only touch once the spread
+  // of the displacements has closed that gap. Until then only the broken beams' pairs can.
+  double uxmin = INFINITY, uxmax = -INFINITY, uymin = INFINITY, uymax = -INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
+    uxmin = std::min(uxmin, s.ux[p]), uxmax = std::max(uxmax, s.ux[p]);
+    uymin = std::min(uymin, s.uy[p]), uymax = std::max(uymax, s.uy[p]);
+  }
+  if (m.np() > 0 && std::hypot(uxmax - uxmin, uymax - uymin) < w.min_rest_gap) {
+    for (int b = 0; b < m.nb(); ++b)
+      if (s.beam_status[b] != BeamStatus::intact) check(m.b_i[b], m.b_j[b]);
+    return;
+  }
+  ++stats_.full_audits;
+  w.ax.resize(m.np());
+  w.ay.resize(m.np());
+  for (int p = 0; p < m.np(); ++p) w.ax[p] = m.p_x0[p] + s.ux[p], w.ay[p] = m.p_y0[p] + s.uy[p];
+  for_each_close_pair(w.ax, w.ay, 2 * w.r_max, w.cells, check);
 }
 
 }  // namespace bp2d

@@ -28,6 +28,13 @@ struct ContactSetup {
   bool platens = true;          // top (moving) and bottom (fixed) platens
   bool lateral_restraint = false;
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
+  // The audit, which does not trust Box2D: every step each particle against each wall, every
+  // audit_every steps every pair that can touch, in double. An overlap above audit_tolerance (a
+  // fraction of the smaller radius) that Box2D did not report touching is a missed contact.
+  double audit_tolerance = 1e-3;
+  int audit_every = 100;        // steps between pair audits; 0: no audit at all (walls included)
+  // tests only: 1 drops every wall pair Box2D reports, 2 every particle pair (a broken pair finder)
+  int test_drop_pairs = 0;
   // tests only: shift Box2D's frame by this much [m] (as when it was given world coordinates),
   // to show that the audit catches what float32 then misses
   double test_b2_shift_x = 0, test_b2_shift_y = 0;
@@ -41,6 +48,14 @@ struct ContactStats {
   int active_contacts = 0;      // with a positive overlap in double, last step
   double max_overlap = 0;       // largest overlap, fraction of the smaller radius, last step
   int max_overlap_a = -1, max_overlap_b = -1;  // its pair (-1: a wall)
+  // the audit (ContactSetup::audit_*): the largest missed contact of the last step, if any
+  bool missed = false;
+  int missed_a = -1, missed_b = -1;  // particles; missed_b = -1: the wall missed_wall
+  const char* missed_wall = "";      // "top platen", "bottom platen", "left wall", "right wall"
+  double missed_overlap = 0;         // fraction of the smaller radius
+  int64_t pair_audits = 0;           // pair audits so far
+  int64_t full_audits = 0;           // of them over the whole cell grid (the rest: broken pairs only)
+  double audit_s = 0;                // wall time of the audit, within the contact stage [s]
 };
 
 class ContactWorld {
@@ -56,10 +71,18 @@ class ContactWorld {
   // Syncs Box2D to the double state, updates contacts, adds contact forces into s.f*, s.tau and
   // sets s.load (top platen) and s.load_bottom.
   void accumulate_contact_forces(State& s, double dt);
+  // Audits this step's pairs against a brute-force search in double (cell grid over every
+  // particle, or only the broken beams' pairs while no other pair can have closed its rest gap)
+  // and records a missed contact in stats(). Called by accumulate_contact_forces every
+  // audit_every steps; needs this step's pairs.
+  void audit_pairs(const State& s);
   const ContactStats& stats() const { return stats_; }
   double units_per_metre() const;
 
  private:
+  void audit_walls(const State& s, bool all);
+  void note_miss(double fraction, int a, int b, const char* wall);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   ContactStats stats_;

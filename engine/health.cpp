@@ -24,7 +24,7 @@ HealthLimits health_limits(const Model& m, double loading_velocity) {
 
 std::string check_health(const Model& m, const State& s, const ContactStats& contacts, const HealthLimits& limits,
                          double work_in) {
-  char why[256];
+  char why[640];
   const long long step = static_cast<long long>(s.step);
   double ke = 0;
   const double v2max = limits.max_speed * limits.max_speed;
@@ -42,6 +42,25 @@ std::string check_health(const Model& m, const State& s, const ContactStats& con
       return why;
     }
     ke += 0.5 * (m.p_mass[p] * v2 + m.p_inertia[p] * s.omega[p] * s.omega[p]);
+  }
+  if (contacts.missed) {
+    // the audit's brute-force search in double found an overlap Box2D did not report: its force is
+    // missing from this step, so nothing after it can be trusted
+    const char* what_to_do =
+        "a missed contact (the audit's search in double disagrees with Box2D's pair finder): a bp2d bug, or "
+        "Box2D's float32 precision if the specimen is some 1e5 particles across; lowering solver.dt will not "
+        "help. Raise contact.skin for a very large specimen, otherwise report it with this case.json";
+    if (contacts.missed_b < 0)
+      std::snprintf(why, sizeof why,
+                    "failed: particle %d overlaps the %s by %.3g%% of its radius at step %lld, but Box2D reported no "
+                    "such contact: %s",
+                    contacts.missed_a, contacts.missed_wall, 100 * contacts.missed_overlap, step, what_to_do);
+    else
+      std::snprintf(why, sizeof why,
+                    "failed: particles %d and %d overlap by %.3g%% of a radius at step %lld, but Box2D reported no "
+                    "such contact: %s",
+                    contacts.missed_a, contacts.missed_b, 100 * contacts.missed_overlap, step, what_to_do);
+    return why;
   }
   if (contacts.max_overlap > limits.max_overlap) {
     std::snprintf(why, sizeof why,

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Blow-up detection, every step (cf. mj_checkPos / mj_checkVel): a non-finite state, a particle
-// faster than the lattice's wave speed, contacts overlapping by more than a bound, or kinetic
-// energy above what the platens have put in. The run stops at that step and says why.
+// faster than the lattice's wave speed, a contact Box2D missed (the contact stage's audit, which
+// searches in double without Box2D: ContactStats::missed), contacts overlapping by more than a
+// bound, or kinetic energy above what the platens have put in. The run stops at that step and
+// says why.
 #pragma once
 
 #include <string>

@@ -22,6 +22,10 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   ContactSetup setup = contact_setup(spec_);
   setup.platens = options.platens;
   setup.lazy_bodies = options.lazy_bodies;
+  setup.audit_every = options.audit_every;
+  setup.test_drop_pairs = options.test_drop_pairs;
+  setup.test_b2_shift_x = options.test_b2_shift_x;
+  setup.test_b2_shift_y = options.test_b2_shift_y;
   stability_ = estimate_critical_step(model_, setup.particle);
   dt_ = spec_.solver.dt > 0 ? spec_.solver.dt : spec_.solver.dt_fraction * stability_.dt_crit;
   if (dt_ > stability_.dt_crit && !options.force_dt) {

@@ -18,6 +18,9 @@ struct SimulationOptions {
   bool platens = true;       // false: a free specimen (tests)
   bool lazy_bodies = true;   // false: every particle a Box2D body from the start
   bool force_dt = false;     // accept a step over the stability limit
+  int audit_every = ContactSetup{}.audit_every;  // steps between the contact audit's pair searches; 0: no audit
+  int test_drop_pairs = 0;   // tests only: ContactSetup::test_drop_pairs
+  double test_b2_shift_x = 0, test_b2_shift_y = 0;  // tests only: ContactSetup::test_b2_shift_*
 };
 
 // Accumulated wall time per stage [s].

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Tests for engine/simulation.cpp and engine/integrator.cpp: the damped dynamic solver reaches
 // the static answer, energy is kept without damping, the platen reaction balances the beams,
-// and a specimen far from the origin behaves exactly as one at the origin.
+// and a specimen far from the origin behaves exactly as one at the origin (to the last bit).
 #include "engine/simulation.h"
 
 #include <gtest/gtest.h>
@@ -125,7 +125,9 @@ TEST(Dynamics, PlatenReactionEqualsSectionForceAtEquilibrium) {
   EXPECT_NEAR(s.load_bottom, s.load, 1e-3 * s.load);
 }
 
-// The same cube 1000 particle diameters (5 m) from the origin: the same beam forces and curve.
+// The same cube 1000 particle diameters (5 m) from the origin: the same beam forces and curve,
+// bit for bit (neither the state nor Box2D ever sees the world origin; contact_frame_test goes to
+// 1e6 m).
 TEST(Dynamics, FarFromTheOriginNothingChanges) {
   auto run = [](double origin) {
     CaseSpec spec;
@@ -150,11 +152,8 @@ TEST(Dynamics, FarFromTheOriginNothingChanges) {
   };
   const auto [l0, f0, b0] = run(0.0);
   const auto [l1, f1, b1] = run(5.0);
-  ASSERT_EQ(l0.size(), l1.size());
-  double fmax = 0;
-  for (double f : f0) fmax = std::max(fmax, std::abs(f));
-  for (size_t k = 0; k < f0.size(); ++k) EXPECT_NEAR(f1[k], f0[k], 1e-9 * fmax) << k;
-  for (size_t k = 0; k < l0.size(); ++k) EXPECT_NEAR(l1[k], l0[k], 1e-9 * std::abs(l0.back())) << k;
+  EXPECT_EQ(f1, f0);
+  EXPECT_EQ(l1, l0);
   EXPECT_EQ(b0, b1);
   EXPECT_GT(b0, 100);  // the comparison went through breakage
   std::printf("  broken beams after 6000 steps: %d at the origin, %d at 5 m\n", b0, b1);

@@ -51,7 +51,7 @@ void for_each_close_pair(const std::vector<double>& x, const std::vector<double>
   for (int p = 1; p < n; ++p) xmin = std::min(xmin, x[p]), ymin = std::min(ymin, y[p]);
   auto cell = [&](double v, double vmin) {
     const double c = std::floor((v - vmin) / reach);
-    return static_cast<uint64_t>(std::clamp(c, 0.0, 2147483646.0));  // NaN -> 0 (health's to catch)
+    return c > 0 ? static_cast<uint64_t>(std::min(c, 2147483646.0)) : uint64_t(0);  // NaN: 0 (health's to catch)
   };
   cells.resize(n);
   for (int p = 0; p < n; ++p) cells[p] = {cell(y[p], ymin) << 32 | cell(x[p], xmin), p};
@@ -112,7 +112,7 @@ struct ContactWorld::Impl : public b2ContactFilter {
       if (m.adj_other[k] == j && s.beam_status[m.adj_beam[k]] == BeamStatus::intact) return true;
     return false;
   }
-  // signed distance of particle p's centre from wall w's plane, exactly as the force uses it
+  // signed distance of particle p's centre from the plane of a wall, for the contact force
   double wall_distance(int p, const Plane& pl, const State& s) const {
     const double shift = pl.moves ? -s.platen_displacement : 0.0;
     return (m.p_x0[p] - pl.x0) * pl.nx + (m.p_y0[p] - pl.y0 - shift) * pl.ny + s.ux[p] * pl.nx + s.uy[p] * pl.ny;

@@ -47,9 +47,9 @@ std::string check_health(const Model& m, const State& s, const ContactStats& con
     // the audit's brute-force search in double found an overlap Box2D did not report: its force is
     // missing from this step, so nothing after it can be trusted
     const char* what_to_do =
-        "a missed contact (the audit's search in double disagrees with Box2D's pair finder): a bp2d bug, or "
-        "Box2D's float32 precision if the specimen is some 1e5 particles across; lowering solver.dt will not "
-        "help. Raise contact.skin for a very large specimen, otherwise report it with this case.json";
+        "a missed contact, found by the audit in double. It is a bp2d bug (report it with this case.json), or for "
+        "a specimen over some 2e5 particles across Box2D's float32 precision (raise contact.skin); lowering "
+        "solver.dt will not help";
     if (contacts.missed_b < 0)
       std::snprintf(why, sizeof why,
                     "failed: particle %d overlaps the %s by %.3g%% of its radius at step %lld, but Box2D reported no "

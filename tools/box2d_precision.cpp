@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Measures what Box2D 2.4.1's float32 state can and cannot resolve at bp2d's scales, the reason
-// the authoritative state is double (README "Box2D coupling"). Prints one line per measurement.
+// the authoritative state is double and Box2D is given the specimen's frame (README "Box2D
+// coupling"). Prints one line per measurement.
 //   build/box2d_precision
 #include <box2d/box2d.h>
 
@@ -48,6 +49,31 @@ void creeping_body(double at, double per_step, b2BodyType type) {
               type == b2_kinematicBody ? "kinematic" : "dynamic  ", at, per_step, steps, moved, per_step * steps);
 }
 
+// bp2d gives Box2D the specimen's own frame, so a particle sits at most the specimen's size from
+// Box2D's origin. Two particles just touching in double, each drifted the quarter skin bp2d
+// allows away from the other since Box2D last saw it, must still be found by Box2D's circles
+// (enlarged by the skin): how often are they, `at` diameters from Box2D's origin?
+void detection_at(double at) {
+  const double skin = 0.05, r = 0.5 * kD, u = kUnitsPerMetre;
+  b2CircleShape c;
+  c.m_radius = float(r * (1 + skin) * u);
+  const int pairs = 1000;
+  int found = 0;
+  for (int k = 0; k < pairs; ++k) {
+    const double angle = 2 * 3.141592653589793 * k / pairs;
+    const double x0 = at * kD + 0.37 * k * kD / pairs, y0 = at * kD * 0.5 + 0.61 * k * kD / pairs;
+    const double gap = 2 * r + 2 * 0.25 * skin * r;  // touching, plus both drifts
+    b2Transform a, b;
+    a.Set(b2Vec2(float(x0 * u), float(y0 * u)), 0);
+    b.Set(b2Vec2(float((x0 + gap * std::cos(angle)) * u), float((y0 + gap * std::sin(angle)) * u)), 0);
+    b2Manifold mf;
+    b2CollideCircles(&mf, &c, a, &c, b);
+    found += mf.pointCount > 0;
+  }
+  std::printf("touching pair drifted the most bp2d allows, %.0e diameters from Box2D's origin: found %d of %d\n", at,
+              found, pairs);
+}
+
 }  // namespace
 
 int main() {
@@ -55,6 +81,7 @@ int main() {
   creeping_body(1, 1e-5, b2_dynamicBody);
   creeping_body(100, 1e-5, b2_dynamicBody);
   creeping_body(100, 2.3e-7, b2_kinematicBody);
+  for (double at : {1e3, 1e5, 2e5, 5e5, 1e6, 1e7}) detection_at(at);
   std::printf("(1 diameter = %.0f Box2D units; loading at 0.05 m/s with dt = 1 us moves the platen 1e-5 diameters per step)\n",
               kD * kUnitsPerMetre);
   return 0;

@@ -38,8 +38,8 @@ struct Model {
 
   // All positions below are in the specimen's own frame, whose origin sits at (origin_x,
   // origin_y) in the world: the double state never carries a large offset, so a specimen far
-  // from the origin computes the very same numbers. Box2D and the output files see world
-  // coordinates (add the origin).
+  // from the origin computes the very same numbers. Box2D sees the specimen frame too; only
+  // the output files see world coordinates (add the origin).
   double origin_x = 0, origin_y = 0;   // [m]
 
   // particles (np)

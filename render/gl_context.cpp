@@ -6,6 +6,17 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define BP2D_LSAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BP2D_LSAN 1
+#endif
+#endif
+#ifdef BP2D_LSAN
+#include <sanitizer/lsan_interface.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -13,7 +24,17 @@
 #include <string>
 
 namespace bp2d::render {
+
 namespace {
+
+// Mesa keeps what it allocates in OSMesaMakeCurrent for the life of the process, which
+// LeakSanitizer reports as a leak: that call alone is exempt (tools/bootstrap.sh sanitize).
+GLboolean make_current(OSMesaContext ctx, void* buffer, GLsizei width, GLsizei height) {
+#ifdef BP2D_LSAN
+  __lsan::ScopedDisabler mesa_keeps_it;
+#endif
+  return OSMesaMakeCurrent(ctx, buffer, GL_UNSIGNED_BYTE, width, height);
+}
 
 std::atomic<int> g_created{0};
 
@@ -122,7 +143,7 @@ GlContext::GlContext() : d_(std::make_unique<Impl>()) {
   if (!d_->ctx) d_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
   if (!d_->ctx) throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context");
   ++g_created;
-  if (!OSMesaMakeCurrent(d_->ctx, d_->dummy.data(), GL_UNSIGNED_BYTE, 4, 4)) {
+  if (!make_current(d_->ctx, d_->dummy.data(), 4, 4)) {
     OSMesaDestroyContext(d_->ctx);
     throw std::runtime_error("OSMesa: cannot make the offscreen OpenGL context current");
   }
@@ -164,7 +185,7 @@ GlContext::GlContext() : d_(std::make_unique<Impl>()) {
 
 GlContext::~GlContext() {
   if (d_->ctx) {
-    OSMesaMakeCurrent(d_->ctx, d_->dummy.data(), GL_UNSIGNED_BYTE, 4, 4);
+    make_current(d_->ctx, d_->dummy.data(), 4, 4);
     d_->free_framebuffers();
     if (d_->program) glDeleteProgram(d_->program);
     OSMesaDestroyContext(d_->ctx);
@@ -179,7 +200,7 @@ Image GlContext::draw(const GlScene& sc) {
   if (sc.w <= 0 || sc.h <= 0 || sc.w > d_->max_size || sc.h > d_->max_size)
     throw std::runtime_error("image of " + std::to_string(sc.w) + " x " + std::to_string(sc.h) +
                              " pixels: OpenGL draws at most " + std::to_string(d_->max_size) + " a side");
-  OSMesaMakeCurrent(d_->ctx, d_->dummy.data(), GL_UNSIGNED_BYTE, 4, 4);
+  make_current(d_->ctx, d_->dummy.data(), 4, 4);
   d_->make_framebuffers(sc.w, sc.h);
   glBindFramebuffer(GL_FRAMEBUFFER, d_->fbo_ms ? d_->fbo_ms : d_->fbo);
   glViewport(0, 0, sc.w, sc.h);

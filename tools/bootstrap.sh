@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: MIT
 # Fresh machine to result in one command (Debian 12):
 #   tools/bootstrap.sh run [bp2d args...]   install what is missing, build (Release), run cases/prism_voids.json
-#   tools/bootstrap.sh test                 the same set-up, then every test (ctest over gtest)
+#   tools/bootstrap.sh test                 the same set-up, then every test (ctest over gtest), in the
+#                                           Release build and again under AddressSanitizer + UBSan
+#   tools/bootstrap.sh sanitize             the sanitizer suite alone (build-asan/)
 #   tools/bootstrap.sh build                the set-up only (the tools call it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,14 +26,32 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build
-
 what="${1:-run}"
 [ $# -gt 0 ] && shift
+
+# the suite again with AddressSanitizer and UndefinedBehaviorSanitizer (float-cast-overflow
+# included), every report fatal; the one leak exempted is Mesa's, inside OSMesaMakeCurrent
+# (render/gl_context.cpp)
+sanitize() {
+  local flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$flags" \
+        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+  cmake --build build-asan
+  (cd build-asan &&
+   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 \
+   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+   ctest --output-on-failure -j2 "$@")
+}
+
+if [ "$what" != sanitize ]; then
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build
+fi
+
 case "$what" in
   build) ;;
   run)  exec ./build/bp2d cases/prism_voids.json --overwrite "$@" ;;
-  test) cd build && exec ctest --output-on-failure -j2 "$@" ;;
-  *)    echo "usage: tools/bootstrap.sh run|test|build" >&2; exit 2 ;;
+  test) (cd build && ctest --output-on-failure -j2 "$@"); sanitize "$@" ;;
+  sanitize) sanitize "$@" ;;
+  *)    echo "usage: tools/bootstrap.sh run|test|sanitize|build" >&2; exit 2 ;;
 esac

@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/case.h"
+#include "engine/run_folder.h"
 #include "tests/fixture.h"
 #include "tools/cli.h"
 
@@ -125,6 +127,24 @@ TEST(OutputFolder, AFolderThatIsNotARunIsNeverTouched) {
   EXPECT_EQ(test::read_file(tmp.str("file")), "x");
   fs::create_directories(tmp.str("empty"));
   EXPECT_EQ(cli({tmp.str("c.json"), "--out", tmp.str("empty"), "--quiet"}).code, 0);
+}
+
+TEST(OutputFolder, AnUnwritablePathIsRefusedNamingOut) {
+  EXPECT_THROW(check_run_folder(std::string("a\0b", 3), false, "--out"), CaseError);
+  EXPECT_THROW(check_run_folder("", false, "--out"), CaseError);
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a read-only tmpfs needs root";
+  test::TempDir tmp("ro");
+  test::write_file(tmp.str("c.json"), kSmall);
+  const std::string mnt = tmp.str("mnt");
+  fs::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", MS_RDONLY, "size=64k") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  for (const std::string& out : {mnt, mnt + "/new/run"}) {
+    const CliRun r = cli({tmp.str("c.json"), "--out", out, "--quiet"});
+    EXPECT_EQ(r.code, 2) << out << ": " << r.err;
+    EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("Read-only file system"), std::string::npos) << r.err;
+  }
+  umount(mnt.c_str());
 }
 
 TEST(OutputFolder, AnEarlierRunIsReplacedOnlyWithOverwriteAndWhole) {

@@ -27,12 +27,18 @@ namespace bp2d::render {
 
 namespace {
 
-// Mesa keeps what it allocates in OSMesaMakeCurrent for the life of the process, which
-// LeakSanitizer reports as a leak: that call alone is exempt (tools/bootstrap.sh sanitize).
-GLboolean make_current(OSMesaContext ctx, void* buffer, GLsizei width, GLsizei height) {
+// Mesa 22's OSMesaCreateContextAttribs allocates 480 bytes that OSMesaDestroyContext never frees
+// (valgrind: "definitely lost", under OSMesaCreateContextAttribs), which LeakSanitizer reports:
+// that call alone is exempt (tools/bootstrap.sh sanitize); every other leak still fails.
+OSMesaContext create_context(const int* attribs) {
 #ifdef BP2D_LSAN
   __lsan::ScopedDisabler mesa_keeps_it;
 #endif
+  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  return ctx ? ctx : OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
+}
+
+GLboolean make_current(OSMesaContext ctx, void* buffer, GLsizei width, GLsizei height) {
   return OSMesaMakeCurrent(ctx, buffer, GL_UNSIGNED_BYTE, width, height);
 }
 
@@ -139,8 +145,7 @@ GlContext::GlContext() : d_(std::make_unique<Impl>()) {
   const int attribs[] = {OSMESA_FORMAT,         OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
                          OSMESA_ACCUM_BITS,     0,           OSMESA_PROFILE,    OSMESA_COMPAT_PROFILE,
                          0};
-  d_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!d_->ctx) d_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
+  d_->ctx = create_context(attribs);
   if (!d_->ctx) throw std::runtime_error("OSMesa: cannot create an offscreen OpenGL context");
   ++g_created;
   if (!make_current(d_->ctx, d_->dummy.data(), 4, 4)) {

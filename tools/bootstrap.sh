@@ -30,7 +30,7 @@ what="${1:-run}"
 [ $# -gt 0 ] && shift
 
 # the suite again with AddressSanitizer and UndefinedBehaviorSanitizer (float-cast-overflow
-# included), every report fatal; the one leak exempted is Mesa's, inside OSMesaMakeCurrent
+# included), every report fatal; the one leak exempted is Mesa's, inside OSMesaCreateContextAttribs
 # (render/gl_context.cpp)
 sanitize() {
   local flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"

@@ -2,19 +2,36 @@
 #include "engine/case.h"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/specimen.h"
+
 namespace bp2d {
 namespace {
 
 using json = nlohmann::json;
 
+// a key path as written by the user: it can be any length and hold anything
+constexpr size_t kKeyChars = 100;
+
 [[noreturn]] void fail(const std::string& key, const std::string& what) {
-  throw CaseError(key + ": " + what);
+  throw CaseError(clip(key, kKeyChars) + ": " + what);
+}
+
+// nlohmann's own check, so that what passes here never makes a later dump() throw
+bool valid_utf8(const std::string& s) {
+  try {
+    (void)json(s).dump();
+    return true;
+  } catch (const json::type_error&) {
+    return false;
+  }
 }
 
 // Walks one JSON object, reading known keys and rejecting the rest.
@@ -47,13 +64,13 @@ class Reader {
               const std::string& unit) {
     if (!has(k)) return;
     const json& v = obj_.at(k);
-    if (!v.is_number()) fail(key(k), "must be a number" + unit_hint(unit) + ", got " + v.dump());
+    if (!v.is_number()) fail(key(k), "must be a number" + unit_hint(unit) + ", got " + quote_value(v));
     const double x = v.get<double>();
     if (!std::isfinite(x) || x < lo || (lo_open && x == lo) || x > hi) {
       std::ostringstream s;
       s << "must be " << (lo_open ? "> " : ">= ") << lo;
       if (std::isfinite(hi)) s << " and <= " << hi;
-      s << unit_hint(unit) << ", got " << v.dump();
+      s << unit_hint(unit) << ", got " << quote_value(v);
       fail(key(k), s.str());
     }
     out = x;
@@ -62,23 +79,38 @@ class Reader {
   void integer(const std::string& k, Int& out, int64_t lo, int64_t hi) {
     if (!has(k)) return;
     const json& v = obj_.at(k);
-    if (!v.is_number_integer() && !v.is_number_unsigned())
-      fail(key(k), "must be an integer, got " + v.dump());
-    const int64_t x = v.is_number_unsigned() ? static_cast<int64_t>(v.get<uint64_t>()) : v.get<int64_t>();
-    if (x < lo || x > hi)
-      fail(key(k), "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + v.dump());
+    const std::string range = "must be between " + std::to_string(lo) + " and " + std::to_string(hi);
+    int64_t x = 0;
+    if (v.is_number_unsigned()) {
+      // above INT64_MAX a cast would wrap to a negative number
+      if (v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) fail(key(k), range + ", got " + quote_value(v));
+      x = static_cast<int64_t>(v.get<uint64_t>());
+    } else if (v.is_number_integer()) {
+      x = v.get<int64_t>();
+    } else if (v.is_number_float()) {
+      // 2e6 is a fine way to write an integer; past +-2^63 the cast would be undefined
+      const double f = v.get<double>();
+      if (!(std::floor(f) == f)) fail(key(k), "must be an integer, got " + quote_value(v));
+      if (!(f >= -0x1p63 && f < 0x1p63)) fail(key(k), range + ", got " + quote_value(v));
+      x = static_cast<int64_t>(f);
+    } else {
+      fail(key(k), "must be an integer, got " + quote_value(v));
+    }
+    if (x < lo || x > hi) fail(key(k), range + ", got " + quote_value(v));
     out = static_cast<Int>(x);
   }
   void boolean(const std::string& k, bool& out) {
     if (!has(k)) return;
     const json& v = obj_.at(k);
-    if (!v.is_boolean()) fail(key(k), "must be true or false, got " + v.dump());
+    if (!v.is_boolean()) fail(key(k), "must be true or false, got " + quote_value(v));
     out = v.get<bool>();
   }
   void text(const std::string& k, std::string& out) {
     if (!has(k)) return;
     const json& v = obj_.at(k);
-    if (!v.is_string()) fail(key(k), "must be a string, got " + v.dump());
+    if (!v.is_string()) fail(key(k), "must be a string, got " + quote_value(v));
+    // it reaches file names and case.json, whose dump() throws on broken UTF-8
+    if (!valid_utf8(v.get_ref<const std::string&>())) fail(key(k), "is not valid UTF-8 text, got " + quote_value(v));
     out = v.get<std::string>();
   }
   template <class Enum>
@@ -87,10 +119,10 @@ class Reader {
     const json& v = obj_.at(k);
     std::string names;
     for (auto& [n, e] : opts) names += (names.empty() ? "" : ", ") + std::string("\"") + n + "\"";
-    if (!v.is_string()) fail(key(k), "must be one of " + names + ", got " + v.dump());
+    if (!v.is_string()) fail(key(k), "must be one of " + names + ", got " + quote_value(v));
     for (auto& [n, e] : opts)
       if (v.get<std::string>() == n) { out = e; return; }
-    fail(key(k), "must be one of " + names + ", got " + v.dump());
+    fail(key(k), "must be one of " + names + ", got " + quote_value(v));
   }
 
  private:
@@ -113,7 +145,149 @@ void read_material(const json& j, const std::string& path, Material& m) {
   r.number("strength_scatter", m.strength_scatter, 0, 0.99, false, "");
 }
 
+// "line L, column C" of a byte offset into text
+std::string line_column(const std::string& text, size_t pos) {
+  pos = std::min(pos, text.size());
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < pos; ++i) text[i] == '\n' ? (++line, col = 1) : ++col;
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+// Builds the json as json::parse does, refusing what a case never needs and what would hurt
+// later: nesting past kMaxJsonDepth (nlohmann's dump(), copy and == recurse, so a 1e5-deep array
+// overflows the stack) and duplicate keys (nlohmann keeps the last one silently). Stops at the
+// first problem and records where it is; never throws.
+class CheckedJsonBuilder {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  enum class Problem { none, syntax, overflow, depth, duplicate };
+  json root;
+  Problem problem = Problem::none;
+  std::string where;     // key path of the problem, e.g. specimen.width or x[0][1]
+  std::string token;     // the offending text (overflow)
+  std::string detail;    // nlohmann's description (syntax)
+  size_t position = 0;   // byte offset of the problem (syntax, overflow)
+
+  bool null() { return put(nullptr); }
+  bool boolean(bool v) { return put(v); }
+  bool number_integer(number_integer_t v) { return put(v); }
+  bool number_unsigned(number_unsigned_t v) { return put(v); }
+  bool number_float(number_float_t v, const string_t&) { return put(v); }
+  bool string(string_t& v) { return put(std::move(v)); }
+  bool binary(binary_t& v) { return put(json::binary(std::move(v))); }
+  bool start_object(size_t) { return open(json::object()); }
+  bool start_array(size_t) { return open(json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+  bool key(string_t& k) {
+    Frame& f = open_.back();
+    const std::string at = (open_.size() > 1 ? "." : "") + k;
+    if (!f.keys.insert(k).second) {
+      f.at = at;
+      return refuse(Problem::duplicate);
+    }
+    f.at = at;
+    f.key = std::move(k);
+    return true;
+  }
+  bool parse_error(size_t pos, const std::string& last_token, const json::exception& e) {
+    position = pos;
+    token = last_token;
+    if (e.id == 406) return refuse(Problem::overflow);  // out_of_range.406: number overflow
+    // "[json.exception.parse_error.101] parse error at line 1, column 9: ...; last read: '...'":
+    // keep from "parse error", and cut what it quotes
+    std::string what = e.what();
+    what = what.substr(std::min(what.size(), what.find("] ") + 2));
+    const size_t quoted = what.find("; last read: '");
+    if (quoted != std::string::npos) what = what.substr(0, quoted) + "; last read: '" + clip(token) + "'";
+    detail = clip(what, 300);
+    return refuse(Problem::syntax);
+  }
+
+ private:
+  struct Frame {
+    json* node;
+    std::string key;              // object: the key whose value comes next
+    std::string at;               // path component of the element being read: ".key" or "[i]"
+    std::set<std::string> keys;   // object: the keys seen
+  };
+  std::vector<Frame> open_;
+
+  bool refuse(Problem p) {
+    problem = p;
+    where.clear();
+    for (const Frame& f : open_) where += f.at;
+    return false;
+  }
+  json* slot() {
+    if (open_.empty()) return &root;
+    Frame& f = open_.back();
+    if (f.node->is_object()) return &(*f.node)[f.key];
+    f.node->push_back(nullptr);
+    return &f.node->back();
+  }
+  void next_element() {
+    if (!open_.empty() && open_.back().node->is_array()) open_.back().at = "[" + std::to_string(open_.back().node->size()) + "]";
+  }
+  bool put(json&& v) {
+    *slot() = std::move(v);
+    next_element();
+    return true;
+  }
+  bool open(json&& container) {
+    if (open_.size() >= static_cast<size_t>(kMaxJsonDepth)) return refuse(Problem::depth);
+    json* s = slot();
+    *s = std::move(container);
+    open_.push_back({s, "", s->is_array() ? "[0]" : "", {}});
+    return true;
+  }
+  bool close() {
+    open_.pop_back();
+    next_element();
+    return true;
+  }
+};
+
 }  // namespace
+
+namespace {
+std::string escape_controls(const std::string& s) {
+  std::string out;
+  for (unsigned char ch : s) {
+    if (ch < 0x20 || ch == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+      out += buf;
+    } else {
+      out += static_cast<char>(ch);
+    }
+    if (out.size() > kMaxMessageChars) break;
+  }
+  return out;
+}
+}  // namespace
+
+CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}
+
+std::string clip(const std::string& text, size_t n) {
+  if (text.size() <= n) return text;
+  size_t cut = n >= 3 ? n - 3 : 0;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // not inside a UTF-8 sequence
+  return text.substr(0, cut) + "...";
+}
+
+std::string quote_value(const json& v) {
+  if (v.is_object()) return "an object of " + std::to_string(v.size()) + " keys";
+  if (v.is_array()) return "an array of " + std::to_string(v.size()) + " values";
+  // a string is cut before dump(), so that a 50 MB one is never copied whole
+  const json shown = v.is_string() ? json(clip(v.get_ref<const std::string&>())) : v;
+  return clip(shown.dump(-1, ' ', false, json::error_handler_t::replace));
+}
 
 CaseSpec parse_case(const json& j) {
   CaseSpec c;
@@ -122,7 +296,7 @@ CaseSpec parse_case(const json& j) {
   // the name is the default output folder's: a plain file name, never a path
   if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of(std::string("/\\\0", 3)) != std::string::npos ||
       c.name.size() > 200)
-    fail("name", "must be a plain file name (no slashes, not . or .., at most 200 characters)");
+    fail("name", "must be a plain file name (no slashes, not . or .., at most 200 characters), got " + quote_value(c.name));
   root.integer("seed", c.seed, 0, INT64_MAX);
   root.has("$comment");  // free text for humans, ignored
 
@@ -136,6 +310,10 @@ CaseSpec parse_case(const json& j) {
     r.number("density", s.density, 0, kInf, true, "kg/m^3");
     r.number("origin_x", s.origin_x, -kInf, kInf, false, "m");
     r.number("origin_y", s.origin_y, -kInf, kInf, false, "m");
+    for (auto [k, x] : {std::pair{"origin_x", s.origin_x}, std::pair{"origin_y", s.origin_y}})
+      if (std::abs(x) > kMaxOrigin)
+        fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
+                                           "motion to well below a micrometre in world coordinates), got " + quote_value(x));
     if (s.width < s.particle_diameter)
       fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
     if (s.height < s.particle_diameter)
@@ -211,48 +389,102 @@ CaseSpec parse_case(const json& j) {
     r.number("magnification", c.output.magnification, 0, 1e6, true, "");
     r.text("crack_colour", c.output.crack_colour);
     if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage")
-      fail("output.crack_colour", "must be \"mode\" or \"stage\", got \"" + c.output.crack_colour + "\"");
+      fail("output.crack_colour", "must be \"mode\" or \"stage\", got " + quote_value(c.output.crack_colour));
     if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
       fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
   }
+  // what cannot be built, or would not fit this machine, is refused before anything is allocated
+  check_specimen(c);
   return c;
 }
 
-json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CaseError(path + ": cannot open the case file; check the path");
+json parse_json_text(const std::string& text, const std::string& source) {
+  CheckedJsonBuilder b;
   try {
-    return json::parse(in, nullptr, true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    throw CaseError(path + ": not valid JSON (" + what.substr(what.find(']') + 2) + ")");
+    if (json::sax_parse(text, &b, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/true)) return std::move(b.root);
+  } catch (const json::exception& e) {  // not expected from sax_parse with this builder; never exit 1 for it
+    throw CaseError(source + ": not valid JSON (" + clip(e.what(), 200) + ")");
   }
+  const std::string at = b.where.empty() ? "" : clip(b.where, kKeyChars) + ": ";
+  switch (b.problem) {
+    case CheckedJsonBuilder::Problem::overflow:
+      throw CaseError(source + ": " + at + "number " + clip(b.token) + " at " + line_column(text, b.position) +
+                      " is out of the range of a double (about 1.8e308); write a finite number");
+    case CheckedJsonBuilder::Problem::depth:
+      throw CaseError(source + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels at " +
+                      clip(b.where, kKeyChars) + "; a case file needs three");
+    case CheckedJsonBuilder::Problem::duplicate:
+      throw CaseError(source + ": " + clip(b.where, kKeyChars) +
+                      " appears twice in one object; keep one (JSON readers silently take the last)");
+    default:
+      throw CaseError(source + ": not valid JSON (" + b.detail + ")");
+  }
+}
+
+json read_json_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file; give the .json file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CaseError(path + ": cannot open the case file; check the path");
+  // a case file is a few KB: refuse a huge one before reading it into memory
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0 || static_cast<uint64_t>(size) > kMaxCaseFileBytes)
+    throw CaseError(path + ": " + (size < 0 ? std::string("cannot tell its size") : std::to_string(size) + " bytes") +
+                    ", over the " + std::to_string(kMaxCaseFileBytes >> 20) + " MiB a case file may have; give a case file");
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), size);
+  if (in.gcount() != size) throw CaseError(path + ": cannot read the case file; check the path");
+  return parse_json_text(text, path);
 }
 
 void apply_override(json& j, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw CaseError("--set " + assignment + ": expected key.path=value, e.g. --set specimen.width=0.1");
+    throw CaseError("--set " + clip(assignment) + ": expected key.path=value, e.g. --set specimen.width=0.1");
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
-  json value;
-  try {
-    value = json::parse(text);
-  } catch (const json::parse_error&) {
-    value = text;  // a bare word is a string
+  std::vector<std::string> keys;
+  for (size_t start = 0;;) {
+    const size_t dot = path.find('.', start);
+    keys.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
   }
+  for (const std::string& k : keys)
+    if (k.empty())
+      throw CaseError("--set " + clip(assignment) + ": empty key in the path (a leading, trailing or doubled dot); "
+                      "write it as e.g. specimen.width=0.1");
+  if (keys.size() > 8)
+    throw CaseError("--set " + clip(assignment) + ": the path has " + std::to_string(keys.size()) +
+                    " keys; a case is three levels deep, e.g. defects.voids.count=3");
+  // the value: JSON if it reads as JSON (comments not taken), else the text as a string
+  CheckedJsonBuilder b;
+  bool parsed = false;
+  try {
+    parsed = json::sax_parse(text, &b, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
+  } catch (const json::exception&) {
+  }
+  const std::string key = clip(path, kKeyChars);
+  using Problem = CheckedJsonBuilder::Problem;
+  if (b.problem == Problem::overflow)
+    throw CaseError(key + ": --set value " + clip(text) + " is out of the range of a double (about 1.8e308); write a finite number");
+  // too deep or with a duplicate key, it is an object or array: refused below like any
+  const bool structured = parsed ? b.root.is_structured() : b.problem == Problem::depth || b.problem == Problem::duplicate;
+  if (structured)
+    throw CaseError(key + ": --set sets one value (a number, true/false or a string), got " +
+                    (parsed ? quote_value(b.root) : clip(text)) +
+                    "; set the keys inside one at a time, e.g. --set specimen.width=0.1");
+  json value = parsed ? std::move(b.root) : json(text);  // a bare word is a string
   json* node = &j;
   std::string done;
-  std::istringstream parts(path);
-  std::string part;
-  std::vector<std::string> keys;
-  while (std::getline(parts, part, '.')) keys.push_back(part);
   for (size_t k = 0; k < keys.size(); ++k) {
-    if (keys[k].empty()) throw CaseError("--set " + assignment + ": empty key in the path");
     done += (done.empty() ? "" : ".") + keys[k];
     if (node->is_null()) *node = json::object();  // a section the file left out
-    if (!node->is_object()) throw CaseError(done + ": --set goes through a value that is not an object");
-    if (k + 1 == keys.size()) (*node)[keys[k]] = value;
+    if (!node->is_object()) throw CaseError(clip(done, kKeyChars) + ": --set goes through a value that is not an object");
+    if (k + 1 == keys.size()) (*node)[keys[k]] = std::move(value);
     else node = &(*node)[keys[k]];
   }
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -16,8 +17,21 @@
 namespace bp2d {
 
 struct CaseError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  // Kept to one short line whatever it quotes: control characters escaped, cut to kMaxMessageChars.
+  explicit CaseError(const std::string& what);
 };
+inline constexpr size_t kMaxMessageChars = 600;
+
+// Hostile-input bounds. A case file is three levels deep and a few KB: anything far past that is
+// a mistake or an attack, and deep nesting would overflow the stack in nlohmann's recursive
+// dump(), copy and ==.
+inline constexpr int kMaxJsonDepth = 64;
+inline constexpr size_t kMaxCaseFileBytes = 16u << 20;
+// |specimen.origin_*| bound: at 1e6 m a double still resolves 1.2e-10 m, so world coordinates
+// (origin + position, in the outputs) keep sub-micrometre detail of the particles' motion.
+inline constexpr double kMaxOrigin = 1e6;
+// Values quoted in messages are cut to this many characters.
+inline constexpr size_t kEchoChars = 60;
 
 enum class DampingKind { local, viscous, none };
 enum class FailureCriterion { fibre, axial_sign };
@@ -101,11 +115,22 @@ struct CaseSpec {
   OutputSpec output;
 };
 
-// Parses and validates; throws CaseError. `source` names the file in messages.
+// Parses and validates; throws CaseError. Also refuses a specimen too big for this machine
+// (check_specimen_size in engine/specimen.h).
 CaseSpec parse_case(const nlohmann::json& j);
+// JSON text (comments allowed) -> json, refusing nesting deeper than kMaxJsonDepth and duplicate
+// keys; any problem is a CaseError naming `source` (a file name) and the key path or position.
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
+// Reads a case file (at most kMaxCaseFileBytes) with parse_json_text.
 nlohmann::json read_json_file(const std::string& path);
-// Applies one `--set key.path=value` override (value parsed as JSON, else taken as a string).
+// Applies one `--set key.path=value` override: one value (a number, true/false, null or a
+// string; not an object or array), parsed as JSON, else taken as a string.
 void apply_override(nlohmann::json& j, const std::string& assignment);
+// A value as messages quote it: JSON, at most about kEchoChars characters ("..." where cut);
+// an object or array is only described.
+std::string quote_value(const nlohmann::json& v);
+// Text cut to at most n bytes on a UTF-8 boundary, "..." appended where cut.
+std::string clip(const std::string& text, size_t n = kEchoChars);
 // The effective case with every default filled in, as JSON (written next to the outputs).
 nlohmann::json to_json(const CaseSpec& c);
 

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "engine/specimen.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <unordered_map>
 
@@ -22,7 +25,134 @@ std::string fmt(double x) {
   return s.str();
 }
 
+std::string fmt_bytes(double b) {
+  std::ostringstream s;
+  s.precision(3);
+  if (b >= 1e9) s << b / 1e9 << " GB";
+  else s << b / 1e6 << " MB";
+  return s.str();
+}
+
+// Rows and discs per row as build_specimen lays them, in double: an absurd geometry gives an
+// absurd number here, never an overflowing int.
+struct Packing {
+  double rows = 0, even = 0, odd = 0;  // discs in even (unshifted) and odd (shifted) rows
+};
+Packing packing(const SpecimenSpec& s) {
+  const double d = s.particle_diameter, eps = 1e-9 * d;
+  const double row_pitch = 0.5 * std::sqrt(3.0) * d;
+  Packing p;
+  p.rows = std::floor((s.height - d + eps) / row_pitch) + 1;
+  p.even = std::max(0.0, std::floor((s.width - d + eps) / d) + 1);        // x = r + i d, x + r <= width
+  p.odd = std::max(0.0, std::floor((s.width - 1.5 * d + eps) / d) + 1);   // x = d + i d
+  return p;
+}
+
+// Centres of the voids placed so far in square cells of a side a little over the clearance
+// distance, so that every void closer than it to a point lies in the point's 3 x 3 block of
+// cells: the clearance and carving tests are O(1) per point instead of O(voids).
+class VoidGrid {
+ public:
+  explicit VoidGrid(double clearance) : cell_(1.0001 * clearance) {}
+  void add(double x, double y, int v) { cells_[key(cell(x), cell(y))].push_back(v); }
+  // true if some void centre is closer than `distance` (<= the clearance) to (x, y)
+  bool any_within(const Model& m, double x, double y, double distance) const {
+    const int64_t cx = cell(x), cy = cell(y);
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = cells_.find(key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (int v : it->second)
+          if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < distance) return true;
+      }
+    return false;
+  }
+
+ private:
+  int64_t cell(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
+  static uint64_t key(int64_t cx, int64_t cy) { return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
+  double cell_;
+  std::unordered_map<uint64_t, std::vector<int>> cells_;
+};
+
 }  // namespace
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+SpecimenEstimate estimate_specimen(const CaseSpec& c) {
+  const Packing p = packing(c.specimen);
+  const double even_rows = std::ceil(p.rows / 2), odd_rows = std::floor(p.rows / 2);
+  SpecimenEstimate e;
+  e.particles = even_rows * p.even + odd_rows * p.odd;
+  // horizontal neighbours in each row, two inclined ones per shifted disc to each adjacent row
+  e.beams = even_rows * std::max(0.0, p.even - 1) + odd_rows * std::max(0.0, p.odd - 1) +
+            std::max(0.0, p.rows - 1) * 2 * p.odd;
+  e.bytes_per_particle =
+      c.solver.type == SolverType::static_lattice ? kStaticBytesPerParticle : kDynamicBytesPerParticle;
+  e.bytes = e.particles * e.bytes_per_particle;
+  return e;
+}
+
+void check_specimen(const CaseSpec& c) {
+  const SpecimenSpec& s = c.specimen;
+  const double d = s.particle_diameter, r = 0.5 * d;
+  const double row_pitch = 0.5 * std::sqrt(3.0) * d;
+  const double eps = 1e-9 * d;
+  // parse_case has checked these; a CaseSpec made in code has not
+  for (auto [key, x] : {std::pair{"specimen.width", s.width}, std::pair{"specimen.height", s.height},
+                        std::pair{"specimen.particle_diameter", d}, std::pair{"specimen.thickness", s.thickness},
+                        std::pair{"specimen.density", s.density}})
+    if (!(std::isfinite(x) && x > 0)) throw CaseError(std::string(key) + ": must be > 0 and finite, got " + fmt(x));
+  if (!(s.width >= 1.5 * d - eps))
+    throw CaseError("specimen.width: " + fmt(s.width) + " m holds no second row of a hexagonal packing of " +
+                    fmt(d) + " m discs; make it at least 1.5 x specimen.particle_diameter");
+  const Packing p = packing(s);
+  if (!(p.rows >= 2))
+    throw CaseError("specimen.height: " + fmt(s.height) + " m holds only one row of " + fmt(d) +
+                    " m discs; make it at least " + fmt(d + row_pitch) + " m");
+
+  const SpecimenEstimate e = estimate_specimen(c);
+  const double memory = physical_memory_bytes();
+  const bool too_many = !(e.particles <= kMaxParticles);
+  if (too_many || (memory > 0 && !(e.bytes <= memory)))
+    throw CaseError("specimen.particle_diameter / width / height: " + fmt(d) + " m discs in " + fmt(s.width) + " x " +
+                    fmt(s.height) + " m make about " + fmt(e.particles) + " particles and " + fmt(e.beams) +
+                    " beams, about " + fmt_bytes(e.bytes) + " at " + fmt(e.bytes_per_particle) + " bytes each, over " +
+                    (too_many ? "the cap of " + fmt(kMaxParticles) + " particles"
+                              : "this machine's " + fmt_bytes(memory) + " of memory") +
+                    "; use larger particles or a smaller specimen");
+
+  // a mass or beam stiffness that over- or underflows would only show up as NaN mid-run. Only
+  // matrix beams are built (every particle is a matrix one): the other materials are not used.
+  const double mass = s.density * std::numbers::pi * r * r * s.thickness, inertia = 0.5 * mass * r * r;
+  if (!std::isnormal(mass) || !std::isnormal(inertia))
+    throw CaseError("specimen.density: with specimen.thickness and particle_diameter it gives a particle mass of " +
+                    fmt(mass) + " kg and inertia " + fmt(inertia) + " kg m^2, out of the range of a double; use SI units");
+  const Material& mat = c.materials[static_cast<int>(BeamType::matrix)];
+  const double h = 0.618 * d, A = s.thickness * h, I = s.thickness * h * h * h / 12.0, W = s.thickness * h * h / 6.0;
+  const double alpha = mat.E * A / d, bend = mat.E * I / d, beta = 14.4 * mat.E * I / (mat.G * A * d * d);
+  if (!std::isnormal(A) || !std::isnormal(W) || !std::isnormal(alpha) || !std::isnormal(bend) || !std::isnormal(beta))
+    throw CaseError("materials.matrix.E: with G, specimen.thickness and particle_diameter it gives beam stiffnesses "
+                    "(EA/l " + fmt(alpha) + " N/m, EI/l " + fmt(bend) + " N m, 14.4EI/(GAl^2) " + fmt(beta) +
+                    ") out of the range of a double; use SI units");
+
+  if (c.voids.count > 0) {
+    const double R = c.voids.radius;
+    if (!(R > 0 && 2 * R < s.width && 2 * R < s.height))
+      throw CaseError("defects.voids.radius: " + fmt(R) + " m does not fit inside the specimen; make it smaller than half of its width and height");
+    // centres in an a x b rectangle at least `clearance` apart: Oler's inequality bounds how
+    // many there can be, however they are placed (N <= 2/sqrt(3) A/s^2 + P/(2s) + 1)
+    const double a = s.width - 2 * R, b = s.height - 2 * R, clearance = 2 * R + d;
+    const double most = std::floor(2 / std::sqrt(3.0) * a * b / (clearance * clearance) + (a + b) / clearance + 1);
+    if (c.voids.count > most)
+      throw CaseError("defects.voids.count: " + std::to_string(c.voids.count) + " voids of radius " + fmt(R) +
+                      " m, one particle diameter apart, cannot fit in the specimen (at most " + fmt(most) +
+                      " could, packed perfectly); lower the count or the radius");
+  }
+}
 
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
   // uniform grid of cells a little larger than the spacing, so that neighbours always lie in
@@ -69,20 +199,16 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
 }
 
 Model build_specimen(const CaseSpec& c) {
+  check_specimen(c);  // before anything is allocated
   const SpecimenSpec& s = c.specimen;
   const double d = s.particle_diameter, r = 0.5 * d;
   const double row_pitch = 0.5 * std::sqrt(3.0) * d;
   const double eps = 1e-9 * d;
-  if (s.width < 1.5 * d - eps)
-    throw CaseError("specimen.width: " + fmt(s.width) + " m holds no second row of a hexagonal packing of " +
-                    fmt(d) + " m discs; make it at least 1.5 x specimen.particle_diameter");
-  const int rows = static_cast<int>(std::floor((s.height - d + eps) / row_pitch)) + 1;
-  if (rows < 2)
-    throw CaseError("specimen.height: " + fmt(s.height) + " m holds only one row of " + fmt(d) +
-                    " m discs; make it at least " + fmt(d + row_pitch) + " m");
+  const int rows = static_cast<int>(packing(s).rows);  // bounded by check_specimen
 
   // candidate sites, row by row; odd rows are shifted by one radius and stay inside the width
   std::vector<std::pair<double, double>> sites;
+  sites.reserve(static_cast<size_t>(estimate_specimen(c).particles) + rows);
   for (int k = 0; k < rows; ++k) {
     const double y = r + k * row_pitch;
     for (double x = (k % 2 ? 2 * r : r); x + r <= s.width + eps; x += d) sites.emplace_back(x, y);
@@ -94,32 +220,27 @@ Model build_specimen(const CaseSpec& c) {
   m.thickness = s.thickness;
   Rng rng(c.seed);
   const double R = c.voids.radius;
+  VoidGrid grid(2 * R + d);
   if (c.voids.count > 0) {
-    if (2 * R >= s.width || 2 * R >= s.height)
-      throw CaseError("defects.voids.radius: " + fmt(R) + " m does not fit inside the specimen; make it smaller than half of its width and height");
-    const int attempts = 10000 * c.voids.count;
-    for (int a = 0; a < attempts && static_cast<int>(m.void_x.size()) < c.voids.count; ++a) {
+    // 10000 tries per void up to a total that keeps a refusal well under a second (the grid
+    // makes a try O(1)); check_specimen has refused counts that cannot fit at all
+    const int64_t attempts = std::min<int64_t>(10000 * static_cast<int64_t>(c.voids.count), 2'000'000);
+    for (int64_t a = 0; a < attempts && static_cast<int>(m.void_x.size()) < c.voids.count; ++a) {
       const double vx = rng.uniform(R, s.width - R), vy = rng.uniform(R, s.height - R);
-      bool clear = true;
-      for (size_t v = 0; v < m.void_x.size(); ++v)
-        if (std::hypot(vx - m.void_x[v], vy - m.void_y[v]) < 2 * R + d) clear = false;
-      if (clear) {
-        m.void_x.push_back(vx);
-        m.void_y.push_back(vy);
-        m.void_r.push_back(R);
-      }
+      if (grid.any_within(m, vx, vy, 2 * R + d)) continue;
+      grid.add(vx, vy, static_cast<int>(m.void_x.size()));
+      m.void_x.push_back(vx);
+      m.void_y.push_back(vy);
+      m.void_r.push_back(R);
     }
     if (static_cast<int>(m.void_x.size()) < c.voids.count)
       throw CaseError("defects.voids.count: only " + std::to_string(m.void_x.size()) + " of " +
                       std::to_string(c.voids.count) + " voids of radius " + fmt(R) +
-                      " m fit without touching; lower the count or the radius");
+                      " m fit without touching in " + std::to_string(attempts) +
+                      " random tries; lower the count or the radius");
   }
-  for (auto [x, y] : sites) {
-    bool carved = false;
-    for (size_t v = 0; v < m.void_x.size(); ++v)
-      if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < R) carved = true;
-    if (!carved) m.add_particle(x, y, r, s.density, ParticleType::matrix);
-  }
+  for (auto [x, y] : sites)
+    if (m.void_x.empty() || !grid.any_within(m, x, y, R)) m.add_particle(x, y, r, s.density, ParticleType::matrix);
   m.origin_x = s.origin_x;
   m.origin_y = s.origin_y;
   m.voids_placed = static_cast<int>(m.void_x.size());

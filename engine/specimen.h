@@ -8,6 +8,30 @@
 
 namespace bp2d {
 
+// What a specimen costs, from its geometry alone (nothing is built): the hexagonal packing's
+// particle count before voids are carved, its beams and the run's memory.
+struct SpecimenEstimate {
+  double particles = 0;
+  double beams = 0;      // three per particle less the edges'
+  double bytes = 0;      // at run time: bytes_per_particle x particles
+  double bytes_per_particle = 0;
+};
+// Measured with /usr/bin/time -v (max RSS) on 1 and 2 m squares of 5 mm discs: 1.1 KB per
+// particle with every particle a Box2D body (--eager-bodies), 0.6 KB lazily; the static solver's
+// sparse factorisation 6.5 KB from 11k to 100k particles.
+inline constexpr double kDynamicBytesPerParticle = 1200;
+inline constexpr double kStaticBytesPerParticle = 8000;
+// Particles the 32-bit indices and any sane run can take, whatever the memory.
+inline constexpr double kMaxParticles = 5e7;
+SpecimenEstimate estimate_specimen(const CaseSpec& c);
+// Physical memory of this machine [bytes] (sysconf), 0 if unknown.
+double physical_memory_bytes();
+
+// Refuses (CaseError), at once and before anything is allocated, a specimen that cannot be built
+// or would not fit: no two rows, more particles than kMaxParticles or memory than this machine
+// has, voids that do not fit. parse_case and build_specimen call it.
+void check_specimen(const CaseSpec& c);
+
 // Builds the model of a case. Throws CaseError for impossible geometry.
 Model build_specimen(const CaseSpec& c);
 

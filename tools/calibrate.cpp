@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -34,6 +36,7 @@ struct Calibrator {
   double wall = 0;
 
   double xi_over_eta = 1;
+  double max_displacement = 0;  // of the case as given [m]
 
   // One real run of the case with the given beam E and eta = k (xi = k x xi/eta); returns
   // (E0, peak stress).
@@ -52,8 +55,7 @@ struct Calibrator {
     j["output"]["video"] = false;
     if (!failure) {
       // the initial modulus needs only the elastic start: a tenth of the run, enough rows to fit
-      const double dmax = j["loading"].value("max_displacement", 1.2e-3);
-      j["loading"]["max_displacement"] = 0.1 * dmax;
+      j["loading"]["max_displacement"] = 0.1 * max_displacement;
     }
     const CaseSpec spec = parse_case(j);
     RunOptions o;
@@ -68,58 +70,83 @@ struct Calibrator {
   }
 };
 
+// A finite number, the whole argument: "1e400", "nan", "inf", "2x" and "" are refused.
 bool parse_double(const char* s, double& out) {
   char* end = nullptr;
   out = std::strtod(s, &end);
-  return end && *end == 0 && std::isfinite(out);
+  return end && end != s && *end == 0 && std::isfinite(out);
 }
+
+// One flag's number: its range and an example for the message.
+struct NumberFlag {
+  const char* name;
+  double* value;
+  double lo, hi;  // lo excluded, hi included
+  bool integer;
+  const char* range;  // as the message says it
+  const char* example;
+};
 
 }  // namespace
 
 int calibrate_main(int argc, const char* const* argv) {
+  auto bad = [](const std::string& msg) {
+    std::fprintf(stderr, "bp2d: error: %s\n", CaseError(msg).what());  // one line, whatever it quotes
+    return 2;
+  };
   std::string case_path, out_dir;
   double target_E = 0, target_S = 0, ratio = 0, tol = 0.02, max_runs = 30;
+  const NumberFlag flags[] = {
+      {"--target-modulus", &target_E, 0, INFINITY, false, "a number > 0 [Pa]", "12.8e9"},
+      {"--target-strength", &target_S, 0, INFINITY, false, "a number > 0 [Pa]", "30e6"},
+      {"--target-ratio", &ratio, 0, INFINITY, false, "a number > 0", "0.124"},
+      {"--tolerance", &tol, 0, 0.5, false, "a number > 0 and <= 0.5", "0.02"},
+      {"--max-runs", &max_runs, 0, 1000, true, "a whole number from 1 to 1000", "30"},
+  };
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
-    auto number = [&](double& v) {
-      if (a + 1 >= argc || !parse_double(argv[a + 1], v)) {
-        std::fprintf(stderr, "bp2d: error: %s needs a number, e.g. %s 2.0e10\n", arg.c_str(), arg.c_str());
-        return false;
-      }
-      ++a;
-      return true;
-    };
+    const NumberFlag* flag = nullptr;
+    for (const NumberFlag& f : flags)
+      if (arg == f.name) flag = &f;
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
-    } else if (arg == "--target-modulus") {
-      if (!number(target_E)) return 2;
-    } else if (arg == "--target-strength") {
-      if (!number(target_S)) return 2;
-    } else if (arg == "--target-ratio") {
-      if (!number(ratio)) return 2;
-    } else if (arg == "--tolerance") {
-      if (!number(tol)) return 2;
-    } else if (arg == "--max-runs") {
-      if (!number(max_runs)) return 2;
-    } else if (arg == "--out" && a + 1 < argc) {
+    } else if (flag) {
+      double v = 0;
+      const std::string wanted = arg + " needs " + flag->range + ", e.g. " + arg + " " + flag->example;
+      if (a + 1 >= argc) return bad(wanted);
+      const std::string text = argv[++a];
+      if (!parse_double(text.c_str(), v) || !(v > flag->lo && v <= flag->hi) || !std::isnormal(v) ||
+          (flag->integer && std::floor(v) != v))
+        return bad(wanted + "; got " + clip(text));
+      *flag->value = v;
+    } else if (arg == "--out") {
+      if (a + 1 >= argc || argv[a + 1][0] == 0) return bad("--out needs a folder, e.g. --out out/cal");
       out_dir = argv[++a];
     } else if (!arg.empty() && arg[0] != '-' && case_path.empty()) {
       case_path = arg;
     } else {
-      std::fprintf(stderr, "bp2d: error: calibrate: unexpected argument %s; see bp2d calibrate --help\n", arg.c_str());
-      return 2;
+      return bad("calibrate: unexpected argument " + clip(arg) + "; see bp2d calibrate --help");
     }
   }
-  if (case_path.empty() || target_E <= 0 || target_S <= 0) {
-    std::fprintf(stderr, "bp2d: error: calibrate needs CASE.json, --target-modulus E > 0 and --target-strength S > 0 [Pa]\n");
-    return 2;
-  }
+  if (case_path.empty() || target_E <= 0 || target_S <= 0)
+    return bad("calibrate needs CASE.json, --target-modulus E > 0 and --target-strength S > 0 [Pa]");
   try {
     Calibrator c;
     c.base = read_json_file(case_path);
     const CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
+    c.max_displacement = spec0.loading.max_displacement;
     c.dir = out_dir.empty() ? "out/" + spec0.name + "_calibration" : out_dir;
+    // the folder is checked and made before the first run: a file in its place is bad input,
+    // not an exception half-way through
+    {
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      if (fs::exists(c.dir, ec) && !fs::is_directory(c.dir, ec))
+        throw CaseError("--out: " + c.dir + " exists and is not a folder; give a folder");
+      fs::create_directories(c.dir, ec);
+      if (ec || !fs::is_directory(c.dir)) throw CaseError("--out: cannot make the folder " + c.dir + " (" + ec.message() + "); give another");
+    }
     if (!c.base.contains("materials")) c.base["materials"] = json::object();
     if (!c.base["materials"].contains("matrix")) c.base["materials"]["matrix"] = json::object();
     const Material& m0 = spec0.materials[0];
@@ -136,6 +163,7 @@ int calibrate_main(int argc, const char* const* argv) {
     //    contacts in series are not: a proportional first step, then secant steps on E0(E)
     double E = m0.E, k = m0.eta;
     double E0 = c.run(E, g_over_e * E, k, false).first;
+    if (!(E0 > 0)) throw CaseError("--target-modulus: the case's run gives no initial modulus; check the case runs (bp2d CASE.json)");
     std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (target %.4g)\n", c.runs, E, E0,
                  target_E);
     double E_prev = E, E0_prev = E0;
@@ -181,7 +209,12 @@ int calibrate_main(int argc, const char* const* argv) {
     out["$comment"] = "calibrated by bp2d calibrate: initial modulus " + std::to_string(E0k) + " Pa, peak " +
                       std::to_string(S) + " Pa";
     const std::string path = c.dir + "/calibrated.json";
-    std::ofstream(path) << out.dump(2) << '\n';
+    std::ofstream file(path);
+    file << out.dump(2) << '\n';
+    if (!file.flush()) {
+      std::fprintf(stderr, "bp2d: error: cannot write %s\n", CaseError(path).what());
+      return 1;
+    }
     std::fprintf(stderr,
                  "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g; initial modulus %.4g Pa "
                  "(%.2f%%), peak %.4g Pa (%.2f%%); wrote %s\n",
@@ -191,6 +224,9 @@ int calibrate_main(int argc, const char* const* argv) {
   } catch (const CaseError& e) {
     std::fprintf(stderr, "bp2d: error: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {  // a run that failed in a way not its input's fault: never abort
+    std::fprintf(stderr, "bp2d: error: calibrate: %s\n", CaseError(e.what()).what());
+    return 1;
   }
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/case.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -285,8 +286,8 @@ std::string quote_value(const json& v) {
   if (v.is_object()) return "an object of " + std::to_string(v.size()) + " keys";
   if (v.is_array()) return "an array of " + std::to_string(v.size()) + " values";
   // a string is cut before dump(), so that a 50 MB one is never copied whole
-  const json shown = v.is_string() ? json(clip(v.get_ref<const std::string&>())) : v;
-  return clip(shown.dump(-1, ' ', false, json::error_handler_t::replace));
+  if (v.is_string()) return json(clip(v.get_ref<const std::string&>())).dump(-1, ' ', false, json::error_handler_t::replace);
+  return clip(v.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
 CaseSpec parse_case(const json& j) {
@@ -294,9 +295,11 @@ CaseSpec parse_case(const json& j) {
   Reader root(j, "");
   root.text("name", c.name);
   // the name is the default output folder's: a plain file name, never a path
-  if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of(std::string("/\\\0", 3)) != std::string::npos ||
+  const bool control = std::any_of(c.name.begin(), c.name.end(), [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; });
+  if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of("/\\") != std::string::npos || control ||
       c.name.size() > 200)
-    fail("name", "must be a plain file name (no slashes, not . or .., at most 200 characters), got " + quote_value(c.name));
+    fail("name", "must be a plain file name (no slashes or control characters, not . or .., at most 200 characters), got " +
+                     quote_value(c.name));
   root.integer("seed", c.seed, 0, INT64_MAX);
   root.has("$comment");  // free text for humans, ignored
 

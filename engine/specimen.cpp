@@ -87,9 +87,10 @@ SpecimenEstimate estimate_specimen(const CaseSpec& c) {
   const double even_rows = std::ceil(p.rows / 2), odd_rows = std::floor(p.rows / 2);
   SpecimenEstimate e;
   e.particles = even_rows * p.even + odd_rows * p.odd;
-  // horizontal neighbours in each row, two inclined ones per shifted disc to each adjacent row
+  // horizontal neighbours in each row; between two rows the shifted disc i links to discs i and
+  // i + 1 of the other row, the second where it exists
   e.beams = even_rows * std::max(0.0, p.even - 1) + odd_rows * std::max(0.0, p.odd - 1) +
-            std::max(0.0, p.rows - 1) * 2 * p.odd;
+            std::max(0.0, p.rows - 1) * (p.odd + std::min(p.odd, p.even - 1));
   e.bytes_per_particle =
       c.solver.type == SolverType::static_lattice ? kStaticBytesPerParticle : kDynamicBytesPerParticle;
   e.bytes = e.particles * e.bytes_per_particle;

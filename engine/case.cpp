@@ -25,6 +25,22 @@ constexpr size_t kKeyChars = 100;
   throw CaseError(clip(key, kKeyChars) + ": " + what);
 }
 
+// a newline or terminal control in a message would break the one-line rule
+std::string escape_controls(const std::string& s) {
+  std::string out;
+  for (unsigned char ch : s) {
+    if (ch < 0x20 || ch == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+      out += buf;
+    } else {
+      out += static_cast<char>(ch);
+    }
+    if (out.size() > kMaxMessageChars) break;  // cut below anyway
+  }
+  return out;
+}
+
 // nlohmann's own check, so that what passes here never makes a later dump() throw
 bool valid_utf8(const std::string& s) {
   try {
@@ -254,23 +270,6 @@ class CheckedJsonBuilder {
   }
 };
 
-}  // namespace
-
-namespace {
-std::string escape_controls(const std::string& s) {
-  std::string out;
-  for (unsigned char ch : s) {
-    if (ch < 0x20 || ch == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
-      out += buf;
-    } else {
-      out += static_cast<char>(ch);
-    }
-    if (out.size() > kMaxMessageChars) break;
-  }
-  return out;
-}
 }  // namespace
 
 CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}

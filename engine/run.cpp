@@ -75,9 +75,15 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
   State& s = sim.state();
   const double dt = sim.dt();
   check_platen_travel(c, dt);
+  const int64_t steps_expected = expected_steps(c, dt);
+  {
+    // what the run will write: snapshots, curve rows, a crack row per beam, model.bin
+    const double snapshot = 64 + 48.0 * m.np() + m.nb(), rows = static_cast<double>(steps_expected) / c.output.curve_every;
+    const double bytes = (c.output.snapshots + 2) * snapshot + (rows + 2) * 130 + 140.0 * m.nb() + 25.0 * m.np() + 9.0 * m.nb();
+    check_free_space(dir, bytes, "output.snapshots");
+  }
   const RunFolder folder(dir, o.overwrite, output_flag(o));
   const nlohmann::json who = provenance(o.command_line);
-  const int64_t steps_expected = expected_steps(c, dt);
   double wall_expected = -1;  // from the first hundred steps
 
   const double area = m.nominal_width * m.thickness;  // loaded section [m^2]

@@ -4,9 +4,11 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <optional>
@@ -107,6 +109,21 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
   if (!fs::is_directory(up, ec)) refuse(flag, dir, up.string() + " is not a folder; choose another path");
   if (::access(up.c_str(), W_OK | X_OK) != 0)
     refuse(flag, dir, "cannot be created in " + up.string() + " (" + std::strerror(errno) + "); choose another folder");
+}
+
+void check_free_space(const std::string& dir, double bytes_needed, const std::string& key) {
+  std::error_code ec;
+  fs::path up(dir);
+  while (!fs::exists(up, ec) && up.has_parent_path() && up != up.parent_path()) up = up.parent_path();
+  if (up.empty() || !fs::exists(up, ec)) up = ".";
+  struct statvfs v {};
+  if (::statvfs(up.c_str(), &v) != 0) return;  // cannot tell: the checked writes still catch it
+  const double free_bytes = static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize);
+  if (bytes_needed <= free_bytes) return;
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "the outputs need about %.3g MB and the file system has %.3g MB free; ",
+                bytes_needed * 1e-6, free_bytes * 1e-6);
+  throw CaseError(key + ": " + msg + "lower output.snapshots (or raise output.curve_every), or choose another --out");
 }
 
 RunFolder::RunFolder(const std::string& dir, bool overwrite, const std::string& flag) : dir_(dir) {

@@ -18,6 +18,10 @@ inline constexpr const char* kRunMarker = ".bp2d-run";
 // create or write.
 void check_run_folder(const std::string& dir, bool overwrite, const std::string& flag);
 
+// Refuses (CaseError naming `key`) a run whose outputs would need more than the free space of
+// the file system `dir` is on (or would be created on): better told now than failed hours in.
+void check_free_space(const std::string& dir, double bytes_needed, const std::string& key);
+
 class RunFolder {
  public:
   // Creates `dir`, takes the lock and removes every file an earlier run left. Throws CaseError

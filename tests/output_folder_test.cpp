@@ -76,6 +76,12 @@ int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// a test's tmpfs goes at scope exit, even when an assertion ends the test early
+struct Unmount {
+  std::string path;
+  ~Unmount() { umount(path.c_str()); }
+};
+
 // waits until the run in `dir` has written `rows` curve rows
 bool wait_rows(const std::string& dir, int rows) {
   for (int k = 0; k < 500; ++k) {
@@ -138,13 +144,13 @@ TEST(OutputFolder, AnUnwritablePathIsRefusedNamingOut) {
   const std::string mnt = tmp.str("mnt");
   fs::create_directories(mnt);
   if (mount("tmpfs", mnt.c_str(), "tmpfs", MS_RDONLY, "size=64k") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  const Unmount unmount{mnt};
   for (const std::string& out : {mnt, mnt + "/new/run"}) {
     const CliRun r = cli({tmp.str("c.json"), "--out", out, "--quiet"});
     EXPECT_EQ(r.code, 2) << out << ": " << r.err;
     EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("Read-only file system"), std::string::npos) << r.err;
   }
-  umount(mnt.c_str());
 }
 
 TEST(OutputFolder, AnEarlierRunIsReplacedOnlyWithOverwriteAndWhole) {
@@ -177,17 +183,29 @@ TEST(OutputFolder, AnEarlierRunIsReplacedOnlyWithOverwriteAndWhole) {
   EXPECT_EQ(test::read_file(out + "/curve.csv"), before);  // the same case gives the same bytes
 }
 
-// A full disk (a 200 KB tmpfs): exit 1 and `failed: <file>: No space left on device` wherever
-// it can still be written, never `completed`.
+// A disk that fills up during the run (a 200 KB tmpfs, filled by another file once the run has
+// started): exit 1 and `failed: <file>: No space left on device` wherever it can still be
+// written, never `completed`. Outputs that could never fit are refused before the run (exit 2).
 TEST(OutputFolder, AFullDiskFailsTheRunAndSaysWhichFile) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
   test::TempDir tmp("full");
   const std::string mnt = tmp.str("mnt");
   fs::create_directories(mnt);
   if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=200k") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
-  test::write_file(tmp.str("c.json"), R"({"name": "full", "specimen": {"width": 0.04, "height": 0.04},
-      "loading": {"max_displacement": 2e-4}, "solver": {"dt": 1e-6}, "output": {"snapshots": 400, "curve_every": 1}})");
-  const pid_t pid = spawn({tmp.str("c.json"), "--out", mnt + "/o", "--quiet"});
+  const Unmount unmount{mnt};
+  test::write_file(tmp.str("c.json"), kLong);
+  const CliRun big = cli({tmp.str("c.json"), "--out", mnt + "/o", "--quiet"});
+  EXPECT_EQ(big.code, 2) << big.err;
+  EXPECT_NE(big.err.find("output.snapshots"), std::string::npos) << big.err;
+  EXPECT_FALSE(fs::exists(mnt + "/o"));
+  const pid_t pid = spawn({tmp.str("c.json"), "--out", mnt + "/o", "--quiet", "--set", "output.snapshots=20", "--set",
+                          "output.curve_every=5000"});
+  ASSERT_TRUE(wait_rows(mnt + "/o", 2));
+  {
+    std::ofstream filler(mnt + "/filler", std::ios::binary);
+    const std::string block(4096, 'x');
+    while (filler.write(block.data(), block.size())) filler.flush();
+  }
   const int code = wait_exit(pid);
   EXPECT_EQ(code, 1);
   std::string status = "(no summary)";
@@ -195,10 +213,9 @@ TEST(OutputFolder, AFullDiskFailsTheRunAndSaysWhichFile) {
     status = summary_of(mnt + "/o")["status"];
   } catch (...) {
   }
-  std::printf("  on a 200 KB tmpfs: exit %d, status %s\n", code, status.c_str());
-  EXPECT_NE(status, "completed");
+  std::printf("  on a 200 KB tmpfs filled during the run: exit %d, status %s\n", code, status.c_str());
+  EXPECT_NE(status.find("failed: "), std::string::npos) << status;
   EXPECT_NE(status.find("No space left on device"), std::string::npos) << status;
-  umount(mnt.c_str());
 }
 
 // A file size limit (portable, no root): the first write past it fails the run, which says so.
@@ -262,7 +279,8 @@ TEST(OutputFolder, AWallClockLimitStopsTheRunCleanly) {
   test::TempDir tmp("wall");
   test::write_file(tmp.str("long.json"), kLong);
   const CliRun r = cli({tmp.str("long.json"), "--out", tmp.str("o"), "--set", "solver.max_wall_s=0.5", "--set",
-                        "loading.velocity=1e-7", "--set", "solver.max_steps=100000000000"});
+                        "loading.velocity=1e-7", "--set", "solver.max_steps=100000000000", "--set",
+                        "output.curve_every=1000000000"});
   EXPECT_EQ(r.code, 3) << r.err;
   const auto s = summary_of(tmp.str("o"));
   EXPECT_EQ(s["status"], "interrupted");

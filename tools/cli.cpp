@@ -44,8 +44,9 @@ const char* kUsage =
     "Exit codes: 0 completed, 1 the run failed (a blow-up, a failed write), 2 bad input,\n"
     "            3 interrupted (Ctrl-C, SIGTERM, solver.max_wall_s); outputs are kept in every case.\n";
 
+// one line, whatever the user typed (CaseError clips and escapes it)
 int bad_input(const std::string& msg) {
-  std::fprintf(stderr, "bp2d: error: %s\n", msg.c_str());
+  std::fprintf(stderr, "bp2d: error: %s\n", CaseError(msg).what());
   return 2;
 }
 
@@ -147,10 +148,10 @@ int cli_main(int argc, const char* const* argv) {
   } catch (const CaseError& e) {
     return bad_input(e.what());
   } catch (const OutputError& e) {
-    std::fprintf(stderr, "bp2d: error: %s\n", e.what());
+    std::fprintf(stderr, "bp2d: error: %s\n", CaseError(e.what()).what());
     return kExitFailed;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "bp2d: error: %s\n", e.what());
+    std::fprintf(stderr, "bp2d: error: %s\n", CaseError(e.what()).what());
     return 1;
   }
 }

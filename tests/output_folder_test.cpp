@@ -267,7 +267,7 @@ TEST(OutputFolder, InterruptedHasItsOwnExitCodeOnBothSolvers) {
       args.insert(args.end(), {"--set", "specimen.width=0.2", "--set", "specimen.height=0.2", "--set", "output.snapshots=4"});
     const pid_t pid = spawn(args);
     ASSERT_TRUE(wait_rows(out, std::string(solver) == "static" ? 3 : 5)) << solver;
-    kill(pid, SIGTERM);
+    kill(pid, std::string(solver) == "static" ? SIGINT : SIGTERM);  // Ctrl-C on the static solver too
     EXPECT_EQ(wait_exit(pid), 3) << solver;
     const auto s = summary_of(out);
     EXPECT_EQ(s["status"], "interrupted") << solver;

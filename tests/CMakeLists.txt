@@ -21,3 +21,14 @@ endif()
 
 # fuzz targets: their corpora (seeds and every crash found) replayed as regression tests
 add_subdirectory(fuzz)
+
+# tools/validate's band classifier on synthetic crack sets, with the first Python 3 that has numpy
+# (/usr/bin/python3 first: tools/validate runs it, with Debian's python3-numpy)
+foreach(bp2d_python /usr/bin/python3 python3)
+  execute_process(COMMAND ${bp2d_python} -c "import numpy" RESULT_VARIABLE bp2d_python_rc OUTPUT_QUIET ERROR_QUIET)
+  if(bp2d_python_rc EQUAL 0)
+    add_test(NAME validate_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --self-test)
+    set_tests_properties(validate_self_test PROPERTIES TIMEOUT 60)
+    break()
+  endif()
+endforeach()

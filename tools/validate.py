@@ -369,6 +369,17 @@ def box_dimension(segments, m):
     return -np.polyfit(np.log(ladder), np.log(n), 1)[0], n
 
 
+def crack_segments(run):
+    """engine/fractal.cpp's crack_segment for every row of cracks.csv (the midpoint when it broke)"""
+    m, segs = run.model, []
+    for row, x, y in zip(run.cracks, run.cx, run.cy):
+        k = int(row["beam"])
+        i, j = m["bi"][k], m["bj"][k]
+        hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
+        segs.append((x - hx, y - hy, x + hx, y + hy))
+    return segs
+
+
 def ladder_ceiling(m):
     """D of the fully cracked lattice at rest: every beam's crack drawn (the most the ladder can
     report for this specimen, short of cracks outside the lattice)"""
@@ -707,6 +718,9 @@ def main():
     partner = {c: [coincide(v["band"], p["band"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
                for c in cases if c.endswith("_voids") and c.replace("_voids", "") in cases}
     ceiling = {c: ladder_ceiling(first[c].model) for c in cases}
+    # the Python copy of the box counting must give the engine's D of the last stage
+    copy_ok = all(abs(box_dimension(crack_segments(first[c]), first[c].model)[0] -
+                      float(fractal_stages(first[c])[-1]["D"])) < 1e-9 for c in cases if len(first[c].cx))
     wall = time.time() - t0
 
     lines = []
@@ -800,10 +814,12 @@ def main():
     w("**Fractal dimension.** Box counting on the crack segments, boxes from one diameter to half the "
       "specimen's smaller side (ratio √2, so 6 sizes from 5 to 28 mm on these 60 mm wide specimens), grid at "
       "the specimen's corner (rules in `engine/fractal.h`). The ladder's ceiling is D of every beam of the "
-      "specimen cracked at rest, counted by the same rules (a Python copy of `count_boxes`): no crack "
-      "pattern of this specimen can read much above it, so a paper value above the ceiling cannot be reached "
-      "whatever the model does. *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
-      "loaded to 0.6 mm, so theirs is the last stage. Fractal stages are 1/%d of the loading apart.\n" % SNAPSHOTS)
+      "specimen cracked at rest, counted by the same rules (a Python copy of `count_boxes`, which %s "
+      "the engine's D of the last stage of every seed-1 run from its `cracks.csv`): no crack pattern of this "
+      "specimen reads much above it (cracks can sit outside the rest lattice only by its dilation), so a paper "
+      "value above the ceiling cannot be reached whatever the model does. *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
+      "loaded to 0.6 mm, so theirs is the last stage. Fractal stages are 1/%d of the loading apart.\n" %
+      ("reproduces" if copy_ok else "does NOT reproduce", SNAPSHOTS))
     w("**Dilation and snapback.** Area: mean width of the lattice rows (boundary particles) times the platen "
       "gap, at the peak and at the end, relative to the start. Snapback: the largest load drop after the peak "
       "within 1 % of the peak displacement, as a multiple of what the initial stiffness E0·A/H gives over "

@@ -623,7 +623,7 @@ def modes(bands):
     return ", ".join("%s %d" % (k, names.count(k)) for k in order) + " of %d" % len(names)
 
 
-def claims_table(w, cases, M, partner, ceiling, n_seeds):
+def claims_table(w, cases, M, partner, partner_half, ceiling, n_seeds):
     """one row per claim: the paper's value and the measured median (min-max) or counts per case"""
     w("| claim | paper | " + " | ".join("`%s`" % c for c in cases) + " |")
     w("|---|---|" + "---|" * len(cases))
@@ -652,6 +652,8 @@ def claims_table(w, cases, M, partner, ceiling, n_seeds):
     row("dominant crack coincides with the intact specimen's, same seed (≤ 20°, ≤ 7.5 mm at mid-height)",
         "`prism_voids`: \"almost coincide\"",
         lambda c: count(partner[c]) + " (with `%s`)" % c.replace("_voids", "") if c in partner else "-")
+    row("the same, when the load has fallen to half the peak", "-",
+        lambda c: count(partner_half[c]) if c in partner_half else "-")
     row("D just before the peak", "1.38 (`cube`), < 1.4", lambda c: rng_of(per(c, "D_peak")))
     row("D < 1.4 at the peak", "yes", lambda c: count([r["D_peak"] < 1.4 for r in M[c]]))
     row("D at 1.1 mm (or at the last stage, mm)", "1.71 (`cube`), > 1.6",
@@ -717,6 +719,8 @@ def main():
         print("validate: %s, %d seeds (%.0f s)" % (c, a.seeds, time.time() - t0), file=sys.stderr)
     partner = {c: [coincide(v["band"], p["band"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
                for c in cases if c.endswith("_voids") and c.replace("_voids", "") in cases}
+    partner_half = {c: [coincide(v["band_half"], p["band_half"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
+                    for c in partner}
     ceiling = {c: ladder_ceiling(first[c].model) for c in cases}
     # the Python copy of the box counting must give the engine's D of the last stage
     copy_ok = all(abs(box_dimension(crack_segments(first[c]), first[c].model)[0] -
@@ -726,12 +730,13 @@ def main():
     lines = []
     w = lines.append
     w("# Validation against the paper\n")
-    w("Produced by `tools/validate --seeds %d` from a clean build (%s, %d runs, %.0f s on this machine). "
+    w("Produced by `tools/validate --seeds %d` from a clean build (%s, %d runs%s, %.0f s on this machine). "
       "Every case ran once per seed 1–%d (`--set seed=S`: the seed draws the 5 %% strength scatter and places "
       "the voids, so `prism_voids` and `prism_restrained` get a different void layout per seed); every number "
       "below comes from these runs, as the median (min–max) over the seeds or a count. The figures are "
       "seed 1. Paper: `../shared/paper/beam-particle-model.txt`.\n" %
-      (a.seeds, time.strftime("%Y-%m-%d"), sum(len(v) for v in M.values()), wall, a.seeds))
+      (a.seeds, time.strftime("%Y-%m-%d"), sum(len(v) for v in M.values()),
+       " (--reuse: read from earlier runs where they were complete)" if a.reuse else "", wall, a.seeds))
     w("![load-displacement](validation/curves.png)\n")
     w("![cracks](validation/cracks.png)\n")
 
@@ -744,7 +749,7 @@ def main():
             w("None of %s is in `cases/` on this branch: skipped. `tools/validate` adds this table by itself "
               "once they exist (or `--cases` names them).\n" % ", ".join("`%s`" % c for c in absent))
             continue
-        claims_table(w, cs, M, partner, ceiling, a.seeds)
+        claims_table(w, cs, M, partner, partner_half, ceiling, a.seeds)
 
     w("## The band test\n")
     w("The failure mode is read from the crack midpoints of `cracks.csv` at the end of the run, one weight per "

@@ -775,7 +775,7 @@ def main():
     w("**The threshold %.1f**: \"dominant\" is read as holding at least twice the cracks of any band at "
       "another angle. It sits between the two populations the synthetic sets give: one line with or "
       "without random background puts 0–0.4 of its cracks' count in the second band (background only), "
-      "two crossing lines of equal length 0.6–0.9 (less than 1 because the crossing's cracks go to the "
+      "two crossing lines of equal length 0.58–0.92 (the closest, 0.58, is two lines crossing off-centre; less than 1 because the crossing's cracks go to the "
       "first band, and the first band tilts to take some of the second's near the crossing). A steep "
       "single band (75°, the old `prism_voids` reading of 1.01 \"two conjugate bands\") is one band: the "
       "second is searched only at least %.0f° away and without the first band's cracks, so a steep band "

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #ifdef BP2D_HAVE_RENDER
 #include "render/gl_context.h"
@@ -24,23 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string err;
-};
+using test::cli;
+using test::CliRun;
 
-// Runs the CLI in-process with stderr captured.
-CliRun cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "bp2d");
-  std::vector<const char*> argv;
-  for (auto& a : args) argv.push_back(a.c_str());
-  testing::internal::CaptureStderr();
-  const int code = cli_main(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStderr()};
-}
-
-const char* kSmall = R"({"name": "small", "specimen": {"width": 0.02, "height": 0.02},
-                         "loading": {"max_displacement": 2e-5}, "solver": {"dt": 1e-6}})";
+using test::kSmall;
 
 struct BadInput {
   const char* what;

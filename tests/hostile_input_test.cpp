@@ -15,6 +15,7 @@
 #include "engine/case.h"
 #include "engine/rng.h"
 #include "engine/specimen.h"
+#include "tests/cli_runner.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -25,23 +26,8 @@ using json = nlohmann::json;
 
 const std::string kCube = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
 
-struct CliRun {
-  int code;
-  std::string err;
-  double seconds;
-};
-
-// Runs the CLI in-process with stderr captured.
-CliRun cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "bp2d");
-  std::vector<const char*> argv;
-  for (auto& a : args) argv.push_back(a.c_str());
-  testing::internal::CaptureStderr();
-  const auto t0 = std::chrono::steady_clock::now();
-  const int code = cli_main(static_cast<int>(argv.size()), argv.data());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {code, testing::internal::GetCapturedStderr(), s};
-}
+using test::cli;
+using test::CliRun;
 
 // The rule for bad input: exit 2, one line that names `key`, at most a few hundred characters,
 // in well under the seconds the audit measured, and no output folder.

@@ -19,6 +19,7 @@
 
 #include "engine/case.h"
 #include "engine/run_folder.h"
+#include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tools/cli.h"
 
@@ -27,22 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string err;
-};
+using test::cli;
+using test::CliRun;
 
-CliRun cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "bp2d");
-  std::vector<const char*> argv;
-  for (auto& a : args) argv.push_back(a.c_str());
-  testing::internal::CaptureStderr();
-  const int code = cli_main(static_cast<int>(argv.size()), argv.data());
-  return {code, testing::internal::GetCapturedStderr()};
-}
-
-const char* kSmall = R"({"name": "small", "specimen": {"width": 0.02, "height": 0.02},
-                         "loading": {"max_displacement": 2e-5}, "solver": {"dt": 1e-6}})";
+using test::kSmall;
 // runs for hours unless stopped
 const char* kLong = R"({"name": "long", "specimen": {"width": 0.02, "height": 0.02},
                         "loading": {"velocity": 0.0001, "max_displacement": 1e-3}, "solver": {"dt": 1e-6},

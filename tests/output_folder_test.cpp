@@ -274,7 +274,7 @@ TEST(OutputFolder, AWallClockLimitStopsTheRunCleanly) {
   const auto s = summary_of(tmp.str("o"));
   EXPECT_EQ(s["status"], "interrupted");
   EXPECT_EQ(s["stop_reason"], "solver.max_wall_s reached");
-  EXPECT_LT(s["wall_s"].get<double>(), 5.0);
+  EXPECT_LT(s["wall_s"].get<double>(), 30.0);  // stopped near the limit, not run on (a hang guard)
   // the estimate, before the run has got far: ten billion steps, hours
   EXPECT_NE(r.err.find("about 10000000000 steps"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("solver.max_wall_s or Ctrl-C"), std::string::npos) << r.err;

@@ -3,11 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "render/format.h"
+#include "render/run_files.h"
 #include "render/text.h"
 
 namespace bp2d::render {
@@ -41,18 +40,10 @@ void fit(const FractalSeries& s, double& slope, double& icpt) {
 
 std::vector<std::pair<std::string, FractalSeries>> read_fractal_boxes(const std::string& dir) {
   std::vector<std::pair<std::string, FractalSeries>> out;
-  std::ifstream in(dir + "/fractal_boxes.csv");
-  std::string line;
-  if (!std::getline(in, line)) return out;  // header: stage,displacement_m,eps_m,boxes
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string stage, disp, eps, boxes;
-    if (!std::getline(ss, stage, ',') || !std::getline(ss, disp, ',') || !std::getline(ss, eps, ',') ||
-        !std::getline(ss, boxes, ','))
-      continue;
-    if (out.empty() || out.back().first != stage) out.push_back({stage, {}});
-    out.back().second.eps_m.push_back(std::stod(eps));
-    out.back().second.boxes.push_back(std::stod(boxes));
+  for (const BoxCountRow& r : read_box_counts(dir)) {
+    if (out.empty() || out.back().first != r.stage) out.push_back({r.stage, {}});
+    out.back().second.eps_m.push_back(r.eps);
+    out.back().second.boxes.push_back(r.boxes);
   }
   return out;
 }

@@ -18,6 +18,7 @@ struct FractalSeries {
 };
 
 // Reads fractal_boxes.csv of a run folder: stage -> series (labels left empty); none: empty.
+// A damaged file: RunFileError naming the file and the line.
 std::vector<std::pair<std::string, FractalSeries>> read_fractal_boxes(const std::string& dir);
 
 // Series with fewer than two positive counts are left out; none left: std::invalid_argument.

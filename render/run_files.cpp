@@ -1,26 +1,85 @@
 // SPDX-License-Identifier: MIT
 #include "render/run_files.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <filesystem>
 #include <map>
-#include <sstream>
+
+#include "render/format.h"
 
 namespace bp2d::render {
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunFileError("cannot read " + path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// what the renderer reads at most: a count is refused above these before anything is allocated
+constexpr uint64_t kMaxCount = 50'000'000;      // particles, beams or voids in model.bin
+constexpr uint64_t kMaxCsvBytes = 1ull << 30;   // a CSV file (curve.csv of a long run is tens of MB)
+constexpr uint64_t kMaxJsonBytes = 16ull << 20;  // summary.json, case.json (a few kB)
+constexpr int64_t kMaxStep = int64_t{1} << 53;  // steps, so that differences of steps cannot overflow
+constexpr int kMaxBeamsPerParticle = 16;       // 6 in a hexagonal packing
+
+// an open regular file. Opened non-blocking, so that a FIFO cannot block the open, and refused
+// when it is not a regular file (a FIFO, a device, a folder): such a file never ends.
+class File {
+ public:
+  File(const std::string& path, const std::string& shown, bool follow = true) : shown_(shown) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | (follow ? 0 : O_NOFOLLOW));
+    if (fd_ < 0) throw RunFileError("cannot read " + shown + ": " + std::strerror(errno));
+    struct stat sb;
+    if (fstat(fd_, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+      ::close(fd_);
+      throw RunFileError(shown + " is not a regular file (a FIFO, a device or a folder); a run writes plain files");
+    }
+    size_ = static_cast<uint64_t>(sb.st_size);
+  }
+  ~File() { ::close(fd_); }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+  uint64_t size() const { return size_; }
+  // n bytes at offset off; false when the file ends first
+  bool read_at(uint64_t off, void* buf, size_t n) const {
+    auto* p = static_cast<char*>(buf);
+    while (n > 0) {
+      const ssize_t got = ::pread(fd_, p, n, static_cast<off_t>(off));
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw RunFileError("cannot read " + shown_ + ": " + std::strerror(errno));
+      if (got == 0) return false;
+      p += got, off += static_cast<uint64_t>(got), n -= static_cast<size_t>(got);
+    }
+    return true;
+  }
+  // the file as its size says (a file that grows meanwhile is read to that size), at most max bytes
+  std::string read_all(uint64_t max) const {
+    if (size_ > max)
+      throw RunFileError(shown_ + " has " + std::to_string(size_) + " bytes, more than the " + std::to_string(max) +
+                         " the renderer reads of it");
+    std::string s(static_cast<size_t>(size_), '\0');
+    uint64_t got = 0;
+    while (got < size_) {
+      const ssize_t n = ::pread(fd_, s.data() + got, static_cast<size_t>(size_ - got), static_cast<off_t>(got));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw RunFileError("cannot read " + shown_ + ": " + std::strerror(errno));
+      if (n == 0) break;  // shrank meanwhile: the readers see a truncated file
+      got += static_cast<uint64_t>(n);
+    }
+    s.resize(static_cast<size_t>(got));
+    return s;
+  }
+
+ private:
+  std::string shown_;
+  int fd_ = -1;
+  uint64_t size_ = 0;
+};
 
 // little-endian reader over a byte string; the build host is little-endian like the writer
 class Cursor {
@@ -73,50 +132,328 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-// a CSV file by column name; rows with another field count or an unparsable number are skipped
+// a CSV file by column name. Errors name the file and the line. A last line with no newline is
+// being written (or was cut by an interrupted run): it is skipped. A number that is nan or inf (a
+// blown-up run writes them) makes num() false, and the readers skip that row.
 class Csv {
  public:
-  Csv(const std::string& path, std::initializer_list<const char*> required) : path_(path) {
-    in_.open(path);
-    if (!in_) throw RunFileError("cannot read " + path);
+  Csv(std::string text, const std::string& path, std::initializer_list<const char*> required)
+      : text_(std::move(text)), path_(path) {
     std::string header;
-    if (!std::getline(in_, header)) throw RunFileError(path + " is empty (no header line)");
+    if (!getline(header)) fail("empty (no header line)");
     const auto names = split(header);
     for (size_t k = 0; k < names.size(); ++k) col_[names[k]] = k;
     ncols_ = names.size();
     for (const char* r : required)
-      if (!col_.count(r)) throw RunFileError(path + ": no column " + r + " in the header");
+      if (!col_.count(r)) fail(std::string("no column ") + r + " in the header");
   }
   bool next() {
     std::string line;
-    while (std::getline(in_, line)) {
+    while (getline(line)) {
       if (line.empty() || line == "\r") continue;
       f_ = split(line);
-      if (f_.size() == ncols_) return true;
+      if (f_.size() != ncols_)
+        fail(std::to_string(f_.size()) + " fields, but the header has " + std::to_string(ncols_));
+      return true;
     }
     return false;
   }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw RunFileError(path_ + ":" + std::to_string(line_) + ": " + what);
+  }
+  bool has(const char* name) const { return col_.count(name) != 0; }
+  // false when the column is absent or the value is nan or inf; not a number: an error
   bool num(const char* name, double& v) const {
+    if (!has(name)) return false;
     const std::string& s = f_[col_.at(name)];
     char* end = nullptr;
     v = std::strtod(s.c_str(), &end);
-    return !s.empty() && *end == 0 && std::isfinite(v);
+    if (s.empty() || *end != 0) fail(std::string(name) + " \"" + clip(s) + "\" is not a number");
+    return std::isfinite(v);
   }
-  bool integer(const char* name, int64_t& v) const {
+  // false when the column is absent; not a whole number in [lo, hi]: an error
+  bool integer(const char* name, int64_t& v, int64_t lo, int64_t hi) const {
+    if (!has(name)) return false;
     const std::string& s = f_[col_.at(name)];
     char* end = nullptr;
-    v = std::strtoll(s.c_str(), &end, 10);
-    return !s.empty() && *end == 0;
+    errno = 0;
+    const long long x = std::strtoll(s.c_str(), &end, 10);
+    if (s.empty() || *end != 0 || errno == ERANGE || x < lo || x > hi)
+      fail(std::string(name) + " \"" + clip(s) + "\" is not a whole number from " + std::to_string(lo) + " to " +
+           std::to_string(hi));
+    v = x;
+    return true;
   }
-  const std::string& str(const char* name) const { return f_[col_.at(name)]; }
+  const std::string& str(const char* name) const {
+    static const std::string none;
+    return has(name) ? f_[col_.at(name)] : none;
+  }
+  static std::string clip(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
 
  private:
+  // the next newline-terminated line; false at the end or at a last line with no newline
+  bool getline(std::string& line) {
+    const size_t nl = text_.find('\n', pos_);
+    if (nl == std::string::npos) return false;
+    line.assign(text_, pos_, nl - pos_);
+    pos_ = nl + 1;
+    ++line_;
+    return true;
+  }
+  std::string text_;
   std::string path_;
-  std::ifstream in_;
+  size_t pos_ = 0;
+  int line_ = 0;
   std::map<std::string, size_t> col_;
   size_t ncols_ = 0;
   std::vector<std::string> f_;
 };
+
+// a path of the run folder without symbolic links, for rel (relative to dir). Refused: an
+// absolute rel, a ".." in it, and a path that leads (through a symbolic link) out of the folder.
+// A file that does not exist: "" when missing is given (*missing = true), else an error.
+std::string confine(const std::string& dir, const std::string& rel, bool* missing = nullptr) {
+  const std::string shown = dir + "/" + rel;
+  if (missing) *missing = false;
+  if (rel.empty() || rel.find('\0') != std::string::npos) throw RunFileError(shown + ": not a file name");
+  if (rel[0] == '/') throw RunFileError(shown + ": an absolute path; the files of a run are relative to its folder");
+  for (size_t a = 0; a <= rel.size();) {
+    size_t b = rel.find('/', a);
+    if (b == std::string::npos) b = rel.size();
+    if (rel.compare(a, b - a, "..") == 0) throw RunFileError(shown + ": \"..\" leads out of the run folder");
+    a = b + 1;
+  }
+  char buf[PATH_MAX];
+  if (!::realpath(dir.c_str(), buf)) throw RunFileError("cannot read " + dir + ": " + std::strerror(errno));
+  const std::string root = buf;
+  if (!::realpath(shown.c_str(), buf)) {
+    if (errno == ENOENT && missing) {
+      *missing = true;
+      return {};
+    }
+    throw RunFileError("cannot read " + shown + ": " + std::strerror(errno));
+  }
+  const std::string real = buf;
+  if (real.size() <= root.size() || real.compare(0, root.size(), root) != 0 ||
+      (root != "/" && real[root.size()] != '/'))
+    throw RunFileError(shown + " is a symbolic link out of the run folder (to " + real + ")");
+  return real;
+}
+
+// the bytes of a file of the run folder (see confine), at most max; missing: "" and *missing
+std::string read_run_file(const std::string& dir, const std::string& rel, uint64_t max, bool* missing = nullptr) {
+  const std::string real = confine(dir, rel, missing);
+  if (missing && *missing) return {};
+  return File(real, dir + "/" + rel, false).read_all(max);
+}
+
+RunModel parse_model(const File& f, const std::string& path) {
+  // the counts fix the file's size: check it before reading (or allocating) anything
+  char head[16] = {};
+  if (!f.read_at(0, head, 8) || std::memcmp(head, "BP2DMOD1", 8) != 0)
+    throw RunFileError(path + " is not a bp2d model file (no BP2DMOD1 header)");
+  uint32_t np = 0, nb = 0, nv = 0;
+  uint64_t size = 16;
+  if (f.read_at(8, head + 8, 8)) {
+    std::memcpy(&np, head + 8, 4), std::memcpy(&nb, head + 12, 4);
+    if (np > kMaxCount || nb > kMaxCount)
+      throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
+                         " beams; the renderer reads at most " + std::to_string(kMaxCount) + " of each");
+    size = 72 + 25ull * np + 9ull * nb;
+    if (f.read_at(size, &nv, 4)) {
+      if (nv > kMaxCount)
+        throw RunFileError(path + ": " + std::to_string(nv) + " voids; the renderer reads at most " + std::to_string(kMaxCount));
+      size += 4 + 24ull * nv;
+    } else {
+      size += 4;  // the file ends before nvoids: the cursor says so
+    }
+    if (f.size() > size) throw RunFileError(path + ": " + std::to_string(f.size() - size) + " bytes after the void list");
+  }
+  const std::string bytes = f.read_all(size);  // shorter: the cursor says where it is truncated
+  Cursor c(bytes, path);
+  c.magic("BP2DMOD1", "model");
+  RunModel m;
+  np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
+  for (double* v : {&m.thickness, &m.left, &m.right, &m.bottom, &m.top, &m.nominal_width, &m.nominal_height})
+    *v = c.get<double>("the specimen box");
+  c.array(m.x0, np, "x0");
+  c.array(m.y0, np, "y0");
+  c.array(m.radius, np, "radius");
+  c.array(m.particle_type, np, "particle_type");
+  c.array(m.beam_i, nb, "beam_i");
+  c.array(m.beam_j, nb, "beam_j");
+  c.array(m.beam_type, nb, "beam_type");
+  nv = c.get<uint32_t>("nvoids");
+  c.array(m.void_x, nv, "void_x");
+  c.array(m.void_y, nv, "void_y");
+  c.array(m.void_r, nv, "void_r");
+  if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after the void list");
+  for (double v : {m.thickness, m.left, m.right, m.bottom, m.top, m.nominal_width, m.nominal_height})
+    if (!std::isfinite(v)) throw RunFileError(path + ": the specimen box has a value that is not finite");
+  // a specimen from a nanometre to a thousand kilometres: the pixel arithmetic stays finite
+  const double W = m.right - m.left, H = m.top - m.bottom;
+  if (!(W >= 1e-9 && W <= 1e6 && H >= 1e-9 && H <= 1e6))
+    throw RunFileError(path + ": the specimen box (left, right, bottom, top) is empty or beyond 1e-9 to 1e6 m a side");
+  std::vector<int> beams_of(np, 0);
+  for (uint32_t b = 0; b < nb; ++b) {
+    const int32_t i = m.beam_i[b], j = m.beam_j[b];
+    if (i < 0 || j < 0 || static_cast<uint32_t>(i) >= np || static_cast<uint32_t>(j) >= np)
+      throw RunFileError(path + ": beam " + std::to_string(b) + " joins a particle that does not exist");
+    if (i >= j) throw RunFileError(path + ": beam " + std::to_string(b) + " has i >= j (" + std::to_string(i) + ", " + std::to_string(j) + ")");
+    if (++beams_of[i] > kMaxBeamsPerParticle || ++beams_of[j] > kMaxBeamsPerParticle)
+      throw RunFileError(path + ": beam " + std::to_string(b) + ": a particle with more than " +
+                         std::to_string(kMaxBeamsPerParticle) + " beams is not of a lattice");
+    if (m.beam_type[b] > 2)
+      throw RunFileError(path + ": beam " + std::to_string(b) + " has type " + std::to_string(m.beam_type[b]) +
+                         " (0 matrix, 1 reinforcing, 2 bond)");
+  }
+  double area = 0;
+  for (uint32_t p = 0; p < np; ++p) {
+    if (!std::isfinite(m.x0[p]) || !std::isfinite(m.y0[p]) || !(m.radius[p] > 0) || !std::isfinite(m.radius[p]))
+      throw RunFileError(path + ": particle " + std::to_string(p) + " has a non-finite centre or radius");
+    if (m.particle_type[p] > 1)
+      throw RunFileError(path + ": particle " + std::to_string(p) + " has type " + std::to_string(m.particle_type[p]) +
+                         " (0 matrix, 1 reinforcing)");
+    area += M_PI * m.radius[p] * m.radius[p];
+  }
+  // a packing covers its box about once (0.9 hexagonal); discs covering it many times over are
+  // not a specimen, and each would cost a whole image of fill
+  if (!(area <= 4 * W * H))
+    throw RunFileError(path + ": the particles cover the specimen box " + sig(area / (W * H), 3) +
+                       " times over; a packing covers it about once");
+  for (uint32_t v = 0; v < nv; ++v)
+    if (!std::isfinite(m.void_x[v]) || !std::isfinite(m.void_y[v]) || !std::isfinite(m.void_r[v]))
+      throw RunFileError(path + ": void " + std::to_string(v) + " has a non-finite centre or radius");
+  return m;
+}
+
+RunSnapshot parse_snapshot(const File& f, const std::string& path, const RunModel& m) {
+  // the counts must be the model's, and they fix the size: nothing past it is read
+  const uint64_t size = 48 + 48ull * m.np() + m.nb();
+  if (f.size() > size) {
+    char head[48] = {};
+    uint32_t np = 0, nb = 0;
+    if (f.read_at(0, head, sizeof head) && std::memcmp(head, "BP2DSNP1", 8) == 0) {
+      std::memcpy(&np, head + 40, 4), std::memcpy(&nb, head + 44, 4);
+      if (np != m.np() || nb != m.nb())
+        throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
+                           " beams, but model.bin has " + std::to_string(m.np()) + " and " + std::to_string(m.nb()));
+    }
+    throw RunFileError(path + ": " + std::to_string(f.size() - size) + " bytes after beam_status");
+  }
+  const std::string bytes = f.read_all(size);
+  Cursor c(bytes, path);
+  c.magic("BP2DSNP1", "snapshot");
+  RunSnapshot s;
+  s.step = c.get<int64_t>("the header");
+  s.time = c.get<double>("the header");
+  s.platen_displacement = c.get<double>("the header");
+  s.load = c.get<double>("the header");
+  const uint32_t np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
+  if (np != m.np() || nb != m.nb())
+    throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
+                       " beams, but model.bin has " + std::to_string(m.np()) + " and " + std::to_string(m.nb()));
+  if (s.step < 0 || s.step > kMaxStep) throw RunFileError(path + ": step " + std::to_string(s.step) + " is out of range");
+  // the platen is drawn at top - displacement; the load of a blown-up state may be nan (text only)
+  if (!std::isfinite(s.platen_displacement) || std::abs(s.platen_displacement) > 1e6 || !std::isfinite(s.time))
+    throw RunFileError(path + ": the time or the platen displacement is not finite");
+  c.array(s.ux, np, "ux");
+  c.array(s.uy, np, "uy");
+  c.array(s.theta, np, "theta");
+  c.array(s.vx, np, "vx");
+  c.array(s.vy, np, "vy");
+  c.array(s.omega, np, "omega");
+  c.array(s.beam_status, nb, "beam_status");
+  if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after beam_status");
+  for (uint32_t b = 0; b < nb; ++b)
+    if (s.beam_status[b] > 2)
+      throw RunFileError(path + ": beam " + std::to_string(b) + " has status " + std::to_string(s.beam_status[b]) +
+                         " (0 intact, 1 broken in tension, 2 broken in compression)");
+  return s;
+}
+
+std::vector<SnapshotEntry> parse_snapshot_index(std::string text, const std::string& path) {
+  Csv csv(std::move(text), path, {"index", "step", "time_s", "displacement_m", "load_N", "broken_beams", "file"});
+  std::vector<SnapshotEntry> out;
+  while (csv.next()) {
+    SnapshotEntry e;
+    int64_t idx;
+    csv.integer("index", idx, 0, INT32_MAX);
+    csv.integer("step", e.step, 0, kMaxStep);
+    csv.integer("broken_beams", e.broken_beams, 0, INT64_MAX);
+    e.file = csv.str("file");
+    if (e.file.empty()) csv.fail("no file");
+    if (e.file[0] == '/') csv.fail("file " + Csv::clip(e.file) + " is an absolute path; it must be relative to the run folder");
+    if (e.file == ".." || e.file.rfind("../", 0) == 0 || e.file.find("/../") != std::string::npos ||
+        (e.file.size() >= 3 && e.file.compare(e.file.size() - 3, 3, "/..") == 0))
+      csv.fail("file " + Csv::clip(e.file) + " leads out of the run folder (\"..\")");
+    if (!csv.num("time_s", e.time) || !csv.num("displacement_m", e.displacement) || !csv.num("load_N", e.load))
+      continue;
+    e.index = static_cast<int>(idx);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::vector<CurveRow> parse_curve(std::string text, const std::string& path) {
+  Csv csv(std::move(text), path, {"step", "displacement_m", "load_N"});
+  std::vector<CurveRow> out;
+  while (csv.next()) {
+    CurveRow r;
+    csv.integer("step", r.step, 0, kMaxStep);
+    if (!csv.num("displacement_m", r.displacement) || !csv.num("load_N", r.load)) continue;
+    double v;
+    int64_t n;
+    r.time = csv.num("time_s", v) ? v : 0;
+    r.stress = csv.num("stress_Pa", v) ? v : 0;
+    r.broken_beams = csv.integer("broken_beams", n, 0, INT64_MAX) ? n : 0;
+    r.kinetic_energy = csv.num("kinetic_energy_J", v) ? v : 0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<CrackRow> parse_cracks(std::string text, const std::string& path, const RunModel* m) {
+  Csv csv(std::move(text), path, {"step", "displacement_m", "beam", "mode"});
+  std::vector<CrackRow> out;
+  const int64_t nb = m ? static_cast<int64_t>(m->nb()) : INT32_MAX, np = m ? static_cast<int64_t>(m->np()) : INT32_MAX;
+  while (csv.next()) {
+    CrackRow r;
+    int64_t beam = 0, i = -1, j = -1;
+    csv.integer("step", r.step, 0, kMaxStep);
+    if (nb == 0) csv.fail("a broken beam, but model.bin has no beams");
+    csv.integer("beam", beam, 0, nb - 1);
+    if (np > 0 && csv.integer("i", i, 0, np - 1)) r.i = static_cast<int32_t>(i);
+    if (np > 0 && csv.integer("j", j, 0, np - 1)) r.j = static_cast<int32_t>(j);
+    r.mode = csv.str("mode");
+    if (r.mode != "tension" && r.mode != "compression") csv.fail("mode \"" + Csv::clip(r.mode) + "\" is not tension or compression");
+    if (!csv.num("displacement_m", r.displacement)) continue;
+    r.beam = static_cast<int32_t>(beam);
+    double v;
+    r.time = csv.num("time_s", v) ? v : 0;
+    r.x = csv.num("x_m", v) ? v : 0;
+    r.y = csv.num("y_m", v) ? v : 0;
+    r.sigma = csv.num("sigma_Pa", v) ? v : 0;
+    r.type = csv.str("type");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<BoxCountRow> parse_box_counts(std::string text, const std::string& path) {
+  Csv csv(std::move(text), path, {"stage", "displacement_m", "eps_m", "boxes"});
+  std::vector<BoxCountRow> out;
+  while (csv.next()) {
+    BoxCountRow r;
+    r.stage = csv.str("stage");
+    if (!csv.num("displacement_m", r.displacement) || !csv.num("eps_m", r.eps) || !csv.num("boxes", r.boxes)) continue;
+    // the plot takes logarithms of both: a box size must be > 0, a count >= 0
+    if (!(r.eps > 0)) csv.fail("eps_m " + sig(r.eps, 4) + " is not a box size (> 0)");
+    if (r.boxes < 0) csv.fail("boxes " + sig(r.boxes, 4) + " is not a count (>= 0)");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
 
 std::string find_value(const std::string& text, const std::string& key) {
   // "key": value   (value up to the next comma, brace or line end)
@@ -140,139 +477,49 @@ std::string find_value(const std::string& text, const std::string& key) {
   return text.substr(p, e - p);
 }
 
+// the case name, cut to what a title can show (a case name is a plain file name)
+std::string case_name_of(const std::string& text, const char* key) {
+  std::string v = find_value(text, key);
+  if (v.size() > 255) v.resize(255);
+  return v;
+}
+
 }  // namespace
 
-RunModel read_model(const std::string& path) {
-  const std::string bytes = slurp(path);
-  Cursor c(bytes, path);
-  c.magic("BP2DMOD1", "model");
-  RunModel m;
-  const uint32_t np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
-  for (double* v : {&m.thickness, &m.left, &m.right, &m.bottom, &m.top, &m.nominal_width, &m.nominal_height})
-    *v = c.get<double>("the specimen box");
-  c.array(m.x0, np, "x0");
-  c.array(m.y0, np, "y0");
-  c.array(m.radius, np, "radius");
-  c.array(m.particle_type, np, "particle_type");
-  c.array(m.beam_i, nb, "beam_i");
-  c.array(m.beam_j, nb, "beam_j");
-  c.array(m.beam_type, nb, "beam_type");
-  const uint32_t nv = c.get<uint32_t>("nvoids");
-  c.array(m.void_x, nv, "void_x");
-  c.array(m.void_y, nv, "void_y");
-  c.array(m.void_r, nv, "void_r");
-  if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after the void list");
-  for (uint32_t b = 0; b < nb; ++b)
-    if (m.beam_i[b] < 0 || m.beam_j[b] < 0 || static_cast<uint32_t>(m.beam_i[b]) >= np ||
-        static_cast<uint32_t>(m.beam_j[b]) >= np)
-      throw RunFileError(path + ": beam " + std::to_string(b) + " joins a particle that does not exist");
-  for (uint32_t p = 0; p < np; ++p)
-    if (!std::isfinite(m.x0[p]) || !std::isfinite(m.y0[p]) || !(m.radius[p] > 0) || !std::isfinite(m.radius[p]))
-      throw RunFileError(path + ": particle " + std::to_string(p) + " has a non-finite centre or radius");
-  if (!(m.right > m.left) || !(m.top > m.bottom))
-    throw RunFileError(path + ": the specimen box (left, right, bottom, top) is empty");
-  return m;
-}
+RunModel read_model(const std::string& path) { return parse_model(File(path, path), path); }
 
-RunSnapshot read_snapshot(const std::string& path, const RunModel& m) {
-  const std::string bytes = slurp(path);
-  Cursor c(bytes, path);
-  c.magic("BP2DSNP1", "snapshot");
-  RunSnapshot s;
-  s.step = c.get<int64_t>("the header");
-  s.time = c.get<double>("the header");
-  s.platen_displacement = c.get<double>("the header");
-  s.load = c.get<double>("the header");
-  const uint32_t np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
-  if (np != m.np() || nb != m.nb())
-    throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
-                       " beams, but model.bin has " + std::to_string(m.np()) + " and " + std::to_string(m.nb()));
-  c.array(s.ux, np, "ux");
-  c.array(s.uy, np, "uy");
-  c.array(s.theta, np, "theta");
-  c.array(s.vx, np, "vx");
-  c.array(s.vy, np, "vy");
-  c.array(s.omega, np, "omega");
-  c.array(s.beam_status, nb, "beam_status");
-  if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after beam_status");
-  return s;
-}
+RunSnapshot read_snapshot(const std::string& path, const RunModel& m) { return parse_snapshot(File(path, path), path, m); }
 
 std::vector<SnapshotEntry> read_snapshot_index(const std::string& path) {
-  Csv csv(path, {"index", "step", "time_s", "displacement_m", "load_N", "broken_beams", "file"});
-  std::vector<SnapshotEntry> out;
-  while (csv.next()) {
-    SnapshotEntry e;
-    int64_t idx;
-    if (!csv.integer("index", idx) || !csv.integer("step", e.step) || !csv.num("time_s", e.time) ||
-        !csv.num("displacement_m", e.displacement) || !csv.num("load_N", e.load) ||
-        !csv.integer("broken_beams", e.broken_beams) || csv.str("file").empty())
-      continue;
-    e.index = static_cast<int>(idx);
-    e.file = csv.str("file");
-    out.push_back(std::move(e));
-  }
-  return out;
+  return parse_snapshot_index(File(path, path).read_all(kMaxCsvBytes), path);
 }
 
-std::vector<CurveRow> read_curve(const std::string& path) {
-  Csv csv(path, {"step", "displacement_m", "load_N"});
-  std::vector<CurveRow> out;
-  while (csv.next()) {
-    CurveRow r;
-    if (!csv.integer("step", r.step) || !csv.num("displacement_m", r.displacement) || !csv.num("load_N", r.load))
-      continue;
-    double v;
-    int64_t n;
-    r.time = csv.num("time_s", v) ? v : 0;
-    r.stress = csv.num("stress_Pa", v) ? v : 0;
-    r.broken_beams = csv.integer("broken_beams", n) ? n : 0;
-    r.kinetic_energy = csv.num("kinetic_energy_J", v) ? v : 0;
-    out.push_back(r);
-  }
-  return out;
-}
+std::vector<CurveRow> read_curve(const std::string& path) { return parse_curve(File(path, path).read_all(kMaxCsvBytes), path); }
 
 std::vector<CrackRow> read_cracks(const std::string& path) {
-  Csv csv(path, {"step", "displacement_m", "beam", "mode"});
-  std::vector<CrackRow> out;
-  while (csv.next()) {
-    CrackRow r;
-    int64_t beam, i = -1, j = -1;
-    if (!csv.integer("step", r.step) || !csv.num("displacement_m", r.displacement) || !csv.integer("beam", beam))
-      continue;
-    r.beam = static_cast<int32_t>(beam);
-    double v;
-    r.time = csv.num("time_s", v) ? v : 0;
-    if (csv.integer("i", i)) r.i = static_cast<int32_t>(i);
-    if (csv.integer("j", j)) r.j = static_cast<int32_t>(j);
-    r.x = csv.num("x_m", v) ? v : 0;
-    r.y = csv.num("y_m", v) ? v : 0;
-    r.sigma = csv.num("sigma_Pa", v) ? v : 0;
-    r.type = csv.str("type");
-    r.mode = csv.str("mode");
-    out.push_back(std::move(r));
-  }
-  return out;
+  return parse_cracks(File(path, path).read_all(kMaxCsvBytes), path, nullptr);
+}
+
+std::vector<BoxCountRow> read_box_counts(const std::string& run_dir) {
+  bool missing = false;
+  std::string text = read_run_file(run_dir, "fractal_boxes.csv", kMaxCsvBytes, &missing);
+  if (missing) return {};
+  return parse_box_counts(std::move(text), run_dir + "/fractal_boxes.csv");
 }
 
 std::string read_case_name(const std::string& run_dir) {
-  for (const char* f : {"/summary.json", "/case.json"}) {
-    try {
-      const std::string v = find_value(slurp(run_dir + f), f[1] == 's' ? "case" : "name");
-      if (!v.empty()) return v;
-    } catch (const RunFileError&) {
-    }
+  for (const char* f : {"summary.json", "case.json"}) {
+    bool missing = false;
+    const std::string text = read_run_file(run_dir, f, kMaxJsonBytes, &missing);
+    const std::string v = case_name_of(text, f[0] == 's' ? "case" : "name");
+    if (!v.empty()) return v;
   }
   return {};
 }
 
 bool read_lateral_restraint(const std::string& run_dir) {
-  try {
-    return find_value(slurp(run_dir + "/case.json"), "lateral_restraint") == "true";
-  } catch (const RunFileError&) {
-    return false;
-  }
+  bool missing = false;
+  return find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "lateral_restraint") == "true";
 }
 
 }  // namespace bp2d::render
@@ -284,27 +531,34 @@ RunData load_run(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw NotARunError(dir + " is not a folder");
-  const std::string model = dir + "/model.bin", index = dir + "/snapshots/index.csv";
-  if (!fs::exists(model, ec))
+  // every file is read through confine(): inside the folder, a plain file, bounded in size
+  const std::string index = dir + "/snapshots/index.csv";
+  bool missing = false;
+  const std::string model = confine(dir, "model.bin", &missing);
+  if (missing)
     throw NotARunError(dir + " is not a bp2d run folder (no model.bin); give the folder a run wrote, e.g. out/<case name>");
   RunData run;
   run.dir = dir;
-  try {
-    run.model = read_model(model);
-  } catch (const RunFileError& e) {
-    if (std::string(e.what()).find("is not a bp2d") != std::string::npos) throw NotARunError(e.what());
-    throw;
+  {
+    const File f(model, dir + "/model.bin", false);
+    char head[8] = {};
+    if (!f.read_at(0, head, 8) || std::memcmp(head, "BP2DMOD1", 8) != 0)
+      throw NotARunError(dir + "/model.bin is not a bp2d model file (no BP2DMOD1 header)");
+    run.model = parse_model(f, dir + "/model.bin");
   }
-  if (!fs::exists(index, ec)) throw NotARunError(dir + " is not a bp2d run folder (no snapshots/index.csv)");
-  run.snapshots = read_snapshot_index(index);
+  std::string text = read_run_file(dir, "snapshots/index.csv", kMaxCsvBytes, &missing);
+  if (missing) throw NotARunError(dir + " is not a bp2d run folder (no snapshots/index.csv)");
+  run.snapshots = parse_snapshot_index(std::move(text), index);
   if (run.snapshots.empty()) throw RunFileError(index + " lists no snapshot; the run wrote no state yet");
 
-  if (fs::exists(dir + "/curve.csv", ec)) {
-    run.curve = read_curve(dir + "/curve.csv");
+  text = read_run_file(dir, "curve.csv", kMaxCsvBytes, &missing);
+  if (!missing) {
+    run.curve = parse_curve(std::move(text), dir + "/curve.csv");
   } else {
     std::fprintf(stderr, "bp2d: warning: %s/curve.csv not found; no curve.png\n", dir.c_str());
   }
-  if (fs::exists(dir + "/cracks.csv", ec)) run.cracks = read_cracks(dir + "/cracks.csv");
+  text = read_run_file(dir, "cracks.csv", kMaxCsvBytes, &missing);
+  if (!missing) run.cracks = parse_cracks(std::move(text), dir + "/cracks.csv", &run.model);
 
   run.name = read_case_name(dir);
   if (run.name.empty()) run.name = fs::path(dir).lexically_normal().filename().string();
@@ -314,8 +568,7 @@ RunData load_run(const std::string& dir) {
   run.break_step.assign(run.model.nb(), -1);
   int64_t first = -1;
   for (const CrackRow& c : run.cracks) {
-    if (c.beam < 0 || static_cast<size_t>(c.beam) >= run.model.nb()) continue;
-    int64_t& s = run.break_step[c.beam];
+    int64_t& s = run.break_step[c.beam];  // in range: parse_cracks checked it against the model
     if (s < 0 || c.step < s) s = c.step;
     if (first < 0 || c.step < first) first = c.step;
   }
@@ -330,7 +583,9 @@ RunData load_run(const std::string& dir) {
 }
 
 RunSnapshot load_snapshot(const RunData& run, size_t k) {
-  return read_snapshot(run.dir + "/" + run.snapshots.at(k).file, run.model);
+  const std::string& rel = run.snapshots.at(k).file;
+  const std::string shown = run.dir + "/" + rel;
+  return parse_snapshot(File(confine(run.dir, rel), shown, false), shown, run.model);
 }
 
 }  // namespace bp2d::render

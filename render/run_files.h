@@ -9,7 +9,8 @@
 
 namespace bp2d::render {
 
-// a file that is missing, truncated or not what its name says; what() names the file
+// a file that is missing, truncated or not what its name says; what() names the file (and the
+// line, "path:line: what", for a CSV file)
 struct RunFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -61,14 +62,29 @@ struct CrackRow {
   double sigma = 0;
 };
 
+// a row of fractal_boxes.csv
+struct BoxCountRow {
+  std::string stage;  // a snapshot's number, or "peak"
+  double displacement = 0, eps = 0, boxes = 0;  // [m], box size [m], boxes holding crack
+};
+
+// The readers refuse a file that is not a regular file (a FIFO, a device), counts over the
+// renderer's limits (checked against the file's size before anything is read), enum values out
+// of their range (types, beam status), and non-finite geometry. Errors name the file, and the line
+// of a CSV file. In a CSV file a last line with no newline (being written, or cut by an
+// interrupted run) is skipped, and so is a row with nan or inf in a number a blown-up run
+// writes; a field that is not a number, a wrong field count, or a value out of range is an error.
 RunModel read_model(const std::string& path);
 // checks the counts against the model
 RunSnapshot read_snapshot(const std::string& path, const RunModel& m);
-// rows whose fields do not parse (a line cut by an interrupted run) are skipped
 std::vector<SnapshotEntry> read_snapshot_index(const std::string& path);
 std::vector<CurveRow> read_curve(const std::string& path);
 std::vector<CrackRow> read_cracks(const std::string& path);
 
+// The readers of a run folder's own files below (and load_run) read only inside it: a path that
+// is absolute, holds "..", or leads through a symbolic link out of the folder is refused.
+// fractal_boxes.csv of the run folder; empty when it has none
+std::vector<BoxCountRow> read_box_counts(const std::string& run_dir);
 // the "case" name and loading.lateral_restraint from summary.json / case.json, found by a plain
 // key search (no JSON library); empty / false when absent
 std::string read_case_name(const std::string& run_dir);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "render/format.h"
@@ -22,12 +23,17 @@ TextStyle style(int px, Align a = Align::left, Weight w = Weight::regular, Rgb c
   return s;
 }
 
+// a point on the log-log axes: a positive count, and both logarithms finite
+bool drawn(const FractalSeries& s, size_t k) {
+  return s.boxes[k] > 0 && std::isfinite(std::log10(s.eps_m[k] * 1e3)) && std::isfinite(std::log10(s.boxes[k]));
+}
+
 // least squares of log N on log eps: D = -slope
 void fit(const FractalSeries& s, double& slope, double& icpt) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
   for (size_t k = 0; k < s.eps_m.size(); ++k) {
-    if (s.boxes[k] <= 0) continue;
+    if (!drawn(s, k)) continue;
     const double x = std::log10(s.eps_m[k] * 1e3), y = std::log10(s.boxes[k]);
     sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
   }
@@ -40,18 +46,25 @@ void fit(const FractalSeries& s, double& slope, double& icpt) {
 
 std::vector<std::pair<std::string, FractalSeries>> read_fractal_boxes(const std::string& dir) {
   std::vector<std::pair<std::string, FractalSeries>> out;
+  // one series per stage, even when its rows are not together: the series drawn stay as few as
+  // the stages
+  std::map<std::string, size_t> at;
   for (const BoxCountRow& r : read_box_counts(dir)) {
-    if (out.empty() || out.back().first != r.stage) out.push_back({r.stage, {}});
-    out.back().second.eps_m.push_back(r.eps);
-    out.back().second.boxes.push_back(r.boxes);
+    const auto [it, added] = at.emplace(r.stage, out.size());
+    if (added) out.push_back({r.stage, {}});
+    out[it->second].second.eps_m.push_back(r.eps);
+    out[it->second].second.boxes.push_back(r.boxes);
   }
   return out;
 }
 
 Image draw_fractal_plot(const std::string& name, const std::vector<FractalSeries>& all, int width) {
   std::vector<FractalSeries> series;
-  for (const FractalSeries& s : all)
-    if (std::count_if(s.boxes.begin(), s.boxes.end(), [](double b) { return b > 0; }) >= 2) series.push_back(s);
+  for (const FractalSeries& s : all) {
+    int n = 0;
+    for (size_t k = 0; k < s.eps_m.size() && k < s.boxes.size() && n < 2; ++k) n += drawn(s, k);
+    if (n >= 2 && s.eps_m.size() == s.boxes.size()) series.push_back(s);
+  }
   if (series.empty()) throw std::invalid_argument("no stage with cracks to count");
   const int W = width, H = static_cast<int>(std::lround(0.75 * width));
   Image im(W, H);
@@ -61,7 +74,7 @@ Image draw_fractal_plot(const std::string& name, const std::vector<FractalSeries
   double ex_lo = INFINITY, ex_hi = -INFINITY, ny_lo = INFINITY, ny_hi = -INFINITY;
   for (const FractalSeries& s : series)
     for (size_t k = 0; k < s.eps_m.size(); ++k) {
-      if (s.boxes[k] <= 0) continue;
+      if (!drawn(s, k)) continue;
       ex_lo = std::min(ex_lo, std::log10(s.eps_m[k] * 1e3)), ex_hi = std::max(ex_hi, std::log10(s.eps_m[k] * 1e3));
       ny_lo = std::min(ny_lo, std::log10(s.boxes[k])), ny_hi = std::max(ny_hi, std::log10(s.boxes[k]));
     }
@@ -87,7 +100,8 @@ Image draw_fractal_plot(const std::string& name, const std::vector<FractalSeries
   auto label = [](double v) { return v >= 1 ? fixed(v, 0) : general(v, 3); };
   auto grid_values = [](double lo, double hi) {
     std::vector<double> v;
-    for (double d = std::floor(lo); d <= hi + 1e-9; d += 1)
+    // lo and hi are finite logarithms of doubles: at most some 700 decades
+    for (double d = std::floor(lo); d <= hi + 1e-9 && v.size() < 3000; d += 1)
       for (double m : {1.0, 2.0, 5.0}) {
         const double lg = d + std::log10(m);
         if (lg >= lo - 1e-9 && lg <= hi + 1e-9) v.push_back(lg);
@@ -120,7 +134,7 @@ Image draw_fractal_plot(const std::string& name, const std::vector<FractalSeries
     fit(s, slope, icpt);
     draw::line(im, X(ex_lo), Y(icpt + slope * ex_lo), X(ex_hi), Y(icpt + slope * ex_hi), std::max(1.5, 0.12 * f), c);
     for (size_t i = 0; i < s.eps_m.size(); ++i)
-      if (s.boxes[i] > 0) draw::disc(im, X(std::log10(s.eps_m[i] * 1e3)), Y(std::log10(s.boxes[i])), 0.28 * f, c);
+      if (drawn(s, i)) draw::disc(im, X(std::log10(s.eps_m[i] * 1e3)), Y(std::log10(s.boxes[i])), 0.28 * f, c);
     const std::string text = s.label + ":  D = " + fixed(-slope, 2);
     const double tw = text_width(text, style(fs));
     draw::line(im, R - 1.0 * f - tw - 2.0 * f, ly - 0.3 * fs, R - 1.0 * f - tw - 0.6 * f, ly - 0.3 * fs,

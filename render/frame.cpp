@@ -204,8 +204,9 @@ FrameSpec plan_frame(const RunData& run, const Box& world, int width, int height
   const double aspect = world.height() / world.width();
   if (height <= 0) {
     const double area_h = avail * aspect;
-    height = static_cast<int>(std::ceil(f.header_h + f.footer_h + 2 * f.pad + area_h));
-    height = std::min(height, std::max(4 * width, 256));
+    // capped before the cast: a sliver of a specimen must not overflow it
+    height = static_cast<int>(std::min(std::ceil(f.header_h + f.footer_h + 2 * f.pad + area_h),
+                                       static_cast<double>(std::max(4 * width, 256))));
   }
   f.h = height;
   const double area_w = avail, area_h = height - f.header_h - f.footer_h - 2 * f.pad;
@@ -289,8 +290,10 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
   for (size_t p = 0; p < m.np(); ++p) {
     X[p] = m.x0[p] + mag * snap.ux[p], Y[p] = m.y0[p] + mag * snap.uy[p];
     const Rgb c = m.particle_type[p] == 1 ? (vel ? kPaleReinforcing : kReinforcingGrey) : (vel ? kPaleMatrix : kMatrixGrey);
-    sc.discs.push_back({static_cast<float>(f.px(X[p])), static_cast<float>(f.py(Y[p])),
-                        static_cast<float>(m.radius[p] * f.scale), {c.r, c.g, c.b, 255}});
+    const GlDisc d{static_cast<float>(f.px(X[p])), static_cast<float>(f.py(Y[p])),
+                   static_cast<float>(m.radius[p] * f.scale), {c.r, c.g, c.b, 255}};
+    // a blown-up state (nan) or a position beyond float: not drawn
+    if (std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.r)) sc.discs.push_back(d);
   }
 
   // platens: top face at top - magnified platen displacement, bottom face at bottom
@@ -312,6 +315,7 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     ++broken;
     const int i = m.beam_i[b], j = m.beam_j[b];
     const double xi = f.px(X[i]), yi = f.py(Y[i]), xj = f.px(X[j]), yj = f.py(Y[j]);
+    if (!std::isfinite(xi + yi + xj + yj)) continue;  // a blown-up state: not drawn
     double dx = xj - xi, dy = yj - yi, len = std::hypot(dx, dy);
     if (!(len > 1e-9)) dx = 1, dy = 0, len = 1;
     // the edge shared by the two particles' hexagonal cells is d / sqrt(3) long; a little more,
@@ -348,7 +352,9 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     } else {
       // an arrow per cell of a grid over the rest positions: the mean of its bonded particles
       const double W = m.right - m.left, H = m.top - m.bottom;
-      cell = std::max(2 * run.diameter, std::sqrt(W * H / 2500.0));
+      // at most 2500 cells along a side, also for a sliver of a specimen (a valid one is never
+      // 2500 times longer than wide, so the side bounds change nothing there)
+      cell = std::max({2 * run.diameter, std::sqrt(W * H / 2500.0), W / 2500, H / 2500});
       const int nx = std::max(1, static_cast<int>(std::ceil(W / cell))), ny = std::max(1, static_cast<int>(std::ceil(H / cell)));
       struct Sum {
         double x = 0, y = 0, vx = 0, vy = 0;
@@ -357,8 +363,9 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
       std::vector<Sum> sums(static_cast<size_t>(nx) * ny);
       for (size_t p = 0; p < m.np(); ++p) {
         if (!bonded[p]) continue;
-        const int cx = std::clamp(static_cast<int>(std::floor((m.x0[p] - m.left) / cell)), 0, nx - 1);
-        const int cy = std::clamp(static_cast<int>(std::floor((m.y0[p] - m.bottom) / cell)), 0, ny - 1);
+        // clamped before the cast: a rest position may lie far outside the specimen box
+        const int cx = static_cast<int>(std::clamp(std::floor((m.x0[p] - m.left) / cell), 0.0, nx - 1.0));
+        const int cy = static_cast<int>(std::clamp(std::floor((m.y0[p] - m.bottom) / cell), 0.0, ny - 1.0));
         Sum& s = sums[static_cast<size_t>(cy) * nx + cx];
         s.x += X[p], s.y += Y[p], s.vx += snap.vx[p], s.vy += snap.vy[p], ++s.n;
       }
@@ -381,7 +388,7 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
           ux = a.vx >= 0 ? 1 : -1, uy = 0;
         }
         const double len = lmax * std::min(1.0, v / vmax);
-        if (len < 1.5) continue;
+        if (len < 1.5 || !std::isfinite(f.px(a.x) + f.py(a.y))) continue;
         push_arrow(sc.triangles, f.px(a.x), f.py(a.y), ux, uy, len, width, std::max(3.0 * width, 0.32 * lmax),
                    a.vx >= 0 ? kRightward : kLeftward);
       }

@@ -200,7 +200,8 @@ Image GlContext::draw(const GlScene& sc) {
       points.push_back(c);
       continue;
     }
-    const int n = std::clamp(static_cast<int>(std::ceil(2 * M_PI * c.r / 3.0)), 12, 256);
+    // clamped before the cast: a disc far larger than the image must not overflow it
+    const int n = static_cast<int>(std::clamp(std::ceil(2 * M_PI * c.r / 3.0), 12.0, 256.0));
     for (int k = 0; k < n; ++k) {
       const double a0 = 2 * M_PI * k / n, a1 = 2 * M_PI * (k + 1) / n;
       GlVertex v0{c.x, c.y, {c.rgba[0], c.rgba[1], c.rgba[2], c.rgba[3]}};

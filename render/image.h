@@ -18,12 +18,16 @@ struct Rgb {
 inline constexpr Rgb kWhite{255, 255, 255};
 inline constexpr Rgb kBlack{0, 0, 0};
 
+// the most pixels an image may have (768 MiB of RGB): a larger one is refused with
+// std::invalid_argument before anything is allocated
+inline constexpr uint64_t kMaxImagePixels = uint64_t{1} << 28;
+
 struct Image {
   int w = 0, h = 0;
   std::vector<uint8_t> px;  // w * h * 3, row 0 at the top
 
   Image() = default;
-  Image(int width, int height, Rgb fill = kWhite);
+  Image(int width, int height, Rgb fill = kWhite);  // over kMaxImagePixels: std::invalid_argument
 
   bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < w && y < h; }
   Rgb get(int x, int y) const {

@@ -39,10 +39,14 @@ int decimals_for(double step) {  // enough decimals to tell ticks `step` apart
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   std::vector<double> t;
-  if (!(hi > lo)) return {lo};
+  if (!(hi > lo) || !std::isfinite(hi - lo)) return {lo};
   const double step = nice_step((hi - lo) * (1 - 1e-3), target);
-  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step)
+  if (!(step > 0) || !std::isfinite(step)) return {lo};
+  // a step too small to move v (a range of a few ulps far from 0) must not loop forever
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step && t.size() < 1000; v += step) {
     t.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+    if (v + step == v) break;
+  }
   return t;
 }
 

@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "render/png_io.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -29,8 +34,17 @@ void on_warning(png_structp, png_const_charp) {}
 }  // namespace
 
 void write_png(const std::string& path, const Image& im) {
-  File file{std::fopen(path.c_str(), "wb")};
-  if (!file.f) throw std::runtime_error("cannot write " + path);
+  // a fresh file: an image name that is a symbolic link (in a run folder someone else made) must
+  // not have the image written, or a file truncated, where it points
+  if (::unlink(path.c_str()) != 0 && errno != ENOENT)
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  File file{::fdopen(fd, "wb")};
+  if (!file.f) {
+    ::close(fd);
+    throw std::runtime_error("cannot write " + path);
+  }
   std::string what;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &what, on_error, on_warning);
   if (!png) throw std::runtime_error("libpng: out of memory writing " + path);

@@ -39,6 +39,8 @@ std::string check(const RenderOptions& o) {
   if (o.crack_colour != "mode" && o.crack_colour != "stage")
     return "crack colour \"" + o.crack_colour + "\" is unknown; give mode or stage";
   if (o.video_fps < 1 || o.video_fps > 240) return "video fps " + std::to_string(o.video_fps) + " is out of range; give 1 to 240";
+  if (o.at_displacements_m.size() > 1000)
+    return std::to_string(o.at_displacements_m.size()) + " displacements for --at; give at most 1000";
   for (double d : o.at_displacements_m)
     if (!std::isfinite(d) || d < 0) return "displacement " + sig(d * 1e3, 4) + " mm is not a displacement of the run; give values >= 0";
   return {};
@@ -128,6 +130,9 @@ int run_render(const std::string& dir, const RenderOptions& o) {
         velocity = plan_frame(run, world, o.width, h, FrameKind::velocity, st, true, true);
       }
       const std::string frames_dir = dir + "/frames";
+      // frames/ as a symbolic link would have the clean-up below delete images elsewhere
+      if (fs::is_symlink(fs::symlink_status(frames_dir)))
+        throw RunFileError(frames_dir + " is a symbolic link; the images go into the run folder itself (remove the link)");
       fs::create_directories(frames_dir);
       // images of an earlier render with other stages would mislead: frames/ holds this render's
       std::error_code ec;
@@ -163,6 +168,9 @@ int run_render(const std::string& dir, const RenderOptions& o) {
       }
       const FrameSpec spec = plan_frame(run, world, o.width, o.height, FrameKind::crack, st, true, true);
       const std::string path = dir + "/video.mp4";
+      // ffmpeg -y writes through a symbolic link: a fresh file instead
+      std::error_code rm;
+      fs::remove(path, rm);
       try {
         VideoWriter vw(ffmpeg, path, spec.w, spec.h, o.video_fps);
         for (size_t k = 0; k < run.snapshots.size(); ++k) {

@@ -100,6 +100,7 @@ int render_main(int argc, const char* const* argv) {
         if (!parse_double(item, d) || d < 0)
           return bad("--at: \"" + item + "\" is not a displacement in mm; give numbers >= 0, e.g. --at 0.1,0.25,0.5");
         o.at_displacements_m.push_back(d * 1e-3);
+        if (o.at_displacements_m.size() > 1000) return bad("--at takes at most 1000 displacements");
         if (comma == std::string::npos) break;
         start = comma + 1;
       }

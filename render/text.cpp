@@ -146,8 +146,11 @@ double text_width(const std::string& s, const TextStyle& st) {
 double text_ascent(const TextStyle& st) { return Faces::get().ascent(st.weight, st.px); }
 double text_descent(const TextStyle& st) { return Faces::get().descent(st.weight, st.px); }
 
+// a text position from a damaged run's numbers can be anywhere: far outside, nothing shows
+bool placeable(double x, double y) { return std::abs(x) < 1e9 && std::abs(y) < 1e9; }
+
 void draw_text(Image& im, double x, double y, const std::string& s, const TextStyle& st) {
-  if (!fonts_available()) return;
+  if (!fonts_available() || !placeable(x, y)) return;
   double x0 = x;
   if (st.align != Align::left) {
     const double w = text_width(s, st);
@@ -173,7 +176,7 @@ void draw_text_halo(Image& im, double x, double y, const std::string& s, const T
 }
 
 void draw_text_up(Image& im, double x, double y, const std::string& s, const TextStyle& st) {
-  if (!fonts_available()) return;
+  if (!fonts_available() || !placeable(x, y)) return;
   double along = 0;  // distance along the (upward) baseline from (x, y) to the text start
   if (st.align != Align::left) {
     const double w = text_width(s, st);

@@ -140,7 +140,10 @@ class Csv {
   Csv(std::string text, const std::string& path, std::initializer_list<const char*> required)
       : text_(std::move(text)), path_(path) {
     std::string header;
-    if (!getline(header)) fail("empty (no header line)");
+    if (!getline(header)) {
+      line_ = 1;
+      fail("empty (no header line)");
+    }
     const auto names = split(header);
     for (size_t k = 0; k < names.size(); ++k) col_[names[k]] = k;
     ncols_ = names.size();

@@ -124,7 +124,7 @@ Rgb stage_ramp(double t) {
   // matplotlib's "plasma" from 0 to 0.8 (its last yellows do not show on light grey)
   static const Rgb k[] = {{13, 8, 135},   {65, 4, 157},   {106, 0, 168}, {143, 13, 164}, {177, 42, 144},
                           {204, 71, 120}, {225, 100, 98}, {242, 132, 75}, {252, 166, 54}};
-  t = std::clamp(t, 0.0, 1.0) * 8;
+  t = (t == t ? std::clamp(t, 0.0, 1.0) : 0.0) * 8;  // nan: the cast below would be undefined
   const int i = std::min(7, static_cast<int>(std::floor(t)));
   return mix(k[i], k[i + 1], t - i);
 }

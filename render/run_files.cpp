@@ -26,6 +26,7 @@ constexpr uint64_t kMaxCsvBytes = 1ull << 30;   // a CSV file (curve.csv of a lo
 constexpr uint64_t kMaxJsonBytes = 16ull << 20;  // summary.json, case.json (a few kB)
 constexpr int64_t kMaxStep = int64_t{1} << 53;  // steps, so that differences of steps cannot overflow
 constexpr int kMaxBeamsPerParticle = 16;       // 6 in a hexagonal packing
+constexpr size_t kMaxSnapshots = 200'000;       // a run writes at most output.snapshots (100,000) + 2
 
 // an open regular file. Opened non-blocking, so that a FIFO cannot block the open, and refused
 // when it is not a regular file (a FIFO, a device, a folder): such a file never ends.
@@ -393,6 +394,8 @@ std::vector<SnapshotEntry> parse_snapshot_index(std::string text, const std::str
     if (!csv.num("time_s", e.time) || !csv.num("displacement_m", e.displacement) || !csv.num("load_N", e.load))
       continue;
     e.index = static_cast<int>(idx);
+    // each one is a video frame, and each stage looks through them all
+    if (out.size() == kMaxSnapshots) csv.fail("more than " + std::to_string(kMaxSnapshots) + " snapshots; a run writes at most 100,002");
     out.push_back(std::move(e));
   }
   return out;

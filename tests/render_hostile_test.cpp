@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "render/frame.h"
 #include "render/image.h"
 #include "render/plot.h"
 #include "render/render_cli.h"
@@ -327,7 +328,8 @@ TEST(Hostile, DashedLineFromFarOutsideEnds) {
   draw::rect(im, -INFINITY, 0, INFINITY, 10, kBlack);
   draw::polyline(im, {{0, 0}, {NAN, 5}, {1e300, -1e300}, {10, 10}}, 2, kBlack);
   draw::triangle(im, 0, 0, 1e300, 0, 0, INFINITY, kBlack);
-  SUCCEED();
+  EXPECT_EQ(stage_ramp(NAN), stage_ramp(0));
+  EXPECT_EQ(stage_ramp(1e300), stage_ramp(1));
 }
 
 TEST(Hostile, ImageSizeIsCapped) {
@@ -356,6 +358,14 @@ TEST(Hostile, IndexPathsOutOfTheFolderAreRefused) {
   expect_refused(render(run), "index.csv:3:", "index");
   write_text(f, replace_line(good, 3, "1,-100,0.0001,1e-05,1000,1,snapshots/snap_0001.bin"));
   expect_refused(render(run), "index.csv:3:", "step");
+  // more snapshots than a run writes: each would be a video frame, and --frames 1000 looks
+  // through them all for each stage
+  {
+    std::string many = good;
+    for (int k = 3; k < 200'001; ++k) many += std::to_string(k) + ",300,0,3e-05,0,1,snapshots/snap_0002.bin\n";
+    write_text(f, many);
+    expect_refused(render(run, {"--frames", "0"}), "index.csv:200002:", "more than 200000 snapshots");
+  }
   // a file of the folder that is not a snapshot
   write_text(f, replace_line(good, 3, "1,100,0.0001,1e-05,1000,1,model.bin"));
   expect_refused(load_all(run), "model.bin", "not a bp2d snapshot");
@@ -419,7 +429,8 @@ TEST(Hostile, ModelEnumsAndIndicesOutOfRange) {
   TempDir tmp;
   int n = 0;
   auto fresh = [&] {
-    const fs::path r = tmp.path() / ("r" + std::to_string(n++));
+    fs::path r = tmp.path() / "r";
+    r += std::to_string(n++);
     write_run(r);
     return r;
   };
@@ -462,7 +473,8 @@ TEST(Hostile, ModelCountsThatOverflowOrDisagreeWithTheSize) {
   TempDir tmp;
   int n = 0;
   auto fresh = [&] {
-    const fs::path r = tmp.path() / ("r" + std::to_string(n++));
+    fs::path r = tmp.path() / "r";
+    r += std::to_string(n++);
     write_run(r);
     return r;
   };
@@ -504,7 +516,8 @@ TEST(Hostile, ModelGeometryOutOfRange) {
   TempDir tmp;
   int n = 0;
   auto fresh = [&] {
-    const fs::path r = tmp.path() / ("r" + std::to_string(n++));
+    fs::path r = tmp.path() / "r";
+    r += std::to_string(n++);
     write_run(r);
     return r;
   };
@@ -567,7 +580,8 @@ TEST(Hostile, SnapshotEnumsCountsAndHeader) {
   TempDir tmp;
   int n = 0;
   auto fresh = [&] {
-    const fs::path r = tmp.path() / ("r" + std::to_string(n++));
+    fs::path r = tmp.path() / "r";
+    r += std::to_string(n++);
     write_run(r);
     return r;
   };

@@ -30,6 +30,7 @@
 #include "render/plot.h"
 #include "render/render_cli.h"
 #include "render/run_files.h"
+#include "render/video.h"
 
 namespace fs = std::filesystem;
 using namespace bp2d::render;
@@ -661,6 +662,14 @@ TEST(Hostile, ImagesAreNotWrittenThroughSymlinks) {
   fs::create_directory_symlink(vdir, run / "frames");
   expect_refused(render(run), "frames", "symbolic link");
   EXPECT_EQ(read_text(vdir / "crack_0001.png"), "a photo\n");
+  // ffmpeg -y would write video.mp4 through a link
+  if (!find_on_path("ffmpeg").empty()) {
+    fs::remove(run / "frames");
+    fs::create_symlink(victim, run / "video.mp4");
+    expect_fine(render(run, {"--frames", "0", "--video", "--width", "64"}));
+    EXPECT_EQ(read_text(victim), "keep me\n");
+    EXPECT_FALSE(fs::is_symlink(run / "video.mp4"));
+  }
 }
 
 TEST(Hostile, OptionExtremes) {

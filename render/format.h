@@ -33,8 +33,9 @@ inline std::string general(double v, int digits = 4) {
 // decimals to show a displacement of the order of ref_m in millimetres to three figures
 inline int mm_decimals(double ref_m) {
   const double ref = std::abs(ref_m) * 1e3;
-  if (!(ref > 0)) return 3;
-  return std::clamp(2 - static_cast<int>(std::floor(std::log10(ref))), 0, 6);
+  if (!(ref > 0) || !std::isfinite(ref)) return 3;
+  // clamped before the cast: a damaged file's 1e308 must not overflow the int
+  return static_cast<int>(std::clamp(2 - std::floor(std::log10(ref)), 0.0, 6.0));
 }
 inline std::string mm(double metres, int decimals) { return fixed(metres * 1e3, decimals) + " mm"; }
 // four significant digits, but never more than three decimals (a load of a few mN reads 0.000 kN,

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 add_library(bp2d_engine STATIC
   case.cpp
+  mesostructure.cpp
+  strength_law.cpp
   specimen.cpp
   failure.cpp
   contact_b2.cpp

@@ -160,6 +160,39 @@ void read_material(const json& j, const std::string& path, Material& m) {
   r.number("eta", m.eta, 0, kInf, false, "");
   r.number("xi", m.xi, 0, kInf, false, "");
   r.number("strength_scatter", m.strength_scatter, 0, 0.99, false, "");
+  r.choice("strength_law", m.strength_law,
+           {{"uniform", StrengthLaw::uniform}, {"gaussian", StrengthLaw::gaussian}, {"weibull", StrengthLaw::weibull}});
+  r.number("strength_cv", m.strength_cv, 0, 1, false, "");
+  r.number("weibull_modulus", m.weibull_modulus, 0, 1000, true, "");
+  r.number("stiffness_cv", m.stiffness_cv, 0, 0.5, false, "");
+  // a parameter of another law than the one in force would be silently ignored
+  const std::pair<const char*, StrengthLaw> params[] = {
+      {"strength_scatter", StrengthLaw::uniform}, {"strength_cv", StrengthLaw::gaussian},
+      {"weibull_modulus", StrengthLaw::weibull}};
+  for (auto [k, law] : params)
+    if (j.contains(k) && m.strength_law != law)
+      fail(path + "." + k, std::string("is a parameter of strength_law \"") + to_string(law) + "\", but the law here is \"" +
+                               to_string(m.strength_law) + "\"; remove it or set strength_law to \"" + to_string(law) + "\"");
+}
+
+// The law's own parameter, once the material is complete (inherited from materials.matrix or not).
+void check_material(const std::string& path, const Material& m) {
+  if (m.strength_law == StrengthLaw::weibull && !(m.weibull_modulus > 0))
+    fail(path + ".weibull_modulus", "is needed with strength_law \"weibull\" (a modulus m > 0, e.g. 6)");
+}
+
+// A list of objects at `key`, each read by `each(reader, path)`.
+template <class F>
+void read_list(Reader& parent, const std::string& k, size_t most, F each) {
+  if (!parent.has(k)) return;
+  const json& list = parent.sub(k);
+  if (!list.is_array()) fail(parent.key(k), "must be a list of objects, got " + quote_value(list));
+  if (list.size() > most) fail(parent.key(k), "has " + std::to_string(list.size()) + " entries, at most " + std::to_string(most) + " are taken");
+  for (size_t n = 0; n < list.size(); ++n) {
+    const std::string path = parent.key(k) + "[" + std::to_string(n) + "]";
+    Reader r(list[n], path);
+    each(r, path);
+  }
 }
 
 // "line L, column C" of a byte offset into text
@@ -329,6 +362,8 @@ CaseSpec parse_case(const json& j) {
     c.materials.fill(base);
     if (r.has("reinforcing")) read_material(r.sub("reinforcing"), "materials.reinforcing", c.materials[1]);
     if (r.has("bond")) read_material(r.sub("bond"), "materials.bond", c.materials[2]);
+    for (int t = 0; t < kBeamTypes; ++t)
+      check_material(std::string("materials.") + to_string(static_cast<BeamType>(t)), c.materials[t]);
   }
   {
     Reader r(root.sub("contact"), "contact");
@@ -341,9 +376,71 @@ CaseSpec parse_case(const json& j) {
   }
   {
     Reader r(root.sub("defects"), "defects");
-    Reader v(r.sub("voids"), "defects.voids");
-    v.integer("count", c.voids.count, 0, 1'000'000);
-    v.number("radius", c.voids.radius, 0, kInf, true, "m");
+    {
+      Reader v(r.sub("voids"), "defects.voids");
+      VoidsSpec& vs = c.voids;
+      v.integer("count", vs.count, 0, 1'000'000);
+      v.number("radius", vs.radius, 0, kInf, true, "m");
+      v.number("radius_min", vs.radius_min, 0, kInf, true, "m");
+      v.number("radius_max", vs.radius_max, 0, kInf, true, "m");
+      v.choice("mode", vs.mode, {{"remove", VoidMode::remove}, {"break", VoidMode::break_beams}});
+      const bool lo = v.has("radius_min"), hi = v.has("radius_max");
+      if (lo != hi) fail(std::string("defects.voids.") + (lo ? "radius_max" : "radius_min"), "must be given with the other one (radii uniform between them)");
+      if (lo && v.has("radius"))
+        fail("defects.voids.radius", "is a fixed size, radius_min and radius_max a range: give one or the other");
+      if (lo && vs.radius_min > vs.radius_max) fail("defects.voids.radius_min", "is larger than defects.voids.radius_max");
+    }
+    read_list(r, "notches", 10000, [&](Reader& n, const std::string& path) {
+      NotchSpec s;
+      for (auto [k, x] : {std::pair{"x0", &s.x0}, std::pair{"y0", &s.y0}, std::pair{"x1", &s.x1}, std::pair{"y1", &s.y1}}) {
+        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m]");
+        n.number(k, *x, -kMaxOrigin, kMaxOrigin, false, "m");
+      }
+      if (s.x0 == s.x1 && s.y0 == s.y1) fail(path, "has both ends at one point; give a segment");
+      c.defects.notches.push_back(s);
+    });
+    r.number("prebroken_bond_fraction", c.defects.prebroken_bond_fraction, 0, 1, false, "");
+  }
+  {
+    Reader r(root.sub("mesostructure"), "mesostructure");
+    Reader a(r.sub("aggregates"), "mesostructure.aggregates");
+    AggregatesSpec& s = c.mesostructure.aggregates;
+    a.number("area_fraction", s.area_fraction, 0, 0.8, false, "");
+    a.number("min_spacing", s.min_spacing, 0, kInf, false, "m");
+    a.integer("max_tries", s.max_tries, 1, 1'000'000);
+    if (a.has("grading")) {
+      Reader g(a.sub("grading"), "mesostructure.aggregates.grading");
+      g.choice("type", s.grading, {{"fuller", GradingType::fuller}, {"sieve", GradingType::sieve}});
+      const std::string at = "mesostructure.aggregates.grading";
+      if (s.grading == GradingType::fuller) {
+        g.number("d_min", s.d_min, 0, kInf, true, "m");
+        g.number("d_max", s.d_max, 0, kInf, true, "m");
+        g.number("exponent", s.exponent, 0, 10, true, "");
+        g.integer("classes", s.classes, 1, 100);
+        if (!(s.d_min < s.d_max)) fail(at + ".d_min", "must be smaller than d_max");
+        if (g.has("fractions")) fail(at + ".fractions", "belongs to grading type \"sieve\"; this one is \"fuller\"");
+      } else {
+        for (const char* k : {"d_min", "d_max", "exponent", "classes"})
+          if (g.has(k)) fail(at + "." + k, "belongs to grading type \"fuller\"; a sieve grading is its list of fractions");
+        if (!g.has("fractions")) fail(at + ".fractions", "is needed with type \"sieve\": a list of {\"d_min\", \"d_max\", \"fraction\"}");
+        read_list(g, "fractions", 100, [&](Reader& f, const std::string& path) {
+          GradingFraction gf;
+          for (const char* k : {"d_min", "d_max", "fraction"})
+            if (!f.has(k)) fail(path + "." + k, "is missing: a fraction is {\"d_min\", \"d_max\", \"fraction\"}");
+          f.number("d_min", gf.d_min, 0, kInf, true, "m");
+          f.number("d_max", gf.d_max, 0, kInf, true, "m");
+          f.number("fraction", gf.fraction, 0, 1e6, false, "");
+          if (gf.d_min > gf.d_max) fail(path + ".d_min", "is larger than d_max");
+          s.fractions.push_back(gf);
+        });
+        double total = 0;
+        for (const GradingFraction& f : s.fractions) total += f.fraction;
+        if (s.fractions.empty() || !(total > 0)) fail(at + ".fractions", "must hold at least one fraction above 0");
+        s.d_min = INFINITY, s.d_max = 0;
+        for (const GradingFraction& f : s.fractions)
+          if (f.fraction > 0) s.d_min = std::min(s.d_min, f.d_min), s.d_max = std::max(s.d_max, f.d_max);
+      }
+    }
   }
   {
     Reader r(root.sub("loading"), "loading");
@@ -395,6 +492,9 @@ CaseSpec parse_case(const json& j) {
     if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
       fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
   }
+  if (c.solver.type == SolverType::static_lattice && c.voids.mode == VoidMode::break_beams && c.voids.count > 0)
+    fail("defects.voids.mode", "\"break\" leaves loose particles inside the voids, which the static solver (no contact) "
+                               "cannot hold; use \"remove\" with solver.type \"static\"");
   // what cannot be built, or would not fit this machine, is refused before anything is allocated
   check_specimen(c);
   return c;
@@ -493,10 +593,31 @@ void apply_override(json& j, const std::string& assignment) {
 
 json to_json(const CaseSpec& c) {
   auto material = [](const Material& m) {
-    return json{{"E", m.E}, {"G", m.G}, {"tensile_strength", m.tensile_strength},
-                {"compressive_strength", m.compressive_strength}, {"eta", m.eta}, {"xi", m.xi},
-                {"strength_scatter", m.strength_scatter}};
+    json j{{"E", m.E}, {"G", m.G}, {"tensile_strength", m.tensile_strength},
+           {"compressive_strength", m.compressive_strength}, {"eta", m.eta}, {"xi", m.xi},
+           {"strength_law", to_string(m.strength_law)}, {"stiffness_cv", m.stiffness_cv}};
+    // only the law's own parameter: the others are not read with it
+    switch (m.strength_law) {
+      case StrengthLaw::uniform: j["strength_scatter"] = m.strength_scatter; break;
+      case StrengthLaw::gaussian: j["strength_cv"] = m.strength_cv; break;
+      case StrengthLaw::weibull: j["weibull_modulus"] = m.weibull_modulus; break;
+    }
+    return j;
   };
+  json voids = {{"count", c.voids.count}, {"mode", c.voids.mode == VoidMode::remove ? "remove" : "break"}};
+  if (c.voids.sized()) voids["radius_min"] = c.voids.radius_min, voids["radius_max"] = c.voids.radius_max;
+  else voids["radius"] = c.voids.radius;
+  json notches = json::array();
+  for (const NotchSpec& n : c.defects.notches) notches.push_back({{"x0", n.x0}, {"y0", n.y0}, {"x1", n.x1}, {"y1", n.y1}});
+  const AggregatesSpec& ag = c.mesostructure.aggregates;
+  json grading;
+  if (ag.grading == GradingType::fuller) {
+    grading = {{"type", "fuller"}, {"d_min", ag.d_min}, {"d_max", ag.d_max}, {"exponent", ag.exponent}, {"classes", ag.classes}};
+  } else {
+    json fr = json::array();
+    for (const GradingFraction& f : ag.fractions) fr.push_back({{"d_min", f.d_min}, {"d_max", f.d_max}, {"fraction", f.fraction}});
+    grading = {{"type", "sieve"}, {"fractions", fr}};
+  }
   const char* kinds[] = {"local", "viscous", "none"};
   return json{
       {"name", c.name},
@@ -511,7 +632,9 @@ json to_json(const CaseSpec& c) {
                    {"normal_stiffness", c.contact.normal_stiffness},
                    {"shear_stiffness", c.contact.shear_stiffness},
                    {"damping_ratio", c.contact.damping_ratio}, {"skin", c.contact.skin}}},
-      {"defects", {{"voids", {{"count", c.voids.count}, {"radius", c.voids.radius}}}}},
+      {"defects", {{"voids", voids}, {"notches", notches}, {"prebroken_bond_fraction", c.defects.prebroken_bond_fraction}}},
+      {"mesostructure", {{"aggregates", {{"area_fraction", ag.area_fraction}, {"grading", grading},
+                                         {"min_spacing", ag.min_spacing}, {"max_tries", ag.max_tries}}}}},
       {"loading", {{"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
                    {"max_displacement", c.loading.max_displacement},
                    {"platen_friction", c.loading.platen_friction},

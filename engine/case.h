@@ -54,9 +54,54 @@ struct ContactSpec {
   double skin = 0.05;                // detection margin of Box2D circles, fraction of radius [-]
 };
 
+enum class VoidMode { remove, break_beams };
+
 struct VoidsSpec {
   int count = 0;
-  double radius = 0.005;             // [m]
+  double radius = 0.005;             // every void's radius, unless radius_min/radius_max are given [m]
+  double radius_min = 0, radius_max = 0;  // > 0: radii uniform in [radius_min, radius_max] [m]
+  // remove: the particles inside are taken out; break_beams ("break"): they stay, loose, and
+  // every beam with an end inside is broken before the run (the paper's way)
+  VoidMode mode = VoidMode::remove;
+  bool sized() const { return radius_max > 0; }
+  double largest() const { return sized() ? radius_max : radius; }
+  double smallest() const { return sized() ? radius_min : radius; }
+};
+
+// A straight cut in the specimen frame ((0, 0) the specimen's lower-left corner): every beam
+// whose rest segment (centre to centre) meets it is broken before the run [m].
+struct NotchSpec {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+struct DefectsSpec {
+  std::vector<NotchSpec> notches;
+  double prebroken_bond_fraction = 0;  // this fraction of the bond beams, picked at random, broken before the run [-]
+};
+
+// One fraction of a grading: aggregates of diameters in [d_min, d_max] make up `fraction` of the
+// aggregates' area (fractions are normalised to sum to 1).
+struct GradingFraction {
+  double d_min = 0, d_max = 0, fraction = 0;  // [m], [m], [-]
+};
+enum class GradingType { fuller, sieve };
+
+// Aggregates / grains (engine/mesostructure.h): circles placed at random, largest first, none
+// closer than min_spacing to another, up to area_fraction of the specimen. 0: none.
+struct AggregatesSpec {
+  double area_fraction = 0;          // target fraction of the specimen's area [-]
+  GradingType grading = GradingType::fuller;
+  // fuller: area passing P(d) = (d/d_max)^exponent between d_min and d_max, split into `classes`
+  // geometric fractions
+  double d_min = 0.004, d_max = 0.012, exponent = 0.5;  // [m], [m], [-]
+  int classes = 4;
+  std::vector<GradingFraction> fractions;  // sieve: the fractions themselves
+  double min_spacing = 0.001;        // clear distance between two aggregates [m]
+  int max_tries = 20000;             // random positions tried per aggregate before refusing [-]
+};
+
+struct MesostructureSpec {
+  AggregatesSpec aggregates;
 };
 
 struct LoadingSpec {
@@ -109,6 +154,8 @@ struct CaseSpec {
   std::array<Material, kBeamTypes> materials;  // indexed by BeamType
   ContactSpec contact;
   VoidsSpec voids;
+  DefectsSpec defects;               // notches and pre-broken bond beams (voids above)
+  MesostructureSpec mesostructure;
   LoadingSpec loading;
   SolverSpec solver;
   FailureSpec failure;

@@ -19,6 +19,15 @@ const char* to_string(BeamType t) {
   return "?";
 }
 
+const char* to_string(StrengthLaw l) {
+  switch (l) {
+    case StrengthLaw::uniform: return "uniform";
+    case StrengthLaw::gaussian: return "gaussian";
+    case StrengthLaw::weibull: return "weibull";
+  }
+  return "?";
+}
+
 double Model::min_mass() const { return p_mass.empty() ? 0 : *std::min_element(p_mass.begin(), p_mass.end()); }
 
 void Model::add_particle(double x, double y, double radius, double density, ParticleType type) {
@@ -55,6 +64,7 @@ int Model::add_beam(int i, int j, BeamType type, const Material& m) {
   b_compressive.push_back(m.compressive_strength);
   b_eta.push_back(m.eta);
   b_xi.push_back(m.xi);
+  b_prebroken.push_back(Prebroken::no);
   return nb() - 1;
 }
 
@@ -85,6 +95,14 @@ void State::reset(const Model& m) {
   beam_break_step.assign(nb, -1);
   intact_beams.assign(n, 0);
   for (size_t p = 0; p < n; ++p) intact_beams[p] = m.adj_start[p + 1] - m.adj_start[p];
+  prebroken_beams = 0;
+  for (size_t b = 0; b < nb && b < m.b_prebroken.size(); ++b) {
+    if (m.b_prebroken[b] == Prebroken::no) continue;
+    beam_status[b] = BeamStatus::prebroken;
+    --intact_beams[m.b_i[b]];
+    --intact_beams[m.b_j[b]];
+    ++prebroken_beams;
+  }
   step = 0;
   time = platen_displacement = platen_velocity = load = load_bottom = load_displacement = 0;
   broken_beams = 0;

@@ -12,6 +12,15 @@ namespace bp2d {
 enum class ParticleType : uint8_t { matrix = 0, reinforcing = 1 };
 enum class BeamType : uint8_t { matrix = 0, reinforcing = 1, bond = 2 };
 inline constexpr int kBeamTypes = 3;
+inline constexpr int kParticleTypes = 2;
+
+// How the strengths of one beam type scatter from beam to beam (engine/strength_law.h).
+enum class StrengthLaw : uint8_t { uniform = 0, gaussian = 1, weibull = 2 };
+const char* to_string(StrengthLaw l);
+
+// Why a beam is broken before the run starts (Model::b_prebroken).
+enum class Prebroken : uint8_t { no = 0, voids = 1, notch = 2, bond = 3 };
+inline constexpr int kPrebrokenSources = 4;
 
 const char* to_string(ParticleType t);
 const char* to_string(BeamType t);
@@ -26,7 +35,12 @@ struct Material {
   // 30 MPa (README "Calibration")
   double eta = 1.7;                       // Eq. 7 scaling of the axial stress [-]
   double xi = 1.32;                       // Eq. 7 scaling of the bending stress [-]
-  double strength_scatter = 0.0;          // relative half-width of a uniform strength scatter [-]
+  // strength law, one factor per beam scaling both strengths (engine/strength_law.h)
+  StrengthLaw strength_law = StrengthLaw::uniform;
+  double strength_scatter = 0.0;          // uniform: relative half-width of the scatter [-]
+  double strength_cv = 0.0;               // gaussian: coefficient of variation, truncated at kGaussianFloor [-]
+  double weibull_modulus = 0.0;           // weibull: modulus m; the strengths above are the scale [-]
+  double stiffness_cv = 0.0;              // gaussian scatter of E (and G with it, G/E kept) per beam [-]
 };
 
 // Fixed degrees of freedom (bit mask in p_fixed).
@@ -63,6 +77,7 @@ struct Model {
   std::vector<double> b_tensile;       // tensile strength (after scatter) [Pa]
   std::vector<double> b_compressive;   // compressive strength (after scatter) [Pa]
   std::vector<double> b_eta, b_xi;     // Eq. 7 scaling factors [-]
+  std::vector<Prebroken> b_prebroken;  // broken before step 0 (voids in mode "break", notches, bond fraction)
 
   // particle -> beams adjacency (CSR): beams of particle p are adj_beam[adj_start[p] .. adj_start[p+1])
   std::vector<int32_t> adj_start, adj_beam, adj_other;
@@ -74,6 +89,11 @@ struct Model {
   int lattice_neighbours = 6;  // coordination of an interior particle
   int voids_placed = 0;
   std::vector<double> void_x, void_y, void_r;  // carved voids [m]
+  // aggregates (engine/mesostructure.h): circles whose particles are reinforcing [m]; the grading
+  // fraction each was drawn from
+  std::vector<double> agg_x, agg_y, agg_r;
+  std::vector<int32_t> agg_fraction;
+  double aggregate_area_fraction = 0;  // their area over the specimen's width x height [-]
 
   int np() const { return static_cast<int>(p_x0.size()); }
   int nb() const { return static_cast<int>(b_i.size()); }

@@ -12,6 +12,7 @@
 
 #include "engine/fractal.h"
 #include "engine/health.h"
+#include "engine/mesostructure.h"
 #include "engine/outputs.h"
 #include "engine/run_control.h"
 #include "engine/run_folder.h"
@@ -120,6 +121,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
                           {"output", output_s}}},
         {"provenance", who},
     };
+    j.update(mesostructure_summary(m, s));  // phases, beams per type, pre-broken beams, aggregates
     write_summary(dir + "/summary.json", j);
   };
 

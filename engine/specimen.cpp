@@ -4,12 +4,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <unordered_map>
 
+#include "engine/mesostructure.h"
 #include "engine/rng.h"
+#include "engine/strength_law.h"
 
 namespace bp2d {
 namespace {
@@ -55,15 +58,16 @@ class VoidGrid {
  public:
   explicit VoidGrid(double clearance) : cell_(1.0001 * clearance) {}
   void add(double x, double y, int v) { cells_[key(cell(x), cell(y))].push_back(v); }
-  // true if some void centre is closer than `distance` (<= the clearance) to (x, y)
-  bool any_within(const Model& m, double x, double y, double distance) const {
+  // true if some void v's centre is closer than reach(v) (at most the clearance) to (x, y)
+  template <class Reach>
+  bool any_within(const Model& m, double x, double y, Reach reach) const {
     const int64_t cx = cell(x), cy = cell(y);
     for (int64_t dx = -1; dx <= 1; ++dx)
       for (int64_t dy = -1; dy <= 1; ++dy) {
         auto it = cells_.find(key(cx + dx, cy + dy));
         if (it == cells_.end()) continue;
         for (int v : it->second)
-          if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < distance) return true;
+          if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < reach(v)) return true;
       }
     return false;
   }
@@ -126,27 +130,34 @@ void check_specimen(const CaseSpec& c) {
                               : "this machine's " + fmt_bytes(memory) + " of memory") +
                     "; use larger particles or a smaller specimen");
 
-  // a mass or beam stiffness that over- or underflows would only show up as NaN mid-run. Only
-  // matrix beams are built (every particle is a matrix one): the other materials are not used.
+  // a mass or beam stiffness that over- or underflows would only show up as NaN mid-run
   const double mass = s.density * std::numbers::pi * r * r * s.thickness, inertia = 0.5 * mass * r * r;
   if (!std::isnormal(mass) || !std::isnormal(inertia))
     throw CaseError("specimen.density: with specimen.thickness and particle_diameter it gives a particle mass of " +
                     fmt(mass) + " kg and inertia " + fmt(inertia) + " kg m^2, out of the range of a double; use SI units");
-  const Material& mat = c.materials[static_cast<int>(BeamType::matrix)];
-  const double h = 0.618 * d, A = s.thickness * h, I = s.thickness * h * h * h / 12.0, W = s.thickness * h * h / 6.0;
-  const double alpha = mat.E * A / d, bend = mat.E * I / d, beta = 14.4 * mat.E * I / (mat.G * A * d * d);
-  if (!std::isnormal(A) || !std::isnormal(W) || !std::isnormal(alpha) || !std::isnormal(bend) || !std::isnormal(beta))
-    throw CaseError("materials.matrix.E: with G, specimen.thickness and particle_diameter it gives beam stiffnesses "
-                    "(EA/l " + fmt(alpha) + " N/m, EI/l " + fmt(bend) + " N m, 14.4EI/(GAl^2) " + fmt(beta) +
-                    ") out of the range of a double; use SI units");
+  // the matrix always; the others only where aggregates make reinforcing particles
+  for (int t = 0; t < (c.mesostructure.aggregates.area_fraction > 0 ? kBeamTypes : 1); ++t) {
+    const Material& mat = c.materials[t];
+    const double h = 0.618 * d, A = s.thickness * h, I = s.thickness * h * h * h / 12.0, W = s.thickness * h * h / 6.0;
+    const double alpha = mat.E * A / d, bend = mat.E * I / d, beta = 14.4 * mat.E * I / (mat.G * A * d * d);
+    if (!std::isnormal(A) || !std::isnormal(W) || !std::isnormal(alpha) || !std::isnormal(bend) || !std::isnormal(beta))
+      throw CaseError(std::string("materials.") + to_string(static_cast<BeamType>(t)) +
+                      ".E: with G, specimen.thickness and particle_diameter it gives beam stiffnesses "
+                      "(EA/l " + fmt(alpha) + " N/m, EI/l " + fmt(bend) + " N m, 14.4EI/(GAl^2) " + fmt(beta) +
+                      ") out of the range of a double; use SI units");
+  }
+  check_aggregates(c);
 
   if (c.voids.count > 0) {
-    const double R = c.voids.radius;
+    const double R = c.voids.largest();
+    const std::string key = c.voids.sized() ? "defects.voids.radius_max" : "defects.voids.radius";
     if (!(R > 0 && 2 * R < s.width && 2 * R < s.height))
-      throw CaseError("defects.voids.radius: " + fmt(R) + " m does not fit inside the specimen; make it smaller than half of its width and height");
+      throw CaseError(key + ": " + fmt(R) + " m does not fit inside the specimen; make it smaller than half of its width and height");
     // centres in an a x b rectangle at least `clearance` apart: Oler's inequality bounds how
-    // many there can be, however they are placed (N <= 2/sqrt(3) A/s^2 + P/(2s) + 1)
-    const double a = s.width - 2 * R, b = s.height - 2 * R, clearance = 2 * R + d;
+    // many there can be, however they are placed (N <= 2/sqrt(3) A/s^2 + P/(2s) + 1); with a
+    // range of radii, as if every void were the smallest
+    const double Rs = c.voids.smallest();
+    const double a = s.width - 2 * Rs, b = s.height - 2 * Rs, clearance = 2 * Rs + d;
     const double most = std::floor(2 / std::sqrt(3.0) * a * b / (clearance * clearance) + (a + b) / clearance + 1);
     if (c.voids.count > most)
       throw CaseError("defects.voids.count: " + std::to_string(c.voids.count) + " voids of radius " + fmt(R) +
@@ -170,7 +181,7 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
     auto [cx, cy] = cell_of(p);
     cells[key(cx, cy)].push_back(p);
   }
-  Rng rng(c.seed ^ 0x5eedbea3ull);
+  Rng rng(c.seed ^ 0x5eedbea3ull);  // strength (and stiffness) draws, beam by beam in build order
   for (int i = 0; i < m.np(); ++i) {
     auto [cx, cy] = cell_of(i);
     std::vector<int> near;
@@ -187,16 +198,118 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
       if (std::abs(d - spacing) > tol) continue;
       const BeamType t = beam_type(m.p_type[i], m.p_type[j]);
       const Material& mat = c.materials[static_cast<int>(t)];
-      const int b = m.add_beam(i, j, t, mat);
-      if (mat.strength_scatter > 0) {
-        // one uniform factor per beam scales both strengths: weak beams are weak in both modes
-        const double f = 1.0 + mat.strength_scatter * rng.uniform(-1.0, 1.0);
+      // one factor per beam scales both strengths: weak beams are weak in both modes
+      // (engine/strength_law.h; uniform without scatter draws nothing)
+      const double f = strength_factor(mat, rng);
+      int b;
+      if (mat.stiffness_cv > 0) {
+        Material scaled = mat;
+        const double k = stiffness_factor(mat, rng);
+        scaled.E *= k;
+        scaled.G *= k;
+        b = m.add_beam(i, j, t, scaled);
+      } else {
+        b = m.add_beam(i, j, t, mat);
+      }
+      if (f != 1.0) {
         m.b_tensile[b] *= f;
         m.b_compressive[b] *= f;
       }
     }
   }
   m.finish();
+}
+
+namespace {
+
+// Do segments p0-p1 and q0-q1 meet (ends and collinear overlaps included)?
+bool segments_meet(double p0x, double p0y, double p1x, double p1y, double q0x, double q0y, double q1x, double q1y) {
+  auto orient = [](double ax, double ay, double bx, double by, double cx, double cy) {
+    const double v = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+    return (v > 0) - (v < 0);
+  };
+  auto on = [](double ax, double ay, double bx, double by, double cx, double cy) {  // c, collinear, within a-b's box
+    return std::min(ax, bx) <= cx && cx <= std::max(ax, bx) && std::min(ay, by) <= cy && cy <= std::max(ay, by);
+  };
+  const int o1 = orient(p0x, p0y, p1x, p1y, q0x, q0y), o2 = orient(p0x, p0y, p1x, p1y, q1x, q1y);
+  const int o3 = orient(q0x, q0y, q1x, q1y, p0x, p0y), o4 = orient(q0x, q0y, q1x, q1y, p1x, p1y);
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  if (o1 == 0 && on(p0x, p0y, p1x, p1y, q0x, q0y)) return true;
+  if (o2 == 0 && on(p0x, p0y, p1x, p1y, q1x, q1y)) return true;
+  if (o3 == 0 && on(q0x, q0y, q1x, q1y, p0x, p0y)) return true;
+  if (o4 == 0 && on(q0x, q0y, q1x, q1y, p1x, p1y)) return true;
+  return false;
+}
+
+}  // namespace
+
+bool beam_crosses(const Model& m, int b, const NotchSpec& n) {
+  const int i = m.b_i[b], j = m.b_j[b];
+  return segments_meet(m.p_x0[i], m.p_y0[i], m.p_x0[j], m.p_y0[j], n.x0, n.y0, n.x1, n.y1);
+}
+
+void mark_prebroken(Model& m, const CaseSpec& c, const std::vector<uint8_t>& in_void) {
+  // voids in mode "break": every beam with an end inside a void, the very beams "remove" drops
+  if (!in_void.empty())
+    for (int b = 0; b < m.nb(); ++b)
+      if (in_void[m.b_i[b]] || in_void[m.b_j[b]]) m.b_prebroken[b] = Prebroken::voids;
+  // notches: the beams of the particles near each notch, found through a cell grid walked along it
+  if (!c.defects.notches.empty() && m.np() > 0) {
+    const double d = c.specimen.particle_diameter, cell = 1.25 * d;
+    std::unordered_map<uint64_t, std::vector<int>> cells;
+    auto key = [](int64_t cx, int64_t cy) { return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); };
+    auto cell_of = [&](double v) { return static_cast<int64_t>(std::floor(v / cell)); };
+    for (int p = 0; p < m.np(); ++p) cells[key(cell_of(m.p_x0[p]), cell_of(m.p_y0[p]))].push_back(p);
+    for (const NotchSpec& n : c.defects.notches) {
+      // clip the walk to the specimen: a notch may reach past it, but beams lie inside
+      const double len = std::hypot(n.x1 - n.x0, n.y1 - n.y0);
+      const double w = c.specimen.width + 2 * d, h = c.specimen.height + 2 * d;
+      if (std::max(n.x0, n.x1) < -2 * d || std::min(n.x0, n.x1) > w || std::max(n.y0, n.y1) < -2 * d ||
+          std::min(n.y0, n.y1) > h)
+        continue;
+      double t0 = 0, t1 = 1;  // Liang-Barsky on the box [-2d, w] x [-2d, h]
+      const double dx = n.x1 - n.x0, dy = n.y1 - n.y0;
+      for (auto [p, q] : {std::pair{-dx, n.x0 + 2 * d}, std::pair{dx, w - n.x0}, std::pair{-dy, n.y0 + 2 * d},
+                          std::pair{dy, h - n.y0}}) {
+        if (p == 0) continue;
+        const double t = q / p;
+        if (p < 0) t0 = std::max(t0, t);
+        else t1 = std::min(t1, t);
+      }
+      if (t0 > t1) continue;
+      const int64_t samples = static_cast<int64_t>(std::ceil((t1 - t0) * len / (0.5 * cell))) + 1;
+      std::vector<int> near;
+      for (int64_t k = 0; k <= samples; ++k) {
+        const double t = t0 + (t1 - t0) * double(k) / double(samples);
+        const int64_t cx = cell_of(n.x0 + t * dx), cy = cell_of(n.y0 + t * dy);
+        for (int64_t ox = -1; ox <= 1; ++ox)
+          for (int64_t oy = -1; oy <= 1; ++oy) {
+            auto it = cells.find(key(cx + ox, cy + oy));
+            if (it != cells.end()) near.insert(near.end(), it->second.begin(), it->second.end());
+          }
+      }
+      std::sort(near.begin(), near.end());
+      near.erase(std::unique(near.begin(), near.end()), near.end());
+      for (int p : near)
+        for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) {
+          const int b = m.adj_beam[k];
+          if (m.b_prebroken[b] == Prebroken::no && beam_crosses(m, b, n)) m.b_prebroken[b] = Prebroken::notch;
+        }
+    }
+  }
+  // a fraction of the bond beams left, picked at random (partial Fisher-Yates, own stream)
+  if (c.defects.prebroken_bond_fraction > 0) {
+    std::vector<int> bond;
+    for (int b = 0; b < m.nb(); ++b)
+      if (m.b_type[b] == BeamType::bond && m.b_prebroken[b] == Prebroken::no) bond.push_back(b);
+    const size_t pick = static_cast<size_t>(std::llround(c.defects.prebroken_bond_fraction * double(bond.size())));
+    Rng rng(c.seed ^ 0xb0dbb0dbb0dbull);
+    for (size_t k = 0; k < pick; ++k) {
+      const size_t l = k + static_cast<size_t>(rng.uniform() * double(bond.size() - k));
+      std::swap(bond[k], bond[std::min(l, bond.size() - 1)]);
+      m.b_prebroken[bond[k]] = Prebroken::bond;
+    }
+  }
 }
 
 Model build_specimen(const CaseSpec& c) {
@@ -220,15 +333,23 @@ Model build_specimen(const CaseSpec& c) {
   m.name = c.name;
   m.thickness = s.thickness;
   Rng rng(c.seed);
-  const double R = c.voids.radius;
-  VoidGrid grid(2 * R + d);
+  const double R_max = c.voids.largest();
+  VoidGrid grid(2 * R_max + d);
   if (c.voids.count > 0) {
+    // a range of sizes: every radius drawn first, then placed largest first
+    std::vector<double> radii(c.voids.count, c.voids.radius);
+    if (c.voids.sized()) {
+      for (double& R : radii) R = rng.uniform(c.voids.radius_min, c.voids.radius_max);
+      std::stable_sort(radii.begin(), radii.end(), std::greater<>());
+    }
     // 10000 tries per void up to a total that keeps a refusal well under a second (the grid
     // makes a try O(1)); check_specimen has refused counts that cannot fit at all
     const int64_t attempts = std::min<int64_t>(10000 * static_cast<int64_t>(c.voids.count), 2'000'000);
     for (int64_t a = 0; a < attempts && static_cast<int>(m.void_x.size()) < c.voids.count; ++a) {
+      const double R = radii[m.void_x.size()];
       const double vx = rng.uniform(R, s.width - R), vy = rng.uniform(R, s.height - R);
-      if (grid.any_within(m, vx, vy, 2 * R + d)) continue;
+      // (R + R_other) + d apart: with one radius the very sum 2 R + d of old
+      if (grid.any_within(m, vx, vy, [&](int v) { return (R + m.void_r[v]) + d; })) continue;
       grid.add(vx, vy, static_cast<int>(m.void_x.size()));
       m.void_x.push_back(vx);
       m.void_y.push_back(vy);
@@ -236,12 +357,29 @@ Model build_specimen(const CaseSpec& c) {
     }
     if (static_cast<int>(m.void_x.size()) < c.voids.count)
       throw CaseError("defects.voids.count: only " + std::to_string(m.void_x.size()) + " of " +
-                      std::to_string(c.voids.count) + " voids of radius " + fmt(R) +
+                      std::to_string(c.voids.count) + " voids of radius " +
+                      (c.voids.sized() ? fmt(c.voids.radius_min) + " to " + fmt(c.voids.radius_max) : fmt(c.voids.radius)) +
                       " m fit without touching in " + std::to_string(attempts) +
                       " random tries; lower the count or the radius");
   }
-  for (auto [x, y] : sites)
-    if (m.void_x.empty() || !grid.any_within(m, x, y, R)) m.add_particle(x, y, r, s.density, ParticleType::matrix);
+  // aggregates (their own random stream): the particles inside are reinforcing
+  const Aggregates aggregates = place_aggregates(c);
+  const AggregateLookup in_aggregate(aggregates.list);
+  const bool carve = c.voids.mode == VoidMode::remove;
+  std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
+  for (auto [x, y] : sites) {
+    const bool inside = !m.void_x.empty() && grid.any_within(m, x, y, [&](int v) { return m.void_r[v]; });
+    if (inside && carve) continue;
+    m.add_particle(x, y, r, s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);
+    if (!carve) in_void.push_back(inside);
+  }
+  for (const Aggregate& g : aggregates.list) {
+    m.agg_x.push_back(g.x);
+    m.agg_y.push_back(g.y);
+    m.agg_r.push_back(g.r);
+    m.agg_fraction.push_back(g.fraction);
+  }
+  m.aggregate_area_fraction = aggregates.area / (s.width * s.height);
   m.origin_x = s.origin_x;
   m.origin_y = s.origin_y;
   m.voids_placed = static_cast<int>(m.void_x.size());
@@ -249,6 +387,7 @@ Model build_specimen(const CaseSpec& c) {
     throw CaseError("defects.voids: the voids remove every particle; lower defects.voids.count or radius");
 
   link_nearest_neighbours(m, c, d);
+  mark_prebroken(m, c, in_void);
 
   m.left = m.bottom = INFINITY;
   m.right = m.top = -INFINITY;

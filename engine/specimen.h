@@ -39,4 +39,12 @@ Model build_specimen(const CaseSpec& c);
 // by a beam; beam type from the particle types. Used by build_specimen and by tests.
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing);
 
+// Does beam b's rest segment (centre to centre) meet the notch? Ends touching count.
+bool beam_crosses(const Model& m, int b, const NotchSpec& n);
+
+// Marks the beams broken before the run (Model::b_prebroken): with a nonempty in_void (one flag
+// per particle, voids in mode "break") every beam with an end in a void; the beams crossing
+// defects.notches; defects.prebroken_bond_fraction of the remaining bond beams at random.
+void mark_prebroken(Model& m, const CaseSpec& c, const std::vector<uint8_t>& in_void);
+
 }  // namespace bp2d

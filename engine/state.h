@@ -10,7 +10,8 @@ namespace bp2d {
 
 struct Model;
 
-enum class BeamStatus : uint8_t { intact = 0, broken_tension = 1, broken_compression = 2 };
+// prebroken: broken before the run (a defect: Model::b_prebroken), never by the loading
+enum class BeamStatus : uint8_t { intact = 0, broken_tension = 1, broken_compression = 2, prebroken = 3 };
 
 struct State {
   // particles (np)
@@ -23,7 +24,7 @@ struct State {
 
   // beams (nb)
   std::vector<BeamStatus> beam_status;
-  std::vector<int32_t> beam_break_step;  // step at which the beam broke, -1 if intact
+  std::vector<int32_t> beam_break_step;  // step at which the beam broke, -1 if intact or prebroken
   std::vector<int32_t> intact_beams;     // intact beams per particle (np)
 
   int64_t step = 0;
@@ -33,7 +34,8 @@ struct State {
   double load = 0;                  // reaction on the top platen, compression positive [N]
   double load_displacement = 0;     // platen displacement at which `load` was evaluated [m]
   double load_bottom = 0;           // reaction on the bottom platen [N]
-  int broken_beams = 0;
+  int broken_beams = 0;             // broken by the loading (prebroken ones not counted)
+  int prebroken_beams = 0;          // broken before step 0
 
   void reset(const Model& m);
   double kinetic_energy(const Model& m) const;  // [J]

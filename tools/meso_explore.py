@@ -54,7 +54,8 @@ def run(bp2d, case, out, sets):
     args = [bp2d, case, "--out", out, "--overwrite", "--quiet", "--set", "output.frames=0", "--set", "output.snapshots=0"]
     for s in sets:
         args += ["--set", s]
-    subprocess.run(args, check=False)
+    if subprocess.run(args, check=False).returncode == 2:
+        return None  # refused (bad input): said on stderr
     s = json.load(open(os.path.join(out, "summary.json")))
     c = json.load(open(os.path.join(out, "case.json")))
     with open(os.path.join(out, "cracks.csv")) as f:
@@ -86,18 +87,23 @@ def main():
     for v in a.variant:
         name, _, sets = v.partition(":")
         variants.append((name, [s for s in sets.split(",") if s]))
-    print("| variant | failure peak MPa | D at peak | one band | wall s |")
-    print("|---|---|---|---|---|")
+    print("| variant | failure peak MPa | D at peak | one band | wall s | aggregate area |")
+    print("|---|---|---|---|---|---|")
     for name, sets in variants:
         rs = []
         for seed in range(a.first_seed, a.first_seed + a.seeds):
             out = os.path.join(a.out, name, "seed%d" % seed)
-            rs.append(run(a.bp2d, a.case, out, sets + ["seed=%d" % seed]))
+            r = run(a.bp2d, a.case, out, sets + ["seed=%d" % seed])
+            if r:
+                rs.append(r)
+        if not rs:
+            print("| %s | refused |" % name)
+            continue
         bad = [r["status"] for r in rs if r["status"] != "completed"]
-        print("| %s | %s | %s | %d of %d | %s |%s" % (
+        print("| %s | %s | %s | %d of %d | %s | %s |%s" % (
             name + ("" if not sets else " (" + ", ".join(sets) + ")"), stat([r["peak"] for r in rs]),
             stat([r["D"] for r in rs]), sum(r["one_band"] for r in rs), len(rs), stat([r["wall"] for r in rs]),
-            (" not completed: %s" % bad) if bad else ""))
+            stat([r["agg"] for r in rs]), (" not completed: %s" % bad) if bad else ""))
         sys.stdout.flush()
 
 

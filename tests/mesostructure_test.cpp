@@ -119,7 +119,9 @@ TEST(Aggregates, NeverOverlapAndKeepTheirSpacing) {
         EXPECT_LE(g.x + g.r, 0.1);
         EXPECT_GE(g.y - g.r, 0.0);
         EXPECT_LE(g.y + g.r, 0.1);
-        if (i > 0) EXPECT_LE(g.r, a.list[i - 1].r);  // placed largest first
+        if (i > 0) {
+          EXPECT_LE(g.r, a.list[i - 1].r);  // placed largest first
+        }
         for (size_t j = 0; j < i; ++j)
           EXPECT_GE(std::hypot(g.x - a.list[j].x, g.y - a.list[j].y), g.r + a.list[j].r + s) << i << " " << j;
       }
@@ -280,7 +282,9 @@ TEST(Defects, VoidsInModeBreakBreakTheirBeamsAndRemoveNoParticle) {
   for (size_t v = 0; v < 8; ++v) {
     EXPECT_GE(m.void_r[v], 0.003);
     EXPECT_LE(m.void_r[v], 0.007);
-    if (v) EXPECT_LE(m.void_r[v], m.void_r[v - 1]);
+    if (v) {
+      EXPECT_LE(m.void_r[v], m.void_r[v - 1]);
+    }
     for (size_t w = 0; w < v; ++w)
       EXPECT_GE(std::hypot(m.void_x[v] - m.void_x[w], m.void_y[v] - m.void_y[w]), m.void_r[v] + m.void_r[w] + 0.005);
   }

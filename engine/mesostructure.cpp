@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/cell_grid.h"
 #include "engine/rng.h"
 
 namespace bp2d {
@@ -27,30 +28,6 @@ std::string fmt(double x) {
 
 double disc_area(double d) { return 0.25 * std::numbers::pi * d * d; }
 
-// Cells of side `cell` holding indices: every circle within `cell` of a point lies in its 3x3 block.
-class CellGrid {
- public:
-  explicit CellGrid(double cell) : cell_(cell) {}
-  void add(double x, double y, int k) { cells_[key(cell(x), cell(y))].push_back(k); }
-  template <class F>
-  bool any(double x, double y, F hit) const {
-    const int64_t cx = cell(x), cy = cell(y);
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        auto it = cells_.find(key(cx + dx, cy + dy));
-        if (it == cells_.end()) continue;
-        for (int k : it->second)
-          if (hit(k)) return true;
-      }
-    return false;
-  }
-
- private:
-  int64_t cell(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
-  static uint64_t key(int64_t cx, int64_t cy) { return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
-  double cell_;
-  std::unordered_map<uint64_t, std::vector<int>> cells_;
-};
 
 }  // namespace
 

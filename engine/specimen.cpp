@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "engine/cell_grid.h"
 #include "engine/mesostructure.h"
 #include "engine/rng.h"
 #include "engine/strength_law.h"
@@ -51,33 +52,6 @@ Packing packing(const SpecimenSpec& s) {
   return p;
 }
 
-// Centres of the voids placed so far in square cells of a side a little over the clearance
-// distance, so that every void closer than it to a point lies in the point's 3 x 3 block of
-// cells: the clearance and carving tests are O(1) per point instead of O(voids).
-class VoidGrid {
- public:
-  explicit VoidGrid(double clearance) : cell_(1.0001 * clearance) {}
-  void add(double x, double y, int v) { cells_[key(cell(x), cell(y))].push_back(v); }
-  // true if some void v's centre is closer than reach(v) (at most the clearance) to (x, y)
-  template <class Reach>
-  bool any_within(const Model& m, double x, double y, Reach reach) const {
-    const int64_t cx = cell(x), cy = cell(y);
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        auto it = cells_.find(key(cx + dx, cy + dy));
-        if (it == cells_.end()) continue;
-        for (int v : it->second)
-          if (std::hypot(x - m.void_x[v], y - m.void_y[v]) < reach(v)) return true;
-      }
-    return false;
-  }
-
- private:
-  int64_t cell(double x) const { return static_cast<int64_t>(std::floor(x / cell_)); }
-  static uint64_t key(int64_t cx, int64_t cy) { return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy); }
-  double cell_;
-  std::unordered_map<uint64_t, std::vector<int>> cells_;
-};
 
 }  // namespace
 
@@ -334,7 +308,8 @@ Model build_specimen(const CaseSpec& c) {
   m.thickness = s.thickness;
   Rng rng(c.seed);
   const double R_max = c.voids.largest();
-  VoidGrid grid(2 * R_max + d);
+  // void centres, in cells a little over the clearance distance
+  CellGrid grid(1.0001 * (2 * R_max + d));
   if (c.voids.count > 0) {
     // a range of sizes: every radius drawn first, then placed largest first
     std::vector<double> radii(c.voids.count, c.voids.radius);
@@ -349,7 +324,7 @@ Model build_specimen(const CaseSpec& c) {
       const double R = radii[m.void_x.size()];
       const double vx = rng.uniform(R, s.width - R), vy = rng.uniform(R, s.height - R);
       // (R + R_other) + d apart: with one radius the very sum 2 R + d of old
-      if (grid.any_within(m, vx, vy, [&](int v) { return (R + m.void_r[v]) + d; })) continue;
+      if (grid.any(vx, vy, [&](int v) { return std::hypot(vx - m.void_x[v], vy - m.void_y[v]) < (R + m.void_r[v]) + d; })) continue;
       grid.add(vx, vy, static_cast<int>(m.void_x.size()));
       m.void_x.push_back(vx);
       m.void_y.push_back(vy);
@@ -368,7 +343,7 @@ Model build_specimen(const CaseSpec& c) {
   const bool carve = c.voids.mode == VoidMode::remove;
   std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
   for (auto [x, y] : sites) {
-    const bool inside = !m.void_x.empty() && grid.any_within(m, x, y, [&](int v) { return m.void_r[v]; });
+    const bool inside = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
     if (inside && carve) continue;
     m.add_particle(x, y, r, s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);
     if (!carve) in_void.push_back(inside);

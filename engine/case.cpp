@@ -487,8 +487,8 @@ CaseSpec parse_case(const json& j) {
     r.integer("image_width", c.output.image_width, 64, 16384);
     r.number("magnification", c.output.magnification, 0, 1e6, true, "");
     r.text("crack_colour", c.output.crack_colour);
-    if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage")
-      fail("output.crack_colour", "must be \"mode\" or \"stage\", got " + quote_value(c.output.crack_colour));
+    if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage" && c.output.crack_colour != "type")
+      fail("output.crack_colour", "must be \"mode\", \"stage\" or \"type\", got " + quote_value(c.output.crack_colour));
     if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
       fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
   }

@@ -13,6 +13,7 @@ namespace {
 
 constexpr Rgb kInk{30, 30, 30}, kGreyInk{90, 90, 90};
 constexpr Rgb kPaleMatrix{228, 228, 228}, kPaleReinforcing{196, 196, 196}, kPaleCrack{150, 150, 150};
+constexpr Rgb kPaleDefect{172, 172, 172};
 
 // above ~5000 particles the velocity image shows one arrow per grid cell
 constexpr size_t kArrowsPerParticleMax = 5000;
@@ -107,6 +108,10 @@ int run_mm_decimals(const RunData& run) {
 }
 
 Rgb crack_rgb(const RunData& run, const FrameStyle& st, size_t beam, uint8_t status, int64_t snap_step) {
+  if (st.type_colours) {
+    const uint8_t type = run.model.beam_type[beam];  // 0..2: read_model checked it
+    return type == 2 ? kBondCrack : type == 1 ? kReinforcingCrack : kMatrixCrack;
+  }
   if (!st.stage_colours) return status == 2 ? kCompression : kTension;
   int64_t s = run.break_step[beam];
   if (s < 0 || s > snap_step) s = snap_step;  // not in cracks.csv: at most as old as the snapshot
@@ -117,6 +122,26 @@ Rgb crack_rgb(const RunData& run, const FrameStyle& st, size_t beam, uint8_t sta
 struct Arrow {
   double x, y, vx, vy;  // world position and velocity
 };
+
+// the swatches of the one-row legends (mode or type), without the pre-broken one
+struct Swatch {
+  Rgb colour;
+  const char* name;
+};
+std::vector<Swatch> swatches(const FrameStyle& st) {
+  if (st.type_colours) return {{kMatrixCrack, "matrix"}, {kReinforcingCrack, "through aggregate"}, {kBondCrack, "interface (bond)"}};
+  return {{kTension, "tension"}, {kCompression, "compression"}};
+}
+constexpr const char* kDefectName = "pre-broken (defect)";
+// a swatch and its name, from x on the baseline; returns the x after it (and its gap)
+double draw_swatch(Image* im, double x, double base, int s, Rgb c, const std::string& name, bool thin) {
+  const TextStyle ts = style(s);
+  const double sw = 2.2 * s, yc = base - 0.36 * s, hh = thin ? std::max(0.5, 0.08 * s) : 0.22 * s;
+  if (im) draw::rect(*im, x, yc - hh, x + sw, yc + hh, c);
+  x += sw + 0.4 * s;
+  if (im) draw_text(*im, x, base, name, ts);
+  return x + text_width(name, ts) + 1.2 * s;
+}
 
 }  // namespace
 
@@ -158,6 +183,10 @@ Box world_box(const RunData& run, const std::vector<const RunSnapshot*>& snaps, 
   return b;
 }
 
+bool has_defects(const RunSnapshot& snap) {
+  return std::find(snap.beam_status.begin(), snap.beam_status.end(), uint8_t{3}) != snap.beam_status.end();
+}
+
 int legend_rows(FrameKind kind, const FrameStyle& st) {
   if (kind == FrameKind::velocity) return 2;
   return st.stage_colours ? 3 : 1;
@@ -173,10 +202,13 @@ double legend_min_width(FrameKind kind, const FrameStyle& st, int small_px) {
     const double row2 = sw + text_width(" = 000 mm/s (largest |vx|)", ts);
     return std::max(row1, row2);
   }
+  const double defect = st.defects ? draw_swatch(nullptr, 0, 0, small_px, kDefect, kDefectName, true) : 0;
   if (st.stage_colours)
-    return std::max(text_width("colour: step of breaking", ts) + gap + bar,
+    return std::max(text_width("colour: step of breaking", ts) + gap + defect + bar,
                     2 * text_width("0.0000 mm", ts) + 6 * small_px);
-  return 2 * (sw + 0.4 * small_px) + text_width("tension", ts) + text_width("compression", ts) + 2 * gap + bar;
+  double x = 0;
+  for (const Swatch& k : swatches(st)) x = draw_swatch(nullptr, x, 0, small_px, k.colour, k.name, false);
+  return x + defect + bar;
 }
 
 FrameSpec plan_frame(const RunData& run, const Box& world, int width, int height, FrameKind kind, const FrameStyle& st,
@@ -225,26 +257,27 @@ void draw_crack_legend(Image& im, int x0, int y0, int w, const RunData& run, con
   const double base1 = y0 + 0.5 * rh + 0.36 * s;  // baseline of row 1
   double x = x0;
   if (!st.stage_colours) {
-    for (auto [c, name] : {std::pair{kTension, "tension"}, std::pair{kCompression, "compression"}}) {
-      const double sw = 2.2 * s, yc = base1 - 0.36 * s;
-      draw::rect(im, x, yc - 0.22 * s, x + sw, yc + 0.22 * s, c);
-      x += sw + 0.4 * s;
-      draw_text(im, x, base1, name, ts);
-      x += text_width(name, ts) + 1.2 * s;
-    }
+    for (const Swatch& k : swatches(st)) x = draw_swatch(&im, x, base1, s, k.colour, k.name, false);
+    if (st.defects) x = draw_swatch(&im, x, base1, s, kDefect, kDefectName, true);
     if (x0 + w - x >= scale_bar_min_width(s)) scale_bar(&im, x0 + w, base1, spec, x0 + w - x);
     return;
   }
-  // the caption that leaves room for the scale bar
+  // the caption that leaves room for the scale bar (and the pre-broken swatch)
   const double bar = scale_bar_min_width(s);
+  const double defect = st.defects ? draw_swatch(nullptr, 0, 0, s, kDefect, kDefectName, true) : 0;
   std::string cap;
   for (const char* c : {"crack colour: step at which the beam broke", "colour: step of breaking", "break step"})
-    if (text_width(c, ts) + 1.2 * s + bar <= w) {
+    if (text_width(c, ts) + 1.2 * s + defect + bar <= w) {
       cap = c;
       break;
     }
   draw_text(im, x0, base1, cap, ts);
-  if (!cap.empty()) scale_bar(&im, x0 + w, base1, spec, w - text_width(cap, ts) - 1.2 * s);
+  if (!cap.empty() && st.defects) {
+    x = draw_swatch(&im, x0 + text_width(cap, ts) + 1.2 * s, base1, s, kDefect, kDefectName, true);
+    scale_bar(&im, x0 + w, base1, spec, x0 + w - x);
+  } else if (!cap.empty()) {
+    scale_bar(&im, x0 + w, base1, spec, w - text_width(cap, ts) - 1.2 * s);
+  }
   // row 2: the bar between the displacements at its two ends
   const int dec = run_mm_decimals(run);
   double d_first = 0;
@@ -307,11 +340,26 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     push_rect(sc.triangles, f.px(m.right), top_face, f.px(m.right) + wt, bottom_face, kPlaten);
   }
 
-  // cracks: a segment across each broken beam at its midpoint, about a particle diameter long
-  size_t broken = 0;
+  // cracks: a segment across each broken beam at its midpoint, about a particle diameter long.
+  // Pre-broken beams (defects, status 3) first, as thin grey segments, so that a crack drawn
+  // next to one lies over it.
+  size_t broken = 0, prebroken = 0;
+  for (size_t b = 0; b < m.nb(); ++b) {
+    if (snap.beam_status[b] != 3) continue;
+    ++prebroken;
+    const int i = m.beam_i[b], j = m.beam_j[b];
+    const double xi = f.px(X[i]), yi = f.py(Y[i]), xj = f.px(X[j]), yj = f.py(Y[j]);
+    if (!std::isfinite(xi + yi + xj + yj)) continue;
+    double dx = xj - xi, dy = yj - yi, len = std::hypot(dx, dy);
+    if (!(len > 1e-9)) dx = 1, dy = 0, len = 1;
+    const double d = (m.radius[i] + m.radius[j]) * f.scale, L = kCrackLength * d;
+    const double wpx = std::max(1.0, (vel ? 0.035 : 0.05) * d);
+    push_segment(sc.triangles, 0.5 * (xi + xj), 0.5 * (yi + yj), -dy / len, dx / len, 0.5 * L, 0.5 * wpx,
+                 vel ? kPaleDefect : kDefect);
+  }
   for (size_t b = 0; b < m.nb(); ++b) {
     const uint8_t status = snap.beam_status[b];
-    if (!status) continue;
+    if (!status || status == 3) continue;
     ++broken;
     const int i = m.beam_i[b], j = m.beam_j[b];
     const double xi = f.px(X[i]), yi = f.py(Y[i]), xj = f.px(X[j]), yj = f.py(Y[j]);
@@ -410,20 +458,22 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     // the parts that fit, chosen with the run's largest numbers so that every frame of the run
     // shows the same parts
     const SnapshotEntry& last = run.snapshots.back();
-    auto parts_of = [&](size_t nbroken, int index, int64_t step, double time) {
+    auto parts_of = [&](size_t nbroken, size_t nprebroken, int index, int64_t step, double time) {
       std::vector<std::string> p;
       if (vel)
         p.push_back(st.full_velocity ? "velocity (vx, vy)" : "horizontal velocity vx");
       else
         p.push_back(std::to_string(nbroken) + (nbroken == 1 ? " broken beam" : " broken beams"));
+      if (!vel && st.defects) p.push_back(std::to_string(nprebroken) + " pre-broken");
       if (mag != 1) p.push_back("displacements \u00d7" + general(mag));
       p.push_back("snapshot " + std::to_string(index));
       p.push_back("step " + std::to_string(step));
       p.push_back("t = " + sig(time * 1e3, 4) + " ms");
       return p;
     };
-    const std::vector<std::string> parts = parts_of(broken, e.index, snap.step, snap.time);
-    const std::vector<std::string> widest = parts_of(std::max<size_t>(m.nb(), 10), std::max(last.index, 10),
+    const std::vector<std::string> parts = parts_of(broken, prebroken, e.index, snap.step, snap.time);
+    const std::vector<std::string> widest = parts_of(std::max<size_t>(m.nb(), 10), std::max<size_t>(m.nb(), 10),
+                                                     std::max(last.index, 10),
                                                      std::max<int64_t>(run.last_step, 10), -last.time * 1.0001);
     const TextStyle ss = style(f.small_px, kGreyInk);
     std::string line, probe;

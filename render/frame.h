@@ -26,7 +26,11 @@ enum class FrameKind { crack, velocity };
 struct FrameStyle {
   double magnification = 1;
   bool stage_colours = false;  // cracks coloured by break step instead of by mode
+  bool type_colours = false;   // cracks coloured by the type of the beam that broke (matrix, reinforcing, bond)
   bool full_velocity = false;  // arrows show (vx, vy)
+  // the legend has an entry for pre-broken beams (status 3); set when a drawn snapshot has one,
+  // so that the images of a run without defects are as before
+  bool defects = false;
 };
 
 // the layout of a frame: header band, drawing area, footer band, and the world-to-pixel map
@@ -45,6 +49,10 @@ struct FrameSpec {
 // colours (shared with the legend and the sheet)
 inline constexpr Rgb kMatrixGrey{206, 206, 206}, kReinforcingGrey{128, 128, 128}, kPlaten{52, 54, 60};
 inline constexpr Rgb kTension{214, 39, 40}, kCompression{31, 87, 204};
+// --crack-colour type: the beam type that broke
+inline constexpr Rgb kMatrixCrack{31, 87, 204}, kReinforcingCrack{20, 20, 20}, kBondCrack{255, 110, 0};
+// a pre-broken beam (a defect, status 3): a thin grey line across it, under the cracks
+inline constexpr Rgb kDefect{96, 96, 96};
 inline constexpr Rgb kRightward{217, 72, 1}, kLeftward{33, 102, 172};
 Rgb stage_ramp(double t);  // t in [0, 1]: dark blue -> purple -> orange
 
@@ -60,7 +68,11 @@ FrameSpec plan_frame(const RunData& run, const Box& world, int width, int height
 Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, size_t snapshot, const std::string& tag,
                  const FrameSpec& spec, FrameKind kind, const FrameStyle& st);
 
-// the crack legend (mode swatches or the stage colour bar) and a scale bar, in the band
+// true when any beam of the snapshot is pre-broken (status 3)
+bool has_defects(const RunSnapshot& snap);
+
+// the crack legend (mode or type swatches, or the stage colour bar; a pre-broken swatch when
+// st.defects) and a scale bar, in the band
 // [x0, x0 + w] x [y0, y0 + h]; stage ticks mark (step, tag) on the colour bar
 void draw_crack_legend(Image& im, int x0, int y0, int w, const RunData& run, const FrameSpec& spec, const FrameStyle& st,
                        const std::vector<std::pair<int64_t, std::string>>& stage_ticks);

@@ -36,8 +36,8 @@ std::string check(const RenderOptions& o) {
     return "height " + std::to_string(o.height) + " px is out of range; give 64 to 16384, or 0 for the specimen's aspect";
   if (!(o.magnification > 0) || !std::isfinite(o.magnification) || o.magnification > 1e9)
     return "magnification " + sig(o.magnification, 4) + " is not a positive number; give e.g. 1 or 20";
-  if (o.crack_colour != "mode" && o.crack_colour != "stage")
-    return "crack colour \"" + o.crack_colour + "\" is unknown; give mode or stage";
+  if (o.crack_colour != "mode" && o.crack_colour != "stage" && o.crack_colour != "type")
+    return "crack colour \"" + o.crack_colour + "\" is unknown; give mode, stage or type";
   if (o.video_fps < 1 || o.video_fps > 240) return "video fps " + std::to_string(o.video_fps) + " is out of range; give 1 to 240";
   if (o.at_displacements_m.size() > 1000)
     return std::to_string(o.at_displacements_m.size()) + " displacements for --at; give at most 1000";
@@ -62,6 +62,7 @@ int run_render(const std::string& dir, const RenderOptions& o) {
   FrameStyle st;
   st.magnification = o.magnification;
   st.stage_colours = o.crack_colour == "stage";
+  st.type_colours = o.crack_colour == "type";
   st.full_velocity = o.full_velocity;
 
   std::vector<std::string> notes;
@@ -120,6 +121,8 @@ int run_render(const std::string& dir, const RenderOptions& o) {
       for (size_t k : stages) snaps.push_back(load_snapshot(run, k));
       std::vector<const RunSnapshot*> ptrs;
       for (const RunSnapshot& s : snaps) ptrs.push_back(&s);
+      // a pre-broken swatch in the legend only when the stages have pre-broken beams
+      st.defects = std::any_of(snaps.begin(), snaps.end(), [](const RunSnapshot& s) { return has_defects(s); });
       const Box world = world_box(run, ptrs, o.magnification);
       // crack and velocity images of a stage share one size
       FrameSpec crack = plan_frame(run, world, o.width, o.height, FrameKind::crack, st, true, true);
@@ -161,12 +164,15 @@ int run_render(const std::string& dir, const RenderOptions& o) {
     if (!ffmpeg.empty()) {
       // one view for the whole video, so the specimen does not jump between frames
       Box world;
+      FrameStyle vst = st;
+      vst.defects = false;
       for (size_t k = 0; k < run.snapshots.size(); ++k) {
         const RunSnapshot s = load_snapshot(run, k);
         const Box b = world_box(run, {&s}, o.magnification);
         world = k == 0 ? b : unite(world, b);
+        vst.defects = vst.defects || has_defects(s);
       }
-      const FrameSpec spec = plan_frame(run, world, o.width, o.height, FrameKind::crack, st, true, true);
+      const FrameSpec spec = plan_frame(run, world, o.width, o.height, FrameKind::crack, vst, true, true);
       const std::string path = dir + "/video.mp4";
       // ffmpeg -y writes through a symbolic link: a fresh file instead
       std::error_code rm;
@@ -175,7 +181,7 @@ int run_render(const std::string& dir, const RenderOptions& o) {
         VideoWriter vw(ffmpeg, path, spec.w, spec.h, o.video_fps);
         for (size_t k = 0; k < run.snapshots.size(); ++k) {
           const RunSnapshot s = load_snapshot(run, k);
-          vw.frame(draw_frame(gl, run, s, k, "", spec, FrameKind::crack, st));
+          vw.frame(draw_frame(gl, run, s, k, "", spec, FrameKind::crack, vst));
         }
         vw.finish();
         wrote.push_back("video.mp4 (" + std::to_string(vw.frames()) + " frames at " + std::to_string(o.video_fps) + " fps)");

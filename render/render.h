@@ -22,7 +22,10 @@ struct RenderOptions {
   int width = 1000;          // of frames, video and curve.png [px]
   int height = 0;            // of frames and video; 0: from the specimen's aspect
   double magnification = 1;  // displacements drawn this many times larger (about the rest positions)
-  std::string crack_colour = "mode";  // "mode": tension red, compression blue; "stage": ramp over the break step
+  // "mode": tension red, compression blue; "stage": ramp over the break step; "type": by the type of
+  // the beam that broke (matrix blue, reinforcing near-black, bond orange). Pre-broken beams
+  // (status 3) are thin grey lines in every scheme.
+  std::string crack_colour = "mode";
   bool velocity = true;       // also frames/velocity_NNNN.png
   bool full_velocity = false; // velocity arrows show (vx, vy) instead of vx alone
   bool curve = true;          // curve.png (needs no GL)

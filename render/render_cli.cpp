@@ -29,7 +29,8 @@ const char* kUsage =
     "  --width W             image width in pixels (default 1000)\n"
     "  --height H            image height in pixels (default: from the specimen's aspect)\n"
     "  --magnify M           draw displacements M times larger (default 1)\n"
-    "  --crack-colour C      mode: tension red, compression blue (default); stage: by break step\n"
+    "  --crack-colour C      mode: tension red, compression blue (default); stage: by break step;\n"
+    "                        type: by the beam type that broke (matrix, reinforcing, bond)\n"
     "  --full-velocity       velocity arrows show (vx, vy) instead of vx\n"
     "  --no-velocity         no velocity images\n"
     "  --quiet               no report line\n"
@@ -120,8 +121,8 @@ int render_main(int argc, const char* const* argv) {
       if (!value("20") || !parse_double(val, o.magnification) || !(o.magnification > 0) || o.magnification > 1e9)
         return bad("--magnify needs a positive factor, e.g. --magnify 20");
     } else if (arg == "--crack-colour" || arg == "--crack-color") {
-      if (!value("mode") || (val != "mode" && val != "stage"))
-        return bad(std::string(arg) + " needs mode or stage, e.g. " + arg + " stage");
+      if (!value("mode") || (val != "mode" && val != "stage" && val != "type"))
+        return bad(std::string(arg) + " needs mode, stage or type, e.g. " + arg + " type");
       o.crack_colour = val;
     } else if (arg == "--full-velocity") {
       if (!flag_only()) return bad("--full-velocity takes no value");

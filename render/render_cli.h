@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // bp2d render OUTDIR [--frames N] [--at d1,d2,...] [--video] [--width W] [--height H]
-//                    [--magnify M] [--crack-colour mode|stage] [--full-velocity] [--no-velocity]
+//                    [--magnify M] [--crack-colour mode|stage|type] [--full-velocity] [--no-velocity]
 //                    [--fps F] [--quiet]
 #pragma once
 

@@ -370,9 +370,9 @@ RunSnapshot parse_snapshot(const File& f, const std::string& path, const RunMode
   c.array(s.beam_status, nb, "beam_status");
   if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after beam_status");
   for (uint32_t b = 0; b < nb; ++b)
-    if (s.beam_status[b] > 2)
+    if (s.beam_status[b] > 3)
       throw RunFileError(path + ": beam " + std::to_string(b) + " has status " + std::to_string(s.beam_status[b]) +
-                         " (0 intact, 1 broken in tension, 2 broken in compression)");
+                         " (0 intact, 1 broken in tension, 2 broken in compression, 3 pre-broken)");
   return s;
 }
 

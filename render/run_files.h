@@ -32,7 +32,9 @@ struct RunSnapshot {
   int64_t step = 0;
   double time = 0, platen_displacement = 0, load = 0;
   std::vector<double> ux, uy, theta, vx, vy, omega;
-  std::vector<uint8_t> beam_status;  // 0 intact, 1 broken in tension, 2 broken in compression
+  // 0 intact, 1 broken in tension, 2 broken in compression, 3 pre-broken (a defect broken before
+  // step 0: a void in mode "break", a notch, a pre-broken bond beam; not in cracks.csv)
+  std::vector<uint8_t> beam_status;
 };
 
 // a row of snapshots/index.csv

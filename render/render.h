@@ -23,7 +23,7 @@ struct RenderOptions {
   int height = 0;            // of frames and video; 0: from the specimen's aspect
   double magnification = 1;  // displacements drawn this many times larger (about the rest positions)
   // "mode": tension red, compression blue; "stage": ramp over the break step; "type": by the type of
-  // the beam that broke (matrix blue, reinforcing near-black, bond orange). Pre-broken beams
+  // the beam that broke (matrix blue, reinforcing yellow, bond orange). Pre-broken beams
   // (status 3) are thin grey lines in every scheme.
   std::string crack_colour = "mode";
   bool velocity = true;       // also frames/velocity_NNNN.png

@@ -136,7 +136,7 @@ constexpr const char* kDefectName = "pre-broken (defect)";
 // a swatch and its name, from x on the baseline; returns the x after it (and its gap)
 double draw_swatch(Image* im, double x, double base, int s, Rgb c, const std::string& name, bool thin) {
   const TextStyle ts = style(s);
-  const double sw = 2.2 * s, yc = base - 0.36 * s, hh = thin ? std::max(0.5, 0.08 * s) : 0.22 * s;
+  const double sw = 2.2 * s, yc = base - 0.36 * s, hh = thin ? std::max(1.0, 0.1 * s) : 0.22 * s;
   if (im) draw::rect(*im, x, yc - hh, x + sw, yc + hh, c);
   x += sw + 0.4 * s;
   if (im) draw_text(*im, x, base, name, ts);

@@ -7,3 +7,8 @@ gtest_discover_tests(render_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 add_executable(render_hostile_test ${CMAKE_CURRENT_LIST_DIR}/render_hostile_test.cpp)
 target_link_libraries(render_hostile_test PRIVATE bp2d_render GTest::gtest_main)
 gtest_discover_tests(render_hostile_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+# meso-structured runs: hand-made ones, and short real runs of the meso cases through the CLI
+add_executable(render_meso_test ${CMAKE_CURRENT_LIST_DIR}/render_meso_test.cpp)
+target_link_libraries(render_meso_test PRIVATE bp2d_cli GTest::gtest_main)
+target_compile_definitions(render_meso_test PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(render_meso_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)

@@ -588,8 +588,15 @@ TEST(Hostile, SnapshotEnumsCountsAndHeader) {
   };
   const fs::path snap = "snapshots/snap_0001.bin";
   fs::path r = fresh();
+  // 3 is a pre-broken beam (a defect): read and drawn; 4 and up are no status
   patch<uint8_t>(r / snap, kSnapStatus + 3, 3);
-  expect_refused(load_all(r), "snap_0001.bin", "beam 3 has status 3");
+  expect_fine(load_all(r));
+  expect_fine(render(r, {"--at", "0.01", "--width", "200", "--crack-colour", "type", "--video"}));
+  expect_fine(render(r, {"--at", "0.01", "--width", "64", "--crack-colour", "type"}));  // the legend squeezed
+  expect_fine(render(r, {"--at", "0.01", "--width", "64", "--crack-colour", "stage"}));
+  r = fresh();
+  patch<uint8_t>(r / snap, kSnapStatus + 3, 4);
+  expect_refused(load_all(r), "snap_0001.bin", "beam 3 has status 4");
   r = fresh();
   patch<uint8_t>(r / snap, kSnapStatus + 11, 255);
   expect_refused(render(r, {"--at", "0.01", "--width", "200"}), "snap_0001.bin", "status 255");
@@ -685,4 +692,5 @@ TEST(Hostile, OptionExtremes) {
   expect_refused(render(run, {"--magnify", "1e10"}), "--magnify");
   expect_fine(render(run, {"--frames", "3", "--magnify", "1e9", "--width", "64", "--crack-colour", "stage"}));
   expect_fine(render(run, {"--frames", "1000", "--width", "64", "--no-velocity"}));
+  expect_fine(render(run, {"--frames", "3", "--width", "64", "--crack-colour", "type"}));
 }

@@ -11,7 +11,8 @@
 // curve.png and fractal.png drawn on the CPU (no GL context). RunFileError (NotARunError) is the
 // expected answer to a damaged folder, and std::invalid_argument where render_outputs turns it
 // into exit 2 (an unusable frame size, no stage with cracks); anything else aborts, so libFuzzer
-// reports it. Seeds: tests/fuzz/corpus/render/ (a valid 3 x 3 run, and one per bug of issue 8).
+// reports it. Seeds: tests/fuzz/corpus/render/ (a valid 3 x 3 run, the same as a meso run with an
+// aggregate and a pre-broken beam, and one per bug of issue 8).
 #include <unistd.h>
 
 #include <cstdint>
@@ -103,10 +104,16 @@ void exercise(const std::string& dir) {
   FrameStyle st;
   st.magnification = 20;
   const Box world = world_box(run, ptrs, st.magnification);
-  for (FrameKind kind : {FrameKind::crack, FrameKind::velocity}) {
-    try {
-      plan_frame(run, world, 300, 0, kind, st, true, true);
-    } catch (const std::invalid_argument&) {
+  // every colour scheme's legend (mode, stage, type), with the pre-broken swatch when a
+  // snapshot has pre-broken beams (status 3)
+  for (const RunSnapshot& s : snaps) st.defects = st.defects || has_defects(s);
+  for (int scheme = 0; scheme < 3; ++scheme) {
+    st.stage_colours = scheme == 1, st.type_colours = scheme == 2;
+    for (FrameKind kind : {FrameKind::crack, FrameKind::velocity}) {
+      try {
+        plan_frame(run, world, 300, 0, kind, st, true, true);
+      } catch (const std::invalid_argument&) {
+      }
     }
   }
   // curve.png

@@ -353,7 +353,7 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     double dx = xj - xi, dy = yj - yi, len = std::hypot(dx, dy);
     if (!(len > 1e-9)) dx = 1, dy = 0, len = 1;
     const double d = (m.radius[i] + m.radius[j]) * f.scale, L = kCrackLength * d;
-    const double wpx = std::max(1.0, (vel ? 0.04 : 0.06) * d);
+    const double wpx = std::max(vel ? 1.0 : 1.5, (vel ? 0.04 : 0.06) * d);
     push_segment(sc.triangles, 0.5 * (xi + xj), 0.5 * (yi + yj), -dy / len, dx / len, 0.5 * L, 0.5 * wpx,
                  vel ? kPaleDefect : kDefect);
   }

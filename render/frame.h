@@ -51,8 +51,8 @@ inline constexpr Rgb kMatrixGrey{206, 206, 206}, kReinforcingGrey{128, 128, 128}
 inline constexpr Rgb kTension{214, 39, 40}, kCompression{31, 87, 204};
 // --crack-colour type: the beam type that broke
 inline constexpr Rgb kMatrixCrack{31, 87, 204}, kReinforcingCrack{255, 215, 0}, kBondCrack{240, 90, 0};
-// a pre-broken beam (a defect, status 3): a thin grey line across it, under the cracks
-inline constexpr Rgb kDefect{55, 55, 55};
+// a pre-broken beam (a defect, status 3): a thin near-black line across it, under the cracks
+inline constexpr Rgb kDefect{20, 20, 20};
 inline constexpr Rgb kRightward{217, 72, 1}, kLeftward{33, 102, 172};
 Rgb stage_ramp(double t);  // t in [0, 1]: dark blue -> purple -> orange
 

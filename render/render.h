@@ -24,7 +24,7 @@ struct RenderOptions {
   double magnification = 1;  // displacements drawn this many times larger (about the rest positions)
   // "mode": tension red, compression blue; "stage": ramp over the break step; "type": by the type of
   // the beam that broke (matrix blue, reinforcing yellow, bond orange). Pre-broken beams
-  // (status 3) are thin grey lines in every scheme.
+  // (status 3) are thin near-black lines in every scheme.
   std::string crack_colour = "mode";
   bool velocity = true;       // also frames/velocity_NNNN.png
   bool full_velocity = false; // velocity arrows show (vx, vy) instead of vx alone

@@ -144,7 +144,7 @@ struct OutputSpec {
   bool video = false;                // video.mp4 of every snapshot
   int image_width = 1000;            // [px]
   double magnification = 1;          // displacements drawn this many times larger [-]
-  std::string crack_colour = "mode"; // "mode" (tension/compression) or "stage" (when it broke)
+  std::string crack_colour = "mode"; // "mode" (tension/compression), "stage" (when it broke) or "type" (beam type)
 };
 
 struct CaseSpec {

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: MIT
 #include "tools/calibrate.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,6 +19,7 @@
 
 #include "engine/case.h"
 #include "engine/run.h"
+#include "engine/run_control.h"
 
 namespace bp2d {
 namespace {
@@ -21,34 +27,71 @@ namespace {
 using json = nlohmann::json;
 
 const char* kUsage =
-    "usage: bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
-    "                      [--out DIR] [--tolerance 0.02] [--max-runs 30]\n"
-    "Adjusts the beams' E (with G/E kept) until the initial modulus of stress against platen strain\n"
-    "matches E [Pa], then Eq. 7's eta and xi by one factor (their ratio kept) until the peak stress\n"
-    "matches S [Pa]; with\n"
-    "--target-ratio the compressive strength is set to tensile_strength / ratio first. Writes the\n"
-    "calibrated case to DIR/calibrated.json (default out/<name>_calibration/).\n";
+    "usage: bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D]\n"
+    "                      [--target-ratio ft/fc] [--seeds N] [--out DIR] [--tolerance 0.02]\n"
+    "                      [--fractal-tolerance 0.05] [--max-runs R]\n"
+    "Inverse analysis on real runs. Every material (matrix, reinforcing, bond) is scaled by common\n"
+    "factors: the ratios between the materials and each one's own G/E and xi/eta are kept.\n"
+    "  --target-modulus E      the beams' E and G by one factor until the initial modulus of stress\n"
+    "                          against platen strain matches E [Pa] (E is left as given without it)\n"
+    "  --target-strength S     Eq. 7's eta and xi by one factor k until the failure peak matches S [Pa]\n"
+    "  --target-fractal D      with --target-strength, a second knob: xi/eta (every material's xi by\n"
+    "                          one factor), an outer secant/bisection on xi/eta for summary.json's\n"
+    "                          fractal_dimension_at_peak around the inner fit of k for the peak\n"
+    "  --target-ratio ft/fc    the compressive strengths set first, the matrix's to tensile_strength /\n"
+    "                          ratio, the others' by the same factor. bp2d has no direct-tension test,\n"
+    "                          so there is no --target-tensile: give tensile_strength in the case and\n"
+    "                          fit the compressive/tensile pair with this ratio\n"
+    "  --seeds N               each evaluation is the mean over the case's seed and the N-1 next ones\n"
+    "                          (default 1); the spread over them is reported (D is noisy across seeds)\n"
+    "  --tolerance T           relative, for the modulus and the peak (default 0.02)\n"
+    "  --fractal-tolerance T   absolute, for D (default 0.05)\n"
+    "  --max-runs R            at most R runs in all (default 30, 60 with --target-fractal, times N)\n"
+    "Writes the calibrated case (the closest point when not matched) to DIR/calibrated.json\n"
+    "(default out/<name>_calibration/). Exit 0 when matched, 1 when NOT matched, 2 on bad input.\n";
+
+// An interrupted or failed run ends the calibration with the run's own exit code.
+struct RunStopped {
+  int code;
+  std::string message;
+};
+
+// One evaluation: the mean over the seeds, and the spread.
+struct Eval {
+  double fm = 1, fs = 1, q = 1;  // the knobs: modulus, strength and xi/eta factors
+  double E0 = 0, S = 0, D = 0;
+  double S_lo = 0, S_hi = 0, D_lo = 0, D_hi = 0;
+};
 
 struct Calibrator {
   json base;
+  std::array<Material, kBeamTypes> mat0;  // every material as the case gives it (inherited ones filled in)
   std::string dir;
-  int runs = 0;
+  int runs = 0, seeds = 1;
+  uint64_t seed0 = 1;
   double wall = 0;
-
-  double xi_over_eta = 1;
   double max_displacement = 0;  // of the case as given [m]
 
-  // One real run of the case with the given beam E and eta = k (xi = k x xi/eta); returns
-  // (E0, peak stress).
-  std::pair<double, double> run(double E, double G, double k, bool failure) {
+  // The case with every material scaled: E and G by fm, eta by fs, xi by fs x q. A material the
+  // file leaves out inherits the matrix's, scaled with it.
+  json scaled(double fm, double fs, double q) const {
     json j = base;
-    for (const char* t : {"matrix", "reinforcing", "bond"}) {
-      if (!j["materials"].contains(t) && std::string(t) != "matrix") continue;
-      j["materials"][t]["E"] = E;
-      j["materials"][t]["G"] = G;
-      j["materials"][t]["eta"] = k;
-      j["materials"][t]["xi"] = k * xi_over_eta;
+    for (int t = 0; t < kBeamTypes; ++t) {
+      const std::string key = to_string(static_cast<BeamType>(t));
+      if (t > 0 && !j["materials"].contains(key)) continue;
+      const Material& m = mat0[t];
+      j["materials"][key]["E"] = m.E * fm;
+      j["materials"][key]["G"] = m.G * fm;
+      j["materials"][key]["eta"] = m.eta * fs;
+      j["materials"][key]["xi"] = m.xi * fs * q;
     }
+    return j;
+  }
+
+  // One real run; returns (E0, strength, D): the failure peak where the run has one, else the
+  // largest stress, and the crack pattern's box-counting dimension there.
+  std::array<double, 3> run_one(json j, bool failure, uint64_t seed) {
+    j["seed"] = seed;
     j["failure"]["enabled"] = failure;
     j["output"]["snapshots"] = 0;
     j["output"]["frames"] = 0;
@@ -66,10 +109,56 @@ struct Calibrator {
     RunResult r = run_case(spec, o);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++runs;
-    // with failure off the fit runs over 10-50 % of the last stress: the elastic start
-    return {r.young_modulus_Pa, r.peak_stress_Pa};
+    if (r.status != "completed")
+      throw RunStopped{exit_code(r.status), "calibrate: run " + std::to_string(runs) + " (seed " + std::to_string(seed) +
+                                                ") ended " + r.status + "; its outputs are in " + o.out_dir};
+    double S = r.peak_stress_Pa, D = 0;
+    std::ifstream in(o.out_dir + "/summary.json");
+    const json s = json::parse(in, nullptr, false);
+    if (s.is_object()) {
+      if (s.contains("failure_peak_stress_Pa") && s["failure_peak_stress_Pa"].is_number() &&
+          s["failure_peak_stress_Pa"].get<double>() > 0)
+        S = s["failure_peak_stress_Pa"].get<double>();
+      if (s.contains("fractal_dimension_at_peak") && s["fractal_dimension_at_peak"].is_number()) {
+        D = s["fractal_dimension_at_peak"].get<double>();
+        if (!std::isfinite(D)) D = 0;  // no pattern to measure
+      }
+    }
+    return {r.young_modulus_Pa, S, D};
   }
+
+  // The mean over the seeds (with failure off the fit runs over 10-50 % of the last stress: the
+  // elastic start).
+  Eval eval(double fm, double fs, double q, bool failure) {
+    const json j = scaled(fm, fs, q);
+    Eval e{fm, fs, q};
+    e.S_lo = e.D_lo = INFINITY;
+    e.S_hi = e.D_hi = -INFINITY;
+    for (int i = 0; i < seeds; ++i) {
+      // seeds stay within the case's 0..INT64_MAX
+      const uint64_t s = seed0 <= uint64_t(INT64_MAX) - uint64_t(seeds) ? seed0 + i : seed0 - i;
+      const auto [E0, S, D] = run_one(j, failure, s);
+      e.E0 += E0 / seeds, e.S += S / seeds, e.D += D / seeds;
+      e.S_lo = std::min(e.S_lo, S), e.S_hi = std::max(e.S_hi, S);
+      e.D_lo = std::min(e.D_lo, D), e.D_hi = std::max(e.D_hi, D);
+    }
+    return e;
+  }
+
+  // matrix values, as reported
+  double E(const Eval& e) const { return mat0[0].E * e.fm; }
+  double eta(const Eval& e) const { return mat0[0].eta * e.fs; }
+  double xi(const Eval& e) const { return mat0[0].xi * e.fs * e.q; }
 };
+
+// "" with one seed, else " [a, b] over N seeds"
+std::string spread(const Calibrator& c, double lo, double hi, const char* fmt) {
+  if (c.seeds == 1) return "";
+  char a[64], b[64];
+  std::snprintf(a, sizeof a, fmt, lo);
+  std::snprintf(b, sizeof b, fmt, hi);
+  return std::string(" [") + a + ", " + b + "] over " + std::to_string(c.seeds) + " seeds";
+}
 
 // A finite number, the whole argument: "1e400", "nan", "inf", "2x" and "" are refused.
 bool parse_double(const char* s, double& out) {
@@ -96,13 +185,16 @@ int calibrate_main(int argc, const char* const* argv) {
     return 2;
   };
   std::string case_path, out_dir;
-  double target_E = 0, target_S = 0, ratio = 0, tol = 0.02, max_runs = 30;
+  double target_E = 0, target_S = 0, target_D = 0, ratio = 0, tol = 0.02, tol_D = 0.05, max_runs = 0, seeds = 1;
   const NumberFlag flags[] = {
       {"--target-modulus", &target_E, 0, INFINITY, false, "a number > 0 [Pa]", "12.8e9"},
       {"--target-strength", &target_S, 0, INFINITY, false, "a number > 0 [Pa]", "30e6"},
+      {"--target-fractal", &target_D, 0, 2, false, "a box-counting dimension > 0 and <= 2", "1.3"},
       {"--target-ratio", &ratio, 0, INFINITY, false, "a number > 0", "0.124"},
       {"--tolerance", &tol, 0, 0.5, false, "a number > 0 and <= 0.5", "0.02"},
+      {"--fractal-tolerance", &tol_D, 0, 1, false, "a number > 0 and <= 1", "0.05"},
       {"--max-runs", &max_runs, 0, 1000, true, "a whole number from 1 to 1000", "30"},
+      {"--seeds", &seeds, 0, 100, true, "a whole number from 1 to 100", "3"},
   };
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -121,6 +213,9 @@ int calibrate_main(int argc, const char* const* argv) {
           (flag->integer && std::floor(v) != v))
         return bad(wanted + "; got " + clip(text));
       *flag->value = v;
+    } else if (arg == "--target-tensile") {
+      return bad("--target-tensile: bp2d has no direct-tension test to fit it on; give tensile_strength in the case and "
+                 "--target-ratio ft/fc (see bp2d calibrate --help)");
     } else if (arg == "--out") {
       if (a + 1 >= argc || argv[a + 1][0] == 0) return bad("--out needs a folder, e.g. --out out/cal");
       out_dir = argv[++a];
@@ -130,14 +225,25 @@ int calibrate_main(int argc, const char* const* argv) {
       return bad("calibrate: unexpected argument " + clip(arg) + "; see bp2d calibrate --help");
     }
   }
-  if (case_path.empty() || target_E <= 0 || target_S <= 0)
-    return bad("calibrate needs CASE.json, --target-modulus E > 0 and --target-strength S > 0 [Pa]");
+  if (case_path.empty() || target_S <= 0)
+    return bad("calibrate needs CASE.json and --target-strength S > 0 [Pa] (with --target-modulus E, --target-fractal D "
+               "or both); see bp2d calibrate --help");
+  const bool fit_E = target_E > 0, fit_D = target_D > 0;
+  if (max_runs == 0) max_runs = (fit_D ? 60 : 30) * seeds;
   try {
     Calibrator c;
+    c.seeds = static_cast<int>(seeds);
     c.base = read_json_file(case_path);
-    const CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
+    CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
     c.max_displacement = spec0.loading.max_displacement;
+    c.seed0 = spec0.seed;
     c.dir = out_dir.empty() ? "out/" + spec0.name + "_calibration" : out_dir;
+    const Material& m0 = spec0.materials[0];
+    if (!(m0.eta > 0 || m0.xi > 0))
+      throw CaseError("--target-strength: materials.matrix has eta = xi = 0, so no factor on them moves the peak; give "
+                      "eta or xi > 0");
+    if (fit_D && !(m0.eta > 0 && m0.xi > 0))
+      throw CaseError("--target-fractal: the fit moves materials.matrix's xi/eta, which needs eta > 0 and xi > 0");
     // the folder is checked and made before the first run: a file in its place is bad input,
     // not an exception half-way through
     {
@@ -150,65 +256,207 @@ int calibrate_main(int argc, const char* const* argv) {
     }
     if (!c.base.contains("materials")) c.base["materials"] = json::object();
     if (!c.base["materials"].contains("matrix")) c.base["materials"]["matrix"] = json::object();
-    const Material& m0 = spec0.materials[0];
     if (ratio > 0) {
-      for (auto& [type, mat] : c.base["materials"].items())
-        mat["compressive_strength"] = spec0.materials[0].tensile_strength / ratio;
-      std::fprintf(stderr, "calibrate: compressive strength set to %.4g Pa (ft/fc = %.4g)\n",
-                   m0.tensile_strength / ratio, ratio);
+      // the matrix's compressive strength to ft / ratio, every other one by the same factor
+      const double f = m0.tensile_strength / ratio / m0.compressive_strength;
+      for (int t = 0; t < kBeamTypes; ++t) {
+        const std::string key = to_string(static_cast<BeamType>(t));
+        if (t == 0 || c.base["materials"].contains(key))
+          c.base["materials"][key]["compressive_strength"] = spec0.materials[t].compressive_strength * f;
+      }
+      std::fprintf(stderr, "calibrate: compressive strength set to %.4g Pa (ft/fc = %.4g), every material's scaled by %.4g\n",
+                   m0.tensile_strength / ratio, ratio, f);
+      spec0 = parse_case(c.base);
     }
-    const double g_over_e = m0.G / m0.E;
-    c.xi_over_eta = m0.xi / m0.eta;
+    c.mat0 = spec0.materials;
+    const double r0 = fit_D ? m0.xi / m0.eta : 0;  // the matrix's xi/eta as given
 
     // 1. modulus: the lattice alone is linear in the beams' E (the closed form), but the platen
     //    contacts in series are not: a proportional first step, then secant steps on E0(E)
-    double E = m0.E, k = m0.eta;
-    double E0 = c.run(E, g_over_e * E, k, false).first;
-    if (!(E0 > 0)) throw CaseError("--target-modulus: the case's run gives no initial modulus; check the case runs (bp2d CASE.json)");
-    std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (target %.4g)\n", c.runs, E, E0,
-                 target_E);
-    double E_prev = E, E0_prev = E0;
-    E = E * target_E / E0;  // first guess: proportional
-    while (c.runs < max_runs) {
-      E0 = c.run(E, g_over_e * E, k, false).first;
-      std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (%.2f%% off)\n", c.runs, E, E0,
-                   100 * (E0 / target_E - 1));
-      if (std::abs(E0 / target_E - 1) <= tol / 2) break;
-      const double slope = (E0 - E0_prev) / (E - E_prev);
-      E_prev = E, E0_prev = E0;
-      E = slope > 0 ? E + (target_E - E0) / slope : E * target_E / E0;
-      if (!(E > 0)) throw CaseError("--target-modulus: not reachable: the platen contacts' compliance caps the modulus");
+    double fm = 1;
+    if (fit_E) {
+      Eval e = c.eval(fm, 1, 1, false);
+      if (!(e.E0 > 0)) throw CaseError("--target-modulus: the case's run gives no initial modulus; check the case runs (bp2d CASE.json)");
+      std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (target %.4g)\n", c.runs, c.E(e), e.E0,
+                   target_E);
+      double f_prev = fm, E0_prev = e.E0;
+      fm = fm * target_E / e.E0;  // first guess: proportional
+      while (c.runs + c.seeds <= max_runs) {
+        e = c.eval(fm, 1, 1, false);
+        std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (%.2f%% off)\n", c.runs, c.E(e), e.E0,
+                     100 * (e.E0 / target_E - 1));
+        if (std::abs(e.E0 / target_E - 1) <= tol / 2) break;
+        const double slope = (e.E0 - E0_prev) / (fm - f_prev);
+        f_prev = fm, E0_prev = e.E0;
+        fm = slope > 0 ? fm + (target_E - e.E0) / slope : fm * target_E / e.E0;
+        if (!(fm > 0)) throw CaseError("--target-modulus: not reachable: the platen contacts' compliance caps the modulus");
+      }
     }
 
-    // 2. strength: the peak falls with k (measured ~ k^-1.1 near Table 1); secant on log S(log k)
-    auto [E0k, S] = c.run(E, g_over_e * E, k, true);
-    std::fprintf(stderr, "calibrate: run %2d  eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, k * c.xi_over_eta, S,
-                 100 * (S / target_S - 1));
-    double k_prev = k, S_prev = S;
-    k = k * S / target_S;
-    while (std::abs(S / target_S - 1) > tol / 2 && c.runs < max_runs) {
-      std::tie(E0k, S) = c.run(E, g_over_e * E, k, true);
-      std::fprintf(stderr, "calibrate: run %2d  eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)\n", c.runs, k, k * c.xi_over_eta, S,
-                   100 * (S / target_S - 1));
-      if (std::abs(S / target_S - 1) <= tol / 2) break;
-      const double a = (std::log(S) - std::log(S_prev)) / (std::log(k) - std::log(k_prev));
-      k_prev = k, S_prev = S;
-      // the peak of a brittle lattice is not smooth in k: fall back to proportional steps when
-      // the local slope is not a falling one
-      k = (std::isfinite(a) && a < -0.2) ? k * std::pow(target_S / S, 1.0 / a) : k * S / target_S;
-      if (!(k > 0)) throw CaseError("--target-strength: no factor k reaches it");
-    }
-    const bool ok_E = std::abs(E0k / target_E - 1) <= tol, ok_S = std::abs(S / target_S - 1) <= tol;
+    // 2. strength at a given xi/eta factor q: the peak falls with k (measured ~ k^-1.1 near
+    //    Table 1); secant on log S(log k). Every evaluation is kept for the closest point.
+    std::vector<Eval> all;
+    auto report = [&](const Eval& e) {
+      std::string line = "calibrate: run " + std::string(c.runs < 10 ? " " : "") + std::to_string(c.runs) + "  ";
+      char buf[400];
+      if (fit_D)
+        std::snprintf(buf, sizeof buf, "xi/eta = %.4g, ", r0 * e.q), line += buf;
+      std::snprintf(buf, sizeof buf, "eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)", c.eta(e), c.xi(e), e.S,
+                    100 * (e.S / target_S - 1));
+      line += buf + spread(c, e.S_lo, e.S_hi, "%.4g");
+      if (fit_D) {
+        std::snprintf(buf, sizeof buf, ", D %.3f (target %.3f)", e.D, target_D);
+        line += buf + spread(c, e.D_lo, e.D_hi, "%.3f");
+      }
+      std::fprintf(stderr, "%s\n", line.c_str());
+    };
+    auto peak_ok = [&](const Eval& e, double t) { return std::abs(e.S / target_S - 1) <= t; };
+    // at most `evals` evaluations (all: unbounded but by --max-runs), from the factor fs; returns
+    // the evaluation whose peak came closest (the last of equals)
+    auto fit_k = [&](double q, double fs, int evals) {
+      Eval e = c.eval(fm, fs, q, true), closest = e;
+      all.push_back(e);
+      report(e);
+      double k_prev = fs, S_prev = e.S;
+      fs = fs * e.S / target_S;
+      int n = 1;
+      while (!peak_ok(e, tol / 2) && c.runs + c.seeds <= max_runs && n < evals) {
+        e = c.eval(fm, fs, q, true);
+        all.push_back(e);
+        report(e);
+        ++n;
+        if (std::abs(e.S / target_S - 1) <= std::abs(closest.S / target_S - 1)) closest = e;
+        if (peak_ok(e, tol / 2)) break;
+        const double a = (std::log(e.S) - std::log(S_prev)) / (std::log(fs) - std::log(k_prev));
+        k_prev = fs, S_prev = e.S;
+        // the peak of a brittle lattice is not smooth in k: fall back to proportional steps when
+        // the local slope is not a falling one
+        fs = (std::isfinite(a) && a < -0.2) ? fs * std::pow(target_S / e.S, 1.0 / a) : fs * e.S / target_S;
+        if (!(fs > 0) || !std::isfinite(fs)) throw CaseError("--target-strength: no factor k reaches it");
+      }
+      return closest;
+    };
 
-    json out = c.base;
-    for (auto& [type, mat] : out["materials"].items()) {
-      mat["E"] = E;
-      mat["G"] = g_over_e * E;
-      mat["eta"] = k;
-      mat["xi"] = k * c.xi_over_eta;
+    Eval best;
+    std::string why;  // why not matched, when not
+    if (!fit_D) {
+      best = fit_k(1, 1, std::numeric_limits<int>::max());
+    } else {
+      // 3. xi/eta for D: D falls as xi/eta rises (the cube: 1.65 at 0.5, 0.86 at 0.6; the
+      //    failure mode switches from axial to bending), steeply and, one seed at a time, as a
+      //    step. Bracket it by growing steps in log q from the case's ratio, then secant steps kept
+      //    inside the bracket's middle 80 % (bisection when they would leave it), each point with
+      //    its own fit of k. The matrix's xi/eta stays within [kRmin, kRmax].
+      const double kRmin = 0.05, kRmax = 5;  // the matrix's xi/eta searched
+      const int kInner = 6;                  // evaluations per fit of k
+      auto d_ok = [&](const Eval& e) { return std::abs(e.D - target_D) <= tol_D; };
+      auto score = [&](const Eval& e) {  // the closest point: the peak met first, then D
+        return (peak_ok(e, tol) ? 0.0 : 10 + std::abs(e.S / target_S - 1)) + std::abs(e.D - target_D);
+      };
+      std::vector<Eval> outer;  // one per xi/eta: the last of its fit of k
+      // the strength factor to start a new xi/eta from: each point's k corrected for its peak,
+      // the nearest one's, or the line in log k over log q through the two nearest
+      auto start_k = [&](double q) {
+        std::vector<std::pair<double, double>> pts;  // (|log q distance|, index)
+        for (size_t i = 0; i < outer.size(); ++i) pts.push_back({std::abs(std::log(outer[i].q / q)), double(i)});
+        std::sort(pts.begin(), pts.end());
+        auto k_of = [&](const Eval& e) { return e.fs * e.S / target_S; };
+        if (pts.empty()) return 1.0;
+        const Eval& a = outer[size_t(pts[0].second)];
+        if (pts.size() < 2) return k_of(a);
+        const Eval& b = outer[size_t(pts[1].second)];
+        if (std::abs(std::log(a.q / b.q)) < 1e-6) return k_of(a);
+        const double slope = (std::log(k_of(a)) - std::log(k_of(b))) / (std::log(a.q) - std::log(b.q));
+        const double k = k_of(a) * std::exp(std::clamp(slope, -2.0, 2.0) * std::log(q / a.q));
+        return std::isfinite(k) && k > 0 ? k : k_of(a);
+      };
+      auto at = [&](double q) {
+        Eval e = fit_k(q, start_k(q), kInner);
+        outer.push_back(e);
+        return e;
+      };
+      auto budget = [&] { return c.runs + 2 * c.seeds <= max_runs; };
+      auto done = [&](const Eval& e) { return peak_ok(e, tol) && d_ok(e); };
+      Eval e0 = at(1);
+      // D above the target: raise xi/eta; below: lower it
+      const double dir = e0.D > target_D ? 1 : -1;
+      Eval lo = e0, hi = e0;  // the bracket, once found: D(lo) on e0's side, D(hi) across
+      bool bracket = done(e0), reversed = false;
+      double step = std::log(1.1), from = 1;  // in log q
+      Eval far = e0;
+      while (!bracket && budget()) {
+        const double q = std::clamp(std::exp(std::log(from) + (reversed ? -dir : dir) * step), kRmin / r0, kRmax / r0);
+        if (std::abs(std::log(q / from)) < 1e-9) {  // already at the bound
+          char buf[120];
+          std::snprintf(buf, sizeof buf, "D is not reached within xi/eta [%.3g, %.3g]", kRmin, kRmax);
+          why = buf;
+          break;
+        }
+        const Eval e = at(q);
+        if (done(e)) {
+          lo = hi = e, bracket = true;
+          break;
+        }
+        if ((e.D - target_D) * (e0.D - target_D) <= 0) {
+          lo = far, hi = e, bracket = true;
+          break;
+        }
+        // moving away from the target twice over: D rises the other way here; turn back once
+        if (!reversed && std::abs(e.D - target_D) > std::abs(e0.D - target_D) + tol_D &&
+            std::abs(far.D - target_D) > std::abs(e0.D - target_D) + tol_D) {
+          reversed = true, step = std::log(1.1), from = 1, far = e0;
+          continue;
+        }
+        far = e, from = e.q, step *= 2;
+      }
+      if (bracket && !done(lo)) {
+        // lo and hi have D on either side of the target
+        while (budget()) {
+          const double a = std::log(lo.q), b = std::log(hi.q), w = b - a;
+          if (std::abs(w) < std::log(1.002)) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "D jumps from %.3f to %.3f between xi/eta %.4g and %.4g (the failure mode switches; "
+                          "--seeds N averages over it)", lo.D, hi.D, r0 * lo.q, r0 * hi.q);
+            why = buf;
+            break;
+          }
+          double x = a + w * (target_D - lo.D) / (hi.D - lo.D);  // secant
+          if (!std::isfinite(x) || (x - a) / w < 0.1 || (x - a) / w > 0.9) x = a + 0.5 * w;
+          const Eval e = at(std::exp(x));
+          if (done(e)) break;
+          ((e.D - target_D) * (lo.D - target_D) > 0 ? lo : hi) = e;
+        }
+      } else if (!bracket && why.empty()) {
+        why = "the run budget (--max-runs) ran out before D was bracketed";
+      }
+      best = all.front();
+      for (const Eval& e : all)
+        if (score(e) < score(best)) best = e;
+      if (!done(best) && why.empty()) why = "the run budget (--max-runs) ran out";
+      if (!done(best) && !bracket) {
+        double Dmin = INFINITY, Dmax = -INFINITY;
+        for (const Eval& e : all) Dmin = std::min(Dmin, e.D), Dmax = std::max(Dmax, e.D);
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "; D ranged over [%.3f, %.3f]", Dmin, Dmax);
+        why += buf;
+      }
     }
-    out["$comment"] = "calibrated by bp2d calibrate: initial modulus " + std::to_string(E0k) + " Pa, peak " +
-                      std::to_string(S) + " Pa";
+    // the modulus is the failure run's (the fit's point), as before
+    const bool ok_E = !fit_E || std::abs(best.E0 / target_E - 1) <= tol, ok_S = peak_ok(best, tol);
+    const bool ok_D = !fit_D || std::abs(best.D - target_D) <= tol_D;
+    const bool ok = ok_E && ok_S && ok_D;
+    if (!ok && why.empty()) why = "the run budget (--max-runs) ran out";
+
+    json out = c.scaled(best.fm, best.fs, best.q);
+    {
+      std::ostringstream s;
+      s << "calibrated by bp2d calibrate: every material's E, G x " << best.fm << ", eta x " << best.fs << ", xi x "
+        << best.fs * best.q << "; initial modulus " << best.E0 << " Pa, peak " << best.S << " Pa";
+      if (fit_D) s << ", D at peak " << best.D;
+      if (c.seeds > 1) s << " (mean over " << c.seeds << " seeds)";
+      if (!ok) s << "; NOT matched: " << why;
+      out["$comment"] = s.str();
+    }
     const std::string path = c.dir + "/calibrated.json";
     std::ofstream file(path);
     file << out.dump(2) << '\n';
@@ -216,12 +464,28 @@ int calibrate_main(int argc, const char* const* argv) {
       std::fprintf(stderr, "bp2d: error: cannot write %s\n", CaseError(path).what());
       return 1;
     }
+    char modulus_buf[64] = "E as given";
+    if (fit_E) std::snprintf(modulus_buf, sizeof modulus_buf, "%.2f%%", 100 * (best.E0 / target_E - 1));
+    const std::string modulus_off = modulus_buf;
+    std::string tail;
+    if (fit_D) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, ", xi/eta = %.4g; D at peak %.3f (%+.3f, target %.3f +- %.3f)", r0 * best.q, best.D,
+                    best.D - target_D, target_D, tol_D);
+      tail = buf + spread(c, best.D_lo, best.D_hi, "%.3f");
+    }
     std::fprintf(stderr,
-                 "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g; initial modulus %.4g Pa "
-                 "(%.2f%%), peak %.4g Pa (%.2f%%); wrote %s\n",
-                 ok_E && ok_S ? "matched" : "NOT matched", c.runs, c.wall, E, g_over_e * E, k, k * c.xi_over_eta, E0k,
-                 100 * (E0k / target_E - 1), S, 100 * (S / target_S - 1), path.c_str());
-    return ok_E && ok_S ? 0 : 1;
+                 "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g (materials.matrix; every "
+                 "material scaled: E, G x %.4g, eta x %.4g, xi x %.4g); initial modulus %.4g Pa (%s), peak %.4g Pa "
+                 "(%.2f%%)%s%s; wrote %s\n",
+                 ok ? "matched" : "NOT matched (closest point)", c.runs, c.wall, c.E(best), c.mat0[0].G * best.fm, c.eta(best),
+                 c.xi(best), best.fm, best.fs, best.fs * best.q, best.E0, modulus_off.c_str(), best.S,
+                 100 * (best.S / target_S - 1), spread(c, best.S_lo, best.S_hi, "%.4g").c_str(), tail.c_str(), path.c_str());
+    if (!ok) std::fprintf(stderr, "calibrate: NOT matched: %s\n", why.c_str());
+    return ok ? 0 : 1;
+  } catch (const RunStopped& e) {
+    std::fprintf(stderr, "bp2d: error: %s\n", CaseError(e.message).what());
+    return e.code;
   } catch (const CaseError& e) {
     std::fprintf(stderr, "bp2d: error: %s\n", e.what());
     return 2;

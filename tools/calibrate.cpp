@@ -318,6 +318,13 @@ int calibrate_main(int argc, const char* const* argv) {
       all.push_back(e);
       report(e);
       double k_prev = fs, S_prev = e.S;
+      // the bracket so far: the largest k whose peak is above the target, the smallest below
+      double k_above = 0, k_below = INFINITY;
+      auto bracket = [&](const Eval& x) {
+        if (x.S > target_S) k_above = std::max(k_above, x.fs);
+        else k_below = std::min(k_below, x.fs);
+      };
+      bracket(e);
       fs = fs * e.S / target_S;
       int n = 1;
       while (!peak_ok(e, tol / 2) && c.runs + c.seeds <= max_runs && n < evals) {
@@ -333,6 +340,13 @@ int calibrate_main(int argc, const char* const* argv) {
         // the local slope is not a falling one
         fs = (std::isfinite(a) && a < -0.2) ? fs * std::pow(target_S / e.S, 1.0 / a) : fs * e.S / target_S;
         if (!(fs > 0) || !std::isfinite(fs)) throw CaseError("--target-strength: no factor k reaches it");
+        // a noisy peak (a meso-structure's failure sequence flips with k) throws the secant about:
+        // once the target is bracketed, a step out of the bracket's middle 80 % is a bisection
+        bracket(e);
+        if (k_above > 0 && std::isfinite(k_below) && k_above < k_below) {
+          const double t = std::log(fs / k_above) / std::log(k_below / k_above);
+          if (!(t >= 0.1 && t <= 0.9)) fs = std::sqrt(k_above * k_below);
+        }
       }
       return closest;
     };

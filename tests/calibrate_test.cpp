@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: MIT
+// Tests for tools/calibrate.cpp: every material scaled by common factors (a two-phase case keeps
+// its ratios), the homogeneous fit as before, the two-target fit (the failure peak and the
+// fractal dimension at it) met or reported NOT matched, and every bad flag refused with one line.
+#include "tools/calibrate.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/case.h"
+#include "tests/cli_runner.h"
+#include "tests/fixture.h"
+
+namespace bp2d {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using test::cli;
+using test::CliRun;
+
+// the small specimen of cli_test's CalibrateMeetsItsTargets: 6 x 6 particles, ~0.1 s a run
+constexpr const char* kSmallCal = R"({"name": "cal", "specimen": {"width": 0.03, "height": 0.03},
+    "loading": {"max_displacement": 3e-4}, "solver": {"dt": 1e-6}})";
+
+// Two phases on the small specimen: a 2.5 mm lattice with aggregates, reinforcing beams 2x as
+// stiff and 3x as strong as the matrix with their own xi/eta, the bond at 0.6x the matrix.
+constexpr const char* kTwoPhase = R"({"name": "two", "specimen": {"width": 0.03, "height": 0.03, "particle_diameter": 0.0025},
+    "materials": {
+      "matrix": {"E": 28e9, "G": 13e9, "tensile_strength": 31e6, "compressive_strength": 250e6, "eta": 1.6, "xi": 1.2,
+                 "strength_scatter": 0.05},
+      "reinforcing": {"E": 56e9, "G": 26e9, "tensile_strength": 93e6, "compressive_strength": 750e6, "xi": 1.5},
+      "bond": {"tensile_strength": 18.6e6, "compressive_strength": 150e6}},
+    "mesostructure": {"aggregates": {"area_fraction": 0.3, "grading": {"type": "fuller", "d_min": 0.005, "d_max": 0.008}}},
+    "loading": {"max_displacement": 3e-4, "stop_load_fraction": 0.3}, "solver": {"dt_fraction": 0.9}})";
+
+json summary(const std::string& dir) { return json::parse(test::read_file(dir + "/summary.json")); }
+
+// The calibrated case's materials, every default and inherited value filled in.
+std::array<Material, kBeamTypes> materials_of(const std::string& file) {
+  return parse_case(read_json_file(file)).materials;
+}
+
+TEST(Calibrate, ScalingKeepsTheRatiosOfATwoPhaseCase) {
+  test::TempDir tmp("cal_two");
+  test::write_file(tmp.str("c.json"), kTwoPhase);
+  const auto before = materials_of(tmp.str("c.json"));
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-modulus", "11e9", "--target-strength", "20e6",
+                        "--target-ratio", "0.1", "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto after = materials_of(tmp.str("cal/calibrated.json"));
+  // the fit moved something: otherwise the ratios are kept trivially
+  EXPECT_GT(std::abs(after[0].E / before[0].E - 1), 0.01) << r.err;
+  EXPECT_GT(std::abs(after[0].eta / before[0].eta - 1), 0.01) << r.err;
+  for (int t = 0; t < kBeamTypes; ++t) {
+    SCOPED_TRACE(to_string(static_cast<BeamType>(t)));
+    // one factor for every material: E, G; eta, xi; the compressive strengths
+    EXPECT_NEAR(after[t].E / before[t].E, after[0].E / before[0].E, 1e-9);
+    EXPECT_NEAR(after[t].G / before[t].G, after[0].G / before[0].G, 1e-9);
+    EXPECT_NEAR(after[t].eta / before[t].eta, after[0].eta / before[0].eta, 1e-9);
+    EXPECT_NEAR(after[t].xi / before[t].xi, after[0].xi / before[0].xi, 1e-9);
+    EXPECT_NEAR(after[t].compressive_strength / before[t].compressive_strength,
+                after[0].compressive_strength / before[0].compressive_strength, 1e-9);
+    EXPECT_DOUBLE_EQ(after[t].tensile_strength, before[t].tensile_strength);
+    EXPECT_NEAR(after[t].xi / after[t].eta, before[t].xi / before[t].eta, 1e-9);  // each one's own xi/eta
+  }
+  EXPECT_NEAR(after[0].tensile_strength / after[0].compressive_strength, 0.1, 1e-9);
+  EXPECT_NEAR(after[1].E / after[0].E, 2, 1e-9);
+  EXPECT_NEAR(after[2].E / after[0].E, 1, 1e-9);  // the bond inherits the matrix's E, scaled with it
+  EXPECT_NEAR(after[1].xi / after[1].eta, 1.5 / 1.6, 1e-9);
+  // and the written case, run again, gives the targets
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  const json s = summary(tmp.str("check"));
+  EXPECT_NEAR(s["young_modulus_Pa"].get<double>(), 11e9, 0.02 * 11e9);
+  EXPECT_NEAR(s["failure_peak_stress_Pa"].get<double>(), 20e6, 0.02 * 20e6);
+}
+
+// A homogeneous case: the same fit as before the scaling (cli_test's CalibrateMeetsItsTargets),
+// written for the matrix alone.
+TEST(Calibrate, HomogeneousFitIsUnchanged) {
+  test::TempDir tmp("cal_homo");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-modulus", "9e9", "--target-strength", "25e6",
+                        "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("calibrate: matched after"), std::string::npos) << r.err;
+  const json cal = read_json_file(tmp.str("cal/calibrated.json"));
+  EXPECT_FALSE(cal["materials"].contains("reinforcing"));
+  EXPECT_FALSE(cal["materials"].contains("bond"));
+  const auto m = materials_of(tmp.str("cal/calibrated.json"));
+  EXPECT_NEAR(m[0].G / m[0].E, 13.0 / 28.0, 1e-12);
+  EXPECT_NEAR(m[0].xi / m[0].eta, 1.32 / 1.7, 1e-12);
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  const json s = summary(tmp.str("check"));
+  EXPECT_NEAR(s["young_modulus_Pa"].get<double>(), 9e9, 0.02 * 9e9);
+  EXPECT_NEAR(s["peak_stress_Pa"].get<double>(), 25e6, 0.02 * 25e6);
+  // the peak alone: E as given
+  const CliRun p = cli({"calibrate", tmp.str("c.json"), "--target-strength", "22e6", "--out", tmp.str("peak")});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(p.err.find("E as given"), std::string::npos) << p.err;
+  EXPECT_DOUBLE_EQ(materials_of(tmp.str("peak/calibrated.json"))[0].E, 28e9);
+}
+
+// The peak and D at it together on the small specimen, then a pair no xi/eta reaches.
+TEST(Calibrate, TwoTargetsPeakAndFractalDimension) {
+  test::TempDir tmp("cal_two_targets");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const double tol_D = 0.05;
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--target-fractal", "1.3",
+                        "--fractal-tolerance", "0.05", "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("calibrate: matched after"), std::string::npos) << r.err;
+  const auto m = materials_of(tmp.str("cal/calibrated.json"));
+  EXPECT_GT(std::abs(m[0].xi / m[0].eta / (1.32 / 1.7) - 1), 0.01) << "xi/eta was moved";
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  const json s = summary(tmp.str("check"));
+  EXPECT_NEAR(s["failure_peak_stress_Pa"].get<double>(), 25e6, 0.02 * 25e6);
+  EXPECT_NEAR(s["fractal_dimension_at_peak"].get<double>(), 1.3, tol_D);
+
+  // D = 1.95: a crack pattern nearly filling the plane before the peak is out of reach
+  const CliRun u = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--target-fractal", "1.95",
+                        "--max-runs", "40", "--out", tmp.str("far")});
+  EXPECT_EQ(u.code, 1) << u.err;
+  EXPECT_NE(u.err.find("NOT matched (closest point)"), std::string::npos) << u.err;
+  EXPECT_NE(u.err.find("calibrate: NOT matched: "), std::string::npos) << u.err;
+  EXPECT_TRUE(fs::exists(tmp.str("far/calibrated.json")));  // the closest point, written
+  const json far = read_json_file(tmp.str("far/calibrated.json"));
+  EXPECT_NE(far["$comment"].get<std::string>().find("NOT matched"), std::string::npos);
+}
+
+// Each evaluation over N seeds: the run count is N per evaluation and the spread is reported.
+TEST(Calibrate, SeedsAverageAndReportTheSpread) {
+  test::TempDir tmp("cal_seeds");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--seeds", "3", "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("over 3 seeds"), std::string::npos) << r.err;
+  const size_t at = r.err.find("matched after ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_EQ(std::stoi(r.err.substr(at + 14)) % 3, 0) << r.err;
+  // the case's own seed is kept
+  EXPECT_EQ(read_json_file(tmp.str("cal/calibrated.json")).value("seed", 1), 1);
+}
+
+TEST(Calibrate, BadFlagsExitTwoWithOneLine) {
+  test::TempDir tmp("cal_bad");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const std::vector<std::string> ok = {"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--out", tmp.str("out")};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--target-fractal", "0"}, "--target-fractal"},
+      {{"--target-fractal", "2.5"}, "--target-fractal"},
+      {{"--target-fractal", "-1"}, "--target-fractal"},
+      {{"--target-fractal", "nan"}, "--target-fractal"},
+      {{"--target-fractal"}, "--target-fractal"},
+      {{"--seeds", "0"}, "--seeds"},
+      {{"--seeds", "1.5"}, "--seeds"},
+      {{"--seeds", "1000"}, "--seeds"},
+      {{"--seeds", "x"}, "--seeds"},
+      {{"--fractal-tolerance", "0"}, "--fractal-tolerance"},
+      {{"--fractal-tolerance", "2"}, "--fractal-tolerance"},
+      {{"--target-tensile", "3e6"}, "--target-ratio"},
+      {{"--max-runs", "0"}, "--max-runs"},
+      {{"--target-modulus", "abc"}, "--target-modulus"},
+      {{"--bogus"}, "--bogus"},
+  };
+  for (const auto& [extra, key] : bad) {
+    std::vector<std::string> args = ok;
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliRun r = cli(args);
+    EXPECT_EQ(r.code, 2) << extra[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << extra[0] << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << extra[0] << ": " << r.err;
+    EXPECT_FALSE(fs::exists(tmp.str("out"))) << extra[0];
+  }
+  // no peak target, and D without eta and xi to move
+  EXPECT_EQ(cli({"calibrate", tmp.str("c.json"), "--target-modulus", "9e9", "--out", tmp.str("out")}).code, 2);
+  EXPECT_EQ(cli({"calibrate", tmp.str("c.json"), "--target-fractal", "1.3", "--out", tmp.str("out")}).code, 2);
+  test::write_file(tmp.str("noxi.json"), R"({"name": "n", "specimen": {"width": 0.03, "height": 0.03},
+      "materials": {"matrix": {"xi": 0}}, "solver": {"dt": 1e-6}})");
+  const CliRun n = cli({"calibrate", tmp.str("noxi.json"), "--target-strength", "25e6", "--target-fractal", "1.3",
+                        "--out", tmp.str("out")});
+  EXPECT_EQ(n.code, 2) << n.err;
+  EXPECT_NE(n.err.find("xi/eta"), std::string::npos) << n.err;
+  EXPECT_FALSE(fs::exists(tmp.str("out")));
+  // the help names the new flags
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(cli({"calibrate", "--help"}).code, 0);
+  const std::string help = testing::internal::GetCapturedStdout();
+  for (const char* f : {"--target-fractal", "--seeds", "--target-ratio", "--fractal-tolerance", "direct-tension"})
+    EXPECT_NE(help.find(f), std::string::npos) << f;
+}
+
+}  // namespace
+}  // namespace bp2d

@@ -46,7 +46,8 @@ const char* kUsage =
     "                          (default 1); the spread over them is reported (D is noisy across seeds)\n"
     "  --tolerance T           relative, for the modulus and the peak (default 0.02)\n"
     "  --fractal-tolerance T   absolute, for D (default 0.05)\n"
-    "  --max-runs R            at most R runs in all (default 30, 60 with --target-fractal, times N)\n"
+    "  --max-runs R            no new fitting step past R runs in all (each fit makes its first\n"
+    "                          evaluation regardless; default 30, 60 with --target-fractal, times N)\n"
     "Writes the calibrated case (the closest point when not matched) to DIR/calibrated.json\n"
     "(default out/<name>_calibration/). Exit 0 when matched, 1 when NOT matched, 2 on bad input.\n";
 
@@ -429,8 +430,9 @@ int calibrate_main(int argc, const char* const* argv) {
           const double a = std::log(lo.q), b = std::log(hi.q), w = b - a;
           if (std::abs(w) < std::log(1.002)) {
             char buf[200];
-            std::snprintf(buf, sizeof buf, "D jumps from %.3f to %.3f between xi/eta %.4g and %.4g (the failure mode switches; "
-                          "--seeds N averages over it)", lo.D, hi.D, r0 * lo.q, r0 * hi.q);
+            std::snprintf(buf, sizeof buf, "D jumps from %.3f to %.3f between xi/eta %.4g and %.4g: the failure mode switches there "
+                          "and the peak and D are bistable; more --seeds average over it (%d now)", lo.D, hi.D,
+                          r0 * lo.q, r0 * hi.q, c.seeds);
             why = buf;
             break;
           }

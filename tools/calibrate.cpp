@@ -357,9 +357,10 @@ int calibrate_main(int argc, const char* const* argv) {
     if (!fit_D) {
       best = fit_k(1, 1, std::numeric_limits<int>::max());
     } else {
-      // 3. xi/eta for D: D falls as xi/eta rises (the cube: 1.65 at 0.5, 0.86 at 0.6; the
-      //    failure mode switches from axial to bending), steeply and, one seed at a time, as a
-      //    step. Bracket it by growing steps in log q from the case's ratio, then secant steps kept
+      // 3. xi/eta for D: on the cube D falls as xi/eta rises (the 1.65 at 0.5, 0.86 at 0.6;
+      //    the failure mode switches from axial to bending), steeply and, one seed at a time, as a
+      //    step; on a smaller specimen it rises, so the search turns back once when D moves away.
+      //    Bracket it by growing steps in log q from the case's ratio, then secant steps kept
       //    inside the bracket's middle 80 % (bisection when they would leave it), each point with
       //    its own fit of k. The matrix's xi/eta stays within [kRmin, kRmax].
       const double kRmin = 0.05, kRmax = 5;  // the matrix's xi/eta searched
@@ -368,7 +369,7 @@ int calibrate_main(int argc, const char* const* argv) {
       auto score = [&](const Eval& e) {  // the closest point: the peak met first, then D
         return (peak_ok(e, tol) ? 0.0 : 10 + std::abs(e.S / target_S - 1)) + std::abs(e.D - target_D);
       };
-      std::vector<Eval> outer;  // one per xi/eta: the last of its fit of k
+      std::vector<Eval> outer;  // one per xi/eta: the point of its fit of k with the closest peak
       // the strength factor to start a new xi/eta from: each point's k corrected for its peak,
       // the nearest one's, or the line in log k over log q through the two nearest
       auto start_k = [&](double q) {

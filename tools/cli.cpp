@@ -27,7 +27,8 @@ namespace {
 
 const char* kUsage =
     "usage: bp2d CASE.json [--out DIR] [--overwrite] [--set key.path=value ...] [--quiet] [--force]\n"
-    "       bp2d calibrate CASE.json --target-modulus E --target-strength S [--target-ratio ft/fc]\n"
+    "       bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D] ...\n"
+    "                          (bp2d calibrate --help)\n"
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
     "\n"
     "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"

@@ -7,11 +7,26 @@
 
 Runs CASE once per seed (--set seed=N) and variant, one run at a time (the machine is shared),
 and prints per variant the median and range over the seeds of the failure peak [MPa], the
-fractal dimension at it, the wall time, and how many runs formed one dominant shear band (the
-band measure of tools/validate.py: the straight band three paper diameters wide, 7.5 mm, holding
-the most broken-beam midpoints in each inclined family; one dominant band when the larger
-holds over 1.3 x the smaller). A variant is a name and --set assignments; "base" is the case.
+fractal dimension at it, the wall time, and how many runs formed one dominant shear band
+(tools/validate.py's band test, imported: the second band, searched at least 30 degrees from the
+first, holds less than half the first's cracks or is not above chance). A variant is a name and
+--set assignments; "base" is the case.
+
+    tools/meso_explore.py pairs INTACT.json VOIDED.json [--modes remove,break] [--seeds 10]
+                          [--doc FILE]
+
+The voided case in each defects.voids.mode against the intact case over the same seeds: the
+failure peak and whether the dominant crack coincides with the intact one's on the same seed
+(tools/validate.py's coincide: angle within 20 degrees, x at mid-height within 7.5 mm).
+
+    tools/meso_explore.py ladder CASE.json [--velocities 0.1,0.05,0.01,0.005,0.0025] [--seeds 3]
+                          [--max-displacement M] [--doc FILE] [--png FILE]
+
+The load left at twice the failure peak's displacement, as a share of the peak, per loading
+velocity (loading.stop_load_fraction 0, output.snapshots 0, loading.max_displacement M).
+Two bp2d processes at a time for pairs and ladder.
 """
+import concurrent.futures as cf
 import argparse
 import csv
 import json
@@ -24,30 +39,20 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def bands(cracks, left, right, bottom, top, half_width=3.75e-3):
-    x = [float(c["x_m"]) for c in cracks]
-    y = [float(c["y_m"]) for c in cracks]
-    n = max(len(x), 1)
-    ymid = 0.5 * (bottom + top)
-    out = {}
-    for fam, angles in (("+", range(15, 76, 2)), ("-", range(105, 166, 2))):
-        best = 0
-        for a in angles:
-            th = math.radians(a)
-            nx, ny = -math.sin(th), math.cos(th)
-            d = sorted(xi * nx + yi * ny for xi, yi in zip(x, y))
-            xc = left
-            while xc < right:
-                c = xc * nx + ymid * ny
-                lo = bisect_left(d, c - half_width)
-                hi = bisect_right(d, c + half_width)
-                best = max(best, hi - lo)
-                xc += 0.25 * half_width
-        out[fam] = best / n
-    return out
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import validate  # noqa: E402  (the band test, tools/validate.py)
 
 
-from bisect import bisect_left, bisect_right  # noqa: E402
+def band(d, seed):
+    """tools/validate.py's band test on the run in d (cracks.csv at the end of the run)"""
+    class R:
+        pass
+    run = R()
+    run.model = validate.read_model(os.path.join(d, "model.bin"))
+    with open(os.path.join(d, "cracks.csv")) as f:
+        cracks = list(csv.DictReader(f))
+    return validate.classify(validate.band_frame(run), [float(c["x_m"]) for c in cracks],
+                             [float(c["y_m"]) for c in cracks], seed=seed)
 
 
 def run(bp2d, case, out, sets):
@@ -57,16 +62,11 @@ def run(bp2d, case, out, sets):
     if subprocess.run(args, check=False).returncode == 2:
         return None  # refused (bad input): said on stderr
     s = json.load(open(os.path.join(out, "summary.json")))
-    c = json.load(open(os.path.join(out, "case.json")))
-    with open(os.path.join(out, "cracks.csv")) as f:
-        cracks = list(csv.DictReader(f))
-    W, H = c["specimen"]["width"], c["specimen"]["height"]
-    ox, oy = c["specimen"]["origin_x"], c["specimen"]["origin_y"]
-    b = bands(cracks, ox, ox + W, oy, oy + H)
-    hi, lo = max(b.values()), min(b.values())
+    seed = json.load(open(os.path.join(out, "case.json")))["seed"]
+    b = band(out, seed)
     peak = s["failure_peak_stress_Pa"] if s.get("failure_peak_load_N", 0) > 0 else s["peak_stress_Pa"]
     return dict(peak=peak * 1e-6, D=s["fractal_dimension_at_peak"], wall=s["wall_s"], status=s["status"],
-                one_band=hi > 1.3 * max(lo, 1e-9), dominance=hi / max(lo, 1e-9), broken=s["broken_by_type"],
+                one_band=b["mode"] == "one band", band=b, broken=s["broken_by_type"],
                 agg=s["aggregate_area_fraction"])
 
 
@@ -74,7 +74,131 @@ def stat(v):
     return "%.3g [%.3g, %.3g]" % (statistics.median(v), min(v), max(v))
 
 
+def after_peak(out):
+    """the load at twice the failure peak's displacement over the peak (None: not reached)"""
+    s = json.load(open(os.path.join(out, "summary.json")))
+    fp, fd = s.get("failure_peak_load_N", 0), s.get("displacement_at_failure_peak_m", 0)
+    if fp <= 0:
+        return None, None
+    with open(os.path.join(out, "curve.csv")) as f:
+        after = [float(r["load_N"]) for r in csv.DictReader(f) if float(r["displacement_m"]) >= 2 * fd]
+    return (after[0] / fp if after else None), fd
+
+
+def pairs(a):
+    """the voided case per void mode against the intact one, same seeds (two runs at a time)"""
+    modes = a.modes.split(",")
+    seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+    jobs = {}
+    with cf.ThreadPoolExecutor(max_workers=2) as pool:
+        for s in seeds:
+            jobs[pool.submit(run, a.bp2d, a.intact, os.path.join(a.out, "intact", "seed%d" % s), ["seed=%d" % s])] = ("intact", s)
+            for m in modes:
+                jobs[pool.submit(run, a.bp2d, a.voided, os.path.join(a.out, m, "seed%d" % s),
+                                 ["seed=%d" % s, "defects.voids.mode=%s" % m])] = (m, s)
+        res = {}
+        for f in cf.as_completed(jobs):
+            res[jobs[f]] = f.result()
+    lines = ["| voids | failure peak MPa, median (range) | D at peak | modes (band test) | one band | "
+             "dominant crack coincides with the intact prism's, same seed | per seed: coincides (peak MPa) |",
+             "|---|---|---|---|---|---|---|"]
+    for m in ["intact"] + modes:
+        rs = [res[(m, s)] for s in seeds]
+        co = [validate.coincide(res[(m, s)]["band"], res[("intact", s)]["band"]) for s in seeds]
+        names = [r["band"]["mode"] for r in rs]
+        lines.append("| %s | %s | %s | %s | %d of %d | %s | %s |" % (
+            m if m == "intact" else '`"%s"`' % m, validate.rng_of([r["peak"] for r in rs], "%.1f"),
+            validate.rng_of([r["D"] for r in rs]),
+            ", ".join("%s %d" % (k, names.count(k)) for k in sorted(set(names), key=lambda k: -names.count(k))),
+            sum(r["one_band"] for r in rs), len(rs), "-" if m == "intact" else "%d of %d" % (sum(co), len(co)),
+            "-" if m == "intact" else ", ".join("%d: %s (%.1f)" % (s, "yes" if c else "no", r["peak"])
+                                                 for s, c, r in zip(seeds, co, rs))))
+    text = "\n".join(lines)
+    print(text)
+    if a.doc:
+        open(a.doc, "w").write(text + "\n")
+
+
+def ladder(a):
+    """post-peak load against the loading velocity (two runs at a time)"""
+    vs = [float(v) for v in a.velocities.split(",")]
+    seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+    sets = ["output.snapshots=0", "loading.stop_load_fraction=0", "loading.max_displacement=%g" % a.max_displacement]
+    jobs = {}
+    with cf.ThreadPoolExecutor(max_workers=2) as pool:
+        for v in sorted(vs):    # the slow ones first: they take longest
+            for s in seeds:
+                out = os.path.join(a.out, "v%g" % v, "seed%d" % s)
+                jobs[pool.submit(lambda o, ss: (run(a.bp2d, a.case, o, ss), after_peak(o)), out,
+                                 sets + ["seed=%d" % s, "loading.velocity=%g" % v])] = (v, s)
+        res = {}
+        for f in cf.as_completed(jobs):
+            res[jobs[f]] = f.result()
+    name = os.path.splitext(os.path.basename(a.case))[0]
+    lines = ["| `%s`, loading.velocity [m/s] | failure peak MPa | at mm | load left at 2x its displacement, %% of the peak, per seed | median | wall s |" % name,
+             "|---|---|---|---|---|---|"]
+    table = []
+    for v in sorted(vs, reverse=True):
+        rs = [res[(v, s)] for s in seeds]
+        left = [r[1][0] for r in rs]
+        ok = [x for x in left if x is not None]
+        med = statistics.median(ok) if ok else None
+        table.append((v, left, med))
+        lines.append("| %g | %s | %s | %s | %s | %s |" % (
+            v, validate.rng_of([r[0]["peak"] for r in rs], "%.1f"), validate.rng_of([r[1][1] * 1e3 for r in rs], "%.3f"),
+            " / ".join("-" if x is None else "%.0f" % (100 * x) for x in left), "-" if med is None else "%.0f" % (100 * med),
+            validate.rng_of([r[0]["wall"] for r in rs], "%.0f")))
+    text = "\n".join(lines)
+    print(text)
+    if a.doc:
+        open(a.doc, "w").write(text + "\n")
+        json.dump([dict(velocity=v, left=l, median=m) for v, l, m in table],
+                  open(os.path.splitext(a.doc)[0] + ".json", "w"), indent=1)
+    if a.png:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        for v, left, med in table:
+            ys = [100 * x for x in left if x is not None]
+            ax.plot([v] * len(ys), ys, "o", color="tab:blue", ms=5, alpha=0.6)
+        ax.plot([t[0] for t in table if t[2] is not None], [100 * t[2] for t in table if t[2] is not None], "-",
+                color="tab:blue", label="%s, median of %d seeds" % (name, len(seeds)))
+        if a.reference:
+            ref = [tuple(map(float, p.split(":"))) for p in a.reference.split(",")]
+            ax.plot([r[0] for r in ref], [r[1] for r in ref], "s--", color="0.5", ms=4, label="cube (homogeneous), issue 9")
+        ax.set_xscale("log")
+        ax.set_xlabel("loading.velocity [m/s]")
+        ax.set_ylabel("load at 2x the peak displacement [% of peak]")
+        ax.set_ylim(-5, 105)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(a.png, dpi=100)
+        plt.close(fig)
+
+
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] in ("pairs", "ladder"):
+        cmd = sys.argv.pop(1)
+        ap = argparse.ArgumentParser(prog="meso_explore.py " + cmd)
+        if cmd == "pairs":
+            ap.add_argument("intact")
+            ap.add_argument("voided")
+            ap.add_argument("--modes", default="remove,break")
+        else:
+            ap.add_argument("case")
+            ap.add_argument("--velocities", default="0.1,0.05,0.01,0.005,0.0025")
+            ap.add_argument("--max-displacement", type=float, default=0.26e-3)
+            ap.add_argument("--png", default=None)
+            ap.add_argument("--reference", default=None, help="velocity:percent,... drawn for comparison")
+        ap.add_argument("--seeds", type=int, default=10 if cmd == "pairs" else 3)
+        ap.add_argument("--first-seed", type=int, default=1)
+        ap.add_argument("--bp2d", default=os.path.join(ROOT, "build", "bp2d"))
+        ap.add_argument("--out", default="/tmp/meso_explore_" + cmd)
+        ap.add_argument("--doc", default=None)
+        a = ap.parse_args()
+        (pairs if cmd == "pairs" else ladder)(a)
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("case")
     ap.add_argument("--seeds", type=int, default=10)

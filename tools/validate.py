@@ -26,6 +26,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
 SHIPPED = ["cube", "prism", "prism_voids", "prism_restrained"]
 MESO = ["cube_meso", "prism_meso", "prism_meso_voids", "concrete_meso", "sandstone"]
+# measured by other tools, written to docs/validation/ and included here when present: (title, files)
+INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
+            ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
+            ("Post-peak against loading rate", ["post_peak_notes.md", "post_peak.md"])]
 SNAPSHOTS = 120          # fractal stages 1/120 of the loading apart (0.01 mm for the cube)
 
 # what the paper says, per case (None: it says nothing about that case)
@@ -750,6 +754,13 @@ def main():
               "once they exist (or `--cases` names them).\n" % ", ".join("`%s`" % c for c in absent))
             continue
         claims_table(w, cs, M, partner, partner_half, ceiling, a.seeds)
+
+    for title, files in INCLUDED:
+        found = [f for f in files if os.path.exists(os.path.join(img, f))]
+        if found:
+            w("## %s\n" % title)
+            for f in found:
+                w(open(os.path.join(img, f)).read().rstrip() + "\n")
 
     w("## The band test\n")
     w("The failure mode is read from the crack midpoints of `cracks.csv` at the end of the run, one weight per "

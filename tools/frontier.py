@@ -208,22 +208,30 @@ def plot(rows, path):
     marks = {"homogeneous": "s", "meso": "o", "meso-weibull": "^"}
     ok = [r for r in rows if "D_peak" in r]
     sc = None
+    shift = {"homogeneous": 0.0, "meso": -0.02, "meso-weibull": 0.02}   # apart where they share a fraction
     for fam, mk in marks.items():
         rs = [r for r in ok if r["family"] == fam and r["stage"] == "screen"]
         if not rs:
             continue
-        x = [r["one_band_fraction"] for r in rs]
+        x = [r["one_band_fraction"] + shift[fam] for r in rs]
         y = [r["D_peak"] for r in rs]
         ax.errorbar(x, y, yerr=[[r["D_peak"] - r["D_min"] for r in rs], [r["D_max"] - r["D_peak"] for r in rs]],
                     fmt="none", ecolor="0.8", lw=0.8, zorder=1)
         sc = ax.scatter(x, y, c=[r["cube_peak_MPa"] for r in rs], cmap="coolwarm", vmin=25, vmax=35, marker=mk,
                         s=60, edgecolors="k", linewidths=0.5, label="%s (%d seeds)" % (fam, rs[0]["seeds"]), zorder=2)
+        if fam == "homogeneous":
+            for r, xx in zip(rs, x):
+                ax.annotate("%.2f" % r["ratio"], (xx, r["D_peak"]), fontsize=6, xytext=(5, 3), textcoords="offset points")
+    nf = 0
     for r in ok:
         if r["stage"] == "final":
-            ax.scatter([r["one_band_fraction"]], [r["D_peak"]], c=[r["cube_peak_MPa"]], cmap="coolwarm", vmin=25,
+            nf += 1
+            ax.scatter([r["one_band_fraction"] + shift[r["family"]]], [r["D_peak"]], c=[r["cube_peak_MPa"]], cmap="coolwarm", vmin=25,
                        vmax=35, marker=marks[r["family"]], s=160, edgecolors="k", linewidths=1.6, zorder=3)
-            ax.annotate("%s\n(10 seeds)" % r["point"], (r["one_band_fraction"], r["D_peak"]), fontsize=6,
-                        xytext=(6, -10), textcoords="offset points")
+            ax.annotate("F%d: %s, %.1f MPa" % (nf, r["point"], r["cube_peak_MPa"]), (0.55, 1.02 - 0.05 * nf),
+                        xycoords=("axes fraction", "data"), fontsize=6)
+            ax.annotate("F%d" % nf, (r["one_band_fraction"] + shift[r["family"]], r["D_peak"]), fontsize=7,
+                        xytext=(8, -4), textcoords="offset points", weight="bold")
     ax.axhline(D_TARGET, color="0.4", ls="--", lw=0.8)
     ax.axvline(BAND_TARGET, color="0.4", ls="--", lw=0.8)
     ax.text(BAND_TARGET + 0.01, ax.get_ylim()[0] + 0.02, "target: prism one band >= 7 of 10", fontsize=7, color="0.3")
@@ -235,7 +243,7 @@ def plot(rows, path):
         cb = fig.colorbar(sc, ax=ax)
         cb.set_label("cube failure peak [MPa], median (target 30 +- 1.5)")
     ax.legend(fontsize=7, loc="center right")
-    ax.set_title("issue 9's frontier; large markers: final candidates, 10 seeds", fontsize=9)
+    ax.set_title("issue 9's frontier; large markers F1..: final candidates, 10 seeds; squares' labels: xi/eta", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -268,7 +276,15 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "frontier"))
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "validation", "frontier.md"))
     ap.add_argument("--png", default=os.path.join(ROOT, "docs", "validation", "frontier.png"))
+    ap.add_argument("--replot", action="store_true", help="redraw the plot and table from OUT/frontier.json, no run")
     a = ap.parse_args()
+    if a.replot:
+        rows = json.load(open(os.path.join(a.out, "frontier.json")))
+        plot(rows, a.png)
+        md = open(a.doc).read().split("\n\n")
+        md[1] = table(rows)
+        open(a.doc, "w").write("\n\n".join(md))
+        return
     if a.quick:
         a.seeds, a.cal_seeds, a.finalists = 2, 1, 0
         a.doc, a.png = os.path.join(a.out, "frontier.md"), os.path.join(a.out, "frontier.png")

@@ -24,6 +24,7 @@ failure peak and whether the dominant crack coincides with the intact one's on t
 
 The load left at twice the failure peak's displacement, as a share of the peak, per loading
 velocity (loading.stop_load_fraction 0, output.snapshots 0, loading.max_displacement M).
+    tools/meso_explore.py ladder-plot PNG NAME=LADDER.json ...   several ladders in one plot
 Two bp2d processes at a time for pairs and ladder.
 """
 import concurrent.futures as cf
@@ -61,6 +62,10 @@ def run(bp2d, case, out, sets):
         args += ["--set", s]
     if subprocess.run(args, check=False).returncode == 2:
         return None  # refused (bad input): said on stderr
+    return measure(out)
+
+
+def measure(out):
     s = json.load(open(os.path.join(out, "summary.json")))
     seed = json.load(open(os.path.join(out, "case.json")))["seed"]
     b = band(out, seed)
@@ -129,8 +134,9 @@ def ladder(a):
         for v in sorted(vs):    # the slow ones first: they take longest
             for s in seeds:
                 out = os.path.join(a.out, "v%g" % v, "seed%d" % s)
-                jobs[pool.submit(lambda o, ss: (run(a.bp2d, a.case, o, ss), after_peak(o)), out,
-                                 sets + ["seed=%d" % s, "loading.velocity=%g" % v])] = (v, s)
+                done = a.reuse and os.path.exists(os.path.join(out, "summary.json"))
+                jobs[pool.submit(lambda o, ss, done: ((measure(o) if done else run(a.bp2d, a.case, o, ss)), after_peak(o)),
+                                 out, sets + ["seed=%d" % s, "loading.velocity=%g" % v], done)] = (v, s)
         res = {}
         for f in cf.as_completed(jobs):
             res[jobs[f]] = f.result()
@@ -145,9 +151,11 @@ def ladder(a):
         med = statistics.median(ok) if ok else None
         table.append((v, left, med))
         lines.append("| %g | %s | %s | %s | %s | %s |" % (
-            v, validate.rng_of([r[0]["peak"] for r in rs], "%.1f"), validate.rng_of([r[1][1] * 1e3 for r in rs], "%.3f"),
+            v, validate.rng_of([r[0]["peak"] for r in rs], "%.1f"), validate.rng_of([r[1][1] * 1e3 if r[1][1] else None for r in rs], "%.3f"),
             " / ".join("-" if x is None else "%.0f" % (100 * x) for x in left), "-" if med is None else "%.0f" % (100 * med),
             validate.rng_of([r[0]["wall"] for r in rs], "%.0f")))
+    lines.append("\nA `-`: no failure peak (the load never fell 10 %% below its running maximum) within "
+                 "loading.max_displacement = %g mm; that seed's peak is then the largest load." % (a.max_displacement * 1e3))
     text = "\n".join(lines)
     print(text)
     if a.doc:
@@ -155,29 +163,37 @@ def ladder(a):
         json.dump([dict(velocity=v, left=l, median=m) for v, l, m in table],
                   open(os.path.splitext(a.doc)[0] + ".json", "w"), indent=1)
     if a.png:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(5.5, 3.6))
-        for v, left, med in table:
-            ys = [100 * x for x in left if x is not None]
-            ax.plot([v] * len(ys), ys, "o", color="tab:blue", ms=5, alpha=0.6)
-        ax.plot([t[0] for t in table if t[2] is not None], [100 * t[2] for t in table if t[2] is not None], "-",
-                color="tab:blue", label="%s, median of %d seeds" % (name, len(seeds)))
-        if a.reference:
-            ref = [tuple(map(float, p.split(":"))) for p in a.reference.split(",")]
-            ax.plot([r[0] for r in ref], [r[1] for r in ref], "s--", color="0.5", ms=4, label="cube (homogeneous), issue 9")
-        ax.set_xscale("log")
-        ax.set_xlabel("loading.velocity [m/s]")
-        ax.set_ylabel("load at 2x the peak displacement [% of peak]")
-        ax.set_ylim(-5, 105)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(a.png, dpi=100)
-        plt.close(fig)
+        ladder_plot([os.path.splitext(a.doc)[0] + ".json"] if a.doc else [], a.png, [name])
+
+
+def ladder_plot(jsons, png, names):
+    """the ladders' medians (lines) and seeds (dots) against the velocity, one colour per case"""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for path, name, colour in zip(jsons, names, ("tab:blue", "tab:orange", "tab:green")):
+        table = json.load(open(path))
+        for t in table:
+            ys = [100 * x for x in t["left"] if x is not None]
+            ax.plot([t["velocity"]] * len(ys), ys, "o", color=colour, ms=5, alpha=0.5)
+        ok = [t for t in table if t["median"] is not None]
+        ax.plot([t["velocity"] for t in ok], [100 * t["median"] for t in ok], "-", color=colour,
+                label="%s, median of %d seeds" % (name, len(table[0]["left"])))
+    ax.set_xscale("log")
+    ax.set_xlabel("loading.velocity [m/s]")
+    ax.set_ylabel("load at 2x the peak displacement [% of peak]")
+    ax.set_ylim(-5, 105)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
 
 
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "ladder-plot":   # ladder-plot PNG NAME=LADDER.json ...
+        ladder_plot([v.split("=", 1)[1] for v in sys.argv[3:]], sys.argv[2], [v.split("=", 1)[0] for v in sys.argv[3:]])
+        return
     if len(sys.argv) > 1 and sys.argv[1] in ("pairs", "ladder"):
         cmd = sys.argv.pop(1)
         ap = argparse.ArgumentParser(prog="meso_explore.py " + cmd)
@@ -190,7 +206,7 @@ def main():
             ap.add_argument("--velocities", default="0.1,0.05,0.01,0.005,0.0025")
             ap.add_argument("--max-displacement", type=float, default=0.26e-3)
             ap.add_argument("--png", default=None)
-            ap.add_argument("--reference", default=None, help="velocity:percent,... drawn for comparison")
+            ap.add_argument("--reuse", action="store_true", help="measure the runs already in --out instead of rerunning them")
         ap.add_argument("--seeds", type=int, default=10 if cmd == "pairs" else 3)
         ap.add_argument("--first-seed", type=int, default=1)
         ap.add_argument("--bp2d", default=os.path.join(ROOT, "build", "bp2d"))

@@ -735,8 +735,10 @@ def main():
     w = lines.append
     w("# Validation against the paper\n")
     w("Produced by `tools/validate --seeds %d` from a clean build (%s, %d runs%s, %.0f s on this machine). "
-      "Every case ran once per seed 1–%d (`--set seed=S`: the seed draws the 5 %% strength scatter and places "
-      "the voids, so `prism_voids` and `prism_restrained` get a different void layout per seed); every number "
+      "Every case ran once per seed 1–%d (`--set seed=S`: the seed draws the strength scatter and places "
+      "the voids and the aggregates, so `prism_voids` and `prism_restrained` get a different void layout and "
+      "the meso cases a different meso-structure per seed; a voided case and its intact partner share the seed's "
+      "aggregates); every number "
       "below comes from these runs, as the median (min–max) over the seeds or a count. The figures are "
       "seed 1. Paper: `../shared/paper/beam-particle-model.txt`.\n" %
       (a.seeds, time.strftime("%Y-%m-%d"), sum(len(v) for v in M.values()),

@@ -285,8 +285,9 @@ def main():
         md[1] = table(rows)
         open(a.doc, "w").write("\n\n".join(md))
         return
-    if a.quick:
+    if a.quick:   # into OUT/quick: the full run's frontier.csv/json and docs stay as they are
         a.seeds, a.cal_seeds, a.finalists = 2, 1, 0
+        a.out = os.path.join(a.out, "quick")
         a.doc, a.png = os.path.join(a.out, "frontier.md"), os.path.join(a.out, "frontier.png")
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()

@@ -26,6 +26,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
 SHIPPED = ["cube", "prism", "prism_voids", "prism_restrained"]
 MESO = ["cube_meso", "prism_meso", "prism_meso_voids", "concrete_meso", "sandstone"]
+# measured by other tools, written to docs/validation/ and included here when present: (title, files)
+INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
+            ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
+            ("Post-peak against loading rate", ["post_peak_notes.md", "post_peak.md", "post_peak_cube.md"])]
 SNAPSHOTS = 120          # fractal stages 1/120 of the loading apart (0.01 mm for the cube)
 
 # what the paper says, per case (None: it says nothing about that case)
@@ -731,8 +735,10 @@ def main():
     w = lines.append
     w("# Validation against the paper\n")
     w("Produced by `tools/validate --seeds %d` from a clean build (%s, %d runs%s, %.0f s on this machine). "
-      "Every case ran once per seed 1–%d (`--set seed=S`: the seed draws the 5 %% strength scatter and places "
-      "the voids, so `prism_voids` and `prism_restrained` get a different void layout per seed); every number "
+      "Every case ran once per seed 1–%d (`--set seed=S`: the seed draws the strength scatter and places "
+      "the voids and the aggregates, so `prism_voids` and `prism_restrained` get a different void layout and "
+      "the meso cases a different meso-structure per seed; a voided case and its intact partner share the seed's "
+      "aggregates); every number "
       "below comes from these runs, as the median (min–max) over the seeds or a count. The figures are "
       "seed 1. Paper: `../shared/paper/beam-particle-model.txt`.\n" %
       (a.seeds, time.strftime("%Y-%m-%d"), sum(len(v) for v in M.values()),
@@ -750,6 +756,13 @@ def main():
               "once they exist (or `--cases` names them).\n" % ", ".join("`%s`" % c for c in absent))
             continue
         claims_table(w, cs, M, partner, partner_half, ceiling, a.seeds)
+
+    for title, files in INCLUDED:
+        found = [f for f in files if os.path.exists(os.path.join(img, f))]
+        if found:
+            w("## %s\n" % title)
+            for f in found:
+                w(open(os.path.join(img, f)).read().rstrip() + "\n")
 
     w("## The band test\n")
     w("The failure mode is read from the crack midpoints of `cracks.csv` at the end of the run, one weight per "

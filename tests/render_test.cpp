@@ -22,6 +22,7 @@
 #include "render/render_cli.h"
 #include "render/run_files.h"
 #include "render/video.h"
+#include "tests/test_dir.h"
 
 namespace fs = std::filesystem;
 using namespace bp2d::render;
@@ -128,25 +129,9 @@ void write_run(const fs::path& dir, const TinyRun& t, const std::vector<TinySnap
   std::ofstream(dir / "summary.json") << "{\n  \"case\": \"tiny\",\n  \"status\": \"completed\"\n}\n";
 }
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("bp2d_render_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    if (std::getenv("BP2D_KEEP_TEST_DIRS")) return;
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::string str() const { return path_.string(); }
-
- private:
-  fs::path path_;
+// a fresh folder for each test
+struct TempDir : bp2d::test::TestDir {
+  TempDir() : TestDir("bp2d_render") {}
 };
 
 // three snapshots: at rest; one beam (3-4, middle row, left) broken in tension; and

@@ -121,6 +121,17 @@ struct TempDir : bp2d::test::TestDir {
   TempDir() : TestDir("bp2d_hostile") {}
 };
 
+// a new valid run folder in `tmp` at each call, to damage one way
+struct FreshRuns {
+  const TempDir& tmp;
+  int n = 0;
+  fs::path operator()() {
+    const fs::path r = tmp.path() / ("r" + std::to_string(n++));
+    write_run(r);
+    return r;
+  }
+};
+
 // ---- running a render in a child that cannot hang the test -----------------------------------
 
 struct Outcome {
@@ -414,13 +425,7 @@ TEST(Hostile, FifosAndDevicesNeverBlock) {
 
 TEST(Hostile, ModelEnumsAndIndicesOutOfRange) {
   TempDir tmp;
-  int n = 0;
-  auto fresh = [&] {
-    fs::path r = tmp.path() / "r";
-    r += std::to_string(n++);
-    write_run(r);
-    return r;
-  };
+  FreshRuns fresh{tmp};
   fs::path r = fresh();
   patch<uint8_t>(r / "model.bin", kModelPtype + 4, 2);
   expect_refused(render(r), "model.bin", "particle 4 has type 2");
@@ -458,13 +463,7 @@ TEST(Hostile, ModelEnumsAndIndicesOutOfRange) {
 
 TEST(Hostile, ModelCountsThatOverflowOrDisagreeWithTheSize) {
   TempDir tmp;
-  int n = 0;
-  auto fresh = [&] {
-    fs::path r = tmp.path() / "r";
-    r += std::to_string(n++);
-    write_run(r);
-    return r;
-  };
+  FreshRuns fresh{tmp};
   for (uint32_t np : {0xFFFFFFFFu, 0x80000000u, 50'000'001u, 10u, 8u}) {
     const fs::path r = fresh();
     patch<uint32_t>(r / "model.bin", kModelNp, np);
@@ -501,13 +500,7 @@ TEST(Hostile, ModelCountsThatOverflowOrDisagreeWithTheSize) {
 
 TEST(Hostile, ModelGeometryOutOfRange) {
   TempDir tmp;
-  int n = 0;
-  auto fresh = [&] {
-    fs::path r = tmp.path() / "r";
-    r += std::to_string(n++);
-    write_run(r);
-    return r;
-  };
+  FreshRuns fresh{tmp};
   const double inf = INFINITY;
   for (auto [off, v] : std::vector<std::pair<long, double>>{{kModelLeft, -inf}, {kModelRight, inf}, {kModelRight, NAN},
                                                           {kModelRight, 0.0}, {kModelRight, 1e300}, {kModelLeft, -1e7},
@@ -565,13 +558,7 @@ TEST(Hostile, SliverSpecimenVelocityGridStaysSmall) {
 
 TEST(Hostile, SnapshotEnumsCountsAndHeader) {
   TempDir tmp;
-  int n = 0;
-  auto fresh = [&] {
-    fs::path r = tmp.path() / "r";
-    r += std::to_string(n++);
-    write_run(r);
-    return r;
-  };
+  FreshRuns fresh{tmp};
   const fs::path snap = "snapshots/snap_0001.bin";
   fs::path r = fresh();
   // 3 is a pre-broken beam (a defect): read and drawn; 4 and up are no status

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -39,6 +40,19 @@ inline void check_parsed_case(const CaseSpec& c) {
 inline void check_refusal(const CaseError& e) {
   const std::string m = e.what();
   if (m.empty() || m.find('\n') != std::string::npos || m.size() > kMaxMessageChars) bug("CaseError not one short line", m);
+}
+
+// The one contract of both targets: make_case() either gives a case that passes
+// check_parsed_case or refuses it with a short CaseError; anything else is a bug.
+template <class MakeCase>
+void check_case_input(MakeCase make_case) {
+  try {
+    check_parsed_case(make_case());
+  } catch (const CaseError& e) {
+    check_refusal(e);
+  } catch (const std::exception& e) {
+    bug("exception other than CaseError", e.what());
+  }
 }
 
 }  // namespace bp2d::fuzz

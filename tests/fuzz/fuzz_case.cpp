@@ -15,16 +15,8 @@
 #include "engine/case.h"
 #include "tests/fuzz/case_checks.h"
 
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  try {
-    const nlohmann::json j = bp2d::parse_json_text(text, "fuzz.json");
-    bp2d::fuzz::check_parsed_case(bp2d::parse_case(j));
-  } catch (const bp2d::CaseError& e) {
-    bp2d::fuzz::check_refusal(e);
-  } catch (const std::exception& e) {
-    bp2d::fuzz::bug("exception other than CaseError", e.what());
-  }
+  bp2d::fuzz::check_case_input([&] { return bp2d::parse_case(bp2d::parse_json_text(text, "fuzz.json")); });
   return 0;
 }

@@ -34,7 +34,7 @@ const char* kCube = R"({
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const nlohmann::json cube = bp2d::parse_json_text(kCube, "cube.json");
   const std::string text(reinterpret_cast<const char*>(data), size);
-  try {
+  bp2d::fuzz::check_case_input([&] {
     nlohmann::json j = cube;
     for (size_t start = 0; start <= text.size();) {
       size_t end = text.find('\n', start);
@@ -43,11 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!line.empty()) bp2d::apply_override(j, line);
       start = end + 1;
     }
-    bp2d::fuzz::check_parsed_case(bp2d::parse_case(j));
-  } catch (const bp2d::CaseError& e) {
-    bp2d::fuzz::check_refusal(e);
-  } catch (const std::exception& e) {
-    bp2d::fuzz::bug("exception other than CaseError", e.what());
-  }
+    return bp2d::parse_case(j);
+  });
   return 0;
 }

@@ -342,7 +342,8 @@ Model build_specimen(const CaseSpec& c) {
   const AggregateLookup in_aggregate(aggregates.list);
   const bool carve = c.voids.mode == VoidMode::remove;
   std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
-  for (auto [x, y] : sites) {
+  for (const auto& site : sites) {
+    const double x = site.first, y = site.second;  // named copies: a lambda may not capture a binding (clang 14)
     const bool inside = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
     if (inside && carve) continue;
     m.add_particle(x, y, r, s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);

@@ -103,9 +103,9 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
     return;
   }
   // a new folder: its nearest existing ancestor must be a folder we can write into
-  fs::path up = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  while (!fs::exists(fs::symlink_status(up, ec)) && up.has_parent_path() && up != up.parent_path()) up = up.parent_path();
-  if (up.empty()) up = ".";
+  fs::path up = p.parent_path();
+  while (!up.empty() && !fs::exists(fs::symlink_status(up, ec)) && up != up.parent_path()) up = up.parent_path();
+  if (up.empty()) up = ".";  // a relative path none of whose folders exist yet: made in the current one
   if (!fs::is_directory(up, ec)) refuse(flag, dir, up.string() + " is not a folder; choose another path");
   if (::access(up.c_str(), W_OK | X_OK) != 0)
     refuse(flag, dir, "cannot be created in " + up.string() + " (" + std::strerror(errno) + "); choose another folder");
@@ -114,8 +114,8 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
 void check_free_space(const std::string& dir, double bytes_needed, const std::string& key) {
   std::error_code ec;
   fs::path up(dir);
-  while (!fs::exists(up, ec) && up.has_parent_path() && up != up.parent_path()) up = up.parent_path();
-  if (up.empty() || !fs::exists(up, ec)) up = ".";
+  while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+  if (up.empty()) up = ".";
   struct statvfs v {};
   if (::statvfs(up.c_str(), &v) != 0) return;  // cannot tell: the checked writes still catch it
   const double free_bytes = static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize);

@@ -96,6 +96,11 @@ TEST(OutputFolder, ANameIsAPlainFileName) {
   }
   EXPECT_EQ(test::read_file("curve.csv"), "mine\n");
   EXPECT_TRUE(fs::exists("snapshots/keep.bin"));
+  // the default folder out/<name>, relative, when neither out/ nor it exists yet
+  const CliRun r = cli({"c.json", "--quiet"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists("out/small/summary.json"));
+  EXPECT_EQ(cli({"c.json", "--quiet", "--out", "a/b/c"}).code, 0);
   fs::current_path(cwd);
 }
 

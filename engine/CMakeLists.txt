@@ -2,6 +2,7 @@
 add_library(bp2d_engine STATIC
   case.cpp
   mesostructure.cpp
+  packing.cpp
   strength_law.cpp
   specimen.cpp
   failure.cpp
@@ -25,7 +26,7 @@ target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE box2d::box2d)
+  PRIVATE box2d::box2d CGAL::CGAL)
 
 # the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
 find_package(Git QUIET)

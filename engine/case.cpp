@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/packing.h"
 #include "engine/specimen.h"
 
 namespace bp2d {
@@ -343,6 +344,14 @@ CaseSpec parse_case(const json& j) {
     r.number("thickness", s.thickness, 0, kInf, true, "m");
     r.number("particle_diameter", s.particle_diameter, 0, kInf, true, "m");
     r.number("density", s.density, 0, kInf, true, "kg/m^3");
+    r.choice("packing", s.packing, {{"hexagonal", PackingType::hexagonal}, {"random", PackingType::random}});
+    // the random packing's own keys mean nothing to the hexagonal one: refused there, not ignored
+    for (const char* k : {"diameter_spread", "packing_fraction", "bond_gap"})
+      if (s.packing == PackingType::hexagonal && r.has(k))
+        fail(std::string("specimen.") + k, "applies to a random packing only; set specimen.packing to \"random\" or drop it");
+    r.number("diameter_spread", s.diameter_spread, 0, 0.9, false, "");
+    r.number("packing_fraction", s.packing_fraction, 0.3, kMaxPackingFraction, false, "");
+    r.number("bond_gap", s.bond_gap, 0, 2, false, "");
     r.number("origin_x", s.origin_x, -kInf, kInf, false, "m");
     r.number("origin_y", s.origin_y, -kInf, kInf, false, "m");
     for (auto [k, x] : {std::pair{"origin_x", s.origin_x}, std::pair{"origin_y", s.origin_y}})
@@ -619,13 +628,20 @@ json to_json(const CaseSpec& c) {
     grading = {{"type", "sieve"}, {"fractions", fr}};
   }
   const char* kinds[] = {"local", "viscous", "none"};
+  json specimen = {{"width", c.specimen.width}, {"height", c.specimen.height},
+                   {"thickness", c.specimen.thickness}, {"particle_diameter", c.specimen.particle_diameter},
+                   {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
+                   {"origin_y", c.specimen.origin_y}};
+  if (c.specimen.packing == PackingType::random) {  // a hexagonal case echoes as it always has
+    specimen["packing"] = "random";
+    specimen["diameter_spread"] = c.specimen.diameter_spread;
+    specimen["packing_fraction"] = c.specimen.packing_fraction;
+    specimen["bond_gap"] = c.specimen.bond_gap;
+  }
   return json{
       {"name", c.name},
       {"seed", c.seed},
-      {"specimen", {{"width", c.specimen.width}, {"height", c.specimen.height},
-                    {"thickness", c.specimen.thickness}, {"particle_diameter", c.specimen.particle_diameter},
-                    {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
-                    {"origin_y", c.specimen.origin_y}}},
+      {"specimen", specimen},
       {"materials", {{"matrix", material(c.materials[0])}, {"reinforcing", material(c.materials[1])},
                      {"bond", material(c.materials[2])}}},
       {"contact", {{"friction_angle_deg", c.contact.friction_angle_deg},

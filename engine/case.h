@@ -37,11 +37,19 @@ enum class DampingKind { local, viscous, none };
 enum class FailureCriterion { fibre, axial_sign };
 enum class SolverType { dynamic, static_lattice };
 
+// hexagonal: the paper's close packing of equal discs; random: a seeded random packing of
+// polydisperse discs, neighbours by the regular triangulation (engine/packing.h)
+enum class PackingType { hexagonal, random };
+
 struct SpecimenSpec {
   double width = 0.06;               // [m]
   double height = 0.06;              // [m]
   double thickness = 0.05;           // plane thickness d [m]
-  double particle_diameter = 0.005;  // [m]
+  double particle_diameter = 0.005;  // [m]; random packing: the mean diameter
+  PackingType packing = PackingType::hexagonal;
+  double diameter_spread = 0;        // random: diameters uniform in particle_diameter x (1 -+ spread) [-]
+  double packing_fraction = 0.80;    // random: area fraction of the discs aimed at [-]
+  double bond_gap = 0.5;             // random: a triangulation edge is a beam if its gap <= bond_gap (r_i + r_j) [-]
   double density = 7845;             // [kg/m^3]
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
 };

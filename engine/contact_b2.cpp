@@ -181,7 +181,7 @@ struct ContactWorld::Impl : public b2ContactFilter {
   }
 
   bool exposed(int p, const State& s) const {
-    return s.intact_beams[p] < m.lattice_neighbours;
+    return s.intact_beams[p] < m.enclosing_beams(p);
   }
   void activate_with_neighbours(int p, const State& s) {
     make_body(p, s);

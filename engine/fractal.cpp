@@ -80,7 +80,7 @@ Segment crack_segment(const Model& m, const State& s, int b) {
 }
 
 std::vector<double> crack_ladder(const Model& m) {
-  return geometric_ladder(2 * m.p_radius[0], 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
+  return geometric_ladder(m.diameter(), 0.5 * std::min(m.right - m.left, m.top - m.bottom), std::sqrt(2.0));
 }
 
 FractalDimension crack_dimension(const Model& m, const std::vector<Segment>& cracks) {

@@ -207,7 +207,21 @@ nlohmann::json mesostructure_summary(const Model& m, const State& s) {
       {"aggregates", static_cast<int>(m.agg_r.size())},
       {"aggregate_area_fraction", m.aggregate_area_fraction},
       {"reinforcing_particle_fraction", m.np() > 0 ? double(particles[1]) / m.np() : 0.0},
+      {"lattice", lattice_summary(m)},
   };
+}
+
+nlohmann::json lattice_summary(const Model& m) {
+  double d_min = INFINITY, d_max = 0, area = 0;
+  for (double r : m.p_radius) d_min = std::min(d_min, 2 * r), d_max = std::max(d_max, 2 * r), area += std::numbers::pi * r * r;
+  const double span = (m.right - m.left) * (m.top - m.bottom);
+  return {{"packing", m.random_packing ? "random" : "hexagonal"},
+          {"mean_coordination", m.np() > 0 ? 2.0 * m.nb() / m.np() : 0.0},
+          {"diameter_min", m.np() > 0 ? d_min : 0.0},
+          {"diameter_max", d_max},
+          {"diameter_mean", m.diameter()},
+          {"packing_fraction", span > 0 ? area / span : 0.0},
+          {"rattlers_removed", m.rattlers_removed}};
 }
 
 }  // namespace bp2d

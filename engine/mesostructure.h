@@ -65,5 +65,7 @@ class AggregateLookup {
 // The meso-structure part of summary.json: counts per particle type, per beam type, broken per
 // beam type (by the loading), pre-broken per source, aggregates and the area they cover.
 nlohmann::json mesostructure_summary(const Model& m, const State& s);
+// The lattice: packing, mean coordination (2 beams / particles), diameters, area fraction.
+nlohmann::json lattice_summary(const Model& m);
 
 }  // namespace bp2d

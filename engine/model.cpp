@@ -41,12 +41,12 @@ void Model::add_particle(double x, double y, double radius, double density, Part
   p_fixed.push_back(0);
 }
 
-int Model::add_beam(int i, int j, BeamType type, const Material& m) {
+int Model::add_beam(int i, int j, BeamType type, const Material& m, double depth) {
   if (i > j) std::swap(i, j);
   const double dx = p_x0[j] - p_x0[i], dy = p_y0[j] - p_y0[i];
   const double l = std::hypot(dx, dy);
   // section of the paper: h = 0.618 l, A = d h, I = d h^3 / 12, W = d h^2 / 6
-  const double h = 0.618 * l;
+  const double h = depth > 0 ? depth : 0.618 * l;
   const double A = thickness * h;
   const double I = thickness * h * h * h / 12.0;
   b_i.push_back(i);

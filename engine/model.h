@@ -86,7 +86,15 @@ struct Model {
   double left = 0, right = 0, bottom = 0, top = 0;
   double nominal_width = 0;    // width used for stress (specimen.width) [m]
   double nominal_height = 0;   // platen gap at rest, used for strain [m]
-  int lattice_neighbours = 6;  // coordination of an interior particle
+  int lattice_neighbours = 6;  // coordination of an interior particle (hexagonal packing)
+  // irregular lattices: per particle, the intact beams with which it can touch no particle it
+  // is not bonded to (its rest beams when its ring of triangles is closed, else never: INT32_MAX);
+  // empty: lattice_neighbours for every particle
+  std::vector<int32_t> p_enclosing_beams;
+  double nominal_diameter = 0;  // the packing's (mean) particle diameter; 0: 2 p_radius[0] [m]
+  bool random_packing = false;  // built by engine/packing.h (polydisperse, triangulated)
+  double packing_fraction = 0;  // area of the discs over the specimen's [-]
+  int rattlers_removed = 0;     // random packing: discs no beam reached, left out
   int voids_placed = 0;
   std::vector<double> void_x, void_y, void_r;  // carved voids [m]
   // aggregates (engine/mesostructure.h): circles whose particles are reinforcing [m]; the grading
@@ -101,7 +109,11 @@ struct Model {
 
   void add_particle(double x, double y, double radius, double density, ParticleType type);
   // Adds the beam i-j (either order), section from the plane thickness, Eq. 2 constants from m.
-  int add_beam(int i, int j, BeamType type, const Material& m);
+  // Section depth h: the paper's 0.618 l unless given.
+  int add_beam(int i, int j, BeamType type, const Material& m, double h = 0);
+  // Fewer intact beams than this and particle p may touch a particle it is not bonded to.
+  int enclosing_beams(int p) const { return p_enclosing_beams.empty() ? lattice_neighbours : p_enclosing_beams[p]; }
+  double diameter() const { return nominal_diameter > 0 ? nominal_diameter : p_radius.empty() ? 0 : 2 * p_radius[0]; }
   // Rebuilds the adjacency lists; call after the last add_beam.
   void finish();
 };

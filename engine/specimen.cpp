@@ -12,6 +12,7 @@
 
 #include "engine/cell_grid.h"
 #include "engine/mesostructure.h"
+#include "engine/packing.h"
 #include "engine/rng.h"
 #include "engine/strength_law.h"
 
@@ -55,20 +56,36 @@ Packing packing(const SpecimenSpec& s) {
 
 }  // namespace
 
+RandomPackingSpec random_packing_spec(const CaseSpec& c) {
+  RandomPackingSpec r;
+  r.width = c.specimen.width;
+  r.height = c.specimen.height;
+  r.mean_diameter = c.specimen.particle_diameter;
+  r.spread = c.specimen.diameter_spread;
+  r.fraction = c.specimen.packing_fraction;
+  r.seed = c.seed;
+  return r;
+}
+
 double physical_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
 SpecimenEstimate estimate_specimen(const CaseSpec& c) {
-  const Packing p = packing(c.specimen);
-  const double even_rows = std::ceil(p.rows / 2), odd_rows = std::floor(p.rows / 2);
   SpecimenEstimate e;
-  e.particles = even_rows * p.even + odd_rows * p.odd;
-  // horizontal neighbours in each row; between two rows the shifted disc i links to discs i and
-  // i + 1 of the other row, the second where it exists
-  e.beams = even_rows * std::max(0.0, p.even - 1) + odd_rows * std::max(0.0, p.odd - 1) +
-            std::max(0.0, p.rows - 1) * (p.odd + std::min(p.odd, p.even - 1));
+  if (c.specimen.packing == PackingType::random) {
+    e.particles = estimate_packing_count(random_packing_spec(c));
+    e.beams = 3 * e.particles;  // a triangulation: three edges per vertex, fewer on the hull
+  } else {
+    const Packing p = packing(c.specimen);
+    const double even_rows = std::ceil(p.rows / 2), odd_rows = std::floor(p.rows / 2);
+    e.particles = even_rows * p.even + odd_rows * p.odd;
+    // horizontal neighbours in each row; between two rows the shifted disc i links to discs i and
+    // i + 1 of the other row, the second where it exists
+    e.beams = even_rows * std::max(0.0, p.even - 1) + odd_rows * std::max(0.0, p.odd - 1) +
+              std::max(0.0, p.rows - 1) * (p.odd + std::min(p.odd, p.even - 1));
+  }
   e.bytes_per_particle =
       c.solver.type == SolverType::static_lattice ? kStaticBytesPerParticle : kDynamicBytesPerParticle;
   e.bytes = e.particles * e.bytes_per_particle;
@@ -77,7 +94,7 @@ SpecimenEstimate estimate_specimen(const CaseSpec& c) {
 
 void check_specimen(const CaseSpec& c) {
   const SpecimenSpec& s = c.specimen;
-  const double d = s.particle_diameter, r = 0.5 * d;
+  const double d = s.particle_diameter;
   const double row_pitch = 0.5 * std::sqrt(3.0) * d;
   const double eps = 1e-9 * d;
   // parse_case has checked these; a CaseSpec made in code has not
@@ -85,13 +102,25 @@ void check_specimen(const CaseSpec& c) {
                         std::pair{"specimen.particle_diameter", d}, std::pair{"specimen.thickness", s.thickness},
                         std::pair{"specimen.density", s.density}})
     if (!(std::isfinite(x) && x > 0)) throw CaseError(std::string(key) + ": must be > 0 and finite, got " + fmt(x));
-  if (!(s.width >= 1.5 * d - eps))
-    throw CaseError("specimen.width: " + fmt(s.width) + " m holds no second row of a hexagonal packing of " +
-                    fmt(d) + " m discs; make it at least 1.5 x specimen.particle_diameter");
-  const Packing p = packing(s);
-  if (!(p.rows >= 2))
-    throw CaseError("specimen.height: " + fmt(s.height) + " m holds only one row of " + fmt(d) +
-                    " m discs; make it at least " + fmt(d + row_pitch) + " m");
+  const bool random = s.packing == PackingType::random;
+  // the smallest disc: the lightest mass and the slenderest beams the checks below must pass
+  const double d_small = random ? d * (1 - s.diameter_spread) : d, r_small = 0.5 * d_small;
+  if (random) {
+    // a random packing needs room for a few discs across: less and it is a chain, not a lattice
+    const double d_large = d * (1 + s.diameter_spread);
+    for (auto [key, x] : {std::pair{"specimen.width", s.width}, std::pair{"specimen.height", s.height}})
+      if (!(x >= 3 * d_large))
+        throw CaseError(std::string(key) + ": " + fmt(x) + " m holds fewer than three of the largest discs (" +
+                        fmt(d_large) + " m) of a random packing; make it at least " + fmt(3 * d_large) + " m");
+  } else {
+    if (!(s.width >= 1.5 * d - eps))
+      throw CaseError("specimen.width: " + fmt(s.width) + " m holds no second row of a hexagonal packing of " +
+                      fmt(d) + " m discs; make it at least 1.5 x specimen.particle_diameter");
+    const Packing p = packing(s);
+    if (!(p.rows >= 2))
+      throw CaseError("specimen.height: " + fmt(s.height) + " m holds only one row of " + fmt(d) +
+                      " m discs; make it at least " + fmt(d + row_pitch) + " m");
+  }
 
   const SpecimenEstimate e = estimate_specimen(c);
   const double memory = physical_memory_bytes();
@@ -105,15 +134,17 @@ void check_specimen(const CaseSpec& c) {
                     "; use larger particles or a smaller specimen");
 
   // a mass or beam stiffness that over- or underflows would only show up as NaN mid-run
-  const double mass = s.density * std::numbers::pi * r * r * s.thickness, inertia = 0.5 * mass * r * r;
+  const double mass = s.density * std::numbers::pi * r_small * r_small * s.thickness,
+               inertia = 0.5 * mass * r_small * r_small;
   if (!std::isnormal(mass) || !std::isnormal(inertia))
     throw CaseError("specimen.density: with specimen.thickness and particle_diameter it gives a particle mass of " +
                     fmt(mass) + " kg and inertia " + fmt(inertia) + " kg m^2, out of the range of a double; use SI units");
   // the matrix always; the others only where aggregates make reinforcing particles
   for (int t = 0; t < (c.mesostructure.aggregates.area_fraction > 0 ? kBeamTypes : 1); ++t) {
     const Material& mat = c.materials[t];
-    const double h = 0.618 * d, A = s.thickness * h, I = s.thickness * h * h * h / 12.0, W = s.thickness * h * h / 6.0;
-    const double alpha = mat.E * A / d, bend = mat.E * I / d, beta = 14.4 * mat.E * I / (mat.G * A * d * d);
+    const double l = d_small, h = 0.618 * l, A = s.thickness * h, I = s.thickness * h * h * h / 12.0,
+                 W = s.thickness * h * h / 6.0;
+    const double alpha = mat.E * A / l, bend = mat.E * I / l, beta = 14.4 * mat.E * I / (mat.G * A * l * l);
     if (!std::isnormal(A) || !std::isnormal(W) || !std::isnormal(alpha) || !std::isnormal(bend) || !std::isnormal(beta))
       throw CaseError(std::string("materials.") + to_string(static_cast<BeamType>(t)) +
                       ".E: with G, specimen.thickness and particle_diameter it gives beam stiffnesses "
@@ -140,6 +171,40 @@ void check_specimen(const CaseSpec& c) {
   }
 }
 
+namespace {
+
+// Adds a beam for every pair (i < j), in the order given: the strength (and stiffness) draws
+// follow it, so the same pairs give the same lattice byte for byte. depth(i, j) is the beam's
+// section depth h (0: the paper's 0.618 l).
+template <class Depth>
+void add_beams(Model& m, const CaseSpec& c, const std::vector<std::pair<int, int>>& pairs, Depth depth) {
+  Rng rng(c.seed ^ 0x5eedbea3ull);  // strength (and stiffness) draws, beam by beam in build order
+  for (auto [i, j] : pairs) {
+    const BeamType t = beam_type(m.p_type[i], m.p_type[j]);
+    const Material& mat = c.materials[static_cast<int>(t)];
+    // one factor per beam scales both strengths: weak beams are weak in both modes
+    // (engine/strength_law.h; uniform without scatter draws nothing)
+    const double f = strength_factor(mat, rng);
+    int b;
+    if (mat.stiffness_cv > 0) {
+      Material scaled = mat;
+      const double k = stiffness_factor(mat, rng);
+      scaled.E *= k;
+      scaled.G *= k;
+      b = m.add_beam(i, j, t, scaled, depth(i, j));
+    } else {
+      b = m.add_beam(i, j, t, mat, depth(i, j));
+    }
+    if (f != 1.0) {
+      m.b_tensile[b] *= f;
+      m.b_compressive[b] *= f;
+    }
+  }
+  m.finish();
+}
+
+}  // namespace
+
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
   // uniform grid of cells a little larger than the spacing, so that neighbours always lie in
   // the 3x3 block of cells however the coordinates round
@@ -155,7 +220,7 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
     auto [cx, cy] = cell_of(p);
     cells[key(cx, cy)].push_back(p);
   }
-  Rng rng(c.seed ^ 0x5eedbea3ull);  // strength (and stiffness) draws, beam by beam in build order
+  std::vector<std::pair<int, int>> pairs;
   for (int i = 0; i < m.np(); ++i) {
     auto [cx, cy] = cell_of(i);
     std::vector<int> near;
@@ -167,31 +232,44 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
           if (j > i) near.push_back(j);
       }
     std::sort(near.begin(), near.end());  // canonical build order: i ascending, then j ascending
-    for (int j : near) {
-      const double d = std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]);
-      if (std::abs(d - spacing) > tol) continue;
-      const BeamType t = beam_type(m.p_type[i], m.p_type[j]);
-      const Material& mat = c.materials[static_cast<int>(t)];
-      // one factor per beam scales both strengths: weak beams are weak in both modes
-      // (engine/strength_law.h; uniform without scatter draws nothing)
-      const double f = strength_factor(mat, rng);
-      int b;
-      if (mat.stiffness_cv > 0) {
-        Material scaled = mat;
-        const double k = stiffness_factor(mat, rng);
-        scaled.E *= k;
-        scaled.G *= k;
-        b = m.add_beam(i, j, t, scaled);
-      } else {
-        b = m.add_beam(i, j, t, mat);
-      }
-      if (f != 1.0) {
-        m.b_tensile[b] *= f;
-        m.b_compressive[b] *= f;
-      }
-    }
+    for (int j : near)
+      if (std::abs(std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - spacing) <= tol) pairs.emplace_back(i, j);
   }
-  m.finish();
+  add_beams(m, c, pairs, [](int, int) { return 0.0; });
+}
+
+namespace {
+
+// A disc of a random packing that no kept edge reaches (a rattler, caged wider than bond_gap)
+// would be a loose particle inside the bonded frame, and a mechanism of the static solver: it
+// is left out. Leaving one out only adds edges round it, so this repeats until none is left.
+int drop_rattlers(const DiscPacking& sites, std::vector<uint8_t>& keep, double bond_gap) {
+  int dropped = 0;
+  for (bool again = true; again;) {
+    std::vector<int> index;
+    DiscPacking kept;
+    for (size_t k = 0; k < keep.size(); ++k)
+      if (keep[k]) index.push_back(static_cast<int>(k)), kept.x.push_back(sites.x[k]), kept.y.push_back(sites.y[k]),
+                   kept.r.push_back(sites.r[k]);
+    std::vector<int> degree(index.size(), 0);
+    for (auto [i, j] : triangulation_neighbours(kept.x, kept.y, kept.r, bond_gap).pairs) ++degree[i], ++degree[j];
+    again = false;
+    for (size_t k = 0; k < index.size(); ++k)
+      if (degree[k] == 0 && index.size() > 1) keep[index[k]] = 0, ++dropped, again = true;
+  }
+  return dropped;
+}
+
+}  // namespace
+
+void link_triangulation(Model& m, const CaseSpec& c) {
+  const TriangulationNeighbours t = triangulation_neighbours(m.p_x0, m.p_y0, m.p_radius, c.specimen.bond_gap);
+  // the paper's h = 0.618 l with l the pair's diameter r_i + r_j: the same for touching discs,
+  // and a beam across a gap no deeper than one between touching discs of the same sizes
+  add_beams(m, c, t.pairs, [&](int i, int j) { return 0.618 * (m.p_radius[i] + m.p_radius[j]); });
+  m.p_enclosing_beams.resize(m.np());
+  for (int p = 0; p < m.np(); ++p)
+    m.p_enclosing_beams[p] = t.enclosed[p] ? m.adj_start[p + 1] - m.adj_start[p] : INT32_MAX;
 }
 
 namespace {
@@ -289,17 +367,27 @@ void mark_prebroken(Model& m, const CaseSpec& c, const std::vector<uint8_t>& in_
 Model build_specimen(const CaseSpec& c) {
   check_specimen(c);  // before anything is allocated
   const SpecimenSpec& s = c.specimen;
-  const double d = s.particle_diameter, r = 0.5 * d;
-  const double row_pitch = 0.5 * std::sqrt(3.0) * d;
-  const double eps = 1e-9 * d;
-  const int rows = static_cast<int>(packing(s).rows);  // bounded by check_specimen
+  const double d = s.particle_diameter;
+  const bool random = s.packing == PackingType::random;
 
-  // candidate sites, row by row; odd rows are shifted by one radius and stay inside the width
-  std::vector<std::pair<double, double>> sites;
-  sites.reserve(static_cast<size_t>(estimate_specimen(c).particles) + rows);
-  for (int k = 0; k < rows; ++k) {
-    const double y = r + k * row_pitch;
-    for (double x = (k % 2 ? 2 * r : r); x + r <= s.width + eps; x += d) sites.emplace_back(x, y);
+  // candidate sites: the hexagonal rows, or a random packing
+  DiscPacking sites;
+  if (random) {
+    sites = random_packing(random_packing_spec(c));
+  } else {
+    const double r = 0.5 * d, row_pitch = 0.5 * std::sqrt(3.0) * d, eps = 1e-9 * d;
+    const int rows = static_cast<int>(packing(s).rows);  // bounded by check_specimen
+    const size_t most = static_cast<size_t>(estimate_specimen(c).particles) + rows;
+    for (auto* v : {&sites.x, &sites.y, &sites.r}) v->reserve(most);
+    // row by row; odd rows are shifted by one radius and stay inside the width
+    for (int k = 0; k < rows; ++k) {
+      const double y = r + k * row_pitch;
+      for (double x = (k % 2 ? 2 * r : r); x + r <= s.width + eps; x += d) {
+        sites.x.push_back(x);
+        sites.y.push_back(y);
+        sites.r.push_back(r);
+      }
+    }
   }
 
   // voids: seeded, wholly inside the specimen, one particle of ligament between two voids
@@ -341,13 +429,20 @@ Model build_specimen(const CaseSpec& c) {
   const Aggregates aggregates = place_aggregates(c);
   const AggregateLookup in_aggregate(aggregates.list);
   const bool carve = c.voids.mode == VoidMode::remove;
+  const size_t n_sites = sites.x.size();
+  std::vector<uint8_t> site_in_void(n_sites, 0), keep(n_sites, 1);
+  for (size_t k = 0; k < n_sites; ++k) {
+    const double x = sites.x[k], y = sites.y[k];
+    site_in_void[k] = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
+    if (site_in_void[k] && carve) keep[k] = 0;
+  }
+  if (random) m.rattlers_removed = drop_rattlers(sites, keep, s.bond_gap);
   std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
-  for (const auto& site : sites) {
-    const double x = site.first, y = site.second;  // named copies: a lambda may not capture a binding (clang 14)
-    const bool inside = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
-    if (inside && carve) continue;
-    m.add_particle(x, y, r, s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);
-    if (!carve) in_void.push_back(inside);
+  for (size_t k = 0; k < n_sites; ++k) {
+    if (!keep[k]) continue;
+    const double x = sites.x[k], y = sites.y[k];
+    m.add_particle(x, y, sites.r[k], s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);
+    if (!carve) in_void.push_back(site_in_void[k]);
   }
   for (const Aggregate& g : aggregates.list) {
     m.agg_x.push_back(g.x);
@@ -362,7 +457,8 @@ Model build_specimen(const CaseSpec& c) {
   if (m.np() == 0)
     throw CaseError("defects.voids: the voids remove every particle; lower defects.voids.count or radius");
 
-  link_nearest_neighbours(m, c, d);
+  if (random) link_triangulation(m, c);
+  else link_nearest_neighbours(m, c, d);
   mark_prebroken(m, c, in_void);
 
   m.left = m.bottom = INFINITY;
@@ -377,6 +473,14 @@ Model build_specimen(const CaseSpec& c) {
   m.nominal_width = s.width;
   m.nominal_height = m.top - m.bottom;
   m.lattice_neighbours = 6;
+  m.nominal_diameter = random ? 0 : d;
+  if (random) {
+    double sum = 0, area = 0;
+    for (int p = 0; p < m.np(); ++p) sum += 2 * m.p_radius[p], area += std::numbers::pi * m.p_radius[p] * m.p_radius[p];
+    m.nominal_diameter = sum / m.np();
+    m.random_packing = true;
+    m.packing_fraction = area / (s.width * s.height);
+  }
   return m;
 }
 

@@ -5,6 +5,7 @@
 
 #include "engine/case.h"
 #include "engine/model.h"
+#include "engine/packing.h"
 
 namespace bp2d {
 
@@ -38,6 +39,13 @@ Model build_specimen(const CaseSpec& c);
 // Links every pair of particles whose centres are one rest spacing apart (within 1e-6 of it)
 // by a beam; beam type from the particle types. Used by build_specimen and by tests.
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing);
+
+// Links the pairs of the regular triangulation of the particles whose gap is within
+// specimen.bond_gap (engine/packing.h), and marks which particles it encloses.
+void link_triangulation(Model& m, const CaseSpec& c);
+
+// The random packing a case asks for.
+RandomPackingSpec random_packing_spec(const CaseSpec& c);
 
 // Does beam b's rest segment (centre to centre) meet the notch? Ends touching count.
 bool beam_crosses(const Model& m, int b, const NotchSpec& n);

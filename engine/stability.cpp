@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "engine/stability.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "engine/static_solver.h"
@@ -42,11 +44,23 @@ StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& conta
     const double z = damped > 0 ? contact.zeta * std::sqrt(damped / lam) : 0.0;
     return 2.0 * (std::sqrt(1.0 + z * z) - z) / std::sqrt(lam);
   };
+  // Unequal discs (a random packing): a disc of radius r among discs of at least r_min touches
+  // at most pi / asin(r_min / (r + r_min)) of them (6 for equal discs), and a contact's cross
+  // terms k / sqrt(m_p m_q) are at most sqrt(m_p / m_min) times its own k / m_p: the rows are
+  // scaled by that, which is 1 for equal discs.
+  const double r_min = m.p_radius.empty() ? 0 : *std::min_element(m.p_radius.begin(), m.p_radius.end());
+  const double m_min = m.min_mass();
+  auto most_contacts = [&](int p) {
+    return static_cast<int>(std::floor(std::numbers::pi / std::asin(r_min / (m.p_radius[p] + r_min)) + 1e-9));
+  };
+  auto heavier = [&](int p) { return std::sqrt(m.p_mass[p] / m_min); };
   e.dt_crit = INFINITY;
+  e.dt_contacts = INFINITY;
   for (int p = 0; p < m.np(); ++p) {
-    const int slots = std::max(0, 6 - (m.adj_start[p + 1] - m.adj_start[p]));
+    const int most = most_contacts(p);
+    const int slots = std::max(0, most - (m.adj_start[p + 1] - m.adj_start[p]));
     double lt, ln, lr;
-    contact_rows(slots, m.p_mass[p], lt, ln, lr);
+    contact_rows(slots, m.p_mass[p] / heavier(p), lt, ln, lr);
     for (int d = 0; d < 3; ++d) {
       const double lc = d == 2 ? lr : lt;
       const double lam = row[3 * p + d] + lc;
@@ -59,13 +73,10 @@ StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& conta
                                     : (d == 2 ? "rotation (bending)" : "translation (axial/shear)");
       }
     }
-  }
-  // a particle that has lost every beam, with six contacts: reported, not enforced (the bound
-  // is loose by the Gershgorin factor, ~2 in omega^2 on a hexagonal lattice)
-  {
-    double lt, ln, lr;
-    contact_rows(6, m.min_mass(), lt, ln, lr);
-    e.dt_contacts = std::min(limit(lt, ln), limit(lr, 0.0));
+    // the same particle with every beam lost and every contact slot taken: reported, not
+    // enforced (the bound is loose by the Gershgorin factor, ~2 in omega^2 on a hexagonal lattice)
+    contact_rows(most, m.p_mass[p] / heavier(p), lt, ln, lr);
+    e.dt_contacts = std::min({e.dt_contacts, limit(lt, ln), limit(lr, 0.0)});
   }
   return e;
 }

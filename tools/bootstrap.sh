@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
-          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev
+          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev libcgal-dev
           python3-numpy python3-matplotlib)  # the last two for tools/validate
 [ -f render/CMakeLists.txt ] && packages+=($(cat render/debian-packages.txt 2>/dev/null || true))
 

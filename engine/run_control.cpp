@@ -83,7 +83,9 @@ void check_platen_travel(const CaseSpec& c, double dt) {
   // least that can show a load ramp
   constexpr double kMaxTravelPerStep = 0.01;
   constexpr double kMinSteps = 100;
-  const double d = c.specimen.particle_diameter, per_step = c.loading.velocity * dt;
+  // the smallest disc's diameter (a random packing's spread below the mean)
+  const double spread = c.specimen.packing == PackingType::random ? c.specimen.diameter_spread : 0.0;
+  const double d = c.specimen.particle_diameter * (1 - spread), per_step = c.loading.velocity * dt;
   if (per_step > kMaxTravelPerStep * d)
     throw CaseError("loading.velocity: " + fmt(c.loading.velocity) + " m/s moves the platen " + fmt(per_step / d) +
                     " of a particle diameter per step (dt = " + fmt(dt) + " s); make it at most " +

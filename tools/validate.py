@@ -26,6 +26,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
 SHIPPED = ["cube", "prism", "prism_voids", "prism_restrained"]
 MESO = ["cube_meso", "prism_meso", "prism_meso_voids", "concrete_meso", "sandstone"]
+RANDOM = ["cube_random", "prism_random", "prism_random_voids"]  # the paper's specimens on irregular lattices
 # measured by other tools, written to docs/validation/ and included here when present: (title, files)
 INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
             ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
@@ -36,9 +37,12 @@ SNAPSHOTS = 120          # fractal stages 1/120 of the loading apart (0.01 mm fo
 PAPER_MODE = {"cube": "hourglass", "prism": "one dominant shear crack",
               "prism_voids": "one dominant shear crack", "prism_restrained": "\"quite irregular\"",
               "cube_meso": "hourglass (height = width)", "prism_meso": "one dominant shear crack (tall)",
-              "prism_meso_voids": "one dominant shear crack (tall)"}
+              "prism_meso_voids": "one dominant shear crack (tall)",
+              "cube_random": "hourglass", "prism_random": "one dominant shear crack",
+              "prism_random_voids": "one dominant shear crack"}
 PAPER_MODE_KEY = {"cube": "hourglass", "prism": "one band", "prism_voids": "one band",
-                  "cube_meso": "hourglass", "prism_meso": "one band", "prism_meso_voids": "one band"}
+                  "cube_meso": "hourglass", "prism_meso": "one band", "prism_meso_voids": "one band",
+                  "cube_random": "hourglass", "prism_random": "one band", "prism_random_voids": "one band"}
 
 
 # ---- reading a run -------------------------------------------------------------------------
@@ -358,9 +362,15 @@ def count_boxes(segments, ox, oy, eps):
     return len(cells)
 
 
+def diameter(m):
+    """The particle diameter: a random packing's mean (the engine's Model::diameter)."""
+    r = m["r"]
+    return 2 * float(r[0]) if np.all(r == r[0]) else 2 * float(np.sum(r)) / len(r)
+
+
 def crack_ladder(m):
     """engine/fractal.cpp's crack_ladder: one diameter to half the smaller side, ratio sqrt(2)"""
-    e, top, out = 2 * m["r"][0], 0.5 * min(m["right"] - m["left"], m["top"] - m["bottom"]), []
+    e, top, out = diameter(m), 0.5 * min(m["right"] - m["left"], m["top"] - m["bottom"]), []
     while e <= top * (1 + 1e-12):
         out.append(e)
         e *= math.sqrt(2.0)
@@ -414,7 +424,7 @@ def run_case(case, out, seed, reuse=False):
 
 def band_frame(run):
     m = run.model
-    d = 2 * m["r"][0]
+    d = diameter(m)
     px = 0.5 * (m["x0"][m["bi"]] + m["x0"][m["bj"]])
     py = 0.5 * (m["y0"][m["bi"]] + m["y0"][m["bj"]])
     return BandFrame((m["left"], m["right"], m["bottom"], m["top"]), px, py, BAND_HALF_WIDTH * d)
@@ -435,10 +445,10 @@ def area_at(run, rec):
     """Specimen area from its boundary particles in one snapshot: per row of the rest lattice, the
     span of its particles' current x (plus a diameter), averaged, times the platen gap."""
     m = run.model
-    rows = np.round((m["y0"] - m["y0"].min()) / (0.5 * math.sqrt(3) * 2 * m["r"][0])).astype(int)
+    rows = np.round((m["y0"] - m["y0"].min()) / (0.5 * math.sqrt(3) * diameter(m))).astype(int)
     s = read_snapshot(os.path.join(run.dir, rec["file"]))
     x = m["x0"] + s["ux"]
-    widths = [x[rows == k].max() - x[rows == k].min() + 2 * m["r"][0] for k in np.unique(rows)]
+    widths = [x[rows == k].max() - x[rows == k].min() + diameter(m) for k in np.unique(rows)]
     return float(np.mean(widths)) * ((m["top"] - s["disp"]) - m["bottom"])
 
 
@@ -497,7 +507,7 @@ def voids_touched(run, margin):
 
 def measure(run, seed):
     s, m = run.summary, run.model
-    d = 2 * m["r"][0]
+    d = diameter(m)
     frame = band_frame(run)
     r = dict(seed=seed, peak=s["peak_stress_Pa"] / 1e6, at_peak=s["displacement_at_peak_m"] * 1e3,
              E0=s["young_modulus_Pa"] / 1e9, largest=s["largest_stress_Pa"] / 1e6,
@@ -704,7 +714,7 @@ def main():
     if not os.access(BP2D, os.X_OK):
         sys.exit("validate: build bp2d first (tools/bootstrap.sh build)")
     exists = lambda c: os.path.exists(os.path.join(ROOT, "cases", c + ".json"))
-    cases = a.cases.split(",") if a.cases else [c for c in SHIPPED + MESO if exists(c)]
+    cases = a.cases.split(",") if a.cases else [c for c in SHIPPED + MESO + RANDOM if exists(c)]
     bad = [c for c in cases if not exists(c)]
     if bad:
         sys.exit("validate: no cases/%s.json" % bad[0])
@@ -746,8 +756,10 @@ def main():
     w("![load-displacement](validation/curves.png)\n")
     w("![cracks](validation/cracks.png)\n")
 
-    sets = [("The paper's specimens", [c for c in cases if c not in MESO]),
+    sets = [("The paper's specimens", [c for c in cases if c not in MESO + RANDOM]),
             ("Meso-structured specimens", [c for c in cases if c in MESO])]
+    if any(c in RANDOM for c in cases):
+        sets.append(("The homogeneous specimens on irregular lattices (random packings)", [c for c in cases if c in RANDOM]))
     for title, cs in sets:
         w("## %s, %d seeds\n" % (title, a.seeds))
         if not cs:
@@ -771,8 +783,8 @@ def main():
     w("1. **First band**: a Hough-style search over the angle (0–179°, 1° steps) and the offset (steps of "
       "a quarter of the half-width) of a straight band of half-width %.0f particle diameter (%.1f mm; a "
       "band %.0f mm wide, the width of a zig-zag shear crack through the lattice with its scatter); the "
-      "band holding the most cracks." % (BAND_HALF_WIDTH, BAND_HALF_WIDTH * 2 * first[cases[0]].model["r"][0] * 1e3,
-                                          2 * BAND_HALF_WIDTH * 2 * first[cases[0]].model["r"][0] * 1e3))
+      "band holding the most cracks." % (BAND_HALF_WIDTH, BAND_HALF_WIDTH * diameter(first[cases[0]].model) * 1e3,
+                                          2 * BAND_HALF_WIDTH * diameter(first[cases[0]].model) * 1e3))
     w("2. **Second band**: the first band's cracks taken out, the same search over the angles at least "
       "%.0f° from the first (a parallel strand of the same crack is not a second band)." % SECOND_BAND_MIN_SEP)
     w("3. **Against chance**: %d crack sets of the same size drawn at random from the specimen's beams (for "

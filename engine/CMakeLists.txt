@@ -13,6 +13,8 @@ add_library(bp2d_engine STATIC
   outputs.cpp
   static_solver.cpp
   run.cpp
+  dynamic_run.cpp
+  checkpoint.cpp
   model.cpp
   beams.cpp
   fractal.cpp

@@ -487,6 +487,9 @@ CaseSpec parse_case(const json& j) {
     r.integer("image_width", c.output.image_width, 64, 16384);
     r.number("magnification", c.output.magnification, 0, 1e6, true, "");
     r.text("crack_colour", c.output.crack_colour);
+    r.number("checkpoint_every", c.output.checkpoint_every, 0, kInf, false, "s");
+    r.integer("checkpoint_every_steps", c.output.checkpoint_every_steps, 0, INT64_MAX);
+    r.boolean("vtk", c.output.vtk);
     if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage" && c.output.crack_colour != "type")
       fail("output.crack_colour", "must be \"mode\", \"stage\" or \"type\", got " + quote_value(c.output.crack_colour));
     if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
@@ -652,7 +655,9 @@ json to_json(const CaseSpec& c) {
       {"output", {{"curve_every", c.output.curve_every}, {"snapshots", c.output.snapshots},
                   {"progress_interval", c.output.progress_interval}, {"frames", c.output.frames},
                   {"video", c.output.video}, {"image_width", c.output.image_width},
-                  {"magnification", c.output.magnification}, {"crack_colour", c.output.crack_colour}}},
+                  {"magnification", c.output.magnification}, {"crack_colour", c.output.crack_colour},
+                  {"checkpoint_every", c.output.checkpoint_every},
+                  {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };
 }
 

@@ -159,11 +159,13 @@ struct ContactWorld::Impl : public b2ContactFilter {
     return true;
   }
 
-  void make_body(int p, const State& s) {
+  void make_body(int p, const State& s) { make_body_at(p, s.ux[p], s.uy[p]); }
+  // a body at the displacement (ux, uy): where Box2D is told the particle is
+  void make_body_at(int p, double ux, double uy) {
     if (body[p]) return;
     b2BodyDef def;
     def.type = b2_dynamicBody;
-    def.position = to_b2(m.p_x0[p] + s.ux[p], m.p_y0[p] + s.uy[p]);
+    def.position = to_b2(m.p_x0[p] + ux, m.p_y0[p] + uy);
     def.bullet = false;
     b2Body* b = world.CreateBody(&def);
     b2CircleShape circle;
@@ -176,8 +178,8 @@ struct ContactWorld::Impl : public b2ContactFilter {
     fd.userData.pointer = static_cast<uintptr_t>(p) + 1;
     b->CreateFixture(&fd);
     body[p] = b;
-    synced_x[p] = s.ux[p];
-    synced_y[p] = s.uy[p];
+    synced_x[p] = ux;
+    synced_y[p] = uy;
   }
 
   bool exposed(int p, const State& s) const {
@@ -219,6 +221,14 @@ ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& s
       near_exposed = w.exposed(m.adj_other[k], s);
     if (near_exposed) w.make_body(p, s);
   }
+  make_walls();
+  stats_.bodies = w.world.GetBodyCount() - (setup.platens ? 2 : 0) - (setup.lateral_restraint ? 2 : 0);
+}
+
+void ContactWorld::make_walls() {
+  Impl& w = *impl_;
+  const Model& m = w.m;
+  const ContactSetup& setup = w.setup;
   const double width = m.right - m.left, height = m.top - m.bottom;
   const double cx = 0.5 * (m.left + m.right), cy = 0.5 * (m.bottom + m.top);
   const double thick = 2.0 * (m.p_radius.empty() ? 0.01 : m.p_radius[0]);
@@ -234,7 +244,64 @@ ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& s
     w.make_wall(kLeft, b2_staticBody, m.left - thick, cy, thick, hy, {m.left, cy, 1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
     w.make_wall(kRight, b2_staticBody, m.right + thick, cy, thick, hy, {m.right, cy, -1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
   }
-  stats_.bodies = w.world.GetBodyCount() - (setup.platens ? 2 : 0) - (setup.lateral_restraint ? 2 : 0);
+}
+
+void ContactWorld::save(ByteWriter& out) const {
+  const Impl& w = *impl_;
+  std::vector<uint8_t> has_body(w.body.size());
+  for (size_t p = 0; p < w.body.size(); ++p) has_body[p] = w.body[p] != nullptr;
+  out.put_vector(has_body);
+  out.put_vector(w.synced_x);
+  out.put_vector(w.synced_y);
+  out.put(w.synced_platen);
+  // the springs in key order: the same state writes the same bytes
+  std::vector<std::pair<uint64_t, Impl::History>> springs(w.history.begin(), w.history.end());
+  std::sort(springs.begin(), springs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<uint64_t> keys(springs.size());
+  std::vector<double> xi(springs.size());
+  std::vector<int64_t> seen(springs.size());
+  for (size_t k = 0; k < springs.size(); ++k) keys[k] = springs[k].first, xi[k] = springs[k].second.xi, seen[k] = springs[k].second.seen;
+  out.put_vector(keys);
+  out.put_vector(xi);
+  out.put_vector(seen);
+  out.put_vector(w.near_wall[0]);
+  out.put_vector(w.near_wall[1]);
+  out.put(stats_.pair_audits);
+  out.put(stats_.full_audits);
+}
+
+void ContactWorld::restore(ByteReader& in, const State& s) {
+  const Model& m = impl_->m;
+  const ContactSetup setup = impl_->setup;
+  const std::vector<uint8_t> has_body = in.get_vector<uint8_t>(m.np());
+  const std::vector<double> sx = in.get_vector<double>(m.np()), sy = in.get_vector<double>(m.np());
+  const double synced_platen = in.get<double>();
+  const std::vector<uint64_t> keys = in.get_vector<uint64_t>();
+  const std::vector<double> xi = in.get_vector<double>(static_cast<int64_t>(keys.size()));
+  const std::vector<int64_t> seen = in.get_vector<int64_t>(static_cast<int64_t>(keys.size()));
+  std::vector<int> near[2] = {in.get_vector<int>(), in.get_vector<int>()};
+  for (const auto& list : near)
+    for (int p : list)
+      if (p < 0 || p >= m.np()) in.fail("a particle index out of range");
+  const int64_t pair_audits = in.get<int64_t>(), full_audits = in.get<int64_t>();
+
+  // a new world: the bodies where Box2D last saw them, then the walls, then the platen's pose
+  impl_ = std::make_unique<Impl>(m, setup);
+  Impl& w = *impl_;
+  w.live = &s;
+  for (int p = 0; p < m.np(); ++p)
+    if (has_body[p]) w.make_body_at(p, sx[p], sy[p]);
+  make_walls();
+  if (w.wall_body[kTop] && synced_platen != 0)
+    w.wall_body[kTop]->SetTransform(w.to_b2(w.top_rest_x, w.top_rest_y - synced_platen), 0.0f);
+  w.synced_platen = synced_platen;
+  for (size_t k = 0; k < keys.size(); ++k) w.history[keys[k]] = {xi[k], seen[k]};
+  w.near_wall[0] = std::move(near[0]);
+  w.near_wall[1] = std::move(near[1]);
+  stats_ = ContactStats{};
+  stats_.pair_audits = pair_audits;
+  stats_.full_audits = full_audits;
+  for (b2Body* b : w.body) stats_.bodies += b != nullptr;
 }
 
 ContactWorld::~ContactWorld() = default;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/case.h"
+#include "engine/checkpoint.h"
 #include "engine/contact_law.h"
 #include "engine/failure.h"
 #include "engine/model.h"
@@ -79,9 +80,19 @@ class ContactWorld {
   const ContactStats& stats() const { return stats_; }
   double units_per_metre() const;
 
+  // Checkpoints: what this stage carries from step to step: which particles are Box2D bodies and
+  // the poses Box2D last saw them at, the platen's, every tangential spring (with the step it
+  // was last stretched), the audit's wall lists. Box2D's own pair set is not saved: restore()
+  // builds a new world with the same bodies at the same float poses, and the pairs Box2D then
+  // reports touching are the same: a touching pair's fattened boxes overlap, so the new world
+  // finds it too, and bp2d sorts the pairs before it uses them (checkpoint_test checks it).
+  void save(ByteWriter& w) const;
+  void restore(ByteReader& r, const State& s);
+
  private:
   void audit_walls(const State& s, bool all);
   void note_miss(double fraction, int a, int b, const char* wall);
+  void make_walls();
 
   struct Impl;
   std::unique_ptr<Impl> impl_;

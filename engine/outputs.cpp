@@ -74,6 +74,46 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   write_model_file(dir + "/model.bin", m);
 }
 
+OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
+  auto reopen = [&](std::ofstream& o, const std::string& name, uint64_t size) {
+    const std::string path = dir + "/" + name;
+    std::error_code ec;
+    const auto now = std::filesystem::file_size(path, ec);
+    if (ec) throw OutputError(path, ec.value());
+    if (now < size)
+      throw OutputError(path + " (" + std::to_string(now) + " bytes, the checkpoint has " + std::to_string(size) +
+                            ": changed since)", EINVAL);
+    std::filesystem::resize_file(path, size, ec);
+    if (ec) throw OutputError(path, ec.value());
+    o = open(path, std::ios::in | std::ios::out);
+    o.seekp(0, std::ios::end);
+    if (!o) throw OutputError(path, errno);
+  };
+  reopen(curve_, "curve.csv", at.curve);
+  reopen(cracks_, "cracks.csv", at.cracks);
+  reopen(fractal_, "fractal.csv", at.fractal);
+  reopen(fractal_boxes_, "fractal_boxes.csv", at.fractal_boxes);
+  reopen(index_, "snapshots/index.csv", at.index);
+  // snapshots past the checkpoint's are written again
+  std::error_code ec;
+  for (int k = at.snapshots;; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%s/snapshots/snap_%04d.bin", dir.c_str(), k);
+    if (!std::filesystem::remove(name, ec)) break;
+  }
+}
+
+OutputOffsets OutputWriter::offsets() {
+  OutputOffsets at;
+  at.curve = static_cast<uint64_t>(curve_.tellp());
+  at.cracks = static_cast<uint64_t>(cracks_.tellp());
+  at.fractal = static_cast<uint64_t>(fractal_.tellp());
+  at.fractal_boxes = static_cast<uint64_t>(fractal_boxes_.tellp());
+  at.index = static_cast<uint64_t>(index_.tellp());
+  at.snapshots = snapshots_;
+  return at;
+}
+
 void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
          << r.broken_beams << ',' << r.kinetic_energy_J << '\n';

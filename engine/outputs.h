@@ -32,11 +32,22 @@ struct OutputError : std::runtime_error {
   OutputError(const std::string& file, int err);
 };
 
+// Where each streamed file ends: a checkpoint keeps these, and a resumed run cuts each file
+// back to them (what a killed run wrote after its checkpoint is written again, the same).
+struct OutputOffsets {
+  uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0;
+  int32_t snapshots = 0;
+};
+
 class OutputWriter {
  public:
   // Creates dir/snapshots in the run folder `dir` (made by RunFolder) and opens curve.csv,
   // cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
   OutputWriter(const std::string& dir, const Model& m);
+  // Reopens a run's files cut back to `at`, and removes the snapshots from `at.snapshots` on.
+  // Throws OutputError if a file is missing or shorter than `at` (changed since).
+  OutputWriter(const std::string& dir, const OutputOffsets& at);
+  OutputOffsets offsets();
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
   void snapshot(const Model& m, const State& s);

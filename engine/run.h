@@ -16,6 +16,12 @@ struct RunOptions {
   bool force = false;        // accept a step over the stability limit
   bool lazy_bodies = true;
   std::string command_line;  // recorded in summary.json
+  // continue the run in out_dir from its newest checkpoint (engine/checkpoint.h); the case must
+  // be the one it started with
+  bool resume = false;
+  // tests only: raise this signal once the run has reached test_signal_at steps (beam removals)
+  int test_signal = 0;
+  int64_t test_signal_at = -1;
 };
 
 struct RunResult {
@@ -30,7 +36,9 @@ struct RunResult {
 };
 
 // Throws CaseError (before any output is written) for an impossible case or an output folder
-// bp2d may not write (run_folder.h). A failed write ends the run as `failed: <file>: <reason>`.
+// bp2d may not write (run_folder.h), and with `resume` for a checkpoint that cannot be used.
+// A failed write ends the run as `failed: <file>: <reason>`. Both solvers run in the one run
+// object of engine/run_loop.h.
 RunResult run_case(const CaseSpec& c, const RunOptions& o);
 
 // The run's output folder, and what chose it (named in messages): --out, or the case's name.

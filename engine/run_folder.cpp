@@ -36,8 +36,8 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   const std::string top = rel.begin()->string(), name = rel.filename().string();
   const size_t depth = std::distance(rel.begin(), rel.end());
   if (depth == 1) {
-    if (is_dir) return top == "snapshots" || top == "frames";
-    for (const char* f : {kRunMarker, "curve.csv", "cracks.csv", "fractal.csv", "fractal_boxes.csv", "summary.json",
+    if (is_dir) return top == "snapshots" || top == "frames" || top == "vtk";
+    for (const char* f : {kRunMarker, "checkpoint.0.bin", "checkpoint.1.bin", "curve.csv", "cracks.csv", "fractal.csv", "fractal_boxes.csv", "summary.json",
                           "case.json", "model.bin", "crack_history.png", "curve.png", "fractal.png", "video.mp4"})
       if (name == f) return true;
     return ends_with(name, ".tmp");
@@ -45,6 +45,8 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   if (depth != 2 || is_dir) return false;
   if (top == "snapshots")
     return name == "index.csv" || ends_with(name, ".tmp") || (starts_with(name, "snap_") && ends_with(name, ".bin"));
+  if (top == "vtk")
+    return name == "states.pvd" || ends_with(name, ".tmp") || (starts_with(name, "state_") && ends_with(name, ".vtp"));
   if (top == "frames")
     return (starts_with(name, "crack_") || starts_with(name, "velocity_")) && ends_with(name, ".png");
   return false;
@@ -156,6 +158,30 @@ RunFolder::RunFolder(const std::string& dir, bool overwrite, const std::string& 
   const std::string text = "bp2d run folder (written by bp2d " BP2D_VERSION "); bp2d --overwrite replaces it\n";
   if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size()))
     refuse(flag, dir, std::string("cannot be written (") + std::strerror(errno) + "); choose another folder");
+}
+
+void check_resume_folder(const std::string& dir) {
+  const fs::path p(dir);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (!fs::exists(st)) refuse("--resume", dir, "does not exist; name the output folder of the run to continue");
+  if (!fs::is_directory(st)) refuse("--resume", dir, "is not a folder; name the output folder of the run to continue");
+  if (!fs::is_regular_file(fs::symlink_status(p / kRunMarker, ec)))
+    refuse("--resume", dir, "holds no bp2d run (no " + std::string(kRunMarker) + "); name the output folder of the run to continue");
+  if (locked_by_another_run(p / kRunMarker))
+    refuse("--resume", dir, "another bp2d run is writing into it right now; wait for it to stop");
+}
+
+RunFolder::RunFolder(const std::string& dir, Resume) : dir_(dir) {
+  check_resume_folder(dir);
+  const fs::path marker = fs::path(dir) / kRunMarker;
+  lock_fd_ = ::open(marker.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+  if (lock_fd_ < 0) refuse("--resume", dir, std::string("cannot be written (") + std::strerror(errno) + ")");
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    refuse("--resume", dir, "another bp2d run is writing into it right now; wait for it to stop");
+  }
 }
 
 RunFolder::~RunFolder() {

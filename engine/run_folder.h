@@ -22,11 +22,18 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
 // the file system `dir` is on (or would be created on): better told now than failed hours in.
 void check_free_space(const std::string& dir, double bytes_needed, const std::string& key);
 
+// Whether `dir` holds a bp2d run that `bp2d --resume` may continue (a folder with the marker,
+// no other run writing into it); throws CaseError naming --resume and the fix.
+void check_resume_folder(const std::string& dir);
+
 class RunFolder {
  public:
   // Creates `dir`, takes the lock and removes every file an earlier run left. Throws CaseError
   // as check_run_folder, and when another run took the lock in the meantime.
   RunFolder(const std::string& dir, bool overwrite, const std::string& flag);
+  // --resume: takes the lock of an earlier run's folder and keeps every file in it
+  struct Resume {};
+  RunFolder(const std::string& dir, Resume);
   ~RunFolder();
   RunFolder(const RunFolder&) = delete;
   RunFolder& operator=(const RunFolder&) = delete;

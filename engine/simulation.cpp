@@ -42,6 +42,18 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
 
 Simulation::~Simulation() = default;
 
+void Simulation::save(ByteWriter& w) const {
+  save_state(w, state_);
+  contacts_->save(w);
+  for (double t : {times_.beams, times_.failure, times_.contact, times_.integration}) w.put(t);
+}
+
+void Simulation::restore(ByteReader& r) {
+  load_state(r, model_, state_);
+  contacts_->restore(r, state_);
+  for (double* t : {&times_.beams, &times_.failure, &times_.contact, &times_.integration}) *t = r.get<double>();
+}
+
 void Simulation::step() {
   const Model& m = model_;
   State& s = state_;

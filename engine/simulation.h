@@ -48,6 +48,10 @@ class Simulation {
   const ContactStats& contact_stats() const { return contacts_->stats(); }
   const StageTimes& times() const { return times_; }
   double units_per_metre() const { return contacts_->units_per_metre(); }
+  // checkpoints (engine/checkpoint.h): the state, the contact stage's (ContactWorld::save), the
+  // stage times; restore throws CheckpointError on a payload that does not fit this model
+  void save(ByteWriter& w) const;
+  void restore(ByteReader& r);
 
  private:
   Model model_;

@@ -15,7 +15,7 @@
 #include "engine/fractal.h"
 #include "engine/outputs.h"
 #include "engine/run_control.h"
-#include "engine/run_folder.h"
+#include "engine/run_loop.h"
 #include "engine/specimen.h"
 #include "engine/static_solver.h"
 
@@ -64,144 +64,145 @@ void assemble(const Model& m, const State& s, const Ties& ties, double kn, doubl
   if (!friction && !ties.bottom.empty()) K.coeffRef(3 * ties.bottom[0], 3 * ties.bottom[0]) += kn;  // pin x
 }
 
+
+class StaticSolver final : public RunSolver {
+ public:
+  StaticSolver(const CaseSpec& c, const RunOptions& o) : c_(c), o_(o), m_(build_specimen(c)) {
+    s_.reset(m_);
+    ties_ = platen_ties(m_);
+  }
+
+  const Model& model() const override { return m_; }
+  State& state() override { return s_; }
+  uint32_t kind() const override { return 1; }
+  int64_t counter() const override { return event_; }
+  int stop_check_every() const override { return 1; }
+  double output_bytes() const override { return (c_.output.snapshots + 2) * (64 + 48.0 * m_.np() + m_.nb()) + 300.0 * m_.nb(); }
+
+  void report_start() const override {
+    if (!o_.quiet)
+      std::fprintf(stderr, "bp2d %s: static lattice solver, %d particles, %d beams, %zu + %zu platen ties\n",
+                   c_.name.c_str(), m_.np(), m_.nb(), ties_.top.size(), ties_.bottom.size());
+  }
+
+  void start(RunRecord& rec) override { rec.write_row({0, 0, 0, 0, 0, 0, 0}); }
+
+  std::string advance(RunRecord& rec) override {
+    const double area = rec.area;
+    const double kn = c_.contact.normal_stiffness, kt = c_.contact.shear_stiffness;
+    const bool friction = c_.loading.platen_friction > 0;
+    RunResult& r = rec.r;
+    const auto t0 = std::chrono::steady_clock::now();
+    Eigen::SparseMatrix<double> K;
+    Eigen::VectorXd f;
+    assemble(m_, s_, ties_, kn, kt, friction, K, f);
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
+    if (ldlt.info() != Eigen::Success) return "a mechanism: the remaining lattice carries no load";
+    const Eigen::VectorXd u = ldlt.solve(f);
+    solve_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (ldlt.info() != Eigen::Success || !u.allFinite() || (K * u - f).norm() > 1e-6 * f.norm())
+      return "a mechanism: the remaining lattice carries no load";
+    auto set_state = [&](double delta) {
+      for (int p = 0; p < m_.np(); ++p) {
+        s_.ux[p] = delta * u[3 * p];
+        s_.uy[p] = delta * u[3 * p + 1];
+        s_.theta[p] = delta * u[3 * p + 2];
+      }
+      s_.platen_displacement = delta;
+    };
+    double load1 = 0;  // reaction of the top platen per unit displacement
+    for (int p : ties_.top) load1 += kn * (u[3 * p + 1] + 1.0);
+    if (event_ == 0) r.young_modulus_Pa = load1 / area * m_.nominal_height;  // the intact lattice's slope
+    // the displacement at which each intact beam reaches Eq. 7
+    double best = std::numeric_limits<double>::infinity();
+    int b_best = -1;
+    FailureCheck c_best{};
+    for (int b = 0; b < m_.nb(); ++b) {
+      if (s_.beam_status[b] != BeamStatus::intact) continue;
+      const int i = m_.b_i[b], j = m_.b_j[b];
+      const BeamForces bf = beam_forces(beam_constants(m_, b), 1e-9 * (u[3 * j] - u[3 * i]),
+                                        1e-9 * (u[3 * j + 1] - u[3 * i + 1]), 1e-9 * u[3 * i + 2], 1e-9 * u[3 * j + 2]);
+      const FailureCheck fc = failure_check(c_.failure.criterion, bf.N, bf.M_i, bf.M_j, m_.b_area[b], m_.b_modulus[b],
+                                            m_.b_eta[b], m_.b_xi[b], m_.b_tensile[b], m_.b_compressive[b]);
+      if (fc.ratio <= 0) continue;
+      const double at = 1e-9 / fc.ratio;  // Eq. 7 is linear in the displacement
+      if (at < best) best = at, b_best = b, c_best = fc;
+    }
+    auto note_peak = [&](double delta) {
+      if (s_.load > r.peak_load_N) r.peak_load_N = s_.load, r.peak_stress_Pa = s_.load / area, r.displacement_at_peak_m = delta;
+    };
+    // the load on the current (weakened) lattice where the last event happened, then up to this one
+    const double from = std::max(last_delta_, 0.0);
+    if (event_ > 0) rec.write_row({event_, 0, from, load1 * from, load1 * from / area, s_.broken_beams, 0});
+    if (b_best < 0 || !c_.failure.enabled || best > c_.loading.max_displacement) {
+      const double end = c_.loading.max_displacement;
+      rec.write_row({event_ + 1, 0, end, load1 * end, load1 * end / area, s_.broken_beams, 0});
+      s_.load = load1 * end;
+      note_peak(end);
+      set_state(end);
+      return "loading.max_displacement reached";
+    }
+    const double delta = std::max(best, from);  // a weaker lattice may fail at once: no going back
+    s_.load = load1 * delta;
+    rec.write_row({event_ + 1, 0, delta, s_.load, s_.load / area, s_.broken_beams, 0});
+    note_peak(delta);
+    set_state(delta);
+    while (rec.snapshot_due(delta, 0)) rec.snapshot(s_, INT64_MAX), ++rec.next_snap;
+    s_.step = event_ + 1;
+    const BreakEvent e{b_best, c_best.sigma * (delta / best), c_best.mode};
+    process_broken(m_, s_, {e});
+    rec.record_breaks(s_, {e});
+    last_delta_ = delta;
+    if (++event_ >= c_.solver.max_steps) return "solver.max_steps reached";
+    return {};
+  }
+
+  void finish(RunRecord& rec) override {
+    if (c_.output.snapshots > 0) rec.snapshot(s_, INT64_MAX);
+    rec.fractal_final = rec.fractal_of(INT64_MAX);
+  }
+
+  void summary(const RunRecord& rec, nlohmann::json& j) const override {
+    j.update({{"dt_s", 0}, {"fractal_dimension_final", rec.fractal_final.D}, {"fractal_r2_final", rec.fractal_final.r2},
+              {"stage_wall_s", {{"solve", solve_s_}, {"output", rec.output_s}}}});
+  }
+
+  void report_end(const RunRecord& rec, double wall_s) const override {
+    if (o_.quiet) return;
+    const RunResult& r = rec.r;
+    std::fprintf(stderr, "bp2d %s: %s after %lld beam removals (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm\n",
+                 c_.name.c_str(), rec.status.c_str(), static_cast<long long>(event_), r.stop_reason.c_str(), wall_s,
+                 r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3);
+  }
+
+  void save(ByteWriter& w) const override {
+    save_state(w, s_);
+    w.put(event_);
+    w.put(last_delta_);
+    w.put(solve_s_);
+  }
+  void restore(ByteReader& r) override {
+    load_state(r, m_, s_);
+    event_ = r.get<int64_t>();
+    last_delta_ = r.get<double>();
+    solve_s_ = r.get<double>();
+  }
+
+ private:
+  const CaseSpec& c_;
+  RunOptions o_;
+  Model m_;
+  State s_;
+  Ties ties_;
+  int64_t event_ = 0;       // beams removed so far
+  double last_delta_ = 0;   // platen displacement of the last removal [m]
+  double solve_s_ = 0;      // wall time of assembly and factorisation [s]
+};
+
 }  // namespace
 
-RunResult run_static(const CaseSpec& c, const RunOptions& o) {
-  const StopWatch watch(c.solver.max_wall_s);
-  const std::string dir = output_dir(c, o);
-  check_run_folder(dir, o.overwrite, output_flag(o));
-  const Model m = build_specimen(c);
-  State s;
-  s.reset(m);
-  const Ties ties = platen_ties(m);
-  const RunFolder folder(dir, o.overwrite, output_flag(o));
-  const nlohmann::json who = provenance(o.command_line);
-  const double area = m.nominal_width * m.thickness;
-  const double kn = c.contact.normal_stiffness, kt = c.contact.shear_stiffness;
-  const bool friction = c.loading.platen_friction > 0;
-  if (!o.quiet)
-    std::fprintf(stderr, "bp2d %s: static lattice solver, %d particles, %d beams, %zu + %zu platen ties\n",
-                 c.name.c_str(), m.np(), m.nb(), ties.top.size(), ties.bottom.size());
-
-  RunResult r;
-  r.particles = m.np();
-  r.beams = m.nb();
-  std::string status = "completed";
-  int64_t event = 0;
-  auto summary = [&](const std::string& now) {
-    write_summary(dir + "/summary.json",
-                      {{"case", c.name}, {"solver", "static"}, {"particles", m.np()}, {"beams", m.nb()},
-                       {"steps", event}, {"dt_s", 0}, {"wall_s", watch.elapsed()}, {"peak_load_N", r.peak_load_N},
-                       {"peak_stress_Pa", r.peak_load_N / area}, {"displacement_at_peak_m", r.displacement_at_peak_m},
-                       {"broken_beams", s.broken_beams}, {"young_modulus_Pa", r.young_modulus_Pa},
-                       {"stop_reason", r.stop_reason}, {"status", now}, {"provenance", who}});
-  };
-  const StopSignals signals;
-  try {
-    OutputWriter out(dir, m);
-    out.write_json("case.json", to_json(c));
-    summary("running");
-    std::vector<Segment> segments;
-    int next_snap = 0;
-    const int nsnap = c.output.snapshots;
-    Eigen::VectorXd u;
-    auto set_state = [&](double delta) {
-      for (int p = 0; p < m.np(); ++p) {
-        s.ux[p] = delta * u[3 * p];
-        s.uy[p] = delta * u[3 * p + 1];
-        s.theta[p] = delta * u[3 * p + 2];
-      }
-      s.platen_displacement = delta;
-    };
-    out.curve({0, 0, 0, 0, 0, 0, 0});
-    double last_delta = 0;
-    for (; event < c.solver.max_steps; ++event) {
-      if (std::string why = watch.stop_reason(); !why.empty()) { status = "interrupted"; r.stop_reason = why; break; }
-      Eigen::SparseMatrix<double> K;
-      Eigen::VectorXd f;
-      assemble(m, s, ties, kn, kt, friction, K, f);
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
-      if (ldlt.info() != Eigen::Success) { r.stop_reason = "a mechanism: the remaining lattice carries no load"; break; }
-      u = ldlt.solve(f);
-      if (ldlt.info() != Eigen::Success || !u.allFinite() || (K * u - f).norm() > 1e-6 * f.norm()) {
-        r.stop_reason = "a mechanism: the remaining lattice carries no load";
-        break;
-      }
-      double load1 = 0;  // reaction of the top platen per unit displacement
-      for (int p : ties.top) load1 += kn * (u[3 * p + 1] + 1.0);
-      if (event == 0) r.young_modulus_Pa = load1 / area * m.nominal_height;  // the intact lattice's slope
-      // the displacement at which each intact beam reaches Eq. 7
-      double best = std::numeric_limits<double>::infinity();
-      int b_best = -1;
-      FailureCheck c_best{};
-      for (int b = 0; b < m.nb(); ++b) {
-        if (s.beam_status[b] != BeamStatus::intact) continue;
-        const int i = m.b_i[b], j = m.b_j[b];
-        const BeamForces bf = beam_forces(beam_constants(m, b), 1e-9 * (u[3 * j] - u[3 * i]),
-                                          1e-9 * (u[3 * j + 1] - u[3 * i + 1]), 1e-9 * u[3 * i + 2], 1e-9 * u[3 * j + 2]);
-        const FailureCheck fc = failure_check(c.failure.criterion, bf.N, bf.M_i, bf.M_j, m.b_area[b], m.b_modulus[b],
-                                              m.b_eta[b], m.b_xi[b], m.b_tensile[b], m.b_compressive[b]);
-        if (fc.ratio <= 0) continue;
-        const double at = 1e-9 / fc.ratio;  // Eq. 7 is linear in the displacement
-        if (at < best) best = at, b_best = b, c_best = fc;
-      }
-      // the load on the current (weakened) lattice where the last event happened, then up to this one
-      const double from = std::max(last_delta, 0.0);
-      if (event > 0) out.curve({event, 0, from, load1 * from, load1 * from / area, s.broken_beams, 0});
-      if (b_best < 0 || !c.failure.enabled || best > c.loading.max_displacement) {
-        const double end = c.loading.max_displacement;
-        out.curve({event + 1, 0, end, load1 * end, load1 * end / area, s.broken_beams, 0});
-        s.load = load1 * end;
-        if (s.load > r.peak_load_N) r.peak_load_N = s.load, r.displacement_at_peak_m = end;
-        set_state(end);
-        r.stop_reason = "loading.max_displacement reached";
-        break;
-      }
-      const double delta = std::max(best, from);  // a weaker lattice may fail at once: no going back
-      s.load = load1 * delta;
-      out.curve({event + 1, 0, delta, s.load, s.load / area, s.broken_beams, 0});
-      if (s.load > r.peak_load_N) r.peak_load_N = s.load, r.displacement_at_peak_m = delta;
-      set_state(delta);
-      while (nsnap > 0 && next_snap <= nsnap && delta >= c.loading.max_displacement * next_snap / nsnap) {
-        out.fractal(delta, s.load, std::to_string(out.snapshots_written()), crack_dimension(m, segments));
-        out.snapshot(m, s);
-        ++next_snap;
-        summary("running");  // a killed run's summary says how far it got
-      }
-      s.step = event + 1;
-      const BreakEvent e{b_best, c_best.sigma * (delta / best), c_best.mode};
-      process_broken(m, s, {e});
-      out.cracks(m, s, {e});
-      segments.push_back(crack_segment(m, s, b_best));
-      last_delta = delta;
-    }
-    if (event >= c.solver.max_steps && status == "completed") r.stop_reason = "solver.max_steps reached";
-    if (nsnap > 0) {
-      out.fractal(s.platen_displacement, s.load, std::to_string(out.snapshots_written()),
-                  crack_dimension(m, segments));
-      out.snapshot(m, s);
-    }
-    summary(status);
-  } catch (const OutputError& e) {
-    status = std::string("failed: ") + e.what();
-    r.stop_reason = status;
-    std::fprintf(stderr, "bp2d %s: %s; the run stopped at beam removal %lld\n", c.name.c_str(), status.c_str(),
-                 static_cast<long long>(event));
-    try {
-      summary(status);
-    } catch (const OutputError&) {
-    }
-  }
-  r.peak_stress_Pa = r.peak_load_N / area;
-  r.steps = event;
-  r.broken_beams = s.broken_beams;
-  r.status = status;
-  r.wall_s = watch.elapsed();
-  if (!o.quiet)
-    std::fprintf(stderr, "bp2d %s: %s after %lld beam removals (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm\n",
-                 c.name.c_str(), status.c_str(), static_cast<long long>(event), r.stop_reason.c_str(), r.wall_s,
-                 r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3);
-  return r;
+std::unique_ptr<RunSolver> make_static_solver(const CaseSpec& c, const RunOptions& o) {
+  return std::make_unique<StaticSolver>(c, o);
 }
 
 }  // namespace bp2d

@@ -8,11 +8,4 @@
 // max_displacement or a mechanism. No dynamics, no contact between broken pairs.
 #pragma once
 
-#include "engine/case.h"
-#include "engine/run.h"
-
-namespace bp2d {
-
-RunResult run_static(const CaseSpec& c, const RunOptions& o);
-
-}  // namespace bp2d
+// The solver itself is make_static_solver (engine/run_loop.h); the run around it is run_case's.

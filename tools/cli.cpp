@@ -16,6 +16,7 @@
 #include "engine/outputs.h"
 #include "engine/run.h"
 #include "engine/run_control.h"
+#include "engine/run_folder.h"
 #include "tools/calibrate.h"
 #ifdef BP2D_HAVE_RENDER
 #include "render/render.h"
@@ -27,6 +28,7 @@ namespace {
 
 const char* kUsage =
     "usage: bp2d CASE.json [--out DIR] [--overwrite] [--set key.path=value ...] [--quiet] [--force]\n"
+    "       bp2d --resume OUTDIR [CASE.json --set ...] [--quiet]   continue a stopped run\n"
     "       bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D] ...\n"
     "                          (bp2d calibrate --help)\n"
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
@@ -39,6 +41,9 @@ const char* kUsage =
     "  --quiet            no report and no progress line\n"
     "  --force            run even with a time step over the stability limit\n"
     "  --eager-bodies     make every particle a Box2D body from the start (for comparison)\n"
+    "  --resume OUTDIR    continue the run in OUTDIR from its newest checkpoint (output.checkpoint_every,\n"
+    "                     and on Ctrl-C/SIGTERM): the same outputs, byte for byte, as a run never stopped;\n"
+    "                     the case is OUTDIR/case.json (a CASE.json given must be the same case)\n"
     "  --frames N         draw N crack-history stages after the run (output.frames)\n"
     "  --video            write video.mp4 of the run (output.video; needs ffmpeg)\n"
     "  --help, --version\n"
@@ -62,7 +67,7 @@ int cli_main(int argc, const char* const* argv) {
     return bad_input("this bp2d was built without the renderer (cmake -DBP2D_RENDER=ON)");
 #endif
   }
-  std::string case_path;
+  std::string case_path, resume_dir;
   std::vector<std::string> sets;
   RunOptions opts;
   for (int a = 0; a < argc; ++a) {
@@ -100,6 +105,18 @@ int cli_main(int argc, const char* const* argv) {
       opts.force = true;
     } else if (arg == "--eager-bodies") {
       opts.lazy_bodies = false;
+    } else if (arg == "--resume") {
+      const char* v = value("--resume");
+      if (!v) return bad_input("--resume needs the output folder of the run to continue, e.g. --resume out/run1");
+      resume_dir = v;
+    } else if (arg == "--test-signal") {
+      // tests only: --test-signal SIGNAL@STEPS raises SIGNAL (a number) once the run reaches STEPS
+      const char* v = value("--test-signal");
+      long long sig = 0, at = -1;
+      if (!v || std::sscanf(v, "%lld@%lld", &sig, &at) != 2 || sig <= 0 || at < 0)
+        return bad_input("--test-signal needs SIGNAL@STEPS, e.g. --test-signal 9@120");
+      opts.test_signal = static_cast<int>(sig);
+      opts.test_signal_at = at;
     } else if (arg == "--frames") {
       const char* v = value("--frames");
       if (!v) return bad_input("--frames needs a count, e.g. --frames 4");
@@ -114,8 +131,19 @@ int cli_main(int argc, const char* const* argv) {
       return bad_input("more than one case file (" + case_path + ", " + arg + "); give one");
     }
   }
+  if (!resume_dir.empty()) {
+    if (!opts.out_dir.empty()) return bad_input("--resume OUTDIR and --out: give only --resume, the run continues in OUTDIR");
+    if (opts.overwrite) return bad_input("--resume and --overwrite: --resume continues the run, --overwrite starts it again; give one");
+    opts.resume = true;
+    opts.out_dir = resume_dir;
+    if (case_path.empty()) {
+      if (!sets.empty()) return bad_input("--set with --resume changes the case; the run continues with its own (" + resume_dir + "/case.json)");
+      case_path = resume_dir + "/case.json";
+    }
+  }
   if (case_path.empty()) return bad_input("no case file; usage: bp2d CASE.json (see bp2d --help)");
   try {
+    if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
     nlohmann::json j = read_json_file(case_path);
     for (const std::string& s : sets) apply_override(j, s);
     const CaseSpec spec = parse_case(j);

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+// The run object both solvers share (engine/run.cpp): it sets up the output folder, asks its
+// solver for one step at a time, checks the stop conditions that are not the physics' (a
+// signal, solver.max_wall_s), writes checkpoints and summary.json, and resumes from a
+// checkpoint. A solver (engine/dynamic_run.cpp, engine/static_run.cpp) knows only its own
+// stepping, its stop conditions and its part of the summary and of the checkpoint; what every
+// run records as it goes (curve rows, cracks, snapshots, peaks) is in RunRecord, written once.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/case.h"
+#include "engine/checkpoint.h"
+#include "engine/fractal.h"
+#include "engine/outputs.h"
+#include "engine/run.h"
+
+namespace bp2d {
+
+// What a run has recorded so far, for both solvers; saved whole in every checkpoint.
+struct RunRecord {
+  const CaseSpec& c;
+  const Model& m;
+  double area = 0;                          // loaded section [m^2]
+  OutputWriter* out = nullptr;
+  std::function<void()> refresh_summary;    // after every snapshot: a killed run's summary says how far it got
+  RunResult r;                              // peaks, stop reason
+  std::string status = "completed";
+  std::vector<CurveRow> rows;               // every curve.csv row written
+  std::vector<Segment> crack_segments;      // in break order
+  std::vector<int64_t> crack_steps;
+  int next_snap = 0;                        // the next of output.snapshots stages
+  double output_s = 0;                      // wall time spent writing outputs [s]
+  FractalDimension fractal_at_peak, fractal_final;
+
+  RunRecord(const CaseSpec& c_, const Model& m_) : c(c_), m(m_), area(m_.nominal_width * m_.thickness) {}
+  void write_row(const CurveRow& row);
+  void record_breaks(const State& s, const std::vector<BreakEvent>& events);
+  FractalDimension fractal_of(int64_t up_to_step) const;
+  // whether the next snapshot stage is due at platen travel `displacement` (less `slack`)
+  bool snapshot_due(double displacement, double slack) const;
+  // a fractal.csv row of the cracks so far, the snapshot, the summary refresh
+  void snapshot(const State& s, int64_t cracks_up_to_step);
+  void save(ByteWriter& w) const;
+  void restore(ByteReader& r);
+};
+
+// curve rows field by field (the struct has padding, whose bytes are not the state's)
+void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows);
+std::vector<CurveRow> get_rows(ByteReader& r);
+
+class RunSolver {
+ public:
+  virtual ~RunSolver() = default;
+  virtual const Model& model() const = 0;
+  virtual State& state() = 0;
+  virtual uint32_t kind() const = 0;             // CheckpointHeader::solver
+  virtual int64_t counter() const = 0;            // steps (dynamic) or beam removals (static) so far
+  virtual int stop_check_every() const = 0;       // counter values between checks of the clock and signals
+  virtual void report_start() const = 0;          // the opening line
+  virtual void start(RunRecord& rec) = 0;         // the first outputs of a fresh run
+  // One step; returns the stop reason once the run is to stop ("" to go on) and sets rec.status
+  // when it fails (a blow-up).
+  virtual std::string advance(RunRecord& rec) = 0;
+  virtual void finish(RunRecord& rec) = 0;        // the last state's outputs, the peak's fractal
+  virtual void summary(const RunRecord& rec, nlohmann::json& j) const = 0;
+  virtual void report_end(const RunRecord& rec, double wall_s) const = 0;
+  virtual void save(ByteWriter& w) const = 0;
+  virtual void restore(ByteReader& r) = 0;
+  // the outputs expected, for the free-space check [bytes]
+  virtual double output_bytes() const = 0;
+};
+
+std::unique_ptr<RunSolver> make_dynamic_solver(const CaseSpec& c, const RunOptions& o);
+std::unique_ptr<RunSolver> make_static_solver(const CaseSpec& c, const RunOptions& o);
+
+}  // namespace bp2d

@@ -129,7 +129,9 @@ class StaticSolver final : public RunSolver {
       if (at < best) best = at, b_best = b, c_best = fc;
     }
     auto note_peak = [&](double delta) {
-      if (s_.load > r.peak_load_N) r.peak_load_N = s_.load, r.peak_stress_Pa = s_.load / area, r.displacement_at_peak_m = delta;
+      if (s_.load <= r.peak_load_N) return;
+      r.peak_load_N = s_.load, r.peak_stress_Pa = s_.load / area, r.displacement_at_peak_m = delta;
+      peak_cracks_to_ = event_;  // the cracks before this removal's
     };
     // the load on the current (weakened) lattice where the last event happened, then up to this one
     const double from = std::max(last_delta_, 0.0);
@@ -160,11 +162,11 @@ class StaticSolver final : public RunSolver {
   void finish(RunRecord& rec) override {
     if (c_.output.snapshots > 0) rec.snapshot(s_, INT64_MAX);
     rec.fractal_final = rec.fractal_of(INT64_MAX);
+    rec.fractal_at_peak = rec.fractal_of(peak_cracks_to_);
   }
 
   void summary(const RunRecord& rec, nlohmann::json& j) const override {
-    j.update({{"dt_s", 0}, {"fractal_dimension_final", rec.fractal_final.D}, {"fractal_r2_final", rec.fractal_final.r2},
-              {"stage_wall_s", {{"solve", solve_s_}, {"output", rec.output_s}}}});
+    j.update({{"dt_s", 0}, {"stage_wall_s", {{"solve", solve_s_}, {"output", rec.output_s}}}});
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {
@@ -180,12 +182,14 @@ class StaticSolver final : public RunSolver {
     w.put(event_);
     w.put(last_delta_);
     w.put(solve_s_);
+    w.put(peak_cracks_to_);
   }
   void restore(ByteReader& r) override {
     load_state(r, m_, s_);
     event_ = r.get<int64_t>();
     last_delta_ = r.get<double>();
     solve_s_ = r.get<double>();
+    peak_cracks_to_ = r.get<int64_t>();
   }
 
  private:
@@ -197,6 +201,7 @@ class StaticSolver final : public RunSolver {
   int64_t event_ = 0;       // beams removed so far
   double last_delta_ = 0;   // platen displacement of the last removal [m]
   double solve_s_ = 0;      // wall time of assembly and factorisation [s]
+  int64_t peak_cracks_to_ = 0;  // the crack pattern at the peak: the cracks of steps up to this
 };
 
 }  // namespace

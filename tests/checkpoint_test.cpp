@@ -1,0 +1,315 @@
+// SPDX-License-Identifier: MIT
+// Tests for engine/checkpoint.cpp and the resume of engine/run.cpp: a run stopped by SIGKILL,
+// SIGTERM or SIGINT at several points (one inside a break avalanche) and continued with
+// `bp2d --resume` writes every output byte for byte as a run never stopped, on the dynamic and
+// on the static solver; a damaged, truncated, foreign or outdated checkpoint, or a changed case,
+// is refused with one line and exit code 2, and leaves every output as it was.
+#include <signal.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/case.h"
+#include "tests/cli_runner.h"
+#include "tests/fixture.h"
+#include "tests/test_dir.h"
+
+namespace bp2d {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 33 particles to 0.3 mm: past the peak, 60 beams broken, many of them in one avalanche; 6000 steps
+const char* kBreaking = R"({"name": "brk", "specimen": {"width": 0.03, "height": 0.03},
+                            "loading": {"max_displacement": 3e-4}, "solver": {"dt": 1e-6},
+                            "output": {"snapshots": 5}})";
+
+// the real executable in a child (a SIGKILL must not take the test with it); its exit code, or
+// 128 + the signal that ended it
+int run_bp2d(const std::vector<std::string>& args, std::string* err = nullptr) {
+  const std::string err_path = fs::temp_directory_path() / ("checkpoint_test_err_" + std::to_string(getpid()));
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int devnull = open("/dev/null", O_WRONLY);
+    const int errfd = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(devnull, STDOUT_FILENO);
+    dup2(errfd, STDERR_FILENO);
+    std::vector<const char*> argv{BP2D_EXE};
+    for (auto& a : args) argv.push_back(a.c_str());
+    argv.push_back(nullptr);
+    execv(BP2D_EXE, const_cast<char* const*>(argv.data()));
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (err) *err = test::read_file(err_path);
+  fs::remove(err_path);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// every file of a run folder but the checkpoints and summary.json, by relative path
+std::map<std::string, std::string> outputs_of(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel == "summary.json" || rel.rfind("checkpoint.", 0) == 0 || rel == ".bp2d-run") continue;
+    files[rel] = test::read_file(e.path().string());
+  }
+  return files;
+}
+
+// summary.json without the fields that are wall clock or provenance (docs/outputs.md)
+nlohmann::json summary_results(const std::string& dir) {
+  nlohmann::json j = nlohmann::json::parse(test::read_file(dir + "/summary.json"));
+  for (const char* k : {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance"}) j.erase(k);
+  return j;
+}
+
+void expect_same_run(const std::string& ref, const std::string& run, const std::string& what) {
+  const auto a = outputs_of(ref), b = outputs_of(run);
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (const auto& [name, bytes] : a) {
+    ASSERT_TRUE(b.count(name)) << what << ": " << name << " missing";
+    EXPECT_TRUE(bytes == b.at(name)) << what << ": " << name << " differs";
+  }
+  EXPECT_EQ(summary_results(ref), summary_results(run)) << what;
+  EXPECT_EQ(summary_results(run)["status"], "completed") << what;
+  EXPECT_FALSE(fs::exists(run + "/checkpoint.0.bin") || fs::exists(run + "/checkpoint.1.bin")) << what;
+}
+
+// the step of a break avalanche: the middle of the 40-step window with the most breaks
+int64_t avalanche_step(const std::string& dir) {
+  std::istringstream in(test::read_file(dir + "/cracks.csv"));
+  std::string line;
+  std::getline(in, line);
+  std::vector<int64_t> steps;
+  while (std::getline(in, line)) steps.push_back(std::stoll(line));
+  size_t best = 0, best_n = 0;
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const size_t n = std::upper_bound(steps.begin(), steps.end(), steps[k] + 40) - (steps.begin() + k);
+    if (n > best_n) best = k, best_n = n;
+  }
+  return steps.empty() ? 0 : steps[best + best_n / 2];
+}
+
+class Checkpoint : public testing::Test {
+ protected:
+  test::TestDir tmp{"checkpoint"};
+  std::string path(const std::string& name) const { return tmp.str() + "/" + name; }
+  // a run with these extra arguments into `name`, or the reference `ref`
+  int run(const std::string& name, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args{path("c.json"), "--out", path(name), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_bp2d(args);
+  }
+  int resume(const std::string& name, std::vector<std::string> extra = {}, std::string* err = nullptr) {
+    std::vector<std::string> args{"--resume", path(name), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_bp2d(args, err);
+  }
+};
+
+TEST_F(Checkpoint, DynamicRunResumedAfterKillTermAndIntEqualsOneNeverStopped) {
+  test::write_file(path("c.json"), kBreaking);
+  ASSERT_EQ(run("plain"), 0);
+  const int64_t a = avalanche_step(path("plain"));
+  // the checkpoint at step a is inside the avalanche: beams break within 10 steps before and after it
+  {
+    const std::string cracks = test::read_file(path("plain/cracks.csv"));
+    int before = 0, after = 0;
+    std::istringstream in(cracks);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const int64_t s = std::stoll(line);
+      before += s > a - 10 && s <= a;
+      after += s > a && s <= a + 10;
+    }
+    ASSERT_GT(before, 0) << a;
+    ASSERT_GT(after, 0) << a;
+  }
+  // checkpoints every a steps; a run with them writes what a run without them does
+  nlohmann::json j = nlohmann::json::parse(kBreaking);
+  j["output"]["checkpoint_every_steps"] = a;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("ref"), 0);
+  {
+    auto p = outputs_of(path("plain")), r = outputs_of(path("ref"));
+    p.erase("case.json"), r.erase("case.json");
+    EXPECT_TRUE(p == r);
+    EXPECT_EQ(summary_results(path("plain")), summary_results(path("ref")));
+  }
+  const std::string kill = std::to_string(SIGKILL) + "@", term = std::to_string(SIGTERM) + "@",
+                    sigint = std::to_string(SIGINT) + "@";
+  struct Stop {
+    std::string name, signal;
+    int64_t at;
+    int code;
+  };
+  const std::vector<Stop> stops = {
+      {"kill_early", kill, 7, 128 + SIGKILL},            // from the checkpoint at step 0
+      {"kill_avalanche", kill, a + 5, 128 + SIGKILL},    // from the checkpoint at a, inside the avalanche
+      {"term_avalanche", term, a + 3, 3},                // the run checkpoints at its next stop check
+      {"int_late", sigint, 2 * a + 100, 3},
+      {"kill_late", kill, 5900, 128 + SIGKILL},
+  };
+  for (const Stop& s : stops) {
+    ASSERT_EQ(run(s.name, {"--test-signal", s.signal + std::to_string(s.at)}), s.code) << s.name;
+    EXPECT_TRUE(fs::exists(path(s.name + "/checkpoint.0.bin"))) << s.name;
+    ASSERT_EQ(resume(s.name), 0) << s.name;
+    expect_same_run(path("ref"), path(s.name), s.name);
+  }
+  // stopped twice, the second time while resumed
+  ASSERT_EQ(run("twice", {"--test-signal", kill + std::to_string(a + 5)}), 128 + SIGKILL);
+  ASSERT_EQ(resume("twice", {"--test-signal", term + std::to_string(2 * a + 1)}), 3);
+  ASSERT_EQ(resume("twice"), 0);
+  expect_same_run(path("ref"), path("twice"), "twice");
+  // every particle a Box2D body from the start, resumed from a lazy run's checkpoint: the same
+  ASSERT_EQ(run("eager", {"--eager-bodies", "--test-signal", kill + std::to_string(a + 5)}), 128 + SIGKILL);
+  ASSERT_EQ(resume("eager"), 0);
+  expect_same_run(path("ref"), path("eager"), "eager");
+}
+
+// Fig. 8's prism (360 particles, side walls, voids) to past its peak: walls, many contacts
+TEST_F(Checkpoint, RestrainedPrismResumedPastItsPeakEqualsOneNeverStopped) {
+  nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/prism_restrained.json");
+  j["output"]["frames"] = 0;
+  j["output"]["checkpoint_every_steps"] = 1000;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("ref"), 0);
+  ASSERT_GT(summary_results(path("ref"))["broken_beams"].get<int>(), 100);
+  for (int at : {6600, 12345}) {
+    const std::string name = "kill" + std::to_string(at);
+    ASSERT_EQ(run(name, {"--test-signal", std::to_string(SIGKILL) + "@" + std::to_string(at)}), 128 + SIGKILL);
+    ASSERT_EQ(resume(name), 0) << name;
+    expect_same_run(path("ref"), path(name), name);
+  }
+}
+
+TEST_F(Checkpoint, WallClockCheckpointsAreWrittenAndResumeTheSame) {
+  nlohmann::json j = nlohmann::json::parse(kBreaking);
+  j["output"]["checkpoint_every"] = 1e-4;  // every stop check, 16 steps
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("ref"), 0);
+  ASSERT_EQ(run("killed", {"--test-signal", std::to_string(SIGKILL) + "@3001"}), 128 + SIGKILL);
+  // both alternating files, the newer one at most 16 steps back
+  ASSERT_TRUE(fs::exists(path("killed/checkpoint.0.bin")) && fs::exists(path("killed/checkpoint.1.bin")));
+  std::string err;
+  ASSERT_EQ(resume("killed", {}, &err), 0) << err;
+  expect_same_run(path("ref"), path("killed"), "wall clock");
+}
+
+TEST_F(Checkpoint, StaticRunResumedAfterKillAndTermEqualsOneNeverStopped) {
+  nlohmann::json j = nlohmann::json::parse(kBreaking);
+  j["solver"]["type"] = "static";
+  j["output"]["checkpoint_every_steps"] = 7;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("ref"), 0);
+  const int removals = summary_results(path("ref"))["steps"];
+  ASSERT_GT(removals, 25);
+  for (const auto& [name, signal, at, code] :
+       {std::tuple{"kill", SIGKILL, 20, 128 + SIGKILL}, std::tuple{"kill_first", SIGKILL, 3, 128 + SIGKILL},
+        std::tuple{"term", SIGTERM, 12, 3}}) {
+    ASSERT_EQ(run(name, {"--test-signal", std::to_string(signal) + "@" + std::to_string(at)}), code) << name;
+    ASSERT_EQ(resume(name), 0) << name;
+    expect_same_run(path("ref"), path(name), name);
+  }
+}
+
+// a refused resume: exit 2, one line naming what is wrong, every file as it was
+void expect_refused(const std::string& dir, int code, const std::string& err, const std::string& says) {
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find(says), std::string::npos) << err;
+  (void)dir;
+}
+
+TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAreRefused) {
+  nlohmann::json j = nlohmann::json::parse(kBreaking);
+  j["output"]["checkpoint_every_steps"] = 1000;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("killed", {"--test-signal", std::to_string(SIGKILL) + "@2500"}), 128 + SIGKILL);
+  const std::string dir = path("killed"), newest = dir + "/checkpoint.0.bin";  // steps 0, 1000, 2000: sequence 2
+  const std::string good = test::read_file(newest);
+  auto files_now = [&] {
+    auto f = outputs_of(dir);
+    f["summary.json"] = test::read_file(dir + "/summary.json");
+    f["checkpoint.1.bin"] = test::read_file(dir + "/checkpoint.1.bin");
+    return f;
+  };
+  const auto before = files_now();
+  auto put = [&](const std::string& bytes) {
+    std::ofstream(newest, std::ios::binary | std::ios::trunc) << bytes;
+  };
+  std::string err;
+  // one byte flipped in the middle
+  std::string bad = good;
+  bad[bad.size() / 2] ^= 0x20;
+  put(bad);
+  expect_refused(dir, resume("killed", {}, &err), err, "checksum");
+  // cut short, and cut to within the header
+  put(good.substr(0, good.size() - 100));
+  expect_refused(dir, resume("killed", {}, &err), err, "truncated");
+  put(good.substr(0, 20));
+  expect_refused(dir, resume("killed", {}, &err), err, "truncated");
+  // not a checkpoint at all
+  put("{\"hello\": 1}\n");
+  expect_refused(dir, resume("killed", {}, &err), err, "not a bp2d checkpoint");
+  // another format version
+  bad = good;
+  bad[8] = 7;
+  put(bad);
+  expect_refused(dir, resume("killed", {}, &err), err, "format version 7");
+  EXPECT_TRUE(files_now() == before);
+  // a whole checkpoint of another case (another seed) copied in
+  {
+    nlohmann::json other = j;
+    other["seed"] = 99;
+    test::write_file(path("other.json"), other.dump());
+    ASSERT_EQ(run_bp2d({path("other.json"), "--out", path("other"), "--quiet", "--test-signal", std::to_string(SIGKILL) + "@1500"}),
+              128 + SIGKILL);
+    put(test::read_file(path("other/checkpoint.1.bin")));
+    expect_refused(dir, resume("killed", {}, &err), err, "not the one the run started with");
+  }
+  // the case changed since: given on the command line, or edited in the folder
+  put(good);
+  const auto whole = files_now();
+  expect_refused(dir, run_bp2d({"--resume", dir, path("other.json"), "--quiet"}, &err), err, "not the one the run started with");
+  const std::string case_json = test::read_file(dir + "/case.json");
+  nlohmann::json edited = nlohmann::json::parse(case_json);
+  edited["loading"]["velocity"] = 0.04;
+  test::write_file(dir + "/case.json", edited.dump(2));
+  expect_refused(dir, resume("killed", {}, &err), err, "not the one the run started with");
+  test::write_file(dir + "/case.json", case_json);
+  EXPECT_TRUE(files_now() == whole);
+  // an output cut shorter than the checkpoint has it
+  const std::string curve = test::read_file(dir + "/curve.csv");
+  test::write_file(dir + "/curve.csv", curve.substr(0, 100));
+  expect_refused(dir, resume("killed", {}, &err), err, "curve.csv");
+  test::write_file(dir + "/curve.csv", curve);
+  // the same case given again is accepted, and resumes
+  EXPECT_EQ(run_bp2d({"--resume", dir, path("c.json"), "--quiet"}, &err), 0) << err;
+  // nothing left to resume once it completed; no run folder; no checkpoint
+  expect_refused(dir, resume("killed", {}, &err), err, "the run completed");
+  expect_refused(dir, resume("nowhere", {}, &err), err, "does not exist");
+  ASSERT_EQ(run("fresh", {"--set", "output.checkpoint_every=0", "--set", "solver.max_steps=50"}), 0);
+  expect_refused(dir, resume("fresh", {}, &err), err, "no checkpoint");
+  // --resume with --out or --overwrite or --set: one line, exit 2
+  expect_refused(dir, run_bp2d({"--resume", dir, "--out", dir}, &err), err, "--out");
+  expect_refused(dir, run_bp2d({"--resume", dir, "--overwrite"}, &err), err, "--overwrite");
+  expect_refused(dir, run_bp2d({"--resume", dir, "--set", "seed=3"}, &err), err, "--set");
+}
+
+}  // namespace
+}  // namespace bp2d

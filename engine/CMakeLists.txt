@@ -15,6 +15,7 @@ add_library(bp2d_engine STATIC
   run.cpp
   dynamic_run.cpp
   checkpoint.cpp
+  vtk_output.cpp
   model.cpp
   beams.cpp
   fractal.cpp
@@ -27,7 +28,7 @@ target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE box2d::box2d)
+  PRIVATE box2d::box2d ZLIB::ZLIB)
 
 # the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
 find_package(Git QUIET)

@@ -43,6 +43,7 @@ bool RunRecord::snapshot_due(double displacement, double slack) const {
 void RunRecord::snapshot(const State& s, int64_t cracks_up_to_step) {
   out->fractal(s.platen_displacement, s.load, std::to_string(out->snapshots_written()), fractal_of(cracks_up_to_step));
   out->snapshot(m, s);
+  if (vtk) vtk->stage(s);
   if (refresh_summary) refresh_summary();
 }
 
@@ -85,6 +86,7 @@ void RunRecord::save(ByteWriter& w) const {
   w.put_vector(crack_steps);
   w.put(static_cast<int32_t>(next_snap));
   w.put(output_s);
+  w.put_vector(vtk ? vtk->stage_times() : std::vector<double>{});
 }
 
 void RunRecord::restore(ByteReader& in) {
@@ -99,6 +101,7 @@ void RunRecord::restore(ByteReader& in) {
   crack_steps = in.get_vector<int64_t>(static_cast<int64_t>(crack_segments.size()));
   next_snap = in.get<int32_t>();
   output_s = in.get<double>();
+  vtk_times = in.get_vector<double>();
 }
 
 // ---- the run object ----
@@ -168,6 +171,7 @@ class Run {
     RunResult& r = rec.r;
     try {
       std::optional<OutputWriter> out;
+      std::optional<VtkWriter> vtk;
       if (checkpoint_) {
         try {
           out.emplace(dir_, at);
@@ -175,11 +179,13 @@ class Run {
           throw CaseError(std::string("--resume: ") + e.what() + "; the outputs do not match the checkpoint, start again with --overwrite");
         }
         rec.out = &*out;
+        if (c_.output.vtk) rec.vtk = &vtk.emplace(dir_, c_, m, rec.vtk_times);
         checkpoint_.reset();  // its payload is in memory twice otherwise
         summary(rec, "running");
       } else {
         out.emplace(dir_, m);
         rec.out = &*out;
+        if (c_.output.vtk) rec.vtk = &vtk.emplace(dir_, c_, m);
         out->write_json("case.json", to_json(c_));
         summary(rec, "running");
         solver_->start(rec);

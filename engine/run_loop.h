@@ -20,6 +20,7 @@
 #include "engine/fractal.h"
 #include "engine/outputs.h"
 #include "engine/run.h"
+#include "engine/vtk_output.h"
 
 namespace bp2d {
 
@@ -29,6 +30,8 @@ struct RunRecord {
   const Model& m;
   double area = 0;                          // loaded section [m^2]
   OutputWriter* out = nullptr;
+  VtkWriter* vtk = nullptr;                 // output.vtk
+  std::vector<double> vtk_times;            // a resumed run's ParaView stages so far
   std::function<void()> refresh_summary;    // after every snapshot: a killed run's summary says how far it got
   RunResult r;                              // peaks, stop reason
   std::string status = "completed";

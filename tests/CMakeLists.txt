@@ -32,3 +32,15 @@ foreach(bp2d_python /usr/bin/python3 python3)
     break()
   endif()
 endforeach()
+
+# the ParaView files read back with VTK's own reader (Debian's python3-vtk9, tools/bootstrap.sh)
+execute_process(COMMAND /usr/bin/python3 -c "import vtkmodules.vtkIOXML, numpy" RESULT_VARIABLE bp2d_vtk_rc
+                OUTPUT_QUIET ERROR_QUIET)
+if(bp2d_vtk_rc EQUAL 0)
+  add_test(NAME vtk_readback_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:bp2d>
+                   ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_work)
+  set_tests_properties(vtk_readback_test PROPERTIES TIMEOUT 120)
+else()
+  message(STATUS "python3-vtk9 not found: vtk_readback_test left out (tools/bootstrap.sh installs it)")
+endif()

@@ -29,10 +29,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// 33 particles to 0.3 mm: past the peak, 60 beams broken, many of them in one avalanche; 6000 steps
+// 33 particles to 0.3 mm: past the peak, 60 beams broken, many of them in one avalanche; 6000
+// steps; with the ParaView files, which a resumed run must write the same too
 const char* kBreaking = R"({"name": "brk", "specimen": {"width": 0.03, "height": 0.03},
                             "loading": {"max_displacement": 3e-4}, "solver": {"dt": 1e-6},
-                            "output": {"snapshots": 5}})";
+                            "output": {"snapshots": 5, "vtk": true}})";
 
 // the real executable in a child (a SIGKILL must not take the test with it); its exit code, or
 // 128 + the signal that ended it
@@ -199,7 +200,7 @@ TEST_F(Checkpoint, RestrainedPrismResumedPastItsPeakEqualsOneNeverStopped) {
 
 TEST_F(Checkpoint, WallClockCheckpointsAreWrittenAndResumeTheSame) {
   nlohmann::json j = nlohmann::json::parse(kBreaking);
-  j["output"]["checkpoint_every"] = 1e-4;  // every stop check, 16 steps
+  j["output"]["checkpoint_every"] = 0.005;  // some tens before step 3001
   test::write_file(path("c.json"), j.dump());
   ASSERT_EQ(run("ref"), 0);
   ASSERT_EQ(run("killed", {"--test-signal", std::to_string(SIGKILL) + "@3001"}), 128 + SIGKILL);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/run.h"
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <optional>
@@ -43,7 +44,11 @@ bool RunRecord::snapshot_due(double displacement, double slack) const {
 void RunRecord::snapshot(const State& s, int64_t cracks_up_to_step) {
   out->fractal(s.platen_displacement, s.load, std::to_string(out->snapshots_written()), fractal_of(cracks_up_to_step));
   out->snapshot(m, s);
-  if (vtk) vtk->stage(s);
+  if (vtk) {
+    const auto t0 = std::chrono::steady_clock::now();
+    vtk->stage(s);
+    vtk_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   if (refresh_summary) refresh_summary();
 }
 
@@ -133,7 +138,7 @@ class Run {
                         "(another bp2d version?); resume with the bp2d that started the run, or start again with --overwrite");
       folder_.emplace(dir_, RunFolder::Resume{});
     } else {
-      check_free_space(dir_, solver_->output_bytes(), "output.snapshots");
+      check_free_space(dir_, output_bytes(), "output.snapshots");
       folder_.emplace(dir_, o.overwrite, output_flag(o));
     }
   }
@@ -199,6 +204,10 @@ class Run {
             rec.status = "interrupted";
             r.stop_reason = why;
             checkpoint(rec);
+            if (!o_.quiet)
+              std::fprintf(stderr, "\nbp2d %s: %s at %lld; checkpoint written (%.3g MB in %.3g s): bp2d --resume %s continues the run\n",
+                           c_.name.c_str(), why.c_str(), static_cast<long long>(solver_->counter()),
+                           last_checkpoint_bytes_ * 1e-6, last_checkpoint_s_, dir_.c_str());
             break;
           }
           if (c_.output.checkpoint_every > 0 && watch_.elapsed() - last_checkpoint_wall_ >= c_.output.checkpoint_every)
@@ -238,6 +247,14 @@ class Run {
   }
 
  private:
+  // what the run will write: the solver's outputs, two checkpoints, the ParaView files
+  double output_bytes() const {
+    const Model& m = solver_->model();
+    const double checkpoint = 200.0 * m.np() + 12.0 * m.nb() + 40.0 * c_.output.snapshots + 1e4;
+    const double vtk = c_.output.vtk ? (c_.output.snapshots + 2) * (120.0 * m.np() + 60.0 * m.nb()) : 0.0;
+    return solver_->output_bytes() + 2 * checkpoint + vtk;
+  }
+
   // the hint for a run with no checkpoint left: it completed
   std::string completed_hint() const {
     try {
@@ -262,6 +279,8 @@ class Run {
         {"provenance", who_},
     };
     solver_->summary(rec, j);
+    j["stage_wall_s"]["checkpoint"] = checkpoint_s_;
+    if (rec.vtk) j["stage_wall_s"]["vtk"] = rec.vtk_s;
     if (!j.contains("particles_by_type")) j.update(mesostructure_summary(m, s));
     write_summary(dir_ + "/summary.json", j);
   }
@@ -285,7 +304,9 @@ class Run {
     write_checkpoint(dir_, h, w.bytes());
     last_checkpoint_at_ = solver_->counter();
     last_checkpoint_wall_ = watch_.elapsed();
-    rec.output_s += last_checkpoint_wall_ - t0;
+    last_checkpoint_s_ = last_checkpoint_wall_ - t0;
+    last_checkpoint_bytes_ = static_cast<double>(w.bytes().size());
+    checkpoint_s_ += last_checkpoint_s_;
   }
 
   const CaseSpec& c_;
@@ -300,6 +321,8 @@ class Run {
   uint64_t sequence_ = 0;             // of the next checkpoint
   int64_t last_checkpoint_at_ = -1;   // counter of the last checkpoint
   double last_checkpoint_wall_ = 0;
+  double last_checkpoint_s_ = 0, last_checkpoint_bytes_ = 0;  // the last one's write time [s] and payload [bytes]
+  double checkpoint_s_ = 0;           // wall time of every checkpoint of this process [s]
 };
 
 }  // namespace

@@ -40,6 +40,7 @@ struct RunRecord {
   std::vector<int64_t> crack_steps;
   int next_snap = 0;                        // the next of output.snapshots stages
   double output_s = 0;                      // wall time spent writing outputs [s]
+  double vtk_s = 0;                         // of it, the ParaView files' (this process) [s]
   FractalDimension fractal_at_peak, fractal_final;
 
   RunRecord(const CaseSpec& c_, const Model& m_) : c(c_), m(m_), area(m_.nominal_width * m_.thickness) {}

@@ -138,7 +138,6 @@ namespace {
 
 // one checkpoint file whole, or a CheckpointError saying what is wrong with it
 LoadedCheckpoint read_one(const std::string& path) {
-  const std::string name = std::filesystem::path(path).filename().string();
   auto refuse = [&](const std::string& what) -> CheckpointError {
     return CheckpointError(path + ": " + what + "; remove it to resume from the other checkpoint, or start the run again with --overwrite");
   };
@@ -184,7 +183,6 @@ LoadedCheckpoint read_one(const std::string& path) {
   std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
   if (fnv1a(bytes.data(), bytes.size() - 8) != sum) throw refuse("is damaged (its checksum does not match)");
   c.payload.assign(bytes.begin() + kHeaderBytes, bytes.end() - 8);
-  (void)name;
   return c;
 }
 

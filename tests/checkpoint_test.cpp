@@ -299,6 +299,8 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   test::write_file(dir + "/curve.csv", curve.substr(0, 100));
   expect_refused(dir, resume("killed", {}, &err), err, "curve.csv");
   test::write_file(dir + "/curve.csv", curve);
+  // a crash while a checkpoint was written leaves a cut temporary file: never read
+  test::write_file(dir + "/checkpoint.1.bin.tmp", good.substr(0, 1000));
   // the same case given again is accepted, and resumes
   EXPECT_EQ(run_bp2d({"--resume", dir, path("c.json"), "--quiet"}, &err), 0) << err;
   // nothing left to resume once it completed; no run folder; no checkpoint
@@ -310,6 +312,10 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   expect_refused(dir, run_bp2d({"--resume", dir, "--out", dir}, &err), err, "--out");
   expect_refused(dir, run_bp2d({"--resume", dir, "--overwrite"}, &err), err, "--overwrite");
   expect_refused(dir, run_bp2d({"--resume", dir, "--set", "seed=3"}, &err), err, "--set");
+  // --overwrite replaces a stopped run whole, its checkpoints and ParaView files with it
+  ASSERT_EQ(run("other", {"--overwrite", "--set", "solver.max_steps=50"}), 0);
+  EXPECT_FALSE(fs::exists(path("other/checkpoint.0.bin")) || fs::exists(path("other/checkpoint.1.bin")));
+  EXPECT_EQ(std::distance(fs::directory_iterator(path("other/vtk")), fs::directory_iterator()), 3);  // 2 stages and the .pvd
 }
 
 }  // namespace

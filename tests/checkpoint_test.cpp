@@ -162,7 +162,7 @@ TEST_F(Checkpoint, DynamicRunResumedAfterKillTermAndIntEqualsOneNeverStopped) {
       {"kill_early", kill, 7, 128 + SIGKILL},            // from the checkpoint at step 0
       {"kill_avalanche", kill, a + 5, 128 + SIGKILL},    // from the checkpoint at a, inside the avalanche
       {"term_avalanche", term, a + 3, 3},                // the run checkpoints at its next stop check
-      {"int_late", sigint, 2 * a + 100, 3},
+      {"int_late", sigint, a + (6000 - a) / 2, 3},
       {"kill_late", kill, 5900, 128 + SIGKILL},
   };
   for (const Stop& s : stops) {
@@ -173,7 +173,7 @@ TEST_F(Checkpoint, DynamicRunResumedAfterKillTermAndIntEqualsOneNeverStopped) {
   }
   // stopped twice, the second time while resumed
   ASSERT_EQ(run("twice", {"--test-signal", kill + std::to_string(a + 5)}), 128 + SIGKILL);
-  ASSERT_EQ(resume("twice", {"--test-signal", term + std::to_string(2 * a + 1)}), 3);
+  ASSERT_EQ(resume("twice", {"--test-signal", term + std::to_string(a + (6000 - a) / 3)}), 3);
   ASSERT_EQ(resume("twice"), 0);
   expect_same_run(path("ref"), path("twice"), "twice");
   // every particle a Box2D body from the start, resumed from a lazy run's checkpoint: the same
@@ -214,14 +214,36 @@ TEST_F(Checkpoint, WallClockCheckpointsAreWrittenAndResumeTheSame) {
 TEST_F(Checkpoint, StaticRunResumedAfterKillAndTermEqualsOneNeverStopped) {
   nlohmann::json j = nlohmann::json::parse(kBreaking);
   j["solver"]["type"] = "static";
-  j["output"]["checkpoint_every_steps"] = 7;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("plain"), 0);
+  // the static avalanche: the longest run of removals at one displacement (the weakened lattice
+  // fails at once), removals lo to hi
+  int lo = 0, hi = 0;
+  {
+    std::istringstream in(test::read_file(path("plain/curve.csv")));
+    std::string line;
+    std::getline(in, line);
+    std::map<int, std::string> displacement;  // removal -> its displacement as written
+    while (std::getline(in, line)) {
+      const size_t a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+      displacement[std::stoi(line.substr(0, a))] = line.substr(b + 1, c - b - 1);
+    }
+    for (auto it = displacement.begin(); it != displacement.end();) {
+      auto end = it;
+      while (end != displacement.end() && end->second == it->second) ++end;
+      if (std::prev(end)->first - it->first > hi - lo) lo = it->first, hi = std::prev(end)->first;
+      it = end;
+    }
+  }
+  ASSERT_GE(hi - lo, 5) << lo << " " << hi;
+  ASSERT_GT(summary_results(path("plain"))["steps"].get<int>(), hi + 3);
+  // a checkpoint at lo + 1, inside it; SIGKILL two removals later, SIGTERM at lo + 2
+  j["output"]["checkpoint_every_steps"] = lo + 1;
   test::write_file(path("c.json"), j.dump());
   ASSERT_EQ(run("ref"), 0);
-  const int removals = summary_results(path("ref"))["steps"];
-  ASSERT_GT(removals, 25);
   for (const auto& [name, signal, at, code] :
-       {std::tuple{"kill", SIGKILL, 20, 128 + SIGKILL}, std::tuple{"kill_first", SIGKILL, 3, 128 + SIGKILL},
-        std::tuple{"term", SIGTERM, 12, 3}}) {
+       {std::tuple{"kill_avalanche", SIGKILL, lo + 3, 128 + SIGKILL}, std::tuple{"kill_first", SIGKILL, 1, 128 + SIGKILL},
+        std::tuple{"term_avalanche", SIGTERM, lo + 2, 3}, std::tuple{"kill_late", SIGKILL, hi + 3, 128 + SIGKILL}}) {
     ASSERT_EQ(run(name, {"--test-signal", std::to_string(signal) + "@" + std::to_string(at)}), code) << name;
     ASSERT_EQ(resume(name), 0) << name;
     expect_same_run(path("ref"), path(name), name);

@@ -334,6 +334,13 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   expect_refused(dir, run_bp2d({"--resume", dir, "--out", dir}, &err), err, "--out");
   expect_refused(dir, run_bp2d({"--resume", dir, "--overwrite"}, &err), err, "--overwrite");
   expect_refused(dir, run_bp2d({"--resume", dir, "--set", "seed=3"}, &err), err, "--set");
+  // the keys themselves: one line naming the key, no folder made
+  for (const char* bad : {"output.checkpoint_every=-1", "output.checkpoint_every_steps=-3", "output.checkpoint_every_steps=2.5",
+                          "output.vtk=\"yes\""}) {
+    expect_refused(dir, run_bp2d({path("c.json"), "--out", path("bad"), "--set", bad}, &err), err,
+                   std::string(bad).substr(0, std::string(bad).find('=')));
+    EXPECT_FALSE(fs::exists(path("bad"))) << bad;
+  }
   // --overwrite replaces a stopped run whole, its checkpoints and ParaView files with it
   ASSERT_EQ(run("other", {"--overwrite", "--set", "solver.max_steps=50"}), 0);
   EXPECT_FALSE(fs::exists(path("other/checkpoint.0.bin")) || fs::exists(path("other/checkpoint.1.bin")));

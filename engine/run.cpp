@@ -123,7 +123,9 @@ class Run {
       try {
         checkpoint_ = read_checkpoint(dir_);
       } catch (const CheckpointError& e) {
-        throw CaseError(std::string("--resume ") + e.what() + completed_hint());
+        if (completed())
+          throw CaseError("--resume " + dir_ + ": the run completed (summary.json), so it has no checkpoint left; nothing to resume");
+        throw CaseError(std::string("--resume ") + e.what());
       }
       if (checkpoint_->header.case_hash != case_hash(c))
         throw CaseError("--resume " + dir_ + ": the case is not the one the run started with (" + dir_ +
@@ -255,13 +257,13 @@ class Run {
     return solver_->output_bytes() + 2 * checkpoint + vtk;
   }
 
-  // the hint for a run with no checkpoint left: it completed
-  std::string completed_hint() const {
+  // a completed run removes its checkpoints
+  bool completed() const {
     try {
-      if (read_json_file(dir_ + "/summary.json").value("status", "") == "completed") return " (the run completed: nothing to resume)";
+      return read_json_file(dir_ + "/summary.json").value("status", "") == "completed";
     } catch (const std::exception&) {
+      return false;
     }
-    return {};
   }
 
   void summary(const RunRecord& rec, const std::string& status) {

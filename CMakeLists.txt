@@ -19,7 +19,6 @@ add_compile_options(-Wall -Wextra -ffp-contract=off)
 find_package(box2d 2.4 REQUIRED CONFIG)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(ZLIB REQUIRED)  # the compressed ParaView files (engine/vtk_output.cpp)
 
 add_subdirectory(engine)
 if(BP2D_RENDER)

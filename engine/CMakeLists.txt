@@ -28,7 +28,7 @@ target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE box2d::box2d ZLIB::ZLIB)
+  PRIVATE box2d::box2d)
 
 # the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
 find_package(Git QUIET)
@@ -47,3 +47,7 @@ if(GIT_FOUND)
   endif()
 endif()
 set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
+
+# the compressed ParaView files (vtk_output.cpp); zlib1g-dev comes with libpng-dev
+find_package(ZLIB REQUIRED)
+target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)

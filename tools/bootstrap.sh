@@ -10,9 +10,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
-          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev zlib1g-dev libgtest-dev
-          python3-numpy python3-matplotlib  # for tools/validate
-          python3-vtk9)                     # VTK's reader, for tests/vtk_readback.py
+          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev
+          python3-numpy python3-matplotlib)  # the last two for tools/validate
+packages+=(zlib1g-dev python3-vtk9)  # the ParaView files; VTK's reader for tests/vtk_readback.py
 [ -f render/CMakeLists.txt ] && packages+=($(cat render/debian-packages.txt 2>/dev/null || true))
 
 missing=()

@@ -74,26 +74,44 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   write_model_file(dir + "/model.bin", m);
 }
 
-OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
-  auto reopen = [&](std::ofstream& o, const std::string& name, uint64_t size) {
-    const std::string path = dir + "/" + name;
+namespace {
+
+struct StreamedFile {
+  const char* name;
+  uint64_t OutputOffsets::*size;
+};
+constexpr StreamedFile kStreamed[] = {{"curve.csv", &OutputOffsets::curve},
+                                      {"cracks.csv", &OutputOffsets::cracks},
+                                      {"fractal.csv", &OutputOffsets::fractal},
+                                      {"fractal_boxes.csv", &OutputOffsets::fractal_boxes},
+                                      {"snapshots/index.csv", &OutputOffsets::index}};
+
+}  // namespace
+
+std::string OutputWriter::resume_problem(const std::string& dir, const OutputOffsets& at) {
+  for (const StreamedFile& f : kStreamed) {
+    const std::string path = dir + "/" + f.name;
     std::error_code ec;
     const auto now = std::filesystem::file_size(path, ec);
+    if (ec) return path + ": " + ec.message();
+    if (now < at.*f.size)
+      return path + " has " + std::to_string(now) + " bytes, fewer than the " + std::to_string(at.*f.size) +
+             " the checkpoint has written: changed since";
+  }
+  return {};
+}
+
+OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
+  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_};
+  for (size_t k = 0; k < std::size(kStreamed); ++k) {
+    const std::string path = dir + "/" + kStreamed[k].name;
+    std::error_code ec;
+    std::filesystem::resize_file(path, at.*kStreamed[k].size, ec);
     if (ec) throw OutputError(path, ec.value());
-    if (now < size)
-      throw OutputError(path + " (" + std::to_string(now) + " bytes, the checkpoint has " + std::to_string(size) +
-                            ": changed since)", EINVAL);
-    std::filesystem::resize_file(path, size, ec);
-    if (ec) throw OutputError(path, ec.value());
-    o = open(path, std::ios::in | std::ios::out);
-    o.seekp(0, std::ios::end);
-    if (!o) throw OutputError(path, errno);
-  };
-  reopen(curve_, "curve.csv", at.curve);
-  reopen(cracks_, "cracks.csv", at.cracks);
-  reopen(fractal_, "fractal.csv", at.fractal);
-  reopen(fractal_boxes_, "fractal_boxes.csv", at.fractal_boxes);
-  reopen(index_, "snapshots/index.csv", at.index);
+    *streams[k] = open(path, std::ios::in | std::ios::out);
+    streams[k]->seekp(0, std::ios::end);
+    if (!*streams[k]) throw OutputError(path, errno);
+  }
   // snapshots past the checkpoint's are written again
   std::error_code ec;
   for (int k = at.snapshots;; ++k) {

@@ -45,8 +45,11 @@ class OutputWriter {
   // cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
   OutputWriter(const std::string& dir, const Model& m);
   // Reopens a run's files cut back to `at`, and removes the snapshots from `at.snapshots` on.
-  // Throws OutputError if a file is missing or shorter than `at` (changed since).
+  // Check resume_problem first: this cuts the files.
   OutputWriter(const std::string& dir, const OutputOffsets& at);
+  // Why the files of `dir` cannot be cut back to `at` (one missing, or shorter: changed since),
+  // or empty if they can; touches nothing.
+  static std::string resume_problem(const std::string& dir, const OutputOffsets& at);
   OutputOffsets offsets();
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);

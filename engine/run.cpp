@@ -164,6 +164,8 @@ class Run {
       } catch (const CheckpointError& e) {
         throw CaseError(std::string("--resume ") + e.what());
       }
+      if (const std::string why = OutputWriter::resume_problem(dir_, at); !why.empty())
+        throw CaseError("--resume " + why + "; the outputs do not match the checkpoint: start again with --overwrite");
       sequence_ = checkpoint_->header.sequence + 1;
       last_checkpoint_at_ = solver_->counter();
       who_["resumed_at"] = solver_->counter();
@@ -180,11 +182,7 @@ class Run {
       std::optional<OutputWriter> out;
       std::optional<VtkWriter> vtk;
       if (checkpoint_) {
-        try {
-          out.emplace(dir_, at);
-        } catch (const OutputError& e) {
-          throw CaseError(std::string("--resume: ") + e.what() + "; the outputs do not match the checkpoint, start again with --overwrite");
-        }
+        out.emplace(dir_, at);
         rec.out = &*out;
         if (c_.output.vtk) rec.vtk = &vtk.emplace(dir_, c_, m, rec.vtk_times);
         checkpoint_.reset();  // its payload is in memory twice otherwise

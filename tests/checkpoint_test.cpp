@@ -316,11 +316,14 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   expect_refused(dir, resume("killed", {}, &err), err, "not the one the run started with");
   test::write_file(dir + "/case.json", case_json);
   EXPECT_TRUE(files_now() == whole);
-  // an output cut shorter than the checkpoint has it
-  const std::string curve = test::read_file(dir + "/curve.csv");
-  test::write_file(dir + "/curve.csv", curve.substr(0, 100));
-  expect_refused(dir, resume("killed", {}, &err), err, "curve.csv");
-  test::write_file(dir + "/curve.csv", curve);
+  // an output cut shorter than the checkpoint has it (the last one checked: none cut before)
+  const std::string index = test::read_file(dir + "/snapshots/index.csv");
+  test::write_file(dir + "/snapshots/index.csv", index.substr(0, 60));
+  auto cut = whole;
+  cut["snapshots/index.csv"] = index.substr(0, 60);
+  expect_refused(dir, resume("killed", {}, &err), err, "index.csv");
+  EXPECT_TRUE(files_now() == cut);
+  test::write_file(dir + "/snapshots/index.csv", index);
   // a crash while a checkpoint was written leaves a cut temporary file: never read
   test::write_file(dir + "/checkpoint.1.bin.tmp", good.substr(0, 1000));
   // the same case given again is accepted, and resumes

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -196,6 +197,41 @@ TEST_F(Checkpoint, RestrainedPrismResumedPastItsPeakEqualsOneNeverStopped) {
     ASSERT_EQ(resume(name), 0) << name;
     expect_same_run(path("ref"), path(name), name);
   }
+}
+
+// SIGKILL from outside at whatever point the run is at (mid-step, mid-write, mid-checkpoint)
+TEST_F(Checkpoint, KilledFromOutsideAnywhereResumesTheSame) {
+  nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/prism_restrained.json");
+  j["output"]["frames"] = 0;
+  j["output"]["vtk"] = true;
+  j["output"]["checkpoint_every_steps"] = 100;
+  test::write_file(path("c.json"), j.dump());
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run("ref"), 0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int killed = 0;
+  for (double at : {0.3, 0.55, 0.8}) {
+    const std::string name = "outside" + std::to_string(static_cast<int>(100 * at));
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int devnull = open("/dev/null", O_WRONLY);
+      dup2(devnull, STDOUT_FILENO);
+      dup2(devnull, STDERR_FILENO);
+      const std::string c = path("c.json"), out = path(name);
+      execl(BP2D_EXE, BP2D_EXE, c.c_str(), "--out", out.c_str(), "--quiet", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    usleep(static_cast<useconds_t>(at * wall * 1e6));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFSIGNALED(status)) continue;  // finished first (a machine much less loaded than for ref)
+    ++killed;
+    std::string err;
+    ASSERT_EQ(resume(name, {}, &err), 0) << name << ": " << err;
+    expect_same_run(path("ref"), path(name), name);
+  }
+  EXPECT_GE(killed, 1);
 }
 
 TEST_F(Checkpoint, WallClockCheckpointsAreWrittenAndResumeTheSame) {

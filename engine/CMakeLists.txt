@@ -14,6 +14,9 @@ add_library(bp2d_engine STATIC
   outputs.cpp
   static_solver.cpp
   run.cpp
+  dynamic_run.cpp
+  checkpoint.cpp
+  vtk_output.cpp
   model.cpp
   beams.cpp
   fractal.cpp
@@ -45,3 +48,7 @@ if(GIT_FOUND)
   endif()
 endif()
 set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
+
+# the compressed ParaView files (vtk_output.cpp); zlib1g-dev comes with libpng-dev
+find_package(ZLIB REQUIRED)
+target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)

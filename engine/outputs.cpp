@@ -74,6 +74,64 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   write_model_file(dir + "/model.bin", m);
 }
 
+namespace {
+
+struct StreamedFile {
+  const char* name;
+  uint64_t OutputOffsets::*size;
+};
+constexpr StreamedFile kStreamed[] = {{"curve.csv", &OutputOffsets::curve},
+                                      {"cracks.csv", &OutputOffsets::cracks},
+                                      {"fractal.csv", &OutputOffsets::fractal},
+                                      {"fractal_boxes.csv", &OutputOffsets::fractal_boxes},
+                                      {"snapshots/index.csv", &OutputOffsets::index}};
+
+}  // namespace
+
+std::string OutputWriter::resume_problem(const std::string& dir, const OutputOffsets& at) {
+  for (const StreamedFile& f : kStreamed) {
+    const std::string path = dir + "/" + f.name;
+    std::error_code ec;
+    const auto now = std::filesystem::file_size(path, ec);
+    if (ec) return path + ": " + ec.message();
+    if (now < at.*f.size)
+      return path + " has " + std::to_string(now) + " bytes, fewer than the " + std::to_string(at.*f.size) +
+             " the checkpoint has written: changed since";
+  }
+  return {};
+}
+
+OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
+  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_};
+  for (size_t k = 0; k < std::size(kStreamed); ++k) {
+    const std::string path = dir + "/" + kStreamed[k].name;
+    std::error_code ec;
+    std::filesystem::resize_file(path, at.*kStreamed[k].size, ec);
+    if (ec) throw OutputError(path, ec.value());
+    *streams[k] = open(path, std::ios::in | std::ios::out);
+    streams[k]->seekp(0, std::ios::end);
+    if (!*streams[k]) throw OutputError(path, errno);
+  }
+  // snapshots past the checkpoint's are written again
+  std::error_code ec;
+  for (int k = at.snapshots;; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%s/snapshots/snap_%04d.bin", dir.c_str(), k);
+    if (!std::filesystem::remove(name, ec)) break;
+  }
+}
+
+OutputOffsets OutputWriter::offsets() {
+  OutputOffsets at;
+  at.curve = static_cast<uint64_t>(curve_.tellp());
+  at.cracks = static_cast<uint64_t>(cracks_.tellp());
+  at.fractal = static_cast<uint64_t>(fractal_.tellp());
+  at.fractal_boxes = static_cast<uint64_t>(fractal_boxes_.tellp());
+  at.index = static_cast<uint64_t>(index_.tellp());
+  at.snapshots = snapshots_;
+  return at;
+}
+
 void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
          << r.broken_beams << ',' << r.kinetic_energy_J << '\n';

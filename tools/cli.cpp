@@ -17,6 +17,7 @@
 #include "engine/run.h"
 #include "engine/run_control.h"
 #include "tools/calibrate.h"
+#include "tools/sweep.h"
 #ifdef BP2D_HAVE_RENDER
 #include "render/render.h"
 #include "render/render_cli.h"
@@ -30,6 +31,7 @@ const char* kUsage =
     "       bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D] ...\n"
     "                          (bp2d calibrate --help)\n"
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
+    "       bp2d sweep SWEEP.json [--out DIR] [-j N] [--slurm ...] | --collect DIR (bp2d sweep --help)\n"
     "\n"
     "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"
     "  --out DIR          output folder (default out/<case name>): new, empty, or an earlier bp2d run\n"
@@ -55,6 +57,7 @@ int bad_input(const std::string& msg) {
 
 int cli_main(int argc, const char* const* argv) {
   if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "sweep") return sweep_main(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "render") {
 #ifdef BP2D_HAVE_RENDER
     return render_main(argc, argv);

@@ -1,0 +1,1032 @@
+// SPDX-License-Identifier: MIT
+#include "tools/sweep.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/case.h"
+#include "engine/rng.h"
+#include "engine/run_control.h"
+
+extern char** environ;
+
+namespace bp2d {
+namespace {
+
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+using json = nlohmann::json;
+
+constexpr size_t kMaxMembers = 100000;
+constexpr const char* kSweepFile = "sweep.json";  // the expanded sweep, in the sweep's folder
+constexpr const char* kSweepLock = ".bp2d-sweep";
+
+const char* kSweepUsage =
+    "usage: bp2d sweep SWEEP.json [--out DIR] [-j N] [--quiet] [--dry-run]\n"
+    "       bp2d sweep SWEEP.json --slurm [--out DIR] [--partition P] [--time T] [--mem M]\n"
+    "                             [--throttle N] [--sbatch-arg ARG ...] [--wait]\n"
+    "       bp2d sweep --collect DIR\n"
+    "\n"
+    "Runs every member of a sweep file (README \"Sweeps\"): DIR/cases/NNNN.json is member NNNN's\n"
+    "case file, DIR/NNNN/ its run folder, DIR/sweep.csv one row per member.\n"
+    "  --out DIR          the sweep's folder (default out/<sweep name>); a rerun into it skips the\n"
+    "                     members already completed and runs the others\n"
+    "  -j N               members run at once (default: the number of cores)\n"
+    "  --dry-run          write the case files and list the members, run nothing\n"
+    "  --slurm            submit the members not completed (nor queued) as one Slurm job array\n"
+    "  --partition P, --time T, --mem M   sbatch's --partition, --time, --mem (also the sweep's \"slurm\")\n"
+    "  --throttle N       at most N array tasks at once (sbatch --array=...%N)\n"
+    "  --sbatch-arg ARG   one more argument for sbatch, e.g. --sbatch-arg=--account=proj\n"
+    "  --wait             wait for the array to finish (sbatch --wait), then collect\n"
+    "  --collect DIR      write DIR/sweep.csv (and the plots) from the members finished so far\n"
+    "  --bp2d EXE         the bp2d the members run (default this one)\n"
+    "Exit codes: 0 every member completed (or submitted, or collected), 1 a member failed,\n"
+    "            2 bad input, 3 interrupted (Ctrl-C: the running members stop and keep their outputs).\n";
+
+[[noreturn]] void refuse(const std::string& what) { throw CaseError(what); }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// whole or not at all: a sweep folder never holds a cut file
+void write_atomic(const fs::path& p, const std::string& text) {
+  const fs::path tmp = p.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) refuse("cannot write " + tmp.string() + ": " + std::strerror(errno) + "; free space or pick another --out");
+  }
+  std::error_code ec;
+  fs::rename(tmp, p, ec);
+  if (ec) refuse("cannot write " + p.string() + ": " + ec.message() + "; pick another --out");
+}
+
+// values of ranges and draws kept to 12 significant digits: what the case file shows is what ran
+double tidy(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return std::strtod(buf, nullptr);
+}
+
+uint64_t key_hash(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a: each key's draws independent of the other keys
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+bool is_int(const ojson& v) { return v.is_number_integer() || v.is_number_unsigned(); }
+
+double number_at(const ojson& spec, const char* field, const std::string& where) {
+  if (!spec.contains(field) || !spec[field].is_number())
+    refuse(where + "." + field + ": needs a number, e.g. {\"from\": 0.1, \"to\": 0.3, \"count\": 3}");
+  const double v = spec[field].get<double>();
+  if (!std::isfinite(v)) refuse(where + "." + field + ": needs a finite number");
+  return v;
+}
+
+int count_at(const ojson& spec, const std::string& where) {
+  if (!spec.contains("count") || !is_int(spec["count"]) || spec["count"].get<long long>() < 1 ||
+      spec["count"].get<long long>() > static_cast<long long>(kMaxMembers))
+    refuse(where + ".count: needs a whole number of values from 1 to " + std::to_string(kMaxMembers) +
+           ", e.g. \"count\": 5");
+  return spec["count"].get<int>();
+}
+
+std::pair<double, double> interval_at(const ojson& spec, const char* field, const std::string& where) {
+  const ojson& v = spec[field];
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
+      !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || v[0].get<double>() > v[1].get<double>())
+    refuse(where + "." + field + ": needs [low, high] with low <= high, e.g. \"" + field + "\": [0.1, 0.3]");
+  return {v[0].get<double>(), v[1].get<double>()};
+}
+
+void only_keys(const ojson& spec, std::initializer_list<const char*> allowed, const std::string& where) {
+  for (auto it = spec.begin(); it != spec.end(); ++it) {
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || it.key() == a;
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      refuse(where + "." + clip(it.key()) + ": unknown key; expected one of " + list);
+    }
+  }
+}
+
+// One varied key's values. lhs: true for a Latin hypercube key (they form one joint design).
+std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t draw_seed, bool& lhs) {
+  const std::string where = "vary." + clip(key);
+  std::vector<ojson> out;
+  lhs = false;
+  if (spec.is_array()) {
+    if (spec.empty()) refuse(where + ": an empty list; give at least one value, e.g. [0.1, 0.2]");
+    for (const ojson& v : spec) {
+      if (v.is_structured() || v.is_null())
+        refuse(where + ": every value is a number, true/false or a string, got " + clip(v.dump()));
+      out.push_back(v);
+    }
+    return out;
+  }
+  if (!spec.is_object())
+    refuse(where + ": needs a list of values, {\"from\", \"to\", \"count\"}, {\"uniform\": [lo, hi], \"count\"} "
+                   "or {\"lhs\": [lo, hi], \"count\"}");
+  Rng rng(draw_seed ^ key_hash(key));
+  if (spec.contains("from") || spec.contains("to")) {
+    only_keys(spec, {"from", "to", "count", "step", "scale"}, where);
+    const double from = number_at(spec, "from", where), to = number_at(spec, "to", where);
+    const std::string scale = spec.value("scale", std::string("linear"));
+    if (scale != "linear" && scale != "log") refuse(where + ".scale: \"linear\" or \"log\", got " + clip(scale));
+    if (scale == "log" && (from <= 0 || to <= 0)) refuse(where + ": a log range needs from and to > 0");
+    if (spec.contains("step") == spec.contains("count"))
+      refuse(where + ": give either \"count\" (values from..to inclusive) or \"step\", not both nor neither");
+    if (spec.contains("step")) {
+      if (scale == "log") refuse(where + ".step: a log range takes \"count\", not \"step\"");
+      const double step = number_at(spec, "step", where);
+      if (!(step > 0) || to < from) refuse(where + ".step: needs step > 0 and from <= to");
+      const double n = std::floor((to - from) / step + 1e-9) + 1;
+      if (n > kMaxMembers) refuse(where + ".step: more than " + std::to_string(kMaxMembers) + " values; a larger step");
+      const bool ints = is_int(spec["from"]) && is_int(spec["step"]);
+      for (int i = 0; i < static_cast<int>(n); ++i) {
+        if (ints) out.push_back(spec["from"].get<long long>() + i * spec["step"].get<long long>());
+        else out.push_back(tidy(from + i * step));
+      }
+      return out;
+    }
+    const int n = count_at(spec, where);
+    if (n == 1) return {ojson(tidy(from))};
+    for (int i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) / (n - 1);
+      out.push_back(scale == "log" ? tidy(from * std::pow(to / from, t)) : tidy(from + (to - from) * t));
+    }
+    return out;
+  }
+  if (spec.contains("uniform") || spec.contains("integers")) {
+    const bool ints = spec.contains("integers");
+    only_keys(spec, {ints ? "integers" : "uniform", "count"}, where);
+    const auto [lo, hi] = interval_at(spec, ints ? "integers" : "uniform", where);
+    const int n = count_at(spec, where);
+    for (int i = 0; i < n; ++i) {
+      if (ints) {
+        const long long a = std::llround(lo), b = std::llround(hi);
+        out.push_back(a + static_cast<long long>(rng.next() % static_cast<uint64_t>(b - a + 1)));
+      } else {
+        out.push_back(tidy(rng.uniform(lo, hi)));
+      }
+    }
+    return out;
+  }
+  if (spec.contains("lhs")) {
+    only_keys(spec, {"lhs", "count"}, where);
+    const auto [lo, hi] = interval_at(spec, "lhs", where);
+    const int n = count_at(spec, where);
+    // one stratum of [lo, hi] per sample, strata in a random order of its own for every key
+    std::vector<int> perm(n);
+    for (int i = 0; i < n; ++i) perm[i] = i;
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng.next() % static_cast<uint64_t>(i + 1)]);
+    for (int i = 0; i < n; ++i) out.push_back(tidy(lo + (hi - lo) * (perm[i] + rng.uniform()) / n));
+    lhs = true;
+    return out;
+  }
+  refuse(where + ": needs a list of values, {\"from\", \"to\", \"count\"}, {\"uniform\": [lo, hi], \"count\"}, "
+                 "{\"integers\": [lo, hi], \"count\"} or {\"lhs\": [lo, hi], \"count\"}");
+}
+
+void set_value(json& j, const std::string& key, const ojson& value, const std::string& where) {
+  try {
+    apply_override(j, key + "=" + value.dump());
+  } catch (const CaseError& e) {
+    refuse(where + ": " + e.what());
+  }
+}
+
+std::string param_text(const ojson& params) {
+  std::string s;
+  for (auto it = params.begin(); it != params.end(); ++it)
+    s += (s.empty() ? "" : ", ") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+  return s;
+}
+
+}  // namespace
+
+Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std::string& file_name) {
+  if (!sw.is_object()) refuse("sweep " + file_name + ": needs a JSON object with \"base\" (a case file) and \"vary\"");
+  only_keys(sw, {"$comment", "name", "base", "set", "vary", "zip", "seeds", "first_seed", "draw_seed", "plots", "slurm"},
+            "sweep");
+  Sweep out;
+  out.name = file_name;
+  if (sw.contains("name")) {
+    if (!sw["name"].is_string() || sw["name"].get<std::string>().empty() ||
+        sw["name"].get<std::string>().find('/') != std::string::npos)
+      refuse("sweep.name: needs a non-empty string without '/', e.g. \"name\": \"fractal_band\"");
+    out.name = sw["name"].get<std::string>();
+  }
+
+  // the base case files, relative to the sweep file
+  if (!sw.contains("base")) refuse("sweep.base: missing; name the case file, e.g. \"base\": \"../cube.json\"");
+  std::vector<std::string> base_names;
+  if (sw["base"].is_string()) base_names.push_back(sw["base"].get<std::string>());
+  else if (sw["base"].is_array() && !sw["base"].empty())
+    for (const ojson& b : sw["base"]) {
+      if (!b.is_string()) refuse("sweep.base: a case file name or a list of them, e.g. [\"../cube.json\"]");
+      base_names.push_back(b.get<std::string>());
+    }
+  else refuse("sweep.base: a case file name or a list of them, e.g. \"base\": \"../cube.json\"");
+  std::vector<json> bases;
+  for (const std::string& b : base_names) {
+    const fs::path p = fs::path(b).is_absolute() ? fs::path(b) : fs::path(sweep_dir) / b;
+    if (!fs::is_regular_file(p)) refuse("sweep.base: " + clip(b) + " is not a file (read as " + clip(p.string(), 200) + ")");
+    bases.push_back(read_json_file(p.string()));
+  }
+
+  if (sw.contains("set")) {
+    if (!sw["set"].is_object()) refuse("sweep.set: needs an object of key paths, e.g. {\"output.frames\": 0}");
+    for (json& b : bases)
+      for (auto it = sw["set"].begin(); it != sw["set"].end(); ++it) set_value(b, it.key(), *it, "sweep.set." + clip(it.key()));
+  }
+
+  auto whole = [&](const char* key, long long lo, long long dflt) -> long long {
+    if (!sw.contains(key)) return dflt;
+    if (!is_int(sw[key]) || sw[key].get<long long>() < lo)
+      refuse(std::string("sweep.") + key + ": needs a whole number >= " + std::to_string(lo));
+    return sw[key].get<long long>();
+  };
+  const long long seeds = whole("seeds", 1, 0);
+  const long long first_seed = whole("first_seed", 0, 1);
+  const uint64_t draw_seed = static_cast<uint64_t>(whole("draw_seed", 0, 1));
+  if (seeds > static_cast<long long>(kMaxMembers)) refuse("sweep.seeds: at most " + std::to_string(kMaxMembers));
+
+  // every varied key's values, in the file's order
+  std::vector<std::string> keys;
+  std::vector<std::vector<ojson>> values;
+  std::vector<bool> is_lhs;
+  if (sw.contains("vary")) {
+    if (!sw["vary"].is_object()) refuse("sweep.vary: needs an object, e.g. {\"loading.platen_friction\": [0, 0.1, 0.2]}");
+    for (auto it = sw["vary"].begin(); it != sw["vary"].end(); ++it) {
+      if (it.key() == "seed" && seeds > 0) refuse("sweep.vary.seed: the seeds come from \"seeds\"; vary one or the other");
+      if (it.key() == "name") refuse("sweep.vary.name: each member's name is the sweep's and its number");
+      bool lhs = false;
+      values.push_back(values_of(it.key(), *it, draw_seed, lhs));
+      keys.push_back(it.key());
+      is_lhs.push_back(lhs);
+    }
+  }
+
+  // groups of keys that vary together (zipped); the groups are crossed
+  std::vector<int> group(keys.size());
+  for (size_t k = 0; k < keys.size(); ++k) group[k] = static_cast<int>(k);
+  auto merge = [&](size_t a, size_t b) {
+    const int ga = group[a], gb = group[b];
+    for (int& g : group)
+      if (g == gb) g = ga;
+  };
+  if (sw.contains("zip")) {
+    const ojson& z = sw["zip"];
+    if (z.is_boolean()) {
+      if (z.get<bool>())
+        for (size_t k = 1; k < keys.size(); ++k) merge(0, k);
+    } else if (z.is_array()) {
+      for (const ojson& g : z) {
+        if (!g.is_array() || g.size() < 2) refuse("sweep.zip: true, or a list of groups of vary keys, e.g. [[\"a\", \"b\"]]");
+        std::vector<size_t> idx;
+        for (const ojson& name : g) {
+          auto f = name.is_string() ? std::find(keys.begin(), keys.end(), name.get<std::string>()) : keys.end();
+          if (f == keys.end()) refuse("sweep.zip: " + clip(name.dump()) + " is not a key of vary");
+          idx.push_back(static_cast<size_t>(f - keys.begin()));
+        }
+        for (size_t i = 1; i < idx.size(); ++i) merge(idx[0], idx[i]);
+      }
+    } else {
+      refuse("sweep.zip: true, or a list of groups of vary keys, e.g. [[\"specimen.width\", \"specimen.height\"]]");
+    }
+  }
+  for (size_t a = 0; a < keys.size(); ++a)
+    for (size_t b = a + 1; b < keys.size(); ++b)
+      if (is_lhs[a] && is_lhs[b]) merge(a, b);  // one Latin hypercube over all its keys
+  std::vector<int> group_order;  // groups in order of their first key
+  for (size_t k = 0; k < keys.size(); ++k)
+    if (std::find(group_order.begin(), group_order.end(), group[k]) == group_order.end()) group_order.push_back(group[k]);
+  std::vector<size_t> group_size;
+  for (int g : group_order) {
+    size_t n = 0;
+    std::string first;
+    for (size_t k = 0; k < keys.size(); ++k) {
+      if (group[k] != g) continue;
+      if (n == 0) {
+        n = values[k].size();
+        first = keys[k];
+      } else if (values[k].size() != n) {
+        refuse("sweep.zip: " + clip(first) + " has " + std::to_string(n) + " values and " + clip(keys[k]) + " " +
+               std::to_string(values[k].size()) + "; zipped keys need the same number of values");
+      }
+    }
+    group_size.push_back(n);
+  }
+
+  double total = static_cast<double>(bases.size()) * std::max<long long>(seeds, 1);
+  for (size_t n : group_size) total *= static_cast<double>(n);
+  if (total > kMaxMembers)
+    refuse("sweep: " + std::to_string(static_cast<long long>(total)) + " members, more than " +
+           std::to_string(kMaxMembers) + "; split the sweep or vary fewer values");
+  const size_t count = static_cast<size_t>(total);
+  const size_t width = std::max<size_t>(4, std::to_string(count == 0 ? 0 : count - 1).size());
+
+  if (bases.size() > 1) out.columns.push_back("base");
+  for (const std::string& k : keys) out.columns.push_back(k);
+  out.columns.push_back("seed");
+  for (const char* k : {"plots", "slurm"})
+    if (sw.contains(k)) (std::string(k) == "plots" ? out.plots : out.slurm) = sw[k];
+  if (!out.plots.is_array()) refuse("sweep.plots: a list like [{\"x\": \"specimen.width\", \"y\": \"peak_stress_Pa\"}]");
+  for (const ojson& p : out.plots)
+    if (!p.is_object() || !p.contains("x") || !p.contains("y") || !p["x"].is_string() || !p["y"].is_string())
+      refuse("sweep.plots: every plot needs \"x\" (a column) and \"y\" (an output), e.g. {\"x\": \"seed\", \"y\": \"peak_stress_Pa\"}");
+  if (!out.slurm.is_object()) refuse("sweep.slurm: an object like {\"partition\": \"short\", \"time\": \"00:30:00\"}");
+
+  // bases outermost, then the groups (the last fastest), seeds innermost
+  std::vector<size_t> at(group_order.size(), 0);
+  for (size_t b = 0; b < bases.size(); ++b) {
+    for (size_t point = 0, npoints = count / bases.size() / std::max<long long>(seeds, 1); point < npoints; ++point) {
+      size_t rest = point;
+      for (size_t g = group_order.size(); g-- > 0;) {
+        at[g] = rest % group_size[g];
+        rest /= group_size[g];
+      }
+      for (long long s = 0; s < std::max<long long>(seeds, 1); ++s) {
+        SweepMember m;
+        m.index = static_cast<int>(out.members.size());
+        const std::string number = std::to_string(m.index);
+        m.folder = std::string(width > number.size() ? width - number.size() : 0, '0') + number;
+        m.case_json = bases[b];
+        if (bases.size() > 1) m.params["base"] = base_names[b];
+        for (size_t k = 0; k < keys.size(); ++k) {
+          const size_t g = static_cast<size_t>(std::find(group_order.begin(), group_order.end(), group[k]) - group_order.begin());
+          m.params[keys[k]] = values[k][at[g]];
+          set_value(m.case_json, keys[k], values[k][at[g]], "sweep.vary." + clip(keys[k]));
+        }
+        if (seeds > 0) m.case_json["seed"] = first_seed + s;
+        m.case_json["name"] = out.name + "_" + m.folder;
+        try {
+          const CaseSpec spec = parse_case(m.case_json);
+          m.params["seed"] = to_json(spec)["seed"];
+        } catch (const CaseError& e) {
+          refuse("sweep " + out.name + ", member " + m.folder + " (" + param_text(m.params) + "): " + e.what());
+        }
+        out.members.push_back(std::move(m));
+      }
+    }
+  }
+  return out;
+}
+
+Sweep expand_sweep(const std::string& sweep_path) {
+  if (!fs::is_regular_file(sweep_path)) refuse("sweep file " + clip(sweep_path, 200) + " is not a file; give SWEEP.json");
+  (void)read_json_file(sweep_path);  // the case files' checks: size, depth, duplicate keys, position of an error
+  ojson sw;
+  try {
+    sw = ojson::parse(read_text(sweep_path), nullptr, true, /*ignore_comments=*/true);
+  } catch (const ojson::exception& e) {
+    refuse("sweep file " + clip(sweep_path, 200) + ": " + e.what());
+  }
+  const fs::path p(sweep_path);
+  return expand_sweep_json(sw, p.parent_path().string(), p.stem().string());
+}
+
+namespace {
+
+// ---- the sweep's folder ----
+
+ojson sweep_record(const Sweep& s) {
+  ojson rec;
+  rec["name"] = s.name;
+  rec["columns"] = s.columns;
+  rec["plots"] = s.plots;
+  rec["slurm"] = s.slurm;
+  rec["members"] = ojson::array();
+  for (const SweepMember& m : s.members) rec["members"].push_back({{"folder", m.folder}, {"params", m.params}});
+  return rec;
+}
+
+struct Recorded {
+  std::string name;
+  std::vector<std::string> columns;
+  std::vector<std::pair<std::string, ojson>> members;  // folder, params
+  ojson plots;
+};
+
+Recorded read_record(const fs::path& dir) {
+  const fs::path p = dir / kSweepFile;
+  if (!fs::is_regular_file(p)) refuse("--collect " + clip(dir.string(), 200) + ": no " + kSweepFile + "; give the --out folder of a bp2d sweep");
+  ojson rec;
+  try {
+    rec = ojson::parse(read_text(p));
+    Recorded r;
+    r.name = rec.at("name").get<std::string>();
+    r.columns = rec.at("columns").get<std::vector<std::string>>();
+    for (const ojson& m : rec.at("members")) r.members.emplace_back(m.at("folder").get<std::string>(), m.at("params"));
+    r.plots = rec.value("plots", ojson::array());
+    return r;
+  } catch (const ojson::exception& e) {
+    refuse(clip(p.string(), 200) + " is damaged (" + e.what() + "); rerun bp2d sweep SWEEP.json --out " + clip(dir.string(), 200));
+  }
+}
+
+// Makes (or checks) the sweep's folder: a new one, or one holding this very sweep.
+void prepare_folder(const Sweep& s, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir) && !fs::is_directory(dir)) refuse("--out " + clip(dir.string(), 200) + " is a file; give a folder");
+  const std::string record = sweep_record(s).dump(2) + "\n";
+  if (fs::is_directory(dir) && !fs::is_empty(dir)) {
+    if (!fs::is_regular_file(dir / kSweepFile))
+      refuse("--out " + clip(dir.string(), 200) + " holds files but no " + kSweepFile + "; give a new folder for the sweep");
+    // the same members with the same case files: a rerun of this sweep (its plots may change)
+    bool same = false;
+    try {
+      same = ojson::parse(read_text(dir / kSweepFile)).at("members") == sweep_record(s)["members"];
+    } catch (const ojson::exception&) {
+    }
+    for (const SweepMember& m : s.members) {
+      const fs::path c = dir / "cases" / (m.folder + ".json");
+      if (same && fs::is_regular_file(c)) same = read_text(c) == m.case_json.dump(2) + "\n";
+    }
+    if (!same)
+      refuse("--out " + clip(dir.string(), 200) + " holds another sweep (its members or their cases differ from this "
+             "file's); give a new --out, or remove the folder to start again");
+  }
+  fs::create_directories(dir / "cases", ec);
+  fs::create_directories(dir / "logs", ec);
+  if (ec) refuse("--out " + clip(dir.string(), 200) + ": cannot create it (" + ec.message() + "); pick another folder");
+  for (const SweepMember& m : s.members) {
+    const fs::path c = dir / "cases" / (m.folder + ".json");
+    const std::string text = m.case_json.dump(2) + "\n";
+    if (!fs::is_regular_file(c) || read_text(c) != text) write_atomic(c, text);
+  }
+  if (!fs::is_regular_file(dir / kSweepFile) || read_text(dir / kSweepFile) != record) write_atomic(dir / kSweepFile, record);
+}
+
+// One sweep process per folder at a time (the kernel drops the lock when the process dies).
+class SweepLock {
+ public:
+  explicit SweepLock(const fs::path& dir) {
+    fd_ = ::open((dir / kSweepLock).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0)
+      refuse("--out " + clip(dir.string(), 200) + ": another bp2d sweep is running on this folder; wait for it or use another --out");
+  }
+  ~SweepLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// "completed", "failed: ...", "interrupted", "running", or "missing" (no summary.json yet)
+std::string member_status(const fs::path& dir, const std::string& folder) {
+  const fs::path p = dir / folder / "summary.json";
+  if (!fs::is_regular_file(p)) return "missing";
+  try {
+    const json s = json::parse(read_text(p));
+    return s.value("status", std::string("missing"));
+  } catch (const json::exception&) {
+    return "missing";
+  }
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string csv_value(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return csv_field(v.get<std::string>());
+  return v.dump();
+}
+
+std::string csv_value(const ojson& v) { return csv_value(json::parse(v.dump())); }
+
+void flatten(const json& j, const std::string& prefix, std::map<std::string, json>& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) flatten(*it, key, out);
+    else if (!it->is_array()) out[key] = *it;
+  }
+}
+
+struct Counts {
+  size_t completed = 0, failed = 0, interrupted = 0, missing = 0, running = 0;
+};
+
+Counts count_status(const std::vector<std::string>& status) {
+  Counts c;
+  for (const std::string& s : status) {
+    if (s == "completed") ++c.completed;
+    else if (s == "interrupted") ++c.interrupted;
+    else if (s == "missing") ++c.missing;
+    else if (s == "running") ++c.running;
+    else ++c.failed;
+  }
+  return c;
+}
+
+// sweep.csv: member, folder, status, the parameters, then every scalar of the summaries (nested
+// keys joined with '.'), the same columns for every row; a member not finished has them empty
+Counts write_sweep_csv(const fs::path& dir, const Recorded& r) {
+  std::vector<std::map<std::string, json>> rows;
+  std::vector<std::string> status;
+  std::set<std::string> summary_keys;
+  for (const auto& [folder, params] : r.members) {
+    std::map<std::string, json> row;
+    status.push_back(member_status(dir, folder));
+    if (status.back() != "missing") {
+      try {
+        flatten(json::parse(read_text(dir / folder / "summary.json")), "", row);
+      } catch (const json::exception&) {
+      }
+    }
+    row.erase("status");
+    for (const auto& [k, v] : row) summary_keys.insert(k);
+    rows.push_back(std::move(row));
+  }
+  std::string text = "member,folder,status";
+  for (const std::string& c : r.columns) (text += ',') += csv_field(c);
+  for (const std::string& k : summary_keys) (text += ',') += csv_field(k);
+  text += "\n";
+  for (size_t i = 0; i < r.members.size(); ++i) {
+    const auto& [folder, params] = r.members[i];
+    ((((text += std::to_string(i)) += ',') += folder) += ',') += csv_field(status[i]);
+    for (const std::string& c : r.columns) (text += ',') += params.contains(c) ? csv_value(params[c]) : std::string();
+    for (const std::string& k : summary_keys) {
+      auto f = rows[i].find(k);
+      (text += ',') += f == rows[i].end() ? std::string() : csv_value(f->second);
+    }
+    text += "\n";
+  }
+  write_atomic(dir / "sweep.csv", text);
+  return count_status(status);
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The plots of the sweep file's "plots", drawn by the Python package (tools/python/bp2d); a
+// machine without it keeps sweep.csv and is told how to draw them.
+void draw_plots(const fs::path& dir, const Recorded& r, bool quiet) {
+  if (r.plots.empty()) return;
+  std::string python = std::getenv("BP2D_PYTHON") ? std::getenv("BP2D_PYTHON") : "";
+  if (python.empty()) python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string pythonpath;
+#ifdef BP2D_PYTHON_DIR
+  if (fs::is_directory(BP2D_PYTHON_DIR)) pythonpath = BP2D_PYTHON_DIR;
+#endif
+  if (const char* pp = std::getenv("PYTHONPATH"); pp && *pp) pythonpath += (pythonpath.empty() ? "" : ":") + std::string(pp);
+  const std::string cmd = (pythonpath.empty() ? "" : "PYTHONPATH=" + shell_quote(pythonpath) + " ") + shell_quote(python) +
+                          " -m bp2d plot " + shell_quote(dir.string()) + " >" +
+                          shell_quote((dir / "logs" / "plots.log").string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0)
+    std::fprintf(stderr, "bp2d sweep %s: warning: plots not drawn (%s -m bp2d plot, see %s); sweep.csv is written\n",
+                 r.name.c_str(), python.c_str(), (dir / "logs" / "plots.log").c_str());
+  else if (!quiet)
+    std::fprintf(stderr, "bp2d sweep %s: plots in %s\n", r.name.c_str(), (dir / "plots").c_str());
+}
+
+int collect(const fs::path& dir, bool quiet) {
+  const Recorded r = read_record(dir);
+  const Counts c = write_sweep_csv(dir, r);
+  if (!quiet)
+    std::fprintf(stderr, "bp2d sweep %s: %zu members: %zu completed, %zu failed, %zu interrupted, %zu running, %zu not run -> %s\n",
+                 r.name.c_str(), r.members.size(), c.completed, c.failed, c.interrupted, c.running, c.missing,
+                 (dir / "sweep.csv").c_str());
+  draw_plots(dir, r, quiet);
+  return 0;
+}
+
+// ---- the local pool ----
+
+std::atomic<bool> g_sweep_stop{false};
+extern "C" void on_sweep_signal(int) { g_sweep_stop.store(true); }
+
+struct SignalGuard {
+  struct sigaction old_int {}, old_term {};
+  SignalGuard() {
+    g_sweep_stop.store(false);
+    struct sigaction sa {};
+    sa.sa_handler = on_sweep_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
+
+std::string format_duration(double s) {
+  char buf[32];
+  if (s < 0) return "?";
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) % 3600 / 60);
+  return buf;
+}
+
+std::string last_line(const fs::path& p) {
+  std::string text = read_text(p), line;
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  const size_t nl = text.find_last_of("\n\r");
+  return clip(nl == std::string::npos ? text : text.substr(nl + 1), 200);
+}
+
+pid_t spawn_member(const std::string& exe, const fs::path& dir, const std::string& folder) {
+  const std::string case_file = (dir / "cases" / (folder + ".json")).string(), out = (dir / folder).string();
+  const std::string log = (dir / "logs" / (folder + ".log")).string();
+  std::vector<std::string> args = {exe, case_file, "--out", out, "--overwrite", "--quiet"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) refuse("--bp2d " + clip(exe, 200) + ": cannot start it (" + std::strerror(rc) + "); give the bp2d executable");
+  return pid;
+}
+
+int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int jobs, bool quiet) {
+  std::vector<std::string> todo;
+  size_t skipped = 0;
+  for (const SweepMember& m : s.members) {
+    if (member_status(dir, m.folder) == "completed") ++skipped;
+    else todo.push_back(m.folder);
+  }
+  const bool tty = isatty(STDERR_FILENO);
+  struct Running {
+    pid_t pid;
+    std::string folder;
+    std::chrono::steady_clock::time_point start;
+  };
+  std::vector<Running> running;
+  size_t next = 0, done = 0, failed = 0, interrupted = 0;
+  double member_seconds = 0;
+  std::vector<std::string> failures;
+  std::string shown;
+  auto progress = [&](bool force) {
+    if (quiet) return;
+    const double mean = done + failed ? member_seconds / static_cast<double>(done + failed) : -1;
+    const size_t left = todo.size() - done - failed - interrupted;
+    const double eta = mean < 0 ? -1 : mean * static_cast<double>(left) / std::max(1, jobs);
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "bp2d sweep %s: %zu/%zu done (%zu skipped), %zu running, %zu failed, %s left",
+                  s.name.c_str(), skipped + done, s.members.size(), skipped, running.size(), failed,
+                  left == 0 ? "0s" : format_duration(eta).c_str());
+    if ((!force || !tty) && buf == shown) return;
+    shown = buf;
+    if (tty) std::fprintf(stderr, "\r%s\033[K", buf);
+    else if (force) std::fprintf(stderr, "%s\n", buf);
+  };
+  auto say = [&](const std::string& line) {
+    if (tty && !quiet) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  {
+    SignalGuard signals;
+    bool forwarded = false;
+    progress(true);
+    while ((next < todo.size() && !g_sweep_stop.load()) || !running.empty()) {
+      while (!g_sweep_stop.load() && running.size() < static_cast<size_t>(jobs) && next < todo.size()) {
+        running.push_back({spawn_member(exe, dir, todo[next]), todo[next], std::chrono::steady_clock::now()});
+        ++next;
+        progress(false);
+      }
+      if (g_sweep_stop.load() && !forwarded) {
+        // the runs stop at their next step and keep their outputs (a terminal's Ctrl-C reaches them too)
+        for (const Running& r : running) kill(r.pid, SIGTERM);
+        forwarded = true;
+      }
+      bool reaped = false;
+      for (size_t i = 0; i < running.size();) {
+        int wstatus = 0;
+        const pid_t w = waitpid(running[i].pid, &wstatus, WNOHANG);
+        if (w == 0 || (w < 0 && errno == EINTR)) {
+          ++i;
+          continue;
+        }
+        const std::string folder = running[i].folder;
+        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - running[i].start).count();
+        running.erase(running.begin() + static_cast<long>(i));
+        const std::string st = member_status(dir, folder);
+        const int code = w > 0 && WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+        if (st == "completed" && code == 0) {
+          ++done;
+          member_seconds += secs;
+        } else if (code == kExitInterrupted || (g_sweep_stop.load() && st == "interrupted")) {
+          ++interrupted;
+        } else {
+          ++failed;
+          member_seconds += secs;
+          failures.push_back(folder);
+          say("bp2d sweep " + s.name + ": member " + folder + " failed (exit " + std::to_string(code) + "): " +
+              last_line(dir / "logs" / (folder + ".log")) + " (log: " + (dir / "logs" / (folder + ".log")).string() + ")");
+        }
+        reaped = true;
+      }
+      progress(reaped);
+      if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    progress(true);
+    if (tty && !quiet) std::fprintf(stderr, "\n");
+  }
+  const bool stopped = g_sweep_stop.load();
+  collect(dir, quiet);
+  if (stopped) {
+    std::fprintf(stderr, "bp2d sweep %s: interrupted; %zu members not finished, rerun the same command to go on\n",
+                 s.name.c_str(), todo.size() - done - failed);
+    return kExitInterrupted;
+  }
+  if (failed) {
+    std::string list;
+    for (const std::string& f : failures) list += (list.empty() ? "" : " ") + f;
+    std::fprintf(stderr, "bp2d sweep %s: %zu members failed (%s); their logs are in %s\n", s.name.c_str(), failed,
+                 list.c_str(), (dir / "logs").c_str());
+    return kExitFailed;
+  }
+  return kExitCompleted;
+}
+
+// ---- Slurm ----
+
+// stdout of a command; rc its exit status
+std::string capture(const std::string& cmd, int& rc) {
+  std::string out;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) {
+    rc = -1;
+    return out;
+  }
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = ::pclose(p);
+  rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::vector<std::string> lines;
+  std::ifstream in(p);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) lines.push_back(l);
+  return lines;
+}
+
+// The members of earlier submissions still queued or running (squeue knows them).
+std::set<std::string> queued_members(const fs::path& dir) {
+  std::set<std::string> queued;
+  for (const std::string& line : read_lines(dir / "slurm" / "jobs.txt")) {
+    std::istringstream ls(line);
+    std::string job, list;
+    ls >> job >> list;
+    int rc = 0;
+    const std::string out = capture("squeue -h -r -j " + shell_quote(job) + " -o %K", rc);
+    if (rc != 0) continue;  // a job squeue no longer knows has finished
+    const std::vector<std::string> folders = read_lines(dir / "slurm" / list);
+    std::istringstream os(out);
+    for (std::string task; os >> task;) {
+      char* end = nullptr;
+      const long t = std::strtol(task.c_str(), &end, 10);
+      if (end && *end == '\0' && t >= 0 && static_cast<size_t>(t) < folders.size()) queued.insert(folders[t]);
+    }
+  }
+  return queued;
+}
+
+struct SlurmOptions {
+  std::string partition, time, mem;
+  int throttle = 0;
+  std::vector<std::string> extra;
+  bool wait = false;
+};
+
+int submit_slurm(const Sweep& s, const fs::path& dir, const std::string& exe, SlurmOptions o, bool quiet) {
+  auto from_sweep = [&](std::string& v, const char* key) {
+    if (v.empty() && s.slurm.contains(key)) v = s.slurm[key].is_string() ? s.slurm[key].get<std::string>() : s.slurm[key].dump();
+  };
+  from_sweep(o.partition, "partition");
+  from_sweep(o.time, "time");
+  from_sweep(o.mem, "mem");
+  if (o.throttle == 0 && s.slurm.contains("throttle") && s.slurm["throttle"].is_number_integer())
+    o.throttle = s.slurm["throttle"].get<int>();
+  fs::create_directories(dir / "slurm");
+  const std::set<std::string> queued = queued_members(dir);
+  std::vector<std::string> todo;
+  for (const SweepMember& m : s.members)
+    if (member_status(dir, m.folder) != "completed" && !queued.count(m.folder)) todo.push_back(m.folder);
+  if (todo.empty()) {
+    if (!quiet)
+      std::fprintf(stderr, "bp2d sweep %s: nothing to submit (%zu completed, %zu queued or running)\n", s.name.c_str(),
+                   s.members.size() - queued.size(), queued.size());
+    return collect(dir, quiet);
+  }
+  int k = 0;
+  while (fs::exists(dir / "slurm" / ("submit_" + std::to_string(k) + ".txt"))) ++k;
+  const std::string tag = "submit_" + std::to_string(k);
+  const fs::path list = fs::absolute(dir / "slurm" / (tag + ".txt")), script = fs::absolute(dir / "slurm" / (tag + ".sh"));
+  const fs::path adir = fs::absolute(dir);
+  std::string lines;
+  for (const std::string& f : todo) lines += f + "\n";
+  write_atomic(list, lines);
+  // each array task runs one member with the same binary and arguments as the local pool
+  const std::string body =
+      "#!/bin/sh\n"
+      "# bp2d sweep " + s.name + ", " + tag + ": array task i runs the member on line i+1 of " + tag + ".txt\n"
+      "folder=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + shell_quote(list.string()) + ")\n"
+      "exec " + shell_quote(fs::absolute(exe).string()) + " " + shell_quote((adir / "cases").string() + "/") +
+      "\"$folder.json\" --out " + shell_quote(adir.string() + "/") + "\"$folder\" --overwrite --quiet\n";
+  write_atomic(script, body);
+  fs::permissions(script, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
+  std::string array = "0-" + std::to_string(todo.size() - 1);
+  if (o.throttle > 0) array += "%" + std::to_string(o.throttle);
+  std::string cmd = "sbatch --parsable --array=" + array + " --job-name=" + shell_quote("bp2d-" + s.name) +
+                    " --output=" + shell_quote((adir / "logs" / "slurm_%A_%a.log").string()) +
+                    " --chdir=" + shell_quote(adir.string());
+  if (!o.partition.empty()) cmd += " --partition=" + shell_quote(o.partition);
+  if (!o.time.empty()) cmd += " --time=" + shell_quote(o.time);
+  if (!o.mem.empty()) cmd += " --mem=" + shell_quote(o.mem);
+  for (const std::string& e : o.extra) cmd += " " + shell_quote(e);
+  if (o.wait) cmd += " --wait";
+  cmd += " " + shell_quote(script.string());
+  int rc = 0;
+  std::string out = capture(cmd, rc);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  const std::string job = out.substr(0, out.find_first_of(";\n"));
+  if (!job.empty() && std::all_of(job.begin(), job.end(), ::isdigit)) {
+    std::ofstream jobs(dir / "slurm" / "jobs.txt", std::ios::app);
+    jobs << job << " " << tag << ".txt\n";
+  }
+  if (rc != 0 && !(o.wait && !job.empty() && std::all_of(job.begin(), job.end(), ::isdigit))) {
+    std::fprintf(stderr, "bp2d sweep %s: error: sbatch failed (exit %d): %s\n", s.name.c_str(), rc,
+                 clip(out, 300).c_str());
+    return kExitFailed;
+  }
+  if (!quiet)
+    std::fprintf(stderr, "bp2d sweep %s: submitted %zu members as Slurm job %s (--array=%s); bp2d sweep --collect %s\n",
+                 s.name.c_str(), todo.size(), job.c_str(), array.c_str(), dir.c_str());
+  if (!o.wait) return kExitCompleted;
+  collect(dir, quiet);
+  for (const std::string& f : todo)
+    if (member_status(dir, f) != "completed") return kExitFailed;
+  return kExitCompleted;
+}
+
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("bp2d") : p.string();
+}
+
+int bad_input(const std::string& msg) {
+  std::fprintf(stderr, "bp2d: error: %s\n", CaseError(msg).what());
+  return kExitBadInput;
+}
+
+}  // namespace
+
+int sweep_main(int argc, const char* const* argv) {
+  std::string sweep_path, out, collect_dir, exe = self_exe();
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool quiet = false, dry_run = false, slurm = false;
+  SlurmOptions so;
+  for (int a = 2; a < argc; ++a) {
+    const std::string arg = argv[a];
+    std::string argv_rest;
+    auto value = [&](const std::string& what) -> std::string {
+      if (!argv_rest.empty()) {
+        ++a;
+        return argv_rest;
+      }
+      const std::string flag = arg.substr(0, arg.find('='));
+      if (arg.find('=') != std::string::npos && arg.rfind("--", 0) == 0) return arg.substr(arg.find('=') + 1);
+      if (a + 1 >= argc) throw CaseError(flag + " needs " + what);
+      return argv[++a];
+    };
+    std::string flag = arg.rfind("--", 0) == 0 ? arg.substr(0, arg.find('=')) : arg;
+    if (arg.size() > 2 && arg.rfind("-j", 0) == 0) {  // -j4
+      flag = "-j";
+      --a;
+      argv_rest = arg.substr(2);
+    }
+    try {
+      if (flag == "--help" || flag == "-h") {
+        std::fputs(kSweepUsage, stdout);
+        return 0;
+      } else if (flag == "--out") {
+        out = value("a folder, e.g. --out out/my_sweep");
+      } else if (flag == "--collect") {
+        collect_dir = value("the sweep's folder, e.g. --collect out/my_sweep");
+      } else if (flag == "-j" || flag == "--jobs") {
+        const std::string v = value("a count, e.g. -j 4");
+        char* end = nullptr;
+        const long n = std::strtol(v.c_str(), &end, 10);
+        if (v.empty() || *end || n < 1 || n > 4096) return bad_input("-j " + clip(v) + ": needs a whole number from 1 to 4096, e.g. -j 4");
+        jobs = static_cast<int>(n);
+      } else if (flag == "--throttle") {
+        const std::string v = value("a count, e.g. --throttle 8");
+        char* end = nullptr;
+        const long n = std::strtol(v.c_str(), &end, 10);
+        if (v.empty() || *end || n < 1 || n > 100000) return bad_input("--throttle " + clip(v) + ": needs a whole number >= 1, e.g. --throttle 8");
+        so.throttle = static_cast<int>(n);
+      } else if (flag == "--partition") {
+        so.partition = value("a partition name");
+      } else if (flag == "--time") {
+        so.time = value("a time limit, e.g. --time 01:00:00");
+      } else if (flag == "--mem") {
+        so.mem = value("a memory size, e.g. --mem 2G");
+      } else if (flag == "--sbatch-arg") {
+        so.extra.push_back(value("an sbatch argument, e.g. --sbatch-arg=--account=proj"));
+      } else if (flag == "--bp2d") {
+        exe = value("the bp2d executable");
+      } else if (flag == "--slurm") {
+        slurm = true;
+      } else if (flag == "--wait") {
+        so.wait = true;
+      } else if (flag == "--quiet" || flag == "-q") {
+        quiet = true;
+      } else if (flag == "--dry-run") {
+        dry_run = true;
+      } else if (!arg.empty() && arg[0] == '-') {
+        return bad_input("unknown option " + clip(arg) + " for bp2d sweep; see bp2d sweep --help");
+      } else if (sweep_path.empty()) {
+        sweep_path = arg;
+      } else {
+        return bad_input("more than one sweep file (" + clip(sweep_path) + ", " + clip(arg) + "); give one");
+      }
+    } catch (const CaseError& e) {
+      return bad_input(e.what());
+    }
+  }
+  try {
+    if (!collect_dir.empty()) {
+      if (!sweep_path.empty()) return bad_input("--collect takes the sweep's folder, not a sweep file; drop " + clip(sweep_path));
+      const fs::path dir(collect_dir);
+      (void)read_record(dir);  // refused before any file is made in a folder that is no sweep
+      SweepLock lock(dir);
+      return collect(dir, quiet);
+    }
+    if (sweep_path.empty()) return bad_input("no sweep file; usage: bp2d sweep SWEEP.json --out DIR (see bp2d sweep --help)");
+    const Sweep s = expand_sweep(sweep_path);
+    const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
+    if (!fs::exists(exe) || access(exe.c_str(), X_OK) != 0)
+      return bad_input("--bp2d " + clip(exe, 200) + ": not an executable; give the bp2d binary");
+    prepare_folder(s, dir);
+    SweepLock lock(dir);
+    if (dry_run) {
+      for (const SweepMember& m : s.members)
+        std::printf("%s %s %s\n", m.folder.c_str(), member_status(dir, m.folder).c_str(), param_text(m.params).c_str());
+      return collect(dir, true);
+    }
+    if (slurm) return submit_slurm(s, dir, exe, so, quiet);
+    return run_local(s, dir, exe, jobs, quiet);
+  } catch (const CaseError& e) {
+    return bad_input(e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bp2d: error: %s\n", CaseError(e.what()).what());
+    return kExitFailed;
+  }
+}
+
+}  // namespace bp2d

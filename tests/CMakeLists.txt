@@ -3,14 +3,14 @@ include(GoogleTest)
 
 # one executable per engine topic, each headed with the file it tests
 foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference
-              output_folder hostile_input contact_frame mesostructure calibrate)
+              output_folder hostile_input contact_frame mesostructure calibrate sweep)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
     continue()
   endif()
   add_executable(${topic}_test ${topic}_test.cpp)
   target_link_libraries(${topic}_test PRIVATE bp2d_cli GTest::gtest_main)
   target_compile_definitions(${topic}_test PRIVATE
-    BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BP2D_EXE="$<TARGET_FILE:bp2d>")
+    BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BP2D_BINARY_DIR="${PROJECT_BINARY_DIR}" BP2D_EXE="$<TARGET_FILE:bp2d>")
   add_dependencies(${topic}_test bp2d)
   gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()

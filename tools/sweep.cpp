@@ -504,10 +504,18 @@ class SweepLock {
   int fd_ = -1;
 };
 
-// "completed", "failed: ...", "interrupted", "running", or "missing" (no summary.json yet)
+std::string last_line(const fs::path& p);
+
+// "completed", "failed: ...", "interrupted", "running", or "missing" (not run yet). A member
+// refused before its run began has no summary.json: its log says why.
 std::string member_status(const fs::path& dir, const std::string& folder) {
   const fs::path p = dir / folder / "summary.json";
-  if (!fs::is_regular_file(p)) return "missing";
+  if (!fs::is_regular_file(p)) {
+    const fs::path log = dir / "logs" / (folder + ".log");
+    std::error_code ec;
+    if (fs::is_regular_file(log) && fs::file_size(log, ec) > 0) return "failed: " + last_line(log);
+    return "missing";
+  }
   try {
     const json s = json::parse(read_text(p));
     return s.value("status", std::string("missing"));

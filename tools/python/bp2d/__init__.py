@@ -1,0 +1,20 @@
+# SPDX-License-Identifier: MIT
+"""bp2d's outputs in Python: readers of every file of docs/outputs.md into numpy arrays and dicts,
+and the command line (one run, a sweep) wrapped for notebooks.
+
+    import bp2d
+    r = bp2d.read_run("out/cube")          # one run folder
+    r.summary["peak_stress_Pa"], r.curve["load_N"], r.snapshot(-1)["ux"]
+    s = bp2d.read_sweep("out/fractal_band")  # a bp2d sweep folder: s.table, s.run(3)
+    bp2d.run("cases/cube.json", "out/c2", seed=2, **{"loading.platen_friction": 0.1})
+"""
+
+from .readers import (Run, SweepResult, read_case, read_cracks, read_csv, read_curve, read_fractal,
+                      read_fractal_boxes, read_model, read_rows, read_run, read_snapshot, read_snapshot_index,
+                      read_summary, read_sweep)
+from .commands import RunError, bp2d_executable, collect, run, sweep
+
+__all__ = ["Run", "SweepResult", "RunError", "bp2d_executable", "collect", "read_case", "read_cracks", "read_csv",
+           "read_curve", "read_fractal", "read_fractal_boxes", "read_model", "read_rows", "read_run",
+           "read_snapshot", "read_snapshot_index", "read_summary", "read_sweep", "run", "sweep"]
+__version__ = "0.1.0"

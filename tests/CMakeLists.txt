@@ -12,8 +12,26 @@ foreach(topic beam_kernel failure static_solver dynamics stability case cli dete
   target_compile_definitions(${topic}_test PRIVATE
     BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BP2D_BINARY_DIR="${PROJECT_BINARY_DIR}" BP2D_EXE="$<TARGET_FILE:bp2d>")
   add_dependencies(${topic}_test bp2d)
+  if(topic STREQUAL "sweep")
+    continue()  # below, with the localhost Slurm
+  endif()
   gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# bp2d sweep; its Slurm test runs against a Slurm of one node on this machine, started for it by
+# tests/slurm_localhost.sh (and stopped after); where Slurm cannot start, the test says why and
+# is skipped
+if(TARGET sweep_test)
+  set(bp2d_slurm_dir ${PROJECT_BINARY_DIR}/slurm)
+  add_test(NAME slurm_localhost_start COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_localhost.sh start ${bp2d_slurm_dir})
+  add_test(NAME slurm_localhost_stop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_localhost.sh stop ${bp2d_slurm_dir})
+  set_tests_properties(slurm_localhost_start PROPERTIES FIXTURES_SETUP slurm_localhost TIMEOUT 120)
+  set_tests_properties(slurm_localhost_stop PROPERTIES FIXTURES_CLEANUP slurm_localhost TIMEOUT 60)
+  gtest_discover_tests(sweep_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
+    FIXTURES_REQUIRED slurm_localhost
+    ENVIRONMENT "SLURM_CONF=${bp2d_slurm_dir}/slurm.conf;BP2D_SLURM_STATE=${bp2d_slurm_dir}/state"
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
@@ -29,6 +47,10 @@ foreach(bp2d_python /usr/bin/python3 python3)
   if(bp2d_python_rc EQUAL 0)
     add_test(NAME validate_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --self-test)
     set_tests_properties(validate_self_test PROPERTIES TIMEOUT 60)
+    # the Python package (tools/python/bp2d) against runs of this build's bp2d
+    add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -v)
+    set_tests_properties(python_package PROPERTIES TIMEOUT 300 ENVIRONMENT
+      "BP2D_EXE=$<TARGET_FILE:bp2d>;PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;MPLBACKEND=Agg")
     break()
   endif()
 endforeach()

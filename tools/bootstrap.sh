@@ -11,7 +11,8 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
           libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev
-          python3-numpy python3-matplotlib)  # the last two for tools/validate
+          python3-numpy python3-matplotlib   # tools/validate, tools/study, tools/python (bp2d)
+          slurm-wlm munge)                   # bp2d sweep --slurm, tested on a localhost Slurm
 [ -f render/CMakeLists.txt ] && packages+=($(cat render/debian-packages.txt 2>/dev/null || true))
 
 missing=()

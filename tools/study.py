@@ -17,7 +17,6 @@ import csv
 import json
 import math
 import os
-import struct
 import subprocess
 import sys
 import time
@@ -28,8 +27,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from validate import read_csv, read_model  # noqa: E402  (readers of the files of docs/outputs.md)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+from bp2d import read_model, read_rows, read_snapshot  # noqa: E402  (readers of the files of docs/outputs.md)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CASE = os.path.join(ROOT, "cases", "cube.json")
@@ -49,16 +48,6 @@ GRANULAR = ["materials.matrix.tensile_strength=1", "materials.matrix.compressive
 
 
 # ---- reading and measures --------------------------------------------------------------------
-
-def read_state(path):
-    """A snapshot with all six arrays (docs/outputs.md)."""
-    b = open(path, "rb").read()
-    assert b[:8] == b"BP2DSNP1", path
-    step, t, disp, load = struct.unpack_from("<q3d", b, 8)
-    np_, nb = struct.unpack_from("<II", b, 40)
-    a = [np.frombuffer(b, "<f8", np_, 48 + 8 * np_ * k) for k in range(6)]
-    return dict(step=step, time=t, disp=disp, load=load, ux=a[0], uy=a[1], theta=a[2], vx=a[3], vy=a[4], omega=a[5])
-
 
 def rel(a, b):
     return a / b - 1.0 if b else float("nan")
@@ -145,7 +134,7 @@ class Study:
             args += ["--set", x]
         p = subprocess.run(args, capture_output=True, text=True, check=True)
         j = json.loads(p.stdout)
-        rows = read_csv(csv_path)
+        rows = read_rows(csv_path)
         for k in ("ux", "uy", "theta"):
             j[k] = np.array([float(r[k + ("_rad" if k == "theta" else "_m")]) for r in rows])
         return j
@@ -156,24 +145,24 @@ class Study:
         summ = self.bp2d_run(d, sets + ["failure.enabled=false", "loading.max_displacement=%g" % DELTA,
                                         "output.snapshots=1"])
         case = json.load(open(os.path.join(d, "case.json")))
-        idx = read_csv(os.path.join(d, "snapshots", "index.csv"))
+        idx = read_rows(os.path.join(d, "snapshots", "index.csv"))
         rec = min(idx, key=lambda r: abs(float(r["displacement_m"]) - DELTA))
-        snap = read_state(os.path.join(d, rec["file"]))
-        ref = self.reference(sets, snap["disp"], os.path.join(d, "reference.csv"))
+        snap = read_snapshot(os.path.join(d, rec["file"]))
+        ref = self.reference(sets, snap["displacement"], os.path.join(d, "reference.csv"))
         du = np.concatenate([snap["ux"] - ref["ux"], snap["uy"] - ref["uy"]])
         field = float(np.linalg.norm(du) / np.linalg.norm(np.concatenate([ref["ux"], ref["uy"]])))
         # the snapshot's load comes from that step's force pass, made with the positions and the
         # platen of the step before (its positions are those after the step): compare it with the
         # static reaction at that platen displacement (the problem is linear: scale)
         v, dt = case["loading"]["velocity"], summ["dt_s"]
-        ref_load = ref["reaction_N"] * (snap["disp"] - v * dt) / snap["disp"]
+        ref_load = ref["reaction_N"] * (snap["displacement"] - v * dt) / snap["displacement"]
         # the top platen's springs alone (its dashpots excluded), against the static reaction
         m = read_model(os.path.join(d, "model.bin"))
-        top = np.abs(m["y0"] + m["r"] - m["top"]) <= 1e-6 * m["r"]
-        spring = float(np.sum(case["contact"]["normal_stiffness"] * (snap["disp"] + snap["uy"][top])))
+        top = np.abs(m["y0"] + m["radius"] - m["top"]) <= 1e-6 * m["radius"]
+        spring = float(np.sum(case["contact"]["normal_stiffness"] * (snap["displacement"] + snap["uy"][top])))
         return dict(summary=summ, summary_path=os.path.join(d, "summary.json"), snap=snap, ref=ref, field=field,
                     modulus=rel(snap["load"], ref_load),
-                    offset=v * dt / snap["disp"], spring=rel(spring, ref["reaction_N"]),
+                    offset=v * dt / snap["displacement"], spring=rel(spring, ref["reaction_N"]),
                     ux_err=float(np.linalg.norm(snap["ux"] - ref["ux"]) / np.linalg.norm(ref["ux"])),
                     theta_err=float(np.linalg.norm(snap["theta"] - ref["theta"]) / np.linalg.norm(ref["theta"])),
                     steps=summ["steps"], wall=summ["wall_s"])
@@ -184,16 +173,16 @@ class Study:
             s = self.bp2d_run(d, sets)
             walls.append(s["wall_s"])
         self.timed.append((d, sets))
-        curve = read_csv(os.path.join(d, "curve.csv"))
-        cracks = read_csv(os.path.join(d, "cracks.csv"))
+        curve = read_rows(os.path.join(d, "curve.csv"))
+        cracks = read_rows(os.path.join(d, "cracks.csv"))
         case = json.load(open(os.path.join(d, "case.json")))
         area = case["specimen"]["width"] * case["specimen"]["thickness"]
         pk, dp, found = failure_peak(curve)
         m = read_model(os.path.join(d, "model.bin"))
-        idx = read_csv(os.path.join(d, "snapshots", "index.csv"))
-        last = read_state(os.path.join(d, idx[-1]["file"]))
+        idx = read_rows(os.path.join(d, "snapshots", "index.csv"))
+        last = read_snapshot(os.path.join(d, idx[-1]["file"]))
         x = m["x0"] + last["ux"]
-        gone = int(np.sum((x < m["left"] - m["r"]) | (x > m["right"] + m["r"])))  # centres off the specimen
+        gone = int(np.sum((x < m["left"] - m["radius"]) | (x > m["right"] + m["radius"])))  # centres off the specimen
         ke = max(float(r["kinetic_energy_J"]) for r in curve)
         return dict(summary=s, wall=min(walls), steps=s["steps"], peak=pk, peak_stress=pk / area, peak_disp=dp,
                     found=found, cracks_at_peak=sum(1 for c in cracks if float(c["displacement_m"]) <= dp),
@@ -429,7 +418,7 @@ def main():
                             ("Δt 1 µs, contact damping ratio 0.5", ["contact.damping_ratio=0.5"])]:
             d = os.path.join(out, "granular_%d" % len(granular))
             s = S.bp2d_run(d, GRANULAR + sets)
-            curve = read_csv(os.path.join(d, "curve.csv"))
+            curve = read_rows(os.path.join(d, "curve.csv"))
             granular.append((label, s, float(curve[-1]["load_N"]), max(float(r["kinetic_energy_J"]) for r in curve)))
 
     cols = ["knob", "setting", "wall_s", "steps", "modulus_error", "field_error", "peak_error", "peak_disp_error",
@@ -470,7 +459,7 @@ def corners_slide(el):
     """True if the sliding platen contacts are exactly the end particles of the top and bottom rows."""
     m = read_model(os.path.join(os.path.dirname(el["summary_path"]), "model.bin"))
     ends = set()
-    for row in (np.abs(m["y0"] + m["r"] - m["top"]) <= 1e-6 * m["r"], np.abs(m["y0"] - m["r"] - m["bottom"]) <= 1e-6 * m["r"]):
+    for row in (np.abs(m["y0"] + m["radius"] - m["top"]) <= 1e-6 * m["radius"], np.abs(m["y0"] - m["radius"] - m["bottom"]) <= 1e-6 * m["radius"]):
         idx = np.nonzero(row)[0]
         ends |= {int(idx[np.argmin(m["x0"][idx])]), int(idx[np.argmax(m["x0"][idx])])}
     return set(el["ref"].get("sliding_particles", [])) == ends

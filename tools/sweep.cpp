@@ -628,14 +628,14 @@ void draw_plots(const fs::path& dir, const Recorded& r, bool quiet) {
     std::fprintf(stderr, "bp2d sweep %s: plots in %s\n", r.name.c_str(), (dir / "plots").c_str());
 }
 
-int collect(const fs::path& dir, bool quiet) {
+int collect(const fs::path& dir, bool quiet, bool plots = true) {
   const Recorded r = read_record(dir);
   const Counts c = write_sweep_csv(dir, r);
   if (!quiet)
     std::fprintf(stderr, "bp2d sweep %s: %zu members: %zu completed, %zu failed, %zu interrupted, %zu running, %zu not run -> %s\n",
                  r.name.c_str(), r.members.size(), c.completed, c.failed, c.interrupted, c.running, c.missing,
                  (dir / "sweep.csv").c_str());
-  draw_plots(dir, r, quiet);
+  if (plots && c.completed > 0) draw_plots(dir, r, quiet);
   return 0;
 }
 
@@ -1025,7 +1025,7 @@ int sweep_main(int argc, const char* const* argv) {
     if (dry_run) {
       for (const SweepMember& m : s.members)
         std::printf("%s %s %s\n", m.folder.c_str(), member_status(dir, m.folder).c_str(), param_text(m.params).c_str());
-      return collect(dir, true);
+      return collect(dir, true, /*plots=*/false);
     }
     if (slurm) return submit_slurm(s, dir, exe, so, quiet);
     return run_local(s, dir, exe, jobs, quiet);

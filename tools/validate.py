@@ -15,12 +15,15 @@ import csv
 import json
 import math
 import os
-import struct
 import subprocess
 import sys
 import time
 
 import numpy as np
+
+# the readers of the files of docs/outputs.md: the bp2d package (tools/python), installed or not
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+from bp2d import read_model, read_rows, read_snapshot  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
@@ -43,42 +46,6 @@ PAPER_MODE_KEY = {"cube": "hourglass", "prism": "one band", "prism_voids": "one 
 
 # ---- reading a run -------------------------------------------------------------------------
 
-def read_csv(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
-
-
-def read_model(path):
-    b = open(path, "rb").read()
-    assert b[:8] == b"BP2DMOD1", path
-    np_, nb = struct.unpack_from("<II", b, 8)
-    o = 16
-    frame = struct.unpack_from("<7d", b, o); o += 56
-    x0 = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    y0 = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    r = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    o += np_  # particle types
-    bi = np.frombuffer(b, "<i4", nb, o); o += 4 * nb
-    bj = np.frombuffer(b, "<i4", nb, o); o += 4 * nb
-    o += nb  # beam types
-    (nv,) = struct.unpack_from("<I", b, o); o += 4
-    vx = np.frombuffer(b, "<f8", nv, o); o += 8 * nv
-    vy = np.frombuffer(b, "<f8", nv, o); o += 8 * nv
-    vr = np.frombuffer(b, "<f8", nv, o)
-    keys = ["thickness", "left", "right", "bottom", "top", "nominal_width", "nominal_height"]
-    return dict(zip(keys, frame), x0=x0, y0=y0, r=r, bi=bi, bj=bj, void_x=vx, void_y=vy, void_r=vr)
-
-
-def read_snapshot(path):
-    b = open(path, "rb").read()
-    assert b[:8] == b"BP2DSNP1", path
-    step, t, disp, load = struct.unpack_from("<q3d", b, 8)
-    np_, nb = struct.unpack_from("<II", b, 40)
-    o = 48
-    arr = [np.frombuffer(b, "<f8", np_, o + 8 * np_ * k) for k in range(6)]
-    return dict(step=step, disp=disp, load=load, ux=arr[0], uy=arr[1])
-
-
 class Run:
     def __init__(self, d):
         self.dir = d
@@ -90,11 +57,11 @@ class Run:
         if s.get("failure_peak_load_N", 0) > 0:
             s["peak_load_N"], s["peak_stress_Pa"] = s["failure_peak_load_N"], s["failure_peak_stress_Pa"]
             s["displacement_at_peak_m"] = s["displacement_at_failure_peak_m"]
-        self.curve = read_csv(os.path.join(d, "curve.csv"))
-        self.cracks = read_csv(os.path.join(d, "cracks.csv"))
-        self.fractal = read_csv(os.path.join(d, "fractal.csv"))
+        self.curve = read_rows(os.path.join(d, "curve.csv"))
+        self.cracks = read_rows(os.path.join(d, "cracks.csv"))
+        self.fractal = read_rows(os.path.join(d, "fractal.csv"))
         self.model = read_model(os.path.join(d, "model.bin"))
-        self.index = read_csv(os.path.join(d, "snapshots", "index.csv"))
+        self.index = read_rows(os.path.join(d, "snapshots", "index.csv"))
         self.disp = np.array([float(r["displacement_m"]) for r in self.curve])
         self.load = np.array([float(r["load_N"]) for r in self.curve])
         self.cx = np.array([float(c["x_m"]) for c in self.cracks])
@@ -360,7 +327,7 @@ def count_boxes(segments, ox, oy, eps):
 
 def crack_ladder(m):
     """engine/fractal.cpp's crack_ladder: one diameter to half the smaller side, ratio sqrt(2)"""
-    e, top, out = 2 * m["r"][0], 0.5 * min(m["right"] - m["left"], m["top"] - m["bottom"]), []
+    e, top, out = 2 * m["radius"][0], 0.5 * min(m["right"] - m["left"], m["top"] - m["bottom"]), []
     while e <= top * (1 + 1e-12):
         out.append(e)
         e *= math.sqrt(2.0)
@@ -378,7 +345,7 @@ def crack_segments(run):
     m, segs = run.model, []
     for row, x, y in zip(run.cracks, run.cx, run.cy):
         k = int(row["beam"])
-        i, j = m["bi"][k], m["bj"][k]
+        i, j = m["beam_i"][k], m["beam_j"][k]
         hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
         segs.append((x - hx, y - hy, x + hx, y + hy))
     return segs
@@ -388,7 +355,7 @@ def ladder_ceiling(m):
     """D of the fully cracked lattice at rest: every beam's crack drawn (the most the ladder can
     report for this specimen, short of cracks outside the lattice)"""
     segs = []
-    for i, j in zip(m["bi"], m["bj"]):
+    for i, j in zip(m["beam_i"], m["beam_j"]):
         mx, my = 0.5 * (m["x0"][i] + m["x0"][j]), 0.5 * (m["y0"][i] + m["y0"][j])
         hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
         segs.append((mx - hx, my - hy, mx + hx, my + hy))
@@ -414,9 +381,9 @@ def run_case(case, out, seed, reuse=False):
 
 def band_frame(run):
     m = run.model
-    d = 2 * m["r"][0]
-    px = 0.5 * (m["x0"][m["bi"]] + m["x0"][m["bj"]])
-    py = 0.5 * (m["y0"][m["bi"]] + m["y0"][m["bj"]])
+    d = 2 * m["radius"][0]
+    px = 0.5 * (m["x0"][m["beam_i"]] + m["x0"][m["beam_j"]])
+    py = 0.5 * (m["y0"][m["beam_i"]] + m["y0"][m["beam_j"]])
     return BandFrame((m["left"], m["right"], m["bottom"], m["top"]), px, py, BAND_HALF_WIDTH * d)
 
 
@@ -435,11 +402,11 @@ def area_at(run, rec):
     """Specimen area from its boundary particles in one snapshot: per row of the rest lattice, the
     span of its particles' current x (plus a diameter), averaged, times the platen gap."""
     m = run.model
-    rows = np.round((m["y0"] - m["y0"].min()) / (0.5 * math.sqrt(3) * 2 * m["r"][0])).astype(int)
+    rows = np.round((m["y0"] - m["y0"].min()) / (0.5 * math.sqrt(3) * 2 * m["radius"][0])).astype(int)
     s = read_snapshot(os.path.join(run.dir, rec["file"]))
     x = m["x0"] + s["ux"]
-    widths = [x[rows == k].max() - x[rows == k].min() + 2 * m["r"][0] for k in np.unique(rows)]
-    return float(np.mean(widths)) * ((m["top"] - s["disp"]) - m["bottom"])
+    widths = [x[rows == k].max() - x[rows == k].min() + 2 * m["radius"][0] for k in np.unique(rows)]
+    return float(np.mean(widths)) * ((m["top"] - s["displacement"]) - m["bottom"])
 
 
 def dilation(run):
@@ -497,7 +464,7 @@ def voids_touched(run, margin):
 
 def measure(run, seed):
     s, m = run.summary, run.model
-    d = 2 * m["r"][0]
+    d = 2 * m["radius"][0]
     frame = band_frame(run)
     r = dict(seed=seed, peak=s["peak_stress_Pa"] / 1e6, at_peak=s["displacement_at_peak_m"] * 1e3,
              E0=s["young_modulus_Pa"] / 1e9, largest=s["largest_stress_Pa"] / 1e6,
@@ -584,7 +551,7 @@ def curve_figure(runs, path):
 def fractal_figure(run, path, stages):
     """log N against log eps at the given stages, slope labelled, like Fig. 9."""
     plt = _plt()
-    boxes = read_csv(os.path.join(run.dir, "fractal_boxes.csv"))
+    boxes = read_rows(os.path.join(run.dir, "fractal_boxes.csv"))
     fig, ax = plt.subplots(figsize=(5, 4))
     for (label, stage), colour in zip(stages, ("tab:blue", "tab:red", "tab:green")):
         rows = [b for b in boxes if b["stage"] == stage]
@@ -771,8 +738,8 @@ def main():
     w("1. **First band**: a Hough-style search over the angle (0–179°, 1° steps) and the offset (steps of "
       "a quarter of the half-width) of a straight band of half-width %.0f particle diameter (%.1f mm; a "
       "band %.0f mm wide, the width of a zig-zag shear crack through the lattice with its scatter); the "
-      "band holding the most cracks." % (BAND_HALF_WIDTH, BAND_HALF_WIDTH * 2 * first[cases[0]].model["r"][0] * 1e3,
-                                          2 * BAND_HALF_WIDTH * 2 * first[cases[0]].model["r"][0] * 1e3))
+      "band holding the most cracks." % (BAND_HALF_WIDTH, BAND_HALF_WIDTH * 2 * first[cases[0]].model["radius"][0] * 1e3,
+                                          2 * BAND_HALF_WIDTH * 2 * first[cases[0]].model["radius"][0] * 1e3))
     w("2. **Second band**: the first band's cracks taken out, the same search over the angles at least "
       "%.0f° from the first (a parallel strand of the same crack is not a second band)." % SECOND_BAND_MIN_SEP)
     w("3. **Against chance**: %d crack sets of the same size drawn at random from the specimen's beams (for "

@@ -733,20 +733,19 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
   };
   {
     SignalGuard signals;
-    bool forwarded = false;
-    progress(true);
+    bool forwarded = false, reaped = true;
     while ((next < todo.size() && !g_sweep_stop.load()) || !running.empty()) {
       while (!g_sweep_stop.load() && running.size() < static_cast<size_t>(jobs) && next < todo.size()) {
         running.push_back({spawn_member(exe, dir, todo[next]), todo[next], std::chrono::steady_clock::now()});
         ++next;
-        progress(false);
       }
+      progress(reaped);  // a line per finished member (after its successor started), else on a terminal only
+      reaped = false;
       if (g_sweep_stop.load() && !forwarded) {
         // the runs stop at their next step and keep their outputs (a terminal's Ctrl-C reaches them too)
         for (const Running& r : running) kill(r.pid, SIGTERM);
         forwarded = true;
       }
-      bool reaped = false;
       for (size_t i = 0; i < running.size();) {
         int wstatus = 0;
         const pid_t w = waitpid(running[i].pid, &wstatus, WNOHANG);
@@ -773,8 +772,10 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
         }
         reaped = true;
       }
-      progress(reaped);
-      if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (!reaped) {
+        progress(false);
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
     }
     progress(true);
     if (tty && !quiet) std::fprintf(stderr, "\n");

@@ -27,13 +27,14 @@ stop() {
     fi
     rm -f "$pidfile"
   done
+  rm -f "$dir/state"  # stopped: the test must not take it for up
 }
 
 # the reason Slurm is not up, for the test to print when it skips
 down() {
+  stop
   echo "$1" >"$dir/state"
   echo "slurm_localhost: not started: $1" >&2
-  stop
   exit 0
 }
 

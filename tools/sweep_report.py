@@ -242,6 +242,45 @@ def platens(sw, img, w):
     return table
 
 
+def sweep_wall(runs, name):
+    """The whole sweep's wall time, when the runs folder records it (times.txt: `NAME SECONDS s`)."""
+    path = os.path.join(runs, "times.txt")
+    if not os.path.isfile(path):
+        return ""
+    for line in open(path):
+        parts = line.split()
+        if len(parts) == 3 and parts[0] == name:
+            return "; the whole sweep %s s of wall time on this machine (2 cores shared with other work)" % parts[1]
+    return ""
+
+
+# what differs between two runs of the same case: timings and where and when it ran
+def timing_column(name):
+    return name in ("wall_s", "estimated_wall_s") or name.startswith(("stage_wall_s.", "provenance."))
+
+
+def compare_slurm(local_dir, slurm_dir):
+    """fractal_band run locally and as a Slurm job array: the collected values, column by column."""
+    a, b = bp2d.read_rows(os.path.join(local_dir, "sweep.csv")), bp2d.read_rows(os.path.join(slurm_dir, "sweep.csv"))
+    columns = [c for c in a[0] if not timing_column(c)] if a else []
+    done = [i for i in range(min(len(a), len(b))) if a[i]["status"] == b[i]["status"] == "completed"]
+    differ = sorted({c for i in done for c in columns if a[i][c] != b[i][c]})
+    text = ("## fractal_band through Slurm\n\n`bp2d sweep cases/sweeps/fractal_band.json --out "
+            "out/sweeps/fractal_band_slurm --slurm --throttle 1 --wait` on the localhost Slurm of "
+            "`tests/slurm_localhost.sh` (one node, one task at a time): %d of %d members completed in both; "
+            "of the %d columns of `sweep.csv` that are not timings or provenance (`wall_s`, `estimated_wall_s`, "
+            "`stage_wall_s.*`, `provenance.*`), " % (len(done), len(a), len(columns)))
+    if differ:
+        text += "these differ: %s.\n\n" % ", ".join("`%s`" % c for c in differ)
+    else:
+        text += "every value is the same, byte for byte, in every member.\n\n"
+    wall = sweep_wall(os.path.dirname(slurm_dir), os.path.basename(slurm_dir))
+    if wall:
+        text += "Wall time through Slurm%s (against the local pool's above: the array's tasks wait for the " \
+                "scheduler's passes).\n\n" % wall.replace("; the whole sweep", ":")
+    return text
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default=os.path.join(ROOT, "out", "sweeps"))
@@ -269,7 +308,11 @@ def main():
         found[name] = fn(sw, img, w)
         shutil.copyfile(os.path.join(folder, "sweep.csv"), os.path.join(img, name + ".csv"))
         wall = np.asarray(sw.table["wall_s"][sw.completed()], dtype=float)
-        w("Members' run time: %.1f s in all, %s s each (median (min–max)).\n\n" % (wall.sum(), med(wall, "%.1f")))
+        w("Members' run time: %.1f s in all, %s s each (median (min–max))%s.\n\n"
+          % (wall.sum(), med(wall, "%.1f"), sweep_wall(a.runs, name)))
+    slurm = os.path.join(a.runs, "fractal_band_slurm")
+    if "fractal_band" in found and os.path.isfile(os.path.join(slurm, "sweep.csv")):
+        w(compare_slurm(os.path.join(a.runs, "fractal_band"), slurm))
     with open(a.doc, "w") as f:
         f.write("".join(parts))
     print("sweep_report: wrote %s" % a.doc)

@@ -149,7 +149,9 @@ def bazant_fit(size, sigma, ft):
     b_slope, a = np.polyfit(size, y, 1)
     B = 1 / np.sqrt(a) if a > 0 else float("nan")
     D0 = a / b_slope if b_slope != 0 else float("inf")
-    fit = B * ft / np.sqrt(1 + size / D0) if a > 0 and b_slope > 0 else np.full_like(sigma, np.nan)
+    # with a negative slope D0 < 0 and the law rises with the size; defined while 1 + size/D0 > 0
+    valid = a > 0 and np.all(1 + size / D0 > 0)
+    fit = B * ft / np.sqrt(1 + size / D0) if valid else np.full_like(sigma, np.nan)
     ss_res = float(np.sum((sigma - fit) ** 2))
     ss_tot = float(np.sum((sigma - sigma.mean()) ** 2))
     return B, D0, 1 - ss_res / ss_tot if ss_tot > 0 else float("nan"), b_slope
@@ -167,8 +169,8 @@ def size_effect(sw, img, w):
     sizes = sorted(set(size.tolist()))
     ax.plot(size * 1e3, sigma / 1e6, "o", ms=3, alpha=0.6, label="runs (%d)" % len(size))
     ax.plot([s * 1e3 for s in sizes], [np.median(sigma[size == s]) / 1e6 for s in sizes], "s-", label="median")
-    if np.isfinite(B) and slope > 0:
-        xs = np.geomspace(min(sizes) / 1.5, max(sizes) * 1.5, 100)
+    if np.isfinite(B) and np.isfinite(r2):
+        xs = np.geomspace(min(sizes) / 1.5, max(sizes) * (1.5 if slope > 0 else 1.0), 100)
         ax.plot(xs * 1e3, B * ft / np.sqrt(1 + xs / D0) / 1e6, "k--",
                 label="Bažant: B = %.3f, D0 = %.0f mm, R² = %.2f" % (B, D0 * 1e3, r2))
     ax.set_xscale("log")
@@ -196,8 +198,16 @@ def size_effect(sw, img, w):
         w("\nBažant's size-effect law σN = B·ft/√(1 + D/D0) fitted to all %d runs (least squares on (ft/σN)² = "
           "1/B² + D/(B²·D0), R² on σN): **B = %.3f, D0 = %.1f mm, R² = %.2f**.\n\n" % (len(size), B, D0 * 1e3, r2))
     else:
-        w("\nBažant's law does not fit: (ft/σN)² does not grow with the size (slope %.3g per m), so σN does not "
-          "fall with the size over this range; B = %.3f, D0 = %.1f mm would be meaningless.\n\n" % (slope, B, D0 * 1e3))
+        sizes_arr = np.array(sizes)
+        rise = np.median(sigma[size == sizes_arr.max()]) / np.median(sigma[size == sizes_arr[1 if len(sizes) > 1 else 0]]) - 1
+        w("\nBažant's law σN = B·ft/√(1 + D/D0) does not describe these runs: σN does not fall with the size, it "
+          "rises (by %.0f %% from %.0f to %.0f mm; the %.0f mm specimen, %d particles across, is the weakest). The "
+          "least-squares fit of (ft/σN)² = 1/B² + D/(B²·D0) over all %d runs has a negative slope (%.3g per m), so "
+          "**B = %.3f, D0 = %.0f mm (negative), R² = %.2f** on σN: a law that rises with the size, outside the "
+          "law's meaning (D0 > 0). These specimens are unnotched, with a 5 %% strength scatter: the size effect of "
+          "Bažant's law comes from a crack or notch that grows with the specimen, which they do not have.\n\n"
+          % (100 * rise, sizes[1] * 1e3 if len(sizes) > 1 else sizes[0] * 1e3, max(sizes) * 1e3, min(sizes) * 1e3,
+             round(min(sizes) / 0.005), len(size), slope, B, D0 * 1e3, r2))
     w("![size effect](sweeps/size_effect.png)\n\n")
     return B, D0, r2
 
@@ -236,9 +246,15 @@ def platens(sw, img, w):
             cell = med(v[~hardened], "%.1f") if (~hardened).any() else "no failure peak"
             if hardened.any():
                 cell += "; %d hardened without a failure peak, largest %s" % (int(hardened.sum()), med(largest[hardened], "%.0f"))
+            rehardened = ~hardened & (largest > 1.2 * v)
+            if rehardened.any():
+                cell += "; %d re-hardened past it to %s" % (int(rehardened.sum()), med(largest[rehardened], "%.0f"))
             cells.append("%s [%d of %d]" % (cell, int(m.sum()), n_all))
         w("| %g | %s |\n" % (mu, " | ".join(cells)))
-    w("\n![platens](sweeps/%s)\n\n" % os.path.basename(path))
+    w("\n\"Re-hardened\": the largest stress of the run, after the failure peak, is over 1.2 × the failure peak: "
+      "the broken specimen jammed between frictional platens (README \"Known limit\"). The figure draws the "
+      "largest stress of every run (`peak_stress_Pa`), so it shows the jamming, not the strength.\n\n")
+    w("![platens](sweeps/%s)\n\n" % os.path.basename(path))
     return table
 
 
@@ -247,11 +263,12 @@ def sweep_wall(runs, name):
     path = os.path.join(runs, "times.txt")
     if not os.path.isfile(path):
         return ""
-    for line in open(path):
+    seconds = None
+    for line in open(path):  # the last run of the sweep counts
         parts = line.split()
         if len(parts) == 3 and parts[0] == name:
-            return "; the whole sweep %s s of wall time on this machine (2 cores shared with other work)" % parts[1]
-    return ""
+            seconds = parts[1]
+    return "; the whole sweep %s s of wall time on this machine (2 cores shared with other work)" % seconds if seconds else ""
 
 
 # what differs between two runs of the same case: timings and where and when it ran
@@ -276,8 +293,8 @@ def compare_slurm(local_dir, slurm_dir):
         text += "every value is the same, byte for byte, in every member.\n\n"
     wall = sweep_wall(os.path.dirname(slurm_dir), os.path.basename(slurm_dir))
     if wall:
-        text += "Wall time through Slurm%s (against the local pool's above: the array's tasks wait for the " \
-                "scheduler's passes).\n\n" % wall.replace("; the whole sweep", ":")
+        text += "Through Slurm%s, against the local pool's above: each array task waits for a pass of the " \
+                "scheduler.\n\n" % wall.replace("; the whole sweep", ", the whole sweep took")
     return text
 
 

@@ -22,10 +22,10 @@ stop() {
     pid="$(cat "$pidfile" 2>/dev/null)"
     # only our daemon: the pid's command line names this folder
     if [ -n "$pid" ] && tr '\0' ' ' <"/proc/$pid/cmdline" 2>/dev/null | grep -q -- "$dir"; then
-      kill "$pid" 2>/dev/null
-      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+      kill "$pid" 2>/dev/null || sudo -n kill "$pid" 2>/dev/null
+      for _ in $(seq 50); do [ -d "/proc/$pid" ] || break; sleep 0.1; done
     fi
-    rm -f "$pidfile"
+    rm -f "$pidfile" 2>/dev/null || sudo -n rm -f "$pidfile" 2>/dev/null
   done
   rm -f "$dir/state"  # stopped: the test must not take it for up
 }
@@ -50,7 +50,12 @@ for tool in munged mungekey slurmctld slurmd sbatch squeue sinfo scontrol; do
   command -v "$tool" >/dev/null 2>&1 || PATH="$PATH:/usr/sbin"
   command -v "$tool" >/dev/null 2>&1 || down "$tool not installed (Debian: apt-get install slurm-wlm munge)"
 done
-[ "$(id -u)" -eq 0 ] || down "slurmd runs jobs as their user and needs root; run the tests as root"
+# slurmd runs each job as its user, so the daemons need root: ours, or sudo without a password (CI)
+as_root=""
+if [ "$(id -u)" -ne 0 ]; then
+  sudo -n true 2>/dev/null || down "slurmd needs root to run jobs as their user: run the tests as root or with passwordless sudo"
+  as_root="sudo -n"
+fi
 [ ${#dir} -lt 80 ] || down "the socket path $dir/munge.socket is too long for a Unix socket"
 
 host="$(hostname -s)"
@@ -59,13 +64,13 @@ mem_mb="$(awk '/MemTotal/ {print int($2 / 1024 / 2)}' /proc/meminfo)"
 # ports of our own, away from Slurm's 6817/6818, chosen per folder so two builds do not meet
 port=$((7000 + $(echo -n "$dir" | cksum | cut -d' ' -f1) % 2000 * 2))
 
-rm -rf "$dir/state.ctld" "$dir/spool" "$dir/munge"
+rm -rf "$dir/state.ctld" "$dir/spool" "$dir/munge" 2>/dev/null || sudo -n rm -rf "$dir/state.ctld" "$dir/spool" "$dir/munge"
 mkdir -p "$dir/state.ctld" "$dir/spool" "$dir/munge"
 chmod 700 "$dir/munge"
 mungekey --create --keyfile="$dir/munge/munge.key" --force >/dev/null 2>&1 ||
   dd if=/dev/urandom of="$dir/munge/munge.key" bs=1 count=128 status=none
 chmod 600 "$dir/munge/munge.key"
-munged --force --key-file="$dir/munge/munge.key" --socket="$dir/munge.socket" --pid-file="$dir/munged.pid" \
+$as_root munged --force --key-file="$dir/munge/munge.key" --socket="$dir/munge.socket" --pid-file="$dir/munged.pid" \
        --log-file="$dir/munged.log" --seed-file="$dir/munge/seed" >"$dir/munged.out" 2>&1 ||
   down "munged did not start: $(tail -1 "$dir/munged.out")"
 
@@ -103,8 +108,8 @@ PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$dir/slurm.conf"
 
-slurmctld -f "$SLURM_CONF" -i >"$dir/slurmctld.out" 2>&1 || down "slurmctld did not start: $(tail -1 "$dir/slurmctld.out")"
-slurmd -f "$SLURM_CONF" >"$dir/slurmd.out" 2>&1 || down "slurmd did not start: $(tail -1 "$dir/slurmd.out")"
+$as_root slurmctld -f "$SLURM_CONF" -i >"$dir/slurmctld.out" 2>&1 || down "slurmctld did not start: $(tail -1 "$dir/slurmctld.out")"
+$as_root slurmd -f "$SLURM_CONF" >"$dir/slurmd.out" 2>&1 || down "slurmd did not start: $(tail -1 "$dir/slurmd.out")"
 
 # the node idle, then one job through it
 state=""

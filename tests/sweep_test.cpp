@@ -159,6 +159,11 @@ TEST(SweepExpansion, ZippedKeysMoveTogetherAndGroupsCross) {
   // without seeds every member keeps the base's seed (the default 1 here)
   EXPECT_EQ(s.members[0].params["seed"].get<int>(), 1);
 
+  // seeds drawn at random instead of counted: one seed column
+  const Sweep drawn = expand(dir, R"({"base": "small.json", "vary": {"seed": {"integers": [1, 1000], "count": 3}}})");
+  EXPECT_EQ(drawn.columns, std::vector<std::string>{"seed"});
+  EXPECT_EQ(drawn.members[2].case_json["seed"], drawn.members[2].params["seed"]);
+
   const Sweep all = expand(dir, R"({"base": "small.json", "zip": true,
       "vary": {"specimen.width": [0.02, 0.04], "loading.platen_friction": [0, 0.5]}})");
   EXPECT_EQ(all.members.size(), 2u);
@@ -249,7 +254,11 @@ TEST(SweepExpansion, BadInputNamesTheKeyAndTheFix) {
   EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "zip": [["specimen.width", "specimen.height"]],
                                "vary": {"specimen.width": [0.02, 0.03], "specimen.height": [0.02]}})"),
               HasSubstr("zipped keys need the same number of values"));
-  EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "seeds": 0})"), HasSubstr("sweep.seeds: needs a whole number >= 1"));
+  EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "seeds": 0})"), HasSubstr("sweep.seeds: needs a whole number from 1"));
+  EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "vary": {"seed": {"integers": [0, 1e300], "count": 2}}})"),
+                  HasSubstr("vary.seed.integers: needs whole numbers"));
+  EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "seeds": 2, "first_seed": 9223372036854775807})"),
+                  HasSubstr("sweep.first_seed: needs a whole number from 0 to 2^53"));
   // a member whose case is bad is named with its values, before anything runs
   EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "vary": {"specimen.width": [0.02, -1]}})"),
               HasSubstr("member 0001 (specimen.width=-1): specimen.width: must be > 0"));

@@ -38,6 +38,7 @@ using ojson = nlohmann::ordered_json;
 using json = nlohmann::json;
 
 constexpr size_t kMaxMembers = 100000;
+constexpr double kMaxExactInt = 9007199254740992.0;  // 2^53: integers a double holds exactly
 constexpr const char* kSweepFile = "sweep.json";  // the expanded sweep, in the sweep's folder
 constexpr const char* kSweepLock = ".bp2d-sweep";
 
@@ -169,7 +170,8 @@ std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t
       if (!(step > 0) || to < from) refuse(where + ".step: needs step > 0 and from <= to");
       const double n = std::floor((to - from) / step + 1e-9) + 1;
       if (n > kMaxMembers) refuse(where + ".step: more than " + std::to_string(kMaxMembers) + " values; a larger step");
-      const bool ints = is_int(spec["from"]) && is_int(spec["step"]);
+      const bool ints = is_int(spec["from"]) && is_int(spec["step"]) && std::fabs(from) <= kMaxExactInt &&
+                        std::fabs(to) <= kMaxExactInt;
       for (int i = 0; i < static_cast<int>(n); ++i) {
         if (ints) out.push_back(spec["from"].get<long long>() + i * spec["step"].get<long long>());
         else out.push_back(tidy(from + i * step));
@@ -188,6 +190,8 @@ std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t
     const bool ints = spec.contains("integers");
     only_keys(spec, {ints ? "integers" : "uniform", "count"}, where);
     const auto [lo, hi] = interval_at(spec, ints ? "integers" : "uniform", where);
+    if (ints && (std::fabs(lo) > kMaxExactInt || std::fabs(hi) > kMaxExactInt || lo != std::floor(lo) || hi != std::floor(hi)))
+      refuse(where + ".integers: needs whole numbers [low, high] within +-2^53, e.g. \"integers\": [1, 6]");
     const int n = count_at(spec, where);
     for (int i = 0; i < n; ++i) {
       if (ints) {
@@ -269,9 +273,10 @@ Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std
   }
 
   auto whole = [&](const char* key, long long lo, long long dflt) -> long long {
+    constexpr long long hi = 1ll << 53;  // first_seed + seeds stays far from overflow
     if (!sw.contains(key)) return dflt;
-    if (!is_int(sw[key]) || sw[key].get<long long>() < lo)
-      refuse(std::string("sweep.") + key + ": needs a whole number >= " + std::to_string(lo));
+    if (!is_int(sw[key]) || sw[key].get<long long>() < lo || sw[key].get<long long>() > hi)
+      refuse(std::string("sweep.") + key + ": needs a whole number from " + std::to_string(lo) + " to 2^53");
     return sw[key].get<long long>();
   };
   const long long seeds = whole("seeds", 1, 0);
@@ -356,7 +361,7 @@ Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std
 
   if (bases.size() > 1) out.columns.push_back("base");
   for (const std::string& k : keys) out.columns.push_back(k);
-  out.columns.push_back("seed");
+  if (std::find(keys.begin(), keys.end(), "seed") == keys.end()) out.columns.push_back("seed");
   for (const char* k : {"plots", "slurm"})
     if (sw.contains(k)) (std::string(k) == "plots" ? out.plots : out.slurm) = sw[k];
   if (!out.plots.is_array()) refuse("sweep.plots: a list like [{\"x\": \"specimen.width\", \"y\": \"peak_stress_Pa\"}]");

@@ -15,12 +15,15 @@ import csv
 import json
 import math
 import os
-import struct
 import subprocess
 import sys
 import time
 
 import numpy as np
+
+# the readers of the files of docs/outputs.md: the bp2d package (tools/python), installed or not
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+from bp2d import read_model, read_rows, read_snapshot  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
@@ -47,42 +50,6 @@ PAPER_MODE_KEY = {"cube": "hourglass", "prism": "one band", "prism_voids": "one 
 
 # ---- reading a run -------------------------------------------------------------------------
 
-def read_csv(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
-
-
-def read_model(path):
-    b = open(path, "rb").read()
-    assert b[:8] == b"BP2DMOD1", path
-    np_, nb = struct.unpack_from("<II", b, 8)
-    o = 16
-    frame = struct.unpack_from("<7d", b, o); o += 56
-    x0 = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    y0 = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    r = np.frombuffer(b, "<f8", np_, o); o += 8 * np_
-    o += np_  # particle types
-    bi = np.frombuffer(b, "<i4", nb, o); o += 4 * nb
-    bj = np.frombuffer(b, "<i4", nb, o); o += 4 * nb
-    o += nb  # beam types
-    (nv,) = struct.unpack_from("<I", b, o); o += 4
-    vx = np.frombuffer(b, "<f8", nv, o); o += 8 * nv
-    vy = np.frombuffer(b, "<f8", nv, o); o += 8 * nv
-    vr = np.frombuffer(b, "<f8", nv, o)
-    keys = ["thickness", "left", "right", "bottom", "top", "nominal_width", "nominal_height"]
-    return dict(zip(keys, frame), x0=x0, y0=y0, r=r, bi=bi, bj=bj, void_x=vx, void_y=vy, void_r=vr)
-
-
-def read_snapshot(path):
-    b = open(path, "rb").read()
-    assert b[:8] == b"BP2DSNP1", path
-    step, t, disp, load = struct.unpack_from("<q3d", b, 8)
-    np_, nb = struct.unpack_from("<II", b, 40)
-    o = 48
-    arr = [np.frombuffer(b, "<f8", np_, o + 8 * np_ * k) for k in range(6)]
-    return dict(step=step, disp=disp, load=load, ux=arr[0], uy=arr[1])
-
-
 class Run:
     def __init__(self, d):
         self.dir = d
@@ -94,11 +61,11 @@ class Run:
         if s.get("failure_peak_load_N", 0) > 0:
             s["peak_load_N"], s["peak_stress_Pa"] = s["failure_peak_load_N"], s["failure_peak_stress_Pa"]
             s["displacement_at_peak_m"] = s["displacement_at_failure_peak_m"]
-        self.curve = read_csv(os.path.join(d, "curve.csv"))
-        self.cracks = read_csv(os.path.join(d, "cracks.csv"))
-        self.fractal = read_csv(os.path.join(d, "fractal.csv"))
+        self.curve = read_rows(os.path.join(d, "curve.csv"))
+        self.cracks = read_rows(os.path.join(d, "cracks.csv"))
+        self.fractal = read_rows(os.path.join(d, "fractal.csv"))
         self.model = read_model(os.path.join(d, "model.bin"))
-        self.index = read_csv(os.path.join(d, "snapshots", "index.csv"))
+        self.index = read_rows(os.path.join(d, "snapshots", "index.csv"))
         self.disp = np.array([float(r["displacement_m"]) for r in self.curve])
         self.load = np.array([float(r["load_N"]) for r in self.curve])
         self.cx = np.array([float(c["x_m"]) for c in self.cracks])
@@ -364,7 +331,7 @@ def count_boxes(segments, ox, oy, eps):
 
 def diameter(m):
     """The particle diameter: a random packing's mean (the engine's Model::diameter)."""
-    r = m["r"]
+    r = m["radius"]
     return 2 * float(r[0]) if np.all(r == r[0]) else 2 * float(np.sum(r)) / len(r)
 
 
@@ -388,7 +355,7 @@ def crack_segments(run):
     m, segs = run.model, []
     for row, x, y in zip(run.cracks, run.cx, run.cy):
         k = int(row["beam"])
-        i, j = m["bi"][k], m["bj"][k]
+        i, j = m["beam_i"][k], m["beam_j"][k]
         hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
         segs.append((x - hx, y - hy, x + hx, y + hy))
     return segs
@@ -398,7 +365,7 @@ def ladder_ceiling(m):
     """D of the fully cracked lattice at rest: every beam's crack drawn (the most the ladder can
     report for this specimen, short of cracks outside the lattice)"""
     segs = []
-    for i, j in zip(m["bi"], m["bj"]):
+    for i, j in zip(m["beam_i"], m["beam_j"]):
         mx, my = 0.5 * (m["x0"][i] + m["x0"][j]), 0.5 * (m["y0"][i] + m["y0"][j])
         hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
         segs.append((mx - hx, my - hy, mx + hx, my + hy))
@@ -425,8 +392,8 @@ def run_case(case, out, seed, reuse=False):
 def band_frame(run):
     m = run.model
     d = diameter(m)
-    px = 0.5 * (m["x0"][m["bi"]] + m["x0"][m["bj"]])
-    py = 0.5 * (m["y0"][m["bi"]] + m["y0"][m["bj"]])
+    px = 0.5 * (m["x0"][m["beam_i"]] + m["x0"][m["beam_j"]])
+    py = 0.5 * (m["y0"][m["beam_i"]] + m["y0"][m["beam_j"]])
     return BandFrame((m["left"], m["right"], m["bottom"], m["top"]), px, py, BAND_HALF_WIDTH * d)
 
 
@@ -449,7 +416,7 @@ def area_at(run, rec):
     s = read_snapshot(os.path.join(run.dir, rec["file"]))
     x = m["x0"] + s["ux"]
     widths = [x[rows == k].max() - x[rows == k].min() + diameter(m) for k in np.unique(rows)]
-    return float(np.mean(widths)) * ((m["top"] - s["disp"]) - m["bottom"])
+    return float(np.mean(widths)) * ((m["top"] - s["displacement"]) - m["bottom"])
 
 
 def dilation(run):
@@ -594,7 +561,7 @@ def curve_figure(runs, path):
 def fractal_figure(run, path, stages):
     """log N against log eps at the given stages, slope labelled, like Fig. 9."""
     plt = _plt()
-    boxes = read_csv(os.path.join(run.dir, "fractal_boxes.csv"))
+    boxes = read_rows(os.path.join(run.dir, "fractal_boxes.csv"))
     fig, ax = plt.subplots(figsize=(5, 4))
     for (label, stage), colour in zip(stages, ("tab:blue", "tab:red", "tab:green")):
         rows = [b for b in boxes if b["stage"] == stage]

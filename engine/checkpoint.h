@@ -79,7 +79,7 @@ class ByteReader {
     if (expected >= 0 && n != static_cast<uint64_t>(expected)) fail("an array of " + std::to_string(n) + " where " + std::to_string(expected) + " belong");
     if (n > static_cast<uint64_t>(end_ - p_) / sizeof(T)) fail("an array longer than the file");
     std::vector<T> v(n);
-    std::memcpy(v.data(), p_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), p_, n * sizeof(T));  // an empty vector's data() may be null
     p_ += n * sizeof(T);
     return v;
   }

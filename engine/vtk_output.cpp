@@ -36,7 +36,7 @@ template <class T>
 Array array_of(const std::string& name, const char* type, int components, const std::vector<T>& v) {
   Array a{name, type, components, {}};
   a.raw.resize(v.size() * sizeof(T));
-  std::memcpy(a.raw.data(), v.data(), a.raw.size());
+  if (!v.empty()) std::memcpy(a.raw.data(), v.data(), a.raw.size());  // data() of an empty vector may be null
   return a;
 }
 

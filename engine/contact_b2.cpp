@@ -5,9 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
-#include <unordered_map>
+#include <limits>
 
-#include <box2d/box2d.h>
+#include <box2d/b2_dynamic_tree.h>
+#include <box2d/b2_body.h>
 
 namespace bp2d {
 
@@ -70,36 +71,51 @@ void for_each_close_pair(const std::vector<double>& x, const std::vector<double>
 
 }  // namespace
 
-struct ContactWorld::Impl : public b2ContactFilter {
+struct ContactWorld::Impl {
   const Model& m;
-  const State* live = nullptr;  // the filter answers from the live broken flags
   ContactSetup setup;
   double scale;                 // Box2D units per metre: every particle is ~5 units across
-  b2World world{b2Vec2(0.0f, 0.0f)};
-  std::vector<b2Body*> body;    // per particle, nullptr while it cannot touch anything
-  std::vector<double> synced_x, synced_y;  // pose Box2D last saw [m]
-  double sync_tolerance;        // re-sync a body once it drifts this far [m]
-  b2Body* wall_body[kWalls] = {nullptr, nullptr, nullptr, nullptr};
+  // Box2D's AABB tree: one proxy per contact-capable particle and per wall, in float32 in
+  // Box2D's frame (to_b2). It answers "which boxes overlap this one" at list builds only.
+  b2DynamicTree tree;
+  std::vector<int32> proxy;     // per particle, -1 while it cannot touch anything
+  std::vector<int> active;      // particles with a proxy, in the order they got one
+  int32 wall_proxy[kWalls] = {-1, -1, -1, -1};
   Plane plane[kWalls];
-  double synced_platen = 0;
+  double wall_cx[kWalls] = {}, wall_cy[kWalls] = {}, wall_hx[kWalls] = {}, wall_hy[kWalls] = {};  // boxes at rest [m]
   double top_rest_x = 0, top_rest_y = 0;  // the top platen's centre at rest, specimen frame [m]
-  // tangential spring per pair, keyed by (a, b) contact ids; stale entries dropped each step
-  struct History { double xi; int64_t seen; };
-  std::unordered_map<uint64_t, History> history;
-  // touching pairs of this step, (pair id, particle/wall ids), sorted so that forces add up in
-  // one order whatever order Box2D keeps its contacts in
-  struct Pair { uint64_t key; uintptr_t a, b; };
-  std::vector<Pair> pairs;
-  // the audit's own view: which wall pairs Box2D reported this step (bit w per particle), the
-  // smallest rest gap of two particles no beam ever linked, scratch for the cell grid
+  // The Verlet list: every pair whose skin circles (radius r (1 + skin)) overlapped at the
+  // reference poses, in pair-key order, so that forces add up in one order. It is rebuilt once
+  // a particle (or the platen) has moved `trigger` from its reference pose: two particles then
+  // close at most 2 trigger = 0.9 skin r_min, a particle and a wall 0.9 skin r_min, less than
+  // the skin either pair was listed with; a pair left out cannot overlap before the next build.
+  struct Pair {
+    uint64_t key;               // (a + 1) (np + 1 + walls) + (b + 1)
+    int a, b;                   // particles a < b; b >= np: the wall b - np
+    double xi;                  // tangential spring stretch [m]
+    int64_t seen;               // step it last touched (its spring counts only from the step before)
+  };
+  std::vector<Pair> pairs, scratch;
+  bool list_stale = true;       // build before the next force evaluation
+  double trigger;               // rebuild once a particle or the platen moves this far [m]
+  std::vector<double> ref_ux, ref_uy;  // displacement at the reference pose [m]
+  std::vector<b2Vec2> ref_b2;   // reference pose in Box2D's frame
+  double ref_platen = 0;        // platen travel at the reference pose [m]
+  int64_t last_step = -1;       // the step of the last force evaluation
+  int64_t builds = 0;           // list builds so far
+  // the audit's own view: which wall pairs the list holds (bit w per particle), the smallest
+  // rest gap of two particles no beam ever linked, scratch for the cell grid
   std::vector<uint8_t> wall_reported;
   std::vector<int> near_wall[2];  // particles within a radius of the platens [0], of the side walls [1]
   double r_max = 0;
   double min_rest_gap = 0;
   std::vector<std::pair<uint64_t, int>> cells;
   std::vector<double> ax, ay;
+  // tree query scratch
+  std::vector<int> found;
+  b2AABB query_box;
 
-  uint64_t pair_key(int a, int b) const {  // particles a < b
+  uint64_t pair_key(int a, int b) const {  // a < b, b >= np a wall
     return static_cast<uint64_t>(a + 1) * (m.np() + 1 + kWalls) + static_cast<uint64_t>(b + 1);
   }
   bool reported(int a, int b) const {
@@ -123,12 +139,11 @@ struct ContactWorld::Impl : public b2ContactFilter {
     for (double r : m.p_radius) mean_r += r;
     mean_r /= std::max(1, m.np());
     scale = 2.5 / mean_r;
-    sync_tolerance = 0.25 * s.skin * (m.p_radius.empty() ? 0 : *std::min_element(m.p_radius.begin(), m.p_radius.end()));
-    world.SetContactFilter(this);
-    world.SetAllowSleeping(false);
-    body.assign(m.np(), nullptr);
-    synced_x.assign(m.np(), 0);
-    synced_y.assign(m.np(), 0);
+    trigger = 0.45 * s.skin * (m.p_radius.empty() ? 0 : *std::min_element(m.p_radius.begin(), m.p_radius.end()));
+    proxy.assign(m.np(), -1);
+    ref_ux.assign(m.np(), 0);
+    ref_uy.assign(m.np(), 0);
+    ref_b2.assign(m.np(), b2Vec2(0.0f, 0.0f));
     wall_reported.assign(m.np(), 0);
     for (double r : m.p_radius) r_max = std::max(r_max, r);
     // rest gaps of pairs no beam links (second neighbours: (sqrt 3 - 1) d), looked for up to
@@ -141,7 +156,6 @@ struct ContactWorld::Impl : public b2ContactFilter {
       min_rest_gap = std::min(min_rest_gap, gap);
     });
   }
-  ~Impl() override { world.SetContactFilter(nullptr); }
 
   // the one place lengths cross into Box2D: specimen frame [m] -> Box2D units. Box2D works in
   // the specimen's frame, never the world's: a float32 position 1e4 m out (1e7 units) is good to
@@ -149,80 +163,184 @@ struct ContactWorld::Impl : public b2ContactFilter {
   b2Vec2 to_b2(double x, double y) const {
     return b2Vec2(float((setup.test_b2_shift_x + x) * scale), float((setup.test_b2_shift_y + y) * scale));
   }
-
-  bool ShouldCollide(b2Fixture* a, b2Fixture* b) override {
-    const uintptr_t ua = a->GetUserData().pointer, ub = b->GetUserData().pointer;
-    if (ua >= kWallTag || ub >= kWallTag) return true;
-    const int i = static_cast<int>(ua - 1), j = static_cast<int>(ub - 1);
-    for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
-      if (m.adj_other[k] == j && live->beam_status[m.adj_beam[k]] == BeamStatus::intact) return false;
+  float skin_radius(int p) const { return float(m.p_radius[p] * (1.0 + setup.skin) * scale); }
+  static b2AABB box_around(b2Vec2 c, float hx, float hy) {
+    b2AABB box;
+    box.lowerBound = b2Vec2(c.x - hx, c.y - hy);
+    box.upperBound = b2Vec2(c.x + hx, c.y + hy);
+    return box;
+  }
+  b2AABB wall_box(int w) const {
+    const double shift = plane[w].moves ? ref_platen : 0.0;
+    return box_around(to_b2(wall_cx[w], wall_cy[w] - shift), float(wall_hx[w] * scale), float(wall_hy[w] * scale));
+  }
+  // the skin circle of p at its reference pose overlaps q's, or wall q - np's box (float32)
+  bool skin_overlap(int p, int q) const {
+    const b2Vec2 c = ref_b2[p];
+    if (q >= m.np()) {
+      const b2AABB box = wall_box(q - m.np());
+      const float ex = std::max({box.lowerBound.x - c.x, c.x - box.upperBound.x, 0.0f});
+      const float ey = std::max({box.lowerBound.y - c.y, c.y - box.upperBound.y, 0.0f});
+      const float r = skin_radius(p);
+      return ex * ex + ey * ey < r * r;
+    }
+    const b2Vec2 d = ref_b2[q] - c;
+    const float r = skin_radius(p) + skin_radius(q);
+    return d.x * d.x + d.y * d.y < r * r;
+  }
+  // b2DynamicTree::Query's callback: collects every proxy whose fat box overlaps query_box
+  bool QueryCallback(int32 id) {
+    found.push_back(static_cast<int>(reinterpret_cast<uintptr_t>(tree.GetUserData(id))) - 1);
     return true;
   }
+  // candidates of p from the tree: other particles and walls whose boxes overlap p's skin circle
+  void query(int p) {
+    found.clear();
+    const float r = skin_radius(p);
+    query_box = box_around(ref_b2[p], r, r);
+    tree.Query(this, query_box);
+  }
+  bool listed_kind(int b) const {  // tests only: a pair finder that drops one kind of pair
+    return !((setup.test_drop_pairs == 1 && b >= m.np()) || (setup.test_drop_pairs == 2 && b < m.np()));
+  }
 
-  void make_body(int p, const State& s) { make_body_at(p, s.ux[p], s.uy[p]); }
-  // a body at the displacement (ux, uy): where Box2D is told the particle is
-  void make_body_at(int p, double ux, double uy) {
-    if (body[p]) return;
-    b2BodyDef def;
-    def.type = b2_dynamicBody;
-    def.position = to_b2(m.p_x0[p] + ux, m.p_y0[p] + uy);
-    def.bullet = false;
-    b2Body* b = world.CreateBody(&def);
-    b2CircleShape circle;
-    circle.m_radius = float(m.p_radius[p] * (1.0 + setup.skin) * scale);
-    b2FixtureDef fd;
-    fd.shape = &circle;
-    fd.density = 1.0f;
-    fd.friction = 0.0f;     // Box2D's own response is never used
-    fd.restitution = 0.0f;
-    fd.userData.pointer = static_cast<uintptr_t>(p) + 1;
-    b->CreateFixture(&fd);
-    body[p] = b;
-    synced_x[p] = ux;
-    synced_y[p] = uy;
+  void set_reference(int p, const State& s) {
+    ref_ux[p] = s.ux[p];
+    ref_uy[p] = s.uy[p];
+    ref_b2[p] = to_b2(m.p_x0[p] + s.ux[p], m.p_y0[p] + s.uy[p]);
+  }
+  void make_proxy(int p, const State& s) {
+    if (proxy[p] >= 0) return;
+    set_reference(p, s);
+    const float r = skin_radius(p);
+    proxy[p] = tree.CreateProxy(box_around(ref_b2[p], r, r), reinterpret_cast<void*>(uintptr_t(p) + 1));
+    active.push_back(p);
   }
 
   bool exposed(int p, const State& s) const {
     return s.intact_beams[p] < m.enclosing_beams(p);
   }
   void activate_with_neighbours(int p, const State& s) {
-    make_body(p, s);
-    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) make_body(m.adj_other[k], s);
+    make_proxy(p, s);
+    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) make_proxy(m.adj_other[k], s);
   }
 
-  void make_wall(Wall w, b2BodyType type, double cx, double cy, double hx, double hy, Plane pl) {
-    b2BodyDef def;
-    def.type = type;
-    def.position = to_b2(cx, cy);
-    wall_body[w] = world.CreateBody(&def);
-    b2PolygonShape box;
-    box.SetAsBox(float(hx * scale), float(hy * scale));
-    b2FixtureDef fd;
-    fd.shape = &box;
-    fd.userData.pointer = kWallTag + w;
-    wall_body[w]->CreateFixture(&fd);
+  // `type` is the kind Box2D would give the wall's body (the top platen b2_kinematicBody); the
+  // plane's `moves` is what moves it here
+  void make_wall(Wall w, [[maybe_unused]] b2BodyType type, double cx, double cy, double hx, double hy, Plane pl) {
     plane[w] = pl;
     plane[w].lo = pl.nx == 0 ? cx - hx : cy - hy;
     plane[w].hi = pl.nx == 0 ? cx + hx : cy + hy;
+    wall_cx[w] = cx, wall_cy[w] = cy, wall_hx[w] = hx, wall_hy[w] = hy;
+    wall_proxy[w] = tree.CreateProxy(wall_box(w), reinterpret_cast<void*>(uintptr_t(m.np() + w) + 1));
+  }
+
+  // Some particle or the platen has moved `trigger` since the reference poses.
+  bool moved_too_far(const State& s) const {
+    const double t2 = trigger * trigger;
+    if (wall_proxy[kTop] >= 0 && std::abs(s.platen_displacement - ref_platen) > trigger) return true;
+    bool far = false;
+    for (int p : active) {
+      const double dx = s.ux[p] - ref_ux[p], dy = s.uy[p] - ref_uy[p];
+      far |= dx * dx + dy * dy > t2;
+    }
+    return far;
+  }
+
+  // new pair entries from `scratch` (sorted, unique keys) into the list, keeping listed ones
+  void merge_new_pairs() {
+    if (scratch.empty()) return;
+    std::vector<Pair> merged;
+    merged.reserve(pairs.size() + scratch.size());
+    size_t i = 0, k = 0;
+    while (i < pairs.size() || k < scratch.size()) {
+      if (k == scratch.size() || (i < pairs.size() && pairs[i].key <= scratch[k].key)) {
+        if (k < scratch.size() && pairs[i].key == scratch[k].key) ++k;
+        merged.push_back(pairs[i++]);
+      } else {
+        merged.push_back(scratch[k++]);
+      }
+    }
+    pairs.swap(merged);
+  }
+  void note_wall_pairs() {
+    for (const Pair& p : pairs)
+      if (p.b >= m.np()) wall_reported[p.a] |= uint8_t(1u << (p.b - m.np()));
+  }
+
+  // The whole list anew from the current poses; springs carried over by key.
+  void build(const State& s) {
+    ++builds;
+    for (int p : active) {
+      set_reference(p, s);
+      const float r = skin_radius(p);
+      tree.MoveProxy(proxy[p], box_around(ref_b2[p], r, r), b2Vec2(0.0f, 0.0f));
+    }
+    if (wall_proxy[kTop] >= 0) {
+      ref_platen = s.platen_displacement;
+      tree.MoveProxy(wall_proxy[kTop], wall_box(kTop), b2Vec2(0.0f, 0.0f));
+    }
+    scratch.clear();
+    for (int p = 0; p < m.np(); ++p) {
+      if (proxy[p] < 0) continue;
+      query(p);
+      std::sort(found.begin(), found.end());
+      for (int q : found)
+        if (q > p && listed_kind(q) && skin_overlap(p, q) && (q >= m.np() || !bonded(p, q, s)))
+          scratch.push_back({pair_key(p, q), p, q, 0.0, std::numeric_limits<int64_t>::min()});
+    }
+    // springs: both lists in key order; every pair that touched is listed again
+    size_t i = 0;
+    for (Pair& n : scratch) {
+      while (i < pairs.size() && pairs[i].key < n.key) ++i;
+      if (i < pairs.size() && pairs[i].key == n.key) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
+    }
+    pairs.swap(scratch);
+    std::fill(wall_reported.begin(), wall_reported.end(), uint8_t(0));
+    note_wall_pairs();
+    list_stale = false;
+  }
+
+  // Particles that just got a proxy, and pairs just freed, into the list without a rebuild: the
+  // newcomers' reference pose is now, the others' stays, so the list's promise still holds.
+  void add_to_list(const State& s, const std::vector<int>& newcomers, const std::vector<BreakEvent>& events) {
+    scratch.clear();
+    for (int p : newcomers) {
+      query(p);
+      for (int q : found) {
+        if (q == p || !listed_kind(q) || !skin_overlap(p, q)) continue;
+        if (q < m.np() && bonded(p, q, s)) continue;
+        const int a = std::min(p, q), b = std::max(p, q);
+        scratch.push_back({pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min()});
+      }
+    }
+    for (const BreakEvent& e : events) {
+      const int a = std::min(m.b_i[e.beam], m.b_j[e.beam]), b = std::max(m.b_i[e.beam], m.b_j[e.beam]);
+      if (listed_kind(b)) scratch.push_back({pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min()});
+    }
+    std::sort(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key < y.key; });
+    scratch.erase(std::unique(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key == y.key; }),
+                  scratch.end());
+    merge_new_pairs();
+    note_wall_pairs();
   }
 };
 
 ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& setup)
     : impl_(std::make_unique<Impl>(m, setup)) {
   Impl& w = *impl_;
-  w.live = &s;
   for (int p = 0; p < m.np(); ++p) {
     if (!setup.lazy_bodies) {
-      w.make_body(p, s);
+      w.make_proxy(p, s);
       continue;
     }
     bool near_exposed = w.exposed(p, s);
     for (int k = m.adj_start[p]; k < m.adj_start[p + 1] && !near_exposed; ++k)
       near_exposed = w.exposed(m.adj_other[k], s);
-    if (near_exposed) w.make_body(p, s);
+    if (near_exposed) w.make_proxy(p, s);
   }
   make_walls();
-  stats_.bodies = w.world.GetBodyCount() - (setup.platens ? 2 : 0) - (setup.lateral_restraint ? 2 : 0);
+  stats_.bodies = static_cast<int>(w.active.size());
 }
 
 void ContactWorld::make_walls() {
@@ -248,22 +366,18 @@ void ContactWorld::make_walls() {
 
 void ContactWorld::save(ByteWriter& out) const {
   const Impl& w = *impl_;
-  std::vector<uint8_t> has_body(w.body.size());
-  for (size_t p = 0; p < w.body.size(); ++p) has_body[p] = w.body[p] != nullptr;
+  std::vector<uint8_t> has_body(w.proxy.size());
+  for (size_t p = 0; p < w.proxy.size(); ++p) has_body[p] = w.proxy[p] >= 0;
   out.put_vector(has_body);
-  out.put_vector(w.synced_x);
-  out.put_vector(w.synced_y);
-  out.put(w.synced_platen);
-  // the springs in key order: the same state writes the same bytes
-  std::vector<std::pair<uint64_t, Impl::History>> springs(w.history.begin(), w.history.end());
-  std::sort(springs.begin(), springs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<uint64_t> keys(springs.size());
-  std::vector<double> xi(springs.size());
-  std::vector<int64_t> seen(springs.size());
-  for (size_t k = 0; k < springs.size(); ++k) keys[k] = springs[k].first, xi[k] = springs[k].second.xi, seen[k] = springs[k].second.seen;
+  // the springs that count at the next step (those that touched at the last one), in key order:
+  // the same state writes the same bytes, whenever the list was last built
+  std::vector<uint64_t> keys;
+  std::vector<double> xi;
+  for (const Impl::Pair& p : w.pairs)
+    if (p.seen == w.last_step) keys.push_back(p.key), xi.push_back(p.xi);
   out.put_vector(keys);
   out.put_vector(xi);
-  out.put_vector(seen);
+  out.put(w.last_step);
   out.put_vector(w.near_wall[0]);
   out.put_vector(w.near_wall[1]);
   out.put(stats_.pair_audits);
@@ -274,34 +388,37 @@ void ContactWorld::restore(ByteReader& in, const State& s) {
   const Model& m = impl_->m;
   const ContactSetup setup = impl_->setup;
   const std::vector<uint8_t> has_body = in.get_vector<uint8_t>(m.np());
-  const std::vector<double> sx = in.get_vector<double>(m.np()), sy = in.get_vector<double>(m.np());
-  const double synced_platen = in.get<double>();
   const std::vector<uint64_t> keys = in.get_vector<uint64_t>();
   const std::vector<double> xi = in.get_vector<double>(static_cast<int64_t>(keys.size()));
-  const std::vector<int64_t> seen = in.get_vector<int64_t>(static_cast<int64_t>(keys.size()));
+  const int64_t last_step = in.get<int64_t>();
   std::vector<int> near[2] = {in.get_vector<int>(), in.get_vector<int>()};
   for (const auto& list : near)
     for (int p : list)
       if (p < 0 || p >= m.np()) in.fail("a particle index out of range");
   const int64_t pair_audits = in.get<int64_t>(), full_audits = in.get<int64_t>();
 
-  // a new world: the bodies where Box2D last saw them, then the walls, then the platen's pose
+  // a new tree with the same proxies, the walls, and the springs; the list is built at the
+  // next step (which pairs it holds beyond the touching ones changes no number)
   impl_ = std::make_unique<Impl>(m, setup);
   Impl& w = *impl_;
-  w.live = &s;
   for (int p = 0; p < m.np(); ++p)
-    if (has_body[p]) w.make_body_at(p, sx[p], sy[p]);
+    if (has_body[p]) w.make_proxy(p, s);
   make_walls();
-  if (w.wall_body[kTop] && synced_platen != 0)
-    w.wall_body[kTop]->SetTransform(w.to_b2(w.top_rest_x, w.top_rest_y - synced_platen), 0.0f);
-  w.synced_platen = synced_platen;
-  for (size_t k = 0; k < keys.size(); ++k) w.history[keys[k]] = {xi[k], seen[k]};
+  const uint64_t base = static_cast<uint64_t>(m.np()) + 1 + kWalls;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const uint64_t a1 = keys[k] / base, b1 = keys[k] % base;
+    if (a1 < 1 || a1 > uint64_t(m.np()) || b1 <= a1 || b1 >= base || (k > 0 && keys[k] <= keys[k - 1]))
+      in.fail("a contact spring of no pair");
+    w.pairs.push_back({keys[k], int(a1 - 1), int(b1 - 1), xi[k], last_step});
+  }
+  w.last_step = last_step;
+  w.list_stale = true;
   w.near_wall[0] = std::move(near[0]);
   w.near_wall[1] = std::move(near[1]);
   stats_ = ContactStats{};
   stats_.pair_audits = pair_audits;
   stats_.full_audits = full_audits;
-  for (b2Body* b : w.body) stats_.bodies += b != nullptr;
+  stats_.bodies = static_cast<int>(w.active.size());
 }
 
 ContactWorld::~ContactWorld() = default;
@@ -310,62 +427,28 @@ double ContactWorld::units_per_metre() const { return impl_->scale; }
 
 void ContactWorld::on_beams_broken(const State& s, const std::vector<BreakEvent>& events) {
   Impl& w = *impl_;
+  const size_t before = w.active.size();
   for (const BreakEvent& e : events) {
-    const int i = w.m.b_i[e.beam], j = w.m.b_j[e.beam];
-    w.activate_with_neighbours(i, s);
-    w.activate_with_neighbours(j, s);
-    // the filter rejected this pair while bonded: ask Box2D to re-ask it, and make it look
-    // for new pairs at the next update (SetTransform raises Box2D's new-contacts flag)
-    b2Body* b = w.body[i];
-    b->GetFixtureList()->Refilter();
-    b->SetTransform(b->GetPosition(), 0.0f);
+    w.activate_with_neighbours(w.m.b_i[e.beam], s);
+    w.activate_with_neighbours(w.m.b_j[e.beam], s);
   }
-  stats_.bodies = 0;
-  for (b2Body* b : w.body) stats_.bodies += b != nullptr;
+  if (!w.list_stale) {
+    const std::vector<int> newcomers(w.active.begin() + static_cast<std::ptrdiff_t>(before), w.active.end());
+    w.add_to_list(s, newcomers, events);
+  }
+  stats_.bodies = static_cast<int>(w.active.size());
 }
 
 void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   Impl& w = *impl_;
   const Model& m = w.m;
-  w.live = &s;
+  const int np = m.np();
 
-  // 1. sync Box2D with the double state where it drifted past the tolerance
-  const double tol2 = w.sync_tolerance * w.sync_tolerance;
-  for (int p = 0; p < m.np(); ++p) {
-    b2Body* b = w.body[p];
-    if (!b) continue;
-    const double ddx = s.ux[p] - w.synced_x[p], ddy = s.uy[p] - w.synced_y[p];
-    if (ddx * ddx + ddy * ddy > tol2) {
-      b->SetTransform(w.to_b2(m.p_x0[p] + s.ux[p], m.p_y0[p] + s.uy[p]), 0.0f);
-      w.synced_x[p] = s.ux[p];
-      w.synced_y[p] = s.uy[p];
-    }
-  }
-  if (w.wall_body[kTop] && std::abs(s.platen_displacement - w.synced_platen) > w.sync_tolerance) {
-    // absolute pose, from the rest centre and the travel in double, one cast: nothing accumulates
-    w.wall_body[kTop]->SetTransform(w.to_b2(w.top_rest_x, w.top_rest_y - s.platen_displacement), 0.0f);
-    w.synced_platen = s.platen_displacement;
-  }
+  // 1. the neighbour list from Box2D's tree, when the reference poses have gone stale
+  if (w.list_stale || w.moved_too_far(s)) w.build(s);
+  w.last_step = s.step;
 
-  // 2. pairs and manifolds only: dt = 0 skips Box2D's solver and integrator
-  w.world.Step(0.0f, 0, 0);
-
-  // 3. the pairs Box2D reports touching (skin included), in pair-id order
-  w.pairs.clear();
-  for (b2Contact* c = w.world.GetContactList(); c; c = c->GetNext()) {
-    if (!c->IsTouching()) continue;
-    uintptr_t ua = c->GetFixtureA()->GetUserData().pointer, ub = c->GetFixtureB()->GetUserData().pointer;
-    if (ua > ub) std::swap(ua, ub);  // particles first, walls last; i < j
-    if (ua >= kWallTag) continue;  // wall against wall
-    if ((w.setup.test_drop_pairs == 1 && ub >= kWallTag) || (w.setup.test_drop_pairs == 2 && ub < kWallTag)) continue;
-    if (ub >= kWallTag) w.wall_reported[ua - 1] |= uint8_t(1u << (ub - kWallTag));
-    // pair id: particles are 1..np, walls np+1..np+4
-    const uint64_t idb = ub >= kWallTag ? m.np() + 1 + (ub - kWallTag) : ub;
-    w.pairs.push_back({static_cast<uint64_t>(ua) * (m.np() + 1 + kWalls) + idb, ua, ub});
-  }
-  std::sort(w.pairs.begin(), w.pairs.end(), [](const Impl::Pair& x, const Impl::Pair& y) { return x.key < y.key; });
-
-  // 4. forces from the double state
+  // 2. forces from the double state, over the listed pairs in key order
   s.load = s.load_bottom = 0;
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
   stats_.active_contacts = 0;
@@ -373,57 +456,62 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   auto note_overlap = [&](double fraction, int a, int b) {
     if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
   };
-  for (const Impl::Pair& pair : w.pairs) {
-    const uint64_t key = pair.key;
-    const uintptr_t ua = pair.a, ub = pair.b;
-    const int j = static_cast<int>(ua - 1);  // the particle (body B)
-    if (ub >= kWallTag) {
-      const int wi = static_cast<int>(ub - kWallTag);
+  const double* x0 = m.p_x0.data();
+  const double* y0 = m.p_y0.data();
+  const double* ux = s.ux.data();
+  const double* uy = s.uy.data();
+  const double* rad = m.p_radius.data();
+  for (Impl::Pair& pair : w.pairs) {
+    if (pair.b >= np) {
+      const int j = pair.a;
+      const int wi = pair.b - np;
       const Plane& pl = w.plane[wi];
       const double dist = w.wall_distance(j, pl, s);  // the top platen moves down
-      const double delta = m.p_radius[j] - dist;
+      const double delta = rad[j] - dist;
       if (delta <= 0) continue;
       ++stats_.active_contacts;
-      note_overlap(delta / m.p_radius[j], j, -1);
+      note_overlap(delta / rad[j], j, -1);
       const double tx = -pl.ny, ty = pl.nx;
       const double vpx = 0, vpy = pl.moves ? -s.platen_velocity : 0.0;
-      const double rvx = s.vx[j] - s.omega[j] * m.p_radius[j] * tx - vpx;
-      const double rvy = s.vy[j] - s.omega[j] * m.p_radius[j] * ty - vpy;
-      auto& h = w.history[key];
-      if (h.seen != s.step - 1 && h.seen != s.step) h.xi = 0;  // a new touch starts unstretched
-      h.seen = s.step;
+      const double rvx = s.vx[j] - s.omega[j] * rad[j] * tx - vpx;
+      const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
+      if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;  // a new touch starts unstretched
+      pair.seen = s.step;
       ContactLaw law = w.setup.particle;
       law.mu = pl.mu;
       law.kn *= pl.stiffness;
       law.kt *= pl.stiffness;
       const ContactForce f = contact_force(law, delta, rvx * pl.nx + rvy * pl.ny, rvx * tx + rvy * ty,
-                                           m.p_mass[j], dt, h.xi);
+                                           m.p_mass[j], dt, pair.xi);
       const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;
       s.fx[j] += fx;
       s.fy[j] += fy;
-      s.tau[j] -= m.p_radius[j] * f.ft;
+      s.tau[j] -= rad[j] * f.ft;
       if (wi == kTop) s.load -= fy;
       if (wi == kBottom) s.load_bottom += fy;
       continue;
     }
-    const int a = static_cast<int>(ua - 1), b = static_cast<int>(ub - 1);  // A = a, B = b
-    const double dx = (m.p_x0[b] - m.p_x0[a]) + (s.ux[b] - s.ux[a]);
-    const double dy = (m.p_y0[b] - m.p_y0[a]) + (s.uy[b] - s.uy[a]);
-    const double dist = std::sqrt(dx * dx + dy * dy);
-    const double ra = m.p_radius[a], rb = m.p_radius[b];
-    const double delta = ra + rb - dist;
+    const int a = pair.a, b = pair.b;
+    const double dx = (x0[b] - x0[a]) + (ux[b] - ux[a]);
+    const double dy = (y0[b] - y0[a]) + (uy[b] - uy[a]);
+    const double ra = rad[a], rb = rad[b];
+    const double reach = ra + rb;
+    const double d2 = dx * dx + dy * dy;
+    // clearly apart: skip the square root (the margin keeps every delta > 0 below, to the last bit)
+    if (d2 > (1.0 + 1e-12) * (reach * reach)) continue;
+    const double dist = std::sqrt(d2);
+    const double delta = reach - dist;
     if (delta <= 0 || dist == 0) continue;
     ++stats_.active_contacts;
     note_overlap(delta / std::min(ra, rb), a, b);
     const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
     const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
     const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
-    auto& h = w.history[key];
-    if (h.seen != s.step - 1 && h.seen != s.step) h.xi = 0;
-    h.seen = s.step;
+    if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;
+    pair.seen = s.step;
     const double m_eff = m.p_mass[a] * m.p_mass[b] / (m.p_mass[a] + m.p_mass[b]);
     const ContactForce f = contact_force(w.setup.particle, delta, rvx * nx + rvy * ny, rvx * tx + rvy * ty,
-                                         m_eff, dt, h.xi);
+                                         m_eff, dt, pair.xi);
     const double fx = f.fn * nx + f.ft * tx, fy = f.fn * ny + f.ft * ty;
     s.fx[b] += fx;
     s.fy[b] += fy;
@@ -440,14 +528,6 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     audit_walls(s, full);
     if (full) audit_pairs(s);
     stats_.audit_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  for (const Impl::Pair& pair : w.pairs)
-    if (pair.b >= kWallTag) w.wall_reported[pair.a - 1] = 0;
-
-  // drop the springs of pairs that no longer touch (map order does not touch any number)
-  if (w.history.size() > 2 * static_cast<size_t>(stats_.active_contacts) + 64) {
-    for (auto it = w.history.begin(); it != w.history.end();)
-      it = it->second.seen < s.step ? w.history.erase(it) : std::next(it);
   }
 }
 
@@ -473,7 +553,7 @@ void ContactWorld::audit_walls(const State& s, bool all) {
   const uint8_t* seen = w.wall_reported.data();
   for (int axis = 0; axis < 2; ++axis) {
     const int wa = axis == 0 ? kBottom : kLeft, wb = axis == 0 ? kTop : kRight;  // facing each other
-    if (!w.wall_body[wa]) continue;
+    if (w.wall_proxy[wa] < 0) continue;
     const Plane &pa = w.plane[wa], &pb = w.plane[wb];
     const bool horizontal = axis == 0;
     const double* q0 = horizontal ? m.p_y0.data() : m.p_x0.data();  // across the planes

@@ -1,0 +1,248 @@
+// SPDX-License-Identifier: MIT
+// tools/bench: throughput of the engine's step over three regimes and a range of sizes, by stage,
+// with peak memory, the cost exponent in N, and (--vs-lammps) the LAMMPS BPM peer run on the same
+// particle count and steps in the same invocation. Each measurement runs in its own child process
+// so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
+//   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] [--vs-lammps]
+//         [--peer PATH] [--case cases/cube.json]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/case.h"
+#include "engine/rng.h"
+#include "engine/simulation.h"
+#include "engine/specimen.h"
+
+using namespace bp2d;
+
+namespace {
+
+struct Options {
+  std::vector<double> sizes = {1e3, 1e4, 1e5};
+  std::vector<std::string> regimes = {"intact", "mid", "post"};
+  int steps = 0;        // 0: about 2e7 particle-steps per run, at least 200 and at most 2000 steps
+  int reps = 3;
+  bool vs_lammps = false;
+  std::string peer = std::string(BP2D_SOURCE_DIR) + "/../shared/peers/run_lammps.sh";
+  std::string case_file = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
+};
+
+// what one child measures, written back through a pipe
+struct Result {
+  int particles = 0, beams = 0, steps = 0;
+  double beams_s = 0, failure_s = 0, contact_s = 0, integration_s = 0, build_s = 0;
+  double rss_kb = 0, baseline_kb = 0;  // peak RSS of the run; of the process before the model
+  int contacts = 0, pairs = 0;
+  double broken_fraction = 0;
+  double total() const { return beams_s + failure_s + contact_s + integration_s; }
+};
+
+double peak_rss_kb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss);
+}
+
+// a hexagonal block of about n particles, nx columns by ny rows (the peer's NXxNY)
+void block_size(double n, int& nx, int& ny) {
+  nx = std::max(4, static_cast<int>(std::lround(std::sqrt(n))));
+  ny = std::max(4, static_cast<int>(std::lround(n / nx)));
+  if (ny % 2) ++ny;  // the peer rounds rows up to even
+}
+
+// The regimes: intact (loading from rest, nothing breaks within the run); mid (10 % of the
+// beams, at random, broken before the run: contacts live along them); post (every beam broken
+// before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens).
+Result measure(const Options& o, const std::string& regime, double n, int steps) {
+  Result r;
+  r.baseline_kb = peak_rss_kb();
+  std::ifstream in(o.case_file);
+  nlohmann::json j = nlohmann::json::parse(in);
+  int nx, ny;
+  block_size(n, nx, ny);
+  const double d = j["specimen"]["particle_diameter"].get<double>();
+  j["specimen"]["width"] = nx * d;
+  j["specimen"]["height"] = (ny - 1) * d * std::sqrt(3.0) / 2 + d;
+  j["loading"]["max_displacement"] = 0.5 * j["specimen"]["height"].get<double>();
+  const CaseSpec spec = parse_case(j);
+  const auto t0 = std::chrono::steady_clock::now();
+  Model m = build_specimen(spec);
+  Rng rng(12345);
+  for (int b = 0; b < m.nb(); ++b)
+    if (regime == "post" || (regime == "mid" && rng.uniform() < 0.1)) m.b_prebroken[b] = Prebroken::bond;
+  Simulation sim(std::move(m), spec);
+  r.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int warm = 5;
+  for (int k = 0; k < warm; ++k) sim.step();
+  const StageTimes before = sim.times();
+  for (int k = 0; k < steps; ++k) sim.step();
+  const StageTimes& t = sim.times();
+  r.particles = sim.model().np();
+  r.beams = sim.model().nb();
+  r.steps = steps;
+  r.beams_s = t.beams - before.beams;
+  r.failure_s = t.failure - before.failure;
+  r.contact_s = t.contact - before.contact;
+  r.integration_s = t.integration - before.integration;
+  r.contacts = sim.contact_stats().active_contacts;
+  r.pairs = sim.contact_stats().candidate_pairs;
+  int broken = 0;
+  for (BeamStatus b : sim.state().beam_status) broken += b != BeamStatus::intact;
+  r.broken_fraction = r.beams ? double(broken) / r.beams : 0;
+  r.rss_kb = peak_rss_kb();
+  return r;
+}
+
+Result measure_in_child(const Options& o, const std::string& regime, double n, int steps) {
+  int fd[2];
+  if (pipe(fd) != 0) std::exit(1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    const Result r = measure(o, regime, n, steps);
+    if (write(fd[1], &r, sizeof r) != sizeof r) _exit(1);
+    _exit(0);
+  }
+  close(fd[1]);
+  Result r;
+  const ssize_t got = read(fd[0], &r, sizeof r);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (got != sizeof r || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::fprintf(stderr, "bench: the %s run at %g particles failed\n", regime.c_str(), n);
+    std::exit(1);
+  }
+  return r;
+}
+
+// the peer's throughput [particle-steps/s] and particle count, from its last line
+bool run_lammps(const Options& o, const std::string& regime, double n, int steps, double& rate, int& particles) {
+  int nx, ny;
+  block_size(n, nx, ny);
+  std::ostringstream cmd;
+  cmd << (regime == "post" ? "BONDS=0 " : "") << "bash " << o.peer << " " << nx << "x" << ny << " " << steps
+      << " 2>/dev/null | tail -n 1";
+  FILE* p = popen(cmd.str().c_str(), "r");
+  if (!p) return false;
+  char line[1024] = {};
+  const bool ok = std::fgets(line, sizeof line, p) != nullptr;
+  pclose(p);
+  if (!ok) return false;
+  const char* ps = std::strstr(line, "particle_steps_per_s=");
+  const char* np = std::strstr(line, "particles=");
+  if (!ps || !np) return false;
+  rate = std::atof(ps + std::strlen("particle_steps_per_s="));
+  particles = std::atoi(np + std::strlen("particles="));
+  return true;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) { std::fprintf(stderr, "bench: %s needs a value\n", arg.c_str()); std::exit(2); }
+      return argv[++a];
+    };
+    if (arg == "--sizes") {
+      o.sizes.clear();
+      for (const std::string& s : split(value())) o.sizes.push_back(std::atof(s.c_str()));
+    } else if (arg == "--regimes") {
+      o.regimes = split(value());
+    } else if (arg == "--steps") {
+      o.steps = std::atoi(value().c_str());
+    } else if (arg == "--reps") {
+      o.reps = std::max(1, std::atoi(value().c_str()));
+    } else if (arg == "--vs-lammps") {
+      o.vs_lammps = true;
+    } else if (arg == "--peer") {
+      o.peer = value();
+    } else if (arg == "--case") {
+      o.case_file = value();
+    } else {
+      std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
+                           "[--vs-lammps] [--peer run_lammps.sh] [--case CASE.json]\n");
+      return arg == "--help" ? 0 : 2;
+    }
+  }
+  for (const std::string& g : o.regimes)
+    if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
+
+  std::printf("| regime | particles | steps | broken | contacts/particle | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
+              o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
+  std::fflush(stdout);
+  std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step)
+  for (const std::string& regime : o.regimes) {
+    for (double n : o.sizes) {
+      const int steps = o.steps > 0 ? o.steps : std::clamp(static_cast<int>(2e7 / n), 200, 2000);
+      std::vector<Result> runs;
+      std::vector<double> peer;
+      int peer_particles = 0;
+      for (int rep = 0; rep < o.reps; ++rep) {  // alternating: the machine's load hits both alike
+        runs.push_back(measure_in_child(o, regime, n, steps));
+        double rate = 0;
+        if (o.vs_lammps && run_lammps(o, regime, n, steps, rate, peer_particles)) peer.push_back(rate);
+      }
+      std::sort(runs.begin(), runs.end(), [](const Result& a, const Result& b) { return a.total() < b.total(); });
+      const Result& r = runs[runs.size() / 2];
+      const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
+      const double rate = ps / r.total();
+      const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
+      std::printf("| %s | %d | %d | %.0f %% | %.2f | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
+                  r.particles, r.steps, 100 * r.broken_fraction, double(r.contacts) / r.particles, rate,
+                  r.beams_s * ns, r.failure_s * ns, r.contact_s * ns, r.integration_s * ns, r.total() * ns, bytes,
+                  r.build_s);
+      if (o.vs_lammps) {
+        if (peer.empty()) std::printf(" (peer failed) | |");
+        else std::printf(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
+      }
+      std::printf("\n");
+      std::fflush(stdout);
+      scaling[regime].push_back({double(r.particles), r.total() * ns});
+    }
+  }
+  // cost exponent: cost per step ~ N^k, so ns per particle-step ~ N^(k-1); least squares in logs
+  std::printf("\n| regime | cost exponent in N (%g to %g particles) |\n|---|---|\n", o.sizes.front(), o.sizes.back());
+  for (const auto& [regime, pts] : scaling) {
+    if (pts.size() < 2) continue;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& [n, c] : pts) {
+      const double x = std::log(n), y = std::log(c * n);
+      sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    const double k = pts.size();
+    std::printf("| %s | %.2f |\n", regime.c_str(), (k * sxy - sx * sy) / (k * sxx - sx * sx));
+  }
+  return 0;
+}

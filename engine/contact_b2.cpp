@@ -102,7 +102,6 @@ struct ContactWorld::Impl {
   std::vector<b2Vec2> ref_b2;   // reference pose in Box2D's frame
   double ref_platen = 0;        // platen travel at the reference pose [m]
   int64_t last_step = -1;       // the step of the last force evaluation
-  int64_t builds = 0;           // list builds so far
   // the audit's own view: which wall pairs the list holds (bit w per particle), the smallest
   // rest gap of two particles no beam ever linked, scratch for the cell grid
   std::vector<uint8_t> wall_reported;
@@ -270,7 +269,6 @@ struct ContactWorld::Impl {
 
   // The whole list anew from the current poses; springs carried over by key.
   void build(const State& s) {
-    ++builds;
     for (int p : active) {
       set_reference(p, s);
       const float r = skin_radius(p);
@@ -445,7 +443,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   const int np = m.np();
 
   // 1. the neighbour list from Box2D's tree, when the reference poses have gone stale
-  if (w.list_stale || w.moved_too_far(s)) w.build(s);
+  if (w.list_stale || w.moved_too_far(s)) w.build(s), ++stats_.list_builds;
   w.last_step = s.step;
 
   // 2. forces from the double state, over the listed pairs in key order

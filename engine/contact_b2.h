@@ -45,7 +45,8 @@ ContactSetup contact_setup(const CaseSpec& c);
 
 struct ContactStats {
   int bodies = 0;               // live Box2D bodies (particles)
-  int candidate_pairs = 0;      // Box2D contacts touching with the skin, last step
+  int candidate_pairs = 0;      // pairs in the neighbour list (skin circles overlapping), last step
+  int64_t list_builds = 0;      // neighbour list builds so far
   int active_contacts = 0;      // with a positive overlap in double, last step
   double max_overlap = 0;       // largest overlap, fraction of the smaller radius, last step
   int max_overlap_a = -1, max_overlap_b = -1;  // its pair (-1: a wall)

@@ -5,12 +5,16 @@
 // contact, and changes no number of a run whose pair finder does not.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/contact_b2.h"
 #include "engine/health.h"
+#include "engine/rng.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
 #include "tests/fixture.h"
@@ -159,6 +163,96 @@ TEST(ContactFrame, ShippedCasesCompleteWithTheAudit) {
     ASSERT_EQ(run_cli({c, "--out", dir, "--quiet", "--set", "output.frames=0"}), 0) << c;
     EXPECT_EQ(status_of(dir), "completed") << c;
   }
+}
+
+// The Verlet list against a brute-force search over every pair, in double, step after step: the
+// random packing (per-particle radii) compressed between the platens while particles random-walk
+// (many list rebuilds) and beams break in batches (pairs and particles added between rebuilds).
+// Every overlapping pair no intact beam links, and every particle pressed into a platen, is a
+// contact of the step; the audit (tolerance 0, every step) finds no pair the list lacks; lazy
+// proxies give the same forces to the last bit as a proxy for every particle.
+TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
+  std::ifstream in(std::string(BP2D_SOURCE_DIR) + "/cases/cube_random.json");
+  const CaseSpec spec = parse_case(nlohmann::json::parse(in));
+  const Model m = build_specimen(spec);
+  ContactSetup setup = contact_setup(spec);
+  setup.audit_every = 1;
+  setup.audit_tolerance = 0;
+  ContactSetup eager_setup = setup;
+  eager_setup.lazy_bodies = false;
+  State s, e;
+  s.reset(m);
+  e.reset(m);
+  ContactWorld lazy(m, s, setup), eager(m, e, eager_setup);
+  Rng rng(7);
+  const double r_min = *std::min_element(m.p_radius.begin(), m.p_radius.end());
+  const double height = m.top - m.bottom;
+  int64_t pairs_seen = 0, walls_seen = 0;
+  std::vector<double> walk_x(m.np(), 0.0), walk_y(m.np(), 0.0);
+  for (int step = 0; step < 400; ++step) {
+    if (step % 40 == 20) {  // a tenth of the intact beams break
+      std::vector<BreakEvent> events;
+      for (int b = 0; b < m.nb(); ++b)
+        if (s.beam_status[b] == BeamStatus::intact && rng.uniform() < 0.1) {
+          for (State* t : {&s, &e}) {
+            t->beam_status[b] = BeamStatus::broken_tension;
+            --t->intact_beams[m.b_i[b]];
+            --t->intact_beams[m.b_j[b]];
+          }
+          events.push_back({b, 0.0, {}});
+        }
+      lazy.on_beams_broken(s, events);
+      eager.on_beams_broken(e, events);
+    }
+    const double strain = 0.02 * step / 400.0;  // the packing closes by half a radius at the top
+    const double kick = step % 10 == 0 ? 0.15 : 0.003;  // and random-walks half a radius
+    for (int p = 0; p < m.np(); ++p) {
+      walk_x[p] += rng.uniform(-kick, kick) * r_min;
+      walk_y[p] += rng.uniform(-kick, kick) * r_min;
+      s.ux[p] = walk_x[p];
+      s.uy[p] = -strain * (m.p_y0[p] - m.bottom) + walk_y[p];
+    }
+    s.platen_displacement = strain * height;
+    s.step = step;
+    e.ux = s.ux, e.uy = s.uy, e.platen_displacement = s.platen_displacement, e.step = s.step;
+    for (State* t : {&s, &e}) {
+      t->fx.assign(m.np(), 0.0);
+      t->fy.assign(m.np(), 0.0);
+      t->tau.assign(m.np(), 0.0);
+    }
+    lazy.accumulate_contact_forces(s, 1e-7);
+    eager.accumulate_contact_forces(e, 1e-7);
+    // brute force: every pair, every particle against the two platens
+    int expected = 0;
+    for (int a = 0; a < m.np(); ++a) {
+      for (int b = a + 1; b < m.np(); ++b) {
+        const double dx = (m.p_x0[b] - m.p_x0[a]) + (s.ux[b] - s.ux[a]);
+        const double dy = (m.p_y0[b] - m.p_y0[a]) + (s.uy[b] - s.uy[a]);
+        if (m.p_radius[a] + m.p_radius[b] - std::sqrt(dx * dx + dy * dy) <= 0) continue;
+        bool bonded = false;
+        for (int k = m.adj_start[a]; k < m.adj_start[a + 1]; ++k)
+          bonded |= m.adj_other[k] == b && s.beam_status[m.adj_beam[k]] == BeamStatus::intact;
+        if (!bonded) ++expected, ++pairs_seen;
+      }
+      const double y = m.p_y0[a] + s.uy[a];
+      const int platens = (m.p_radius[a] - (m.top - s.platen_displacement - y) > 0) + (m.p_radius[a] - (y - m.bottom) > 0);
+      expected += platens;
+      walls_seen += platens;
+    }
+    ASSERT_EQ(eager.stats().active_contacts, expected) << "step " << step;
+    ASSERT_EQ(lazy.stats().active_contacts, expected) << "step " << step;
+    ASSERT_FALSE(eager.stats().missed) << "step " << step;
+    ASSERT_FALSE(lazy.stats().missed) << "step " << step;
+    ASSERT_EQ(s.fx, e.fx) << "step " << step;
+    ASSERT_EQ(s.fy, e.fy) << "step " << step;
+    ASSERT_EQ(s.tau, e.tau) << "step " << step;
+  }
+  EXPECT_GT(pairs_seen, 100 * m.np());  // the search had contacts to find, walls included
+  EXPECT_GT(walls_seen, 400);
+  // the list was rebuilt as particles moved, and kept between rebuilds
+  EXPECT_GT(lazy.stats().list_builds, 20);
+  std::printf("  %lld list builds in 400 steps\n", static_cast<long long>(lazy.stats().list_builds));
+  EXPECT_LT(lazy.stats().list_builds, 200);
 }
 
 }  // namespace

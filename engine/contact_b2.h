@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Contact stage on Box2D 2.4.1: the only file that includes Box2D.
 //
-// Box2D finds the contacts (broadphase, narrowphase, and a contact filter that keeps bonded
-// pairs apart); bp2d computes the contact forces from its own double-precision state with the
-// compliant law of contact_law.h. Box2D never integrates: its world is stepped with dt = 0,
-// which updates pairs and manifolds only. README "Box2D coupling" says why.
+// Box2D's AABB tree (b2DynamicTree) is the broadphase: at each build of a Verlet neighbour list
+// it gives the candidate pairs within a skin; bp2d evaluates the listed pairs each step in double
+// on its own state with the compliant law of contact_law.h. There is no b2World. README "Box2D
+// coupling" says why and when the list is rebuilt.
 #pragma once
 
 #include <cstdint>
@@ -70,8 +70,8 @@ class ContactWorld {
   // Broken beams make their particles and those particles' neighbours contact-capable, and the
   // pair itself collide from now on.
   void on_beams_broken(const State& s, const std::vector<BreakEvent>& events);
-  // Syncs Box2D to the double state, updates contacts, adds contact forces into s.f*, s.tau and
-  // sets s.load (top platen) and s.load_bottom.
+  // Rebuilds the neighbour list if a particle or the platen moved too far since its build, adds
+  // contact forces into s.f*, s.tau and sets s.load (top platen) and s.load_bottom.
   void accumulate_contact_forces(State& s, double dt);
   // Audits this step's pairs against a brute-force search in double (cell grid over every
   // particle, or only the broken beams' pairs while no other pair can have closed its rest gap)
@@ -81,12 +81,10 @@ class ContactWorld {
   const ContactStats& stats() const { return stats_; }
   double units_per_metre() const;
 
-  // Checkpoints: what this stage carries from step to step: which particles are Box2D bodies and
-  // the poses Box2D last saw them at, the platen's, every tangential spring (with the step it
-  // was last stretched), the audit's wall lists. Box2D's own pair set is not saved: restore()
-  // builds a new world with the same bodies at the same float poses, and the pairs Box2D then
-  // reports touching are the same: a touching pair's fattened boxes overlap, so the new world
-  // finds it too, and bp2d sorts the pairs before it uses them (checkpoint_test checks it).
+  // Checkpoints: what this stage carries from step to step: which particles are contact-capable,
+  // the tangential springs of the pairs that touched at the last step, the audit's wall lists.
+  // The neighbour list is not saved: restore() builds it anew at the next step, and which pairs it
+  // holds beyond the overlapping ones changes no number (checkpoint_test checks the resume).
   void save(ByteWriter& w) const;
   void restore(ByteReader& r, const State& s);
 

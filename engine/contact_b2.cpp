@@ -94,6 +94,7 @@ struct ContactWorld::Impl {
     int a, b;                   // particles a < b; b >= np: the wall b - np
     double xi;                  // tangential spring stretch [m]
     int64_t seen;               // step it last touched (its spring counts only from the step before)
+    double damping;             // the pair's dashpot, contact_damping() [N s/m]
   };
   std::vector<Pair> pairs, scratch;
   bool list_stale = true;       // build before the next force evaluation
@@ -199,6 +200,20 @@ struct ContactWorld::Impl {
     query_box = box_around(ref_b2[p], r, r);
     tree.Query(this, query_box);
   }
+  // the law of a pair (a wall's: its friction, its stiffness), as the force loop applies it
+  ContactLaw law_of(int b) const {
+    if (b < m.np()) return setup.particle;
+    const Plane& pl = plane[b - m.np()];
+    ContactLaw law = setup.particle;
+    law.mu = pl.mu;
+    law.kn *= pl.stiffness;
+    law.kt *= pl.stiffness;
+    return law;
+  }
+  Pair new_pair(int a, int b) const {
+    const double m_eff = b >= m.np() ? m.p_mass[a] : m.p_mass[a] * m.p_mass[b] / (m.p_mass[a] + m.p_mass[b]);
+    return {pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min(), contact_damping(law_of(b), m_eff)};
+  }
   bool listed_kind(int b) const {  // tests only: a pair finder that drops one kind of pair
     return !((setup.test_drop_pairs == 1 && b >= m.np()) || (setup.test_drop_pairs == 2 && b < m.np()));
   }
@@ -285,7 +300,7 @@ struct ContactWorld::Impl {
       std::sort(found.begin(), found.end());
       for (int q : found)
         if (q > p && listed_kind(q) && skin_overlap(p, q) && (q >= m.np() || !bonded(p, q, s)))
-          scratch.push_back({pair_key(p, q), p, q, 0.0, std::numeric_limits<int64_t>::min()});
+          scratch.push_back(new_pair(p, q));
     }
     // springs: both lists in key order; every pair that touched is listed again
     size_t i = 0;
@@ -309,12 +324,12 @@ struct ContactWorld::Impl {
         if (q == p || !listed_kind(q) || !skin_overlap(p, q)) continue;
         if (q < m.np() && bonded(p, q, s)) continue;
         const int a = std::min(p, q), b = std::max(p, q);
-        scratch.push_back({pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min()});
+        scratch.push_back(new_pair(a, b));
       }
     }
     for (const BreakEvent& e : events) {
       const int a = std::min(m.b_i[e.beam], m.b_j[e.beam]), b = std::max(m.b_i[e.beam], m.b_j[e.beam]);
-      if (listed_kind(b)) scratch.push_back({pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min()});
+      if (listed_kind(b)) scratch.push_back(new_pair(a, b));
     }
     std::sort(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key < y.key; });
     scratch.erase(std::unique(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key == y.key; }),
@@ -407,7 +422,10 @@ void ContactWorld::restore(ByteReader& in, const State& s) {
     const uint64_t a1 = keys[k] / base, b1 = keys[k] % base;
     if (a1 < 1 || a1 > uint64_t(m.np()) || b1 <= a1 || b1 >= base || (k > 0 && keys[k] <= keys[k - 1]))
       in.fail("a contact spring of no pair");
-    w.pairs.push_back({keys[k], int(a1 - 1), int(b1 - 1), xi[k], last_step});
+    Impl::Pair p = w.new_pair(int(a1 - 1), int(b1 - 1));
+    p.xi = xi[k];
+    p.seen = last_step;
+    w.pairs.push_back(p);
   }
   w.last_step = last_step;
   w.list_stale = true;
@@ -475,12 +493,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
       if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;  // a new touch starts unstretched
       pair.seen = s.step;
-      ContactLaw law = w.setup.particle;
-      law.mu = pl.mu;
-      law.kn *= pl.stiffness;
-      law.kt *= pl.stiffness;
-      const ContactForce f = contact_force(law, delta, rvx * pl.nx + rvy * pl.ny, rvx * tx + rvy * ty,
-                                           m.p_mass[j], dt, pair.xi);
+      const ContactForce f = contact_force_damped(w.law_of(pair.b), delta, rvx * pl.nx + rvy * pl.ny,
+                                                  rvx * tx + rvy * ty, pair.damping, dt, pair.xi);
       const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;
       s.fx[j] += fx;
       s.fy[j] += fy;
@@ -507,9 +521,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
     if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;
     pair.seen = s.step;
-    const double m_eff = m.p_mass[a] * m.p_mass[b] / (m.p_mass[a] + m.p_mass[b]);
-    const ContactForce f = contact_force(w.setup.particle, delta, rvx * nx + rvy * ny, rvx * tx + rvy * ty,
-                                         m_eff, dt, pair.xi);
+    const ContactForce f = contact_force_damped(w.setup.particle, delta, rvx * nx + rvy * ny, rvx * tx + rvy * ty,
+                                                pair.damping, dt, pair.xi);
     const double fx = f.fn * nx + f.ft * tx, fy = f.fn * ny + f.ft * ty;
     s.fx[b] += fx;
     s.fy[b] += fy;

@@ -22,9 +22,14 @@ struct ContactForce {
 // delta: overlap (> 0 in contact) [m]; vn, vt: velocity of B's contact point relative to A's,
 // along n (A -> B) and t [m/s]; m_eff: effective mass [kg]; xi: tangential spring stretch [m],
 // carried from step to step by the caller.
-inline ContactForce contact_force(const ContactLaw& law, double delta, double vn, double vt,
-                                  double m_eff, double dt, double& xi) {
-  const double c = 2.0 * law.zeta * std::sqrt(law.kn * m_eff);
+inline double contact_damping(const ContactLaw& law, double m_eff) {  // dashpot [N s/m]
+  return 2.0 * law.zeta * std::sqrt(law.kn * m_eff);
+}
+
+// The same with the dashpot c = contact_damping(law, m_eff) given (a pair's constant, kept by the
+// neighbour list): the same numbers to the bit.
+inline ContactForce contact_force_damped(const ContactLaw& law, double delta, double vn, double vt,
+                                         double c, double dt, double& xi) {
   double fn = law.kn * delta - c * vn;
   if (fn < 0) fn = 0;  // no adhesion: the dashpot may not pull
   xi += vt * dt;
@@ -35,6 +40,11 @@ inline ContactForce contact_force(const ContactLaw& law, double delta, double vn
     xi = law.kt > 0 ? -ft / law.kt : 0.0;
   }
   return {fn, ft};
+}
+
+inline ContactForce contact_force(const ContactLaw& law, double delta, double vn, double vt,
+                                  double m_eff, double dt, double& xi) {
+  return contact_force_damped(law, delta, vn, vt, contact_damping(law, m_eff), dt, xi);
 }
 
 }  // namespace bp2d

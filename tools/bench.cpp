@@ -48,6 +48,7 @@ struct Result {
   double beams_s = 0, failure_s = 0, contact_s = 0, integration_s = 0, build_s = 0;
   double rss_kb = 0, baseline_kb = 0;  // peak RSS of the run; of the process before the model
   int contacts = 0, pairs = 0;
+  int64_t list_builds = 0;     // neighbour list builds within the measured steps
   double broken_fraction = 0;
   double total() const { return beams_s + failure_s + contact_s + integration_s; }
 };
@@ -90,6 +91,7 @@ Result measure(const Options& o, const std::string& regime, double n, int steps)
   const int warm = 5;
   for (int k = 0; k < warm; ++k) sim.step();
   const StageTimes before = sim.times();
+  const int64_t builds_before = sim.contact_stats().list_builds;
   for (int k = 0; k < steps; ++k) sim.step();
   const StageTimes& t = sim.times();
   r.particles = sim.model().np();
@@ -101,6 +103,7 @@ Result measure(const Options& o, const std::string& regime, double n, int steps)
   r.integration_s = t.integration - before.integration;
   r.contacts = sim.contact_stats().active_contacts;
   r.pairs = sim.contact_stats().candidate_pairs;
+  r.list_builds = sim.contact_stats().list_builds - builds_before;
   int broken = 0;
   for (BeamStatus b : sim.state().beam_status) broken += b != BeamStatus::intact;
   r.broken_fraction = r.beams ? double(broken) / r.beams : 0;
@@ -198,9 +201,9 @@ int main(int argc, char** argv) {
   for (const std::string& g : o.regimes)
     if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
 
-  std::printf("| regime | particles | steps | broken | contacts/particle | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
+  std::printf("| regime | particles | steps | broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
               o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
   std::fflush(stdout);
   std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step)
   for (const std::string& regime : o.regimes) {
@@ -219,8 +222,8 @@ int main(int argc, char** argv) {
       const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
       const double rate = ps / r.total();
       const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
-      std::printf("| %s | %d | %d | %.0f %% | %.2f | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
-                  r.particles, r.steps, 100 * r.broken_fraction, double(r.contacts) / r.particles, rate,
+      std::printf("| %s | %d | %d | %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
+                  r.particles, r.steps, 100 * r.broken_fraction, double(r.contacts) / r.particles, static_cast<long long>(r.list_builds), rate,
                   r.beams_s * ns, r.failure_s * ns, r.contact_s * ns, r.integration_s * ns, r.total() * ns, bytes,
                   r.build_s);
       if (o.vs_lammps) {

@@ -36,18 +36,6 @@ inline double wrap_angle(double a) {
   return a;
 }
 
-// The chord's rotation from rest, atan2(y, x) with y = d0 x d, x = d0 . d. A beam turns little
-// (|psi| <= 1/64 rad covers every intact beam of the shipped cases), and there atan's odd series
-// to t^9 is atan(t) to rounding: the first term left out, t^11 / 11, is below 2^-64 |t|. It
-// differs from libm's atan2 by at most 4 ulp (beam_kernel_test, 1e6 samples); libm elsewhere.
-inline double chord_rotation(double y, double x) {
-  if (x > 0 && std::abs(y) <= 0.015625 * x) {
-    const double t = y / x, t2 = t * t;
-    return t + t * t2 * (-1.0 / 3 + t2 * (1.0 / 5 + t2 * (-1.0 / 7 + t2 * (1.0 / 9))));
-  }
-  return std::atan2(y, x);
-}
-
 // du = u_j - u_i (relative displacement from rest), theta_* rotations from rest.
 inline BeamForces beam_forces(const BeamConstants& b, double dux, double duy, double theta_i,
                               double theta_j) {
@@ -55,16 +43,15 @@ inline BeamForces beam_forces(const BeamConstants& b, double dux, double duy, do
   const double L = std::sqrt(dx * dx + dy * dy);
   // L - l without cancellation: (L^2 - l^2) / (L + l)
   const double stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (L + b.l);
-  const double psi = chord_rotation(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);
+  const double psi = std::atan2(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);  // chord rotation
   const double ti = wrap_angle(theta_i - psi), tj = wrap_angle(theta_j - psi);
   const double c = b.s / (1.0 + b.beta);
-  const double inv_L = 1.0 / L;                              // one division for Q and the chord
   BeamForces f;
   f.N = b.alpha * stretch;                                   // Eq. 3
   f.M_i = c * ((4.0 + b.beta) * ti + (2.0 - b.beta) * tj);   // Eq. 5
   f.M_j = c * ((2.0 - b.beta) * ti + (4.0 + b.beta) * tj);   // Eq. 6
-  f.Q = (f.M_i + f.M_j) * inv_L;                             // Eq. 4
-  const double ex = dx * inv_L, ey = dy * inv_L;
+  f.Q = (f.M_i + f.M_j) / L;                                 // Eq. 4
+  const double ex = dx / L, ey = dy / L;
   // on i: N along the chord towards j, -Q along the chord normal (-ey, ex)
   f.fx = f.N * ex + f.Q * ey;
   f.fy = f.N * ey - f.Q * ex;
@@ -78,7 +65,7 @@ inline double beam_energy(const BeamConstants& b, double dux, double duy, double
   const double dx = b.dx0 + dux, dy = b.dy0 + duy;
   const double L = std::sqrt(dx * dx + dy * dy);
   const double stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (L + b.l);
-  const double psi = chord_rotation(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);
+  const double psi = std::atan2(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);
   const double ti = wrap_angle(theta_i - psi), tj = wrap_angle(theta_j - psi);
   const double c = b.s / (1.0 + b.beta);
   return 0.5 * b.alpha * stretch * stretch +

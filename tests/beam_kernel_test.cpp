@@ -5,11 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
 
-#include "engine/rng.h"
 #include "engine/static_solver.h"
 #include "tests/fixture.h"
 
@@ -137,73 +134,6 @@ TEST(BeamKernel, ForceIsMinusTheEnergyGradient) {
     const double g = -(energy(up) - energy(um)) / (2 * h);
     EXPECT_NEAR(analytic[c], g, 1e-5 * std::max(std::abs(g), 1e-3 * b.alpha * b.l * 1e-5)) << c;
   }
-}
-
-// The reference kernel, as it was before chord_rotation and the stored 1 / L: libm's atan2 and
-// three divisions. The fast one must agree to the stated tolerance.
-BeamForces reference_forces(const BeamConstants& b, double dux, double duy, double theta_i, double theta_j) {
-  const double dx = b.dx0 + dux, dy = b.dy0 + duy;
-  const double L = std::sqrt(dx * dx + dy * dy);
-  const double stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (L + b.l);
-  const double psi = std::atan2(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);
-  const double ti = wrap_angle(theta_i - psi), tj = wrap_angle(theta_j - psi);
-  const double c = b.s / (1.0 + b.beta);
-  BeamForces f;
-  f.N = b.alpha * stretch;
-  f.M_i = c * ((4.0 + b.beta) * ti + (2.0 - b.beta) * tj);
-  f.M_j = c * ((2.0 - b.beta) * ti + (4.0 + b.beta) * tj);
-  f.Q = (f.M_i + f.M_j) / L;
-  const double ex = dx / L, ey = dy / L;
-  f.fx = f.N * ex + f.Q * ey;
-  f.fy = f.N * ey - f.Q * ex;
-  f.tau_i = -f.M_i;
-  f.tau_j = -f.M_j;
-  return f;
-}
-
-// chord_rotation against libm's atan2: within 4 ulp of the angle over the series' range (and
-// across its edge, where libm takes over), at every orientation of the rest chord.
-TEST(BeamKernel, ChordRotationIsAtan2ToFourUlp) {
-  Rng rng(3);
-  double worst = 0;
-  int series = 0;
-  for (int k = 0; k < 1000000; ++k) {
-    const double a = rng.uniform(-0.02, 0.02) * std::pow(10.0, -rng.uniform(0, 8));  // 1e-10 .. 0.02 rad
-    const double len = rng.uniform(0.5, 2.0);
-    const double x = len * std::cos(a), y = len * std::sin(a);
-    series += std::abs(y) <= 0.015625 * x;
-    const double ref = std::atan2(y, x), fast = chord_rotation(y, x);
-    const double ulp = std::nextafter(std::abs(ref), INFINITY) - std::abs(ref);
-    worst = std::max(worst, std::abs(fast - ref) / ulp);
-  }
-  EXPECT_LE(worst, 4.0);
-  EXPECT_GT(series, 900000);  // the series, not libm, was tested
-  std::printf("  largest difference from atan2: %.2f ulp\n", worst);
-  for (double y : {-3.0, -1.0, 1.0, 3.0})  // large turns and backward chords: libm itself
-    for (double x : {-1.0, 0.0, 1.0}) EXPECT_EQ(chord_rotation(y, x), std::atan2(y, x));
-}
-
-// The kernel against the reference over random beams at any orientation, strains to 1e-2 and
-// end rotations to 1e-2 rad: every force and moment within 1e-12 of the beam's force scale
-// (alpha l 1e-3 for forces, s 1e-3 for moments), a few roundings of the largest term.
-TEST(BeamKernel, FastKernelEqualsTheLibmKernelToTolerance) {
-  Rng rng(5);
-  double worst_f = 0, worst_m = 0;
-  for (int k = 0; k < 200000; ++k) {
-    const Model m = one_beam(rng.uniform(-3.2, 3.2));
-    const BeamConstants b = constants(m);
-    const double e = std::pow(10.0, -rng.uniform(2, 7));
-    const double dux = rng.uniform(-e, e) * b.l, duy = rng.uniform(-e, e) * b.l;
-    const double ti = rng.uniform(-1e-2, 1e-2), tj = rng.uniform(-1e-2, 1e-2);
-    const BeamForces f = beam_forces(b, dux, duy, ti, tj), r = reference_forces(b, dux, duy, ti, tj);
-    const double fs = b.alpha * b.l * 1e-3, ms = b.s * 1e-3;
-    worst_f = std::max({worst_f, std::abs(f.fx - r.fx) / fs, std::abs(f.fy - r.fy) / fs, std::abs(f.N - r.N) / fs,
-                        std::abs(f.Q - r.Q) / fs});
-    worst_m = std::max({worst_m, std::abs(f.M_i - r.M_i) / ms, std::abs(f.M_j - r.M_j) / ms});
-  }
-  EXPECT_LE(worst_f, 1e-12);
-  EXPECT_LE(worst_m, 1e-12);
-  std::printf("  largest difference: forces %.2g, moments %.2g of the scale\n", worst_f, worst_m);
 }
 
 }  // namespace

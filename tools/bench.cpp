@@ -4,12 +4,15 @@
 // particle count and steps in the same invocation. Each measurement runs in its own child process
 // so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
 //   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] [--vs-lammps]
-//         [--peer PATH] [--case cases/cube.json]
+//         [--peer PATH] [--case cases/cube.json] [--markdown docs/performance.md]
+// --markdown FILE: also writes the tables into FILE between its "<!-- bench:begin -->" and
+// "<!-- bench:end -->" lines (the prose around them stays).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdarg>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,7 +43,35 @@ struct Options {
   bool vs_lammps = false;
   std::string peer = std::string(BP2D_SOURCE_DIR) + "/../shared/peers/run_lammps.sh";
   std::string case_file = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
+  std::string markdown;  // a file whose bench section to replace
 };
+
+// everything printed, kept for --markdown
+std::string g_out;
+void out(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+void out(const char* fmt, ...) {
+  char buf[4096];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  std::fputs(buf, stdout);
+  std::fflush(stdout);
+  g_out += buf;
+}
+
+bool replace_section(const std::string& path, const std::string& body) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str(), begin = "<!-- bench:begin -->\n", end = "<!-- bench:end -->";
+  const size_t a = text.find(begin), b = text.find(end);
+  if (!in || a == std::string::npos || b == std::string::npos || b < a) return false;
+  std::ofstream o(path + ".tmp");
+  o << text.substr(0, a + begin.size()) << body << text.substr(b);
+  o.close();
+  return o && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+}
 
 // what one child measures, written back through a pipe
 struct Result {
@@ -192,19 +223,20 @@ int main(int argc, char** argv) {
       o.peer = value();
     } else if (arg == "--case") {
       o.case_file = value();
+    } else if (arg == "--markdown") {
+      o.markdown = value();
     } else {
       std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
-                           "[--vs-lammps] [--peer run_lammps.sh] [--case CASE.json]\n");
+                           "[--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
       return arg == "--help" ? 0 : 2;
     }
   }
   for (const std::string& g : o.regimes)
     if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
 
-  std::printf("| regime | particles | steps | broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
+  out("| regime | particles | steps | broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
               o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
-  std::fflush(stdout);
+  out("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
   std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step)
   for (const std::string& regime : o.regimes) {
     for (double n : o.sizes) {
@@ -222,21 +254,20 @@ int main(int argc, char** argv) {
       const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
       const double rate = ps / r.total();
       const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
-      std::printf("| %s | %d | %d | %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
+      out("| %s | %d | %d | %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
                   r.particles, r.steps, 100 * r.broken_fraction, double(r.contacts) / r.particles, static_cast<long long>(r.list_builds), rate,
                   r.beams_s * ns, r.failure_s * ns, r.contact_s * ns, r.integration_s * ns, r.total() * ns, bytes,
                   r.build_s);
       if (o.vs_lammps) {
-        if (peer.empty()) std::printf(" (peer failed) | |");
-        else std::printf(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
+        if (peer.empty()) out(" (peer failed) | |");
+        else out(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
       }
-      std::printf("\n");
-      std::fflush(stdout);
+      out("\n");
       scaling[regime].push_back({double(r.particles), r.total() * ns});
     }
   }
   // cost exponent: cost per step ~ N^k, so ns per particle-step ~ N^(k-1); least squares in logs
-  std::printf("\n| regime | cost exponent in N (%g to %g particles) |\n|---|---|\n", o.sizes.front(), o.sizes.back());
+  out("\n| regime | cost exponent in N (%g to %g particles) |\n|---|---|\n", o.sizes.front(), o.sizes.back());
   for (const auto& [regime, pts] : scaling) {
     if (pts.size() < 2) continue;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -245,7 +276,11 @@ int main(int argc, char** argv) {
       sx += x, sy += y, sxx += x * x, sxy += x * y;
     }
     const double k = pts.size();
-    std::printf("| %s | %.2f |\n", regime.c_str(), (k * sxy - sx * sy) / (k * sxx - sx * sx));
+    out("| %s | %.2f |\n", regime.c_str(), (k * sxy - sx * sy) / (k * sxx - sx * sx));
+  }
+  if (!o.markdown.empty() && !replace_section(o.markdown, g_out)) {
+    std::fprintf(stderr, "bench: %s has no <!-- bench:begin --> ... <!-- bench:end --> section\n", o.markdown.c_str());
+    return 1;
   }
   return 0;
 }

@@ -52,13 +52,13 @@ std::string check_health(const Model& m, const State& s, const ContactStats& con
         "solver.dt will not help";
     if (contacts.missed_b < 0)
       std::snprintf(why, sizeof why,
-                    "failed: particle %d overlaps the %s by %.3g%% of its radius at step %lld, but Box2D reported no "
-                    "such contact: %s",
+                    "failed: particle %d overlaps the %s by %.3g%% of its radius at step %lld, but the contact "
+                    "list (built from Box2D's tree) held no such contact: %s",
                     contacts.missed_a, contacts.missed_wall, 100 * contacts.missed_overlap, step, what_to_do);
     else
       std::snprintf(why, sizeof why,
-                    "failed: particles %d and %d overlap by %.3g%% of a radius at step %lld, but Box2D reported no "
-                    "such contact: %s",
+                    "failed: particles %d and %d overlap by %.3g%% of a radius at step %lld, but the contact "
+                    "list (built from Box2D's tree) held no such contact: %s",
                     contacts.missed_a, contacts.missed_b, 100 * contacts.missed_overlap, step, what_to_do);
     return why;
   }

@@ -94,7 +94,7 @@ Outcome run_sim(const std::string& file, int max_steps, SimulationOptions o,
 
 void expect_missed_contact(const Outcome& r, const std::string& pair) {
   EXPECT_EQ(r.why.rfind("failed: " + pair, 0), 0u) << r.why;
-  EXPECT_NE(r.why.find("but Box2D reported no such contact"), std::string::npos) << r.why;
+  EXPECT_NE(r.why.find("but the contact list (built from Box2D's tree) held no such contact"), std::string::npos) << r.why;
   EXPECT_NE(r.why.find("a bp2d bug"), std::string::npos) << r.why;
   EXPECT_NE(r.why.find("at step " + std::to_string(r.steps)), std::string::npos) << r.why;
 }

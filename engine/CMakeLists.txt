@@ -8,6 +8,7 @@ add_library(bp2d_engine STATIC
   failure.cpp
   contact_b2.cpp
   loading.cpp
+  lab_tests.cpp
   integrator.cpp
   stability.cpp
   simulation.cpp

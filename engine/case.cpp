@@ -454,6 +454,8 @@ CaseSpec parse_case(const json& j) {
   {
     Reader r(root.sub("loading"), "loading");
     LoadingSpec& s = c.loading;
+    r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
+                              {"brazilian", TestType::brazilian}});
     r.number("velocity", s.velocity, 0, kInf, true, "m/s");
     r.number("ramp_time", s.ramp_time, 0, kInf, false, "s");
     r.number("max_displacement", s.max_displacement, 0, kInf, true, "m");
@@ -464,6 +466,22 @@ CaseSpec parse_case(const json& j) {
     r.number("stop_load_fraction", s.stop_load_fraction, 0, 1, false, "");
     if (s.max_displacement >= c.specimen.height)
       fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
+    if (r.has("history")) {
+      const json& h = r.sub("history");
+      if (!h.is_array() || h.empty())
+        fail("loading.history", "must be a nonempty list of platen displacements [m], e.g. [4e-4, 1e-4, 8e-4]");
+      double previous = 0;
+      for (size_t k = 0; k < h.size(); ++k) {
+        const std::string at = "loading.history[" + std::to_string(k) + "]";
+        if (!h[k].is_number()) fail(at, "must be a number (a platen displacement in m), got " + quote_value(h[k]));
+        const double v = h[k].get<double>();
+        if (!std::isfinite(v) || v < 0 || v > s.max_displacement)
+          fail(at, "must be between 0 and loading.max_displacement (" + quote_value(s.max_displacement) + " m), got " + quote_value(h[k]));
+        if (v == previous) fail(at, "repeats the displacement before it; leave it out");
+        s.history.push_back(v);
+        previous = v;
+      }
+    }
   }
   {
     Reader r(root.sub("solver"), "solver");
@@ -504,6 +522,9 @@ CaseSpec parse_case(const json& j) {
     if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
       fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
   }
+  if (c.solver.type == SolverType::static_lattice && (c.loading.test != TestType::compression || !c.loading.history.empty()))
+    fail(c.loading.test != TestType::compression ? "loading.test" : "loading.history",
+         "the static solver runs monotonic compression only; use solver.type \"dynamic\"");
   if (c.solver.type == SolverType::static_lattice && c.voids.mode == VoidMode::break_beams && c.voids.count > 0)
     fail("defects.voids.mode", "\"break\" leaves loose particles inside the voids, which the static solver (no contact) "
                                "cannot hold; use \"remove\" with solver.type \"static\"");
@@ -654,7 +675,7 @@ json to_json(const CaseSpec& c) {
       {"defects", {{"voids", voids}, {"notches", notches}, {"prebroken_bond_fraction", c.defects.prebroken_bond_fraction}}},
       {"mesostructure", {{"aggregates", {{"area_fraction", ag.area_fraction}, {"grading", grading},
                                          {"min_spacing", ag.min_spacing}, {"max_tries", ag.max_tries}}}}},
-      {"loading", {{"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
+      {"loading", {{"test", to_string(c.loading.test)}, {"history", c.loading.history}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
                    {"max_displacement", c.loading.max_displacement},
                    {"platen_friction", c.loading.platen_friction},
                    {"lateral_restraint", c.loading.lateral_restraint},

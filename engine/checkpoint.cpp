@@ -79,6 +79,8 @@ void save_state(ByteWriter& w, const State& s) {
   for (double v : {s.time, s.platen_displacement, s.platen_velocity, s.load, s.load_displacement, s.load_bottom}) w.put(v);
   w.put(static_cast<int32_t>(s.broken_beams));
   w.put(static_cast<int32_t>(s.prebroken_beams));
+  w.put(s.platen_travel);
+  w.put(s.history_leg);
 }
 
 void load_state(ByteReader& r, const Model& m, State& s) {
@@ -95,6 +97,9 @@ void load_state(ByteReader& r, const Model& m, State& s) {
     *v = r.get<double>();
   s.broken_beams = r.get<int32_t>();
   s.prebroken_beams = r.get<int32_t>();
+  s.platen_travel = r.get<double>();
+  s.history_leg = r.get<int32_t>();
+  if (s.history_leg < 0) r.fail("a negative loading.history leg");
 }
 
 void write_checkpoint(const std::string& dir, const CheckpointHeader& h, const std::vector<uint8_t>& payload) {

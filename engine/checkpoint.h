@@ -22,7 +22,7 @@
 
 namespace bp2d {
 
-inline constexpr uint32_t kCheckpointVersion = 1;
+inline constexpr uint32_t kCheckpointVersion = 2;  // 2: the platen's travel and history leg
 inline constexpr const char* kCheckpointFiles[2] = {"checkpoint.0.bin", "checkpoint.1.bin"};
 
 // FNV-1a, 64 bit: the case hash, the model hash and the checksum

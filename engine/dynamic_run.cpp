@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "engine/health.h"
+#include "engine/loading.h"
 #include "engine/mesostructure.h"
 #include "engine/run_control.h"
 #include "engine/run_loop.h"
@@ -102,7 +103,9 @@ class DynamicSolver final : public RunSolver {
     State& s = sim_.state();
     RunResult& r = rec.r;
     if (loop_t0_ < 0) loop_t0_ = watch_now(), loop_t0_step_ = s.step;
-    if (s.platen_displacement >= c_.loading.max_displacement) return "loading.max_displacement reached";
+    if (c_.loading.history.empty() && s.platen_displacement >= c_.loading.max_displacement)
+      return "loading.max_displacement reached";
+    if (history_done(c_.loading, s)) return "loading.history completed";
     if (s.step >= c_.solver.max_steps) return "solver.max_steps reached";
     if (c_.loading.stop_load_fraction > 0 && r.peak_load_N > 0 && s.step > peak_step_ &&
         s.load < c_.loading.stop_load_fraction * r.peak_load_N && s.platen_displacement > 1.5 * r.displacement_at_peak_m)
@@ -229,7 +232,7 @@ class DynamicSolver final : public RunSolver {
     return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (sim_.model().nominal_width * sim_.model().thickness),
                     s.broken_beams, s.kinetic_energy(sim_.model())};
   }
-  bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(sim_.state().platen_displacement, 1e-15); }
+  bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
   void progress(const State& s) {
@@ -239,7 +242,7 @@ class DynamicSolver final : public RunSolver {
     const double since = std::chrono::duration<double>(now - last_progress_).count();
     if (since < c_.output.progress_interval || s.step == last_progress_step_) return;
     const double rate = (s.step - last_progress_step_) / since;
-    const double left_steps = (c_.loading.max_displacement - s.platen_displacement) / (c_.loading.velocity * sim_.dt());
+    const double left_steps = (loading_travel(c_.loading) - s.platen_travel) / (c_.loading.velocity * sim_.dt());
     std::fprintf(stderr, "\r  %.4f mm  %8.2f kN  %6d broken  %8.3g steps/s  %6.0f s left   ",
                  s.platen_displacement * 1e3, s.load * 1e-3, s.broken_beams, rate, left_steps / rate);
     last_progress_ = now;

@@ -104,7 +104,8 @@ void State::reset(const Model& m) {
     ++prebroken_beams;
   }
   step = 0;
-  time = platen_displacement = platen_velocity = load = load_bottom = load_displacement = 0;
+  time = platen_displacement = platen_velocity = platen_travel = load = load_bottom = load_displacement = 0;
+  history_leg = 0;
   broken_beams = 0;
 }
 

@@ -62,7 +62,10 @@ struct Model {
   std::vector<double> p_mass;          // [kg]
   std::vector<double> p_inertia;       // polar moment of inertia [kg m^2]
   std::vector<ParticleType> p_type;
-  std::vector<uint8_t> p_fixed;        // FixedDof mask (tests, static solves)
+  std::vector<uint8_t> p_fixed;        // FixedDof mask (tests, static solves, grips)
+  // loading.test tension: the end rows glued to the platens (fixed; the top one moves with its
+  // platen), engine/lab_tests.h
+  std::vector<int32_t> grip_bottom, grip_top;
 
   // beams (nb); i < j, in build order
   std::vector<int32_t> b_i, b_j;

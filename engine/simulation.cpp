@@ -6,6 +6,7 @@
 
 #include "engine/beams.h"
 #include "engine/integrator.h"
+#include "engine/lab_tests.h"
 #include "engine/loading.h"
 
 namespace bp2d {
@@ -20,7 +21,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
     : model_(std::move(model)), spec_(spec) {
   state_.reset(model_);
   ContactSetup setup = contact_setup(spec_);
-  setup.platens = options.platens;
+  // tension: the end rows are glued to the platens, which touch nothing
+  setup.platens = options.platens && spec_.loading.test != TestType::tension;
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.test_drop_pairs = options.test_drop_pairs;
@@ -69,11 +71,13 @@ void Simulation::step() {
   }
   const auto t2 = Clock::now();
   contacts_->accumulate_contact_forces(s, dt_);                 // Eq. 8-9 via Box2D contacts
+  measure_grip_loads(m, s);                                     // tension: the load the grips carry
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
   apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
   integrate(m, s, dt_);                                         // central difference
   advance_platen(spec_.loading, s, dt_);                        // displacement control
+  move_grips(m, s);                                             // tension: the top row with its platen
   ++s.step;
   s.time += dt_;
   const auto t4 = Clock::now();

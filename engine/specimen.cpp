@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "engine/cell_grid.h"
+#include "engine/lab_tests.h"
 #include "engine/mesostructure.h"
 #include "engine/packing.h"
 #include "engine/rng.h"
@@ -435,6 +436,7 @@ Model build_specimen(const CaseSpec& c) {
     const double x = sites.x[k], y = sites.y[k];
     site_in_void[k] = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
     if (site_in_void[k] && carve) keep[k] = 0;
+    if (!in_test_shape(c, x, y, sites.r[k])) keep[k] = 0;  // the Brazilian disc
   }
   if (random) m.rattlers_removed = drop_rattlers(sites, keep, s.bond_gap);
   std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
@@ -473,6 +475,7 @@ Model build_specimen(const CaseSpec& c) {
   m.nominal_width = s.width;
   m.nominal_height = m.top - m.bottom;
   m.lattice_neighbours = 6;
+  finish_test_specimen(m, c);  // grips, gauge length, the disc's stress width
   m.nominal_diameter = random ? 0 : d;
   if (random) {
     double sum = 0, area = 0;

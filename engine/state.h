@@ -29,9 +29,13 @@ struct State {
 
   int64_t step = 0;
   double time = 0;                  // [s]
-  double platen_displacement = 0;   // downward travel of the top platen [m]
-  double platen_velocity = 0;       // downward velocity of the top platen [m/s]
-  double load = 0;                  // reaction on the top platen, compression positive [N]
+  // the top platen's displacement and velocity in the test's loading sense: down for compression
+  // and the Brazilian test, up for tension (engine/loading.h)
+  double platen_displacement = 0;   // [m]
+  double platen_velocity = 0;       // [m/s]
+  double platen_travel = 0;         // path covered so far, reversals included [m]
+  int32_t history_leg = 0;          // loading.history: the target the platen is heading for
+  double load = 0;                  // reaction on the top platen, positive in the loading sense [N]
   double load_displacement = 0;     // platen displacement at which `load` was evaluated [m]
   double load_bottom = 0;           // reaction on the bottom platen [N]
   int broken_beams = 0;             // broken by the loading (prebroken ones not counted)

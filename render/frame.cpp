@@ -331,7 +331,9 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
 
   // platens: top face at top - magnified platen displacement, bottom face at bottom
   const double t = platen_thickness(run) * f.scale, over = 0.06 * (m.right - m.left) * f.scale;
-  const double top_face = f.py(m.top - mag * snap.platen_displacement), bottom_face = f.py(m.bottom);
+  // tension: the grips hold the end rows and the top one moves up with its platen
+  const double travel = run.test == "tension" ? -snap.platen_displacement : snap.platen_displacement;
+  const double top_face = f.py(m.top - mag * travel), bottom_face = f.py(m.bottom);
   push_rect(sc.triangles, f.px(m.left) - over, top_face - t, f.px(m.right) + over, top_face, kPlaten);
   push_rect(sc.triangles, f.px(m.left) - over, bottom_face, f.px(m.right) + over, bottom_face + t, kPlaten);
   if (run.lateral_restraint) {

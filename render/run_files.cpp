@@ -528,6 +528,12 @@ bool read_lateral_restraint(const std::string& run_dir) {
   return find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "lateral_restraint") == "true";
 }
 
+std::string read_test_type(const std::string& run_dir) {
+  bool missing = false;
+  const std::string v = find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "test");
+  return v.empty() ? "compression" : v;
+}
+
 }  // namespace bp2d::render
 
 
@@ -570,6 +576,7 @@ RunData load_run(const std::string& dir) {
   if (run.name.empty()) run.name = fs::path(dir).lexically_normal().filename().string();
   if (run.name.empty()) run.name = fs::absolute(dir, ec).lexically_normal().parent_path().filename().string();
   run.lateral_restraint = read_lateral_restraint(dir);
+  run.test = read_test_type(dir);
 
   run.break_step.assign(run.model.nb(), -1);
   int64_t first = -1;

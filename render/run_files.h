@@ -91,6 +91,8 @@ std::vector<BoxCountRow> read_box_counts(const std::string& run_dir);
 // key search (no JSON library); empty / false when absent
 std::string read_case_name(const std::string& run_dir);
 bool read_lateral_restraint(const std::string& run_dir);
+// loading.test from case.json ("compression" when absent: a run from before the key)
+std::string read_test_type(const std::string& run_dir);
 
 }  // namespace bp2d::render
 
@@ -109,6 +111,8 @@ struct RunData {
   std::vector<CurveRow> curve;           // empty without curve.csv
   std::vector<CrackRow> cracks;          // empty without cracks.csv
   bool lateral_restraint = false;
+  // loading.test: "tension" draws the grips glued to the end rows, the top one moving up
+  std::string test = "compression";
   std::vector<int64_t> break_step;       // per beam, from cracks.csv; -1 when not listed
   int64_t first_break_step = 0;          // the stage colour ramp runs over these steps
   int64_t last_step = 1;

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// The laboratory tests other than compression (loading.test): what each does to the specimen
+// and how its platens hold it.
+//  - tension: the bottom row of particles is glued to the fixed platen and the top row to the
+//    moving one (fixed particles: no contact with the platens, which do not exist as walls);
+//    the load is the force the top row's grip carries, tension positive.
+//  - brazilian: the packing cut to a disc of diameter up to min(width, height) at the
+//    specimen's centre (hexagonal rows: the poles on one particle each, see brazilian_disc),
+//    split between the usual flat platens; the stress reported is the splitting
+//    stress 2P/(pi D t) (the specimen's nominal width is pi D / 2 so that load / (width t) is it).
+#pragma once
+
+#include "engine/case.h"
+#include "engine/model.h"
+#include "engine/state.h"
+
+namespace bp2d {
+
+// The disc of the Brazilian test, specimen frame [m]: for hexagonal rows the largest whose top
+// and bottom are one particle each, else min(width, height) at the centre.
+struct Disc {
+  double cx = 0, cy = 0, diameter = 0;
+};
+Disc brazilian_disc(const CaseSpec& c);
+
+// Whether a particle at (x, y) of radius r belongs to the specimen of the case's test (a
+// brazilian test keeps those wholly inside the disc).
+bool in_test_shape(const CaseSpec& c, double x, double y, double r);
+
+// After the lattice is built and its extents known: the tension test's grips (Model::grip_*,
+// fixed particles), its gauge length; the Brazilian disc's stress width.
+void finish_test_specimen(Model& m, const CaseSpec& c);
+
+// Moves the top grip with the platen (after the integration step).
+void move_grips(const Model& m, State& s);
+// The grips' loads from the force pass (before damping touches the forces): s.load on the top
+// grip, s.load_bottom on the bottom one, tension positive.
+void measure_grip_loads(const Model& m, State& s);
+
+}  // namespace bp2d

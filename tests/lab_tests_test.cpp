@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+// Tests for engine/lab_tests.cpp and engine/loading.cpp: each laboratory test's boundary
+// conditions against a closed form in its elastic range (direct tension: the lattice's modulus;
+// Brazilian: the disc's centre stress 2P/(pi D t)), a cyclic history returning to its targets,
+// and the case keys' refusals.
+#include "engine/lab_tests.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/beams.h"
+#include "engine/loading.h"
+#include "engine/simulation.h"
+#include "engine/specimen.h"
+#include "tests/cli_runner.h"
+#include "tests/fixture.h"
+#include "tests/test_dir.h"
+
+namespace bp2d {
+namespace {
+
+// Loaded at a crawl (ramped), then held until the lattice stops moving: the static answer.
+void load_and_settle(Simulation& sim, double displacement) {
+  while (sim.state().platen_displacement < displacement) sim.step();
+  sim.hold_platen();
+  for (int k = 0; k < 200000; ++k) {
+    sim.step();
+    if (k % 1000 == 999 && sim.state().kinetic_energy(sim.model()) < 1e-12 * std::abs(sim.state().load) * displacement) break;
+  }
+}
+
+CaseSpec elastic(TestType test, double width, double height) {
+  CaseSpec c;
+  c.loading.test = test;
+  c.specimen.width = width;
+  c.specimen.height = height;
+  c.failure.enabled = false;
+  c.loading.velocity = 0.01;
+  c.loading.ramp_time = 1e-3;
+  c.solver.dt = 1e-6;
+  return c;
+}
+
+// Glued end rows pulled apart: load over the section against strain over the glued rows' centre
+// distance is the hexagonal lattice's modulus E = 2 sqrt3 kn (kn + kt) / ((3 kn + kt) d).
+// Tolerance 5 %: the free side columns carry less (the static solver's homogenisation test
+// finds the lattice 3.2 % softer at 32 particles across), the glued rows' held Poisson
+// contraction a little more.
+TEST(LabTests, DirectTensionModulusIsTheLatticeClosedForm) {
+  const CaseSpec c = elastic(TestType::tension, 0.16, 0.16);
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  ASSERT_FALSE(m.grip_top.empty());
+  EXPECT_EQ(m.grip_bottom.size(), 32u);  // both end rows, whole (the top one shifted, a disc short)
+  EXPECT_EQ(m.grip_top.size(), 31u);
+  load_and_settle(sim, 2e-5);
+  const State& s = sim.state();
+  const double d = s.platen_displacement;
+  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness);
+  const double measured = s.load / (m.nominal_width * m.thickness) / (d / m.nominal_height);
+  std::printf("  tension: E = %.3f GPa, closed form %.3f GPa (%+.2f %%); grips %.1f N and %.1f N\n", measured / 1e9,
+              E / 1e9, 100 * (measured / E - 1), s.load, s.load_bottom);
+  EXPECT_NEAR(measured / E, 1.0, 0.05);
+  EXPECT_NEAR(s.load_bottom / s.load, 1.0, 1e-3);  // at rest the two grips carry the same
+  // the top row moved with its grip, the bottom row stayed
+  for (int p : m.grip_top) EXPECT_EQ(s.uy[p], d);
+  for (int p : m.grip_bottom) EXPECT_EQ(s.uy[p], 0.0);
+}
+
+// The disc between flat platens: along its loaded diameter sigma_xx = 2P/(pi D t), tension
+// (Hertz's point loads; the disc's poles are one particle each). Measured from the beams that
+// cross the vertical diameter over its central half: per row pitch p one horizontal and one
+// inclined beam cross, so sigma_xx t p is the mean force of the one plus the other's. The
+// lattice converges on it as the disc grows (+10.7 % at 21 particles across, +5.2 % at 41: the
+// poles are single discs, not lines, and the stress is uniform along the diameter only in the
+// continuum): the error must fall, and be within 7 % at 41.
+double brazilian_centre_error(double side) {
+  const CaseSpec c = elastic(TestType::brazilian, side, side);
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  const Disc disc = brazilian_disc(c);
+  for (int p = 0; p < m.np(); ++p)
+    EXPECT_LE(std::hypot(m.p_x0[p] - disc.cx, m.p_y0[p] - disc.cy) + m.p_radius[p], 0.5 * disc.diameter * (1 + 1e-9));
+  const double d = 2e-5;
+  load_and_settle(sim, d);
+  const State& s = sim.state();
+  // the cut a quarter diameter off the centre, so that no particle centre lies on it
+  const double cut = disc.cx + 0.25 * c.specimen.particle_diameter;
+  const double pitch = 0.5 * std::sqrt(3.0) * c.specimen.particle_diameter;
+  double level = 0, inclined = 0;
+  int n_level = 0, n_inclined = 0;
+  for (int b = 0; b < m.nb(); ++b) {
+    const int i = m.b_i[b], j = m.b_j[b];
+    const double xi = m.p_x0[i], xj = m.p_x0[j], ym = 0.5 * (m.p_y0[i] + m.p_y0[j]);
+    if ((xi - cut) * (xj - cut) >= 0 || std::abs(ym - disc.cy) > 0.25 * disc.diameter) continue;
+    const BeamForces f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
+    const double pull = xi < xj ? f.fx : -f.fx;  // on the left end: tension positive
+    if (std::abs(m.b_dy0[b]) < 1e-9) level += pull, ++n_level;
+    else inclined += pull, ++n_inclined;
+  }
+  EXPECT_GT(n_level, 5);
+  EXPECT_GT(n_inclined, 5);
+  const double sigma = (level / std::max(1, n_level) + inclined / std::max(1, n_inclined)) / (pitch * m.thickness);
+  const double closed = 2 * s.load / (std::numbers::pi * disc.diameter * m.thickness);
+  std::printf("  brazilian, D = %.1f mm: centre sigma_xx = %.4f MPa, 2P/(pi D t) = %.4f MPa (%+.2f %%) at P = %.1f N\n",
+              disc.diameter * 1e3, sigma / 1e6, closed / 1e6, 100 * (sigma / closed - 1), s.load);
+  // the curve's stress is the splitting stress
+  EXPECT_NEAR(s.load / (m.nominal_width * m.thickness), closed, 1e-9 * closed);
+  return sigma / closed - 1;
+}
+
+TEST(LabTests, BrazilianDiscCentreStressIsTwoPOverPiDt) {
+  const double small = brazilian_centre_error(0.1), large = brazilian_centre_error(0.2);
+  EXPECT_LT(std::abs(large), std::abs(small));
+  EXPECT_LT(std::abs(large), 0.07);
+}
+
+// A history of targets is visited in turn: the platen lands on each exactly, turns, and the run
+// ends on the last.
+TEST(LabTests, CyclicHistoryReturnsToItsTargets) {
+  CaseSpec c = test::spec_from(test::kSmall);
+  c.loading.max_displacement = 6e-5;
+  c.loading.history = {3e-5, 1e-5, 5e-5, 0.0, 6e-5};
+  EXPECT_NEAR(loading_travel(c.loading), 3e-5 + 2e-5 + 4e-5 + 5e-5 + 6e-5, 1e-18);
+  Simulation sim(build_specimen(c), c);
+  State& s = sim.state();
+  std::vector<double> turns;
+  int leg = 0;
+  double lowest_after_first = INFINITY;
+  while (!history_done(c.loading, s) && s.step < 100000) {
+    sim.step();
+    if (leg == 1) lowest_after_first = std::min(lowest_after_first, s.platen_displacement);
+    if (s.history_leg != leg) turns.push_back(s.platen_displacement), leg = s.history_leg;
+  }
+  ASSERT_EQ(turns.size(), c.loading.history.size());
+  for (size_t k = 0; k < turns.size(); ++k) EXPECT_EQ(turns[k], c.loading.history[k]) << k;
+  EXPECT_EQ(lowest_after_first, 1e-5);  // unloaded to the target, not past it
+  EXPECT_NEAR(s.platen_travel, loading_travel(c.loading), 1e-12);
+  const double at_end = s.platen_displacement;
+  sim.step();
+  EXPECT_EQ(s.platen_displacement, at_end);  // done: the platen stays
+}
+
+TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
+  auto refused = [](const std::string& loading, const std::string& solver = "{}") {
+    try {
+      test::spec_from(R"({"loading": )" + loading + R"(, "solver": )" + solver + "}");
+    } catch (const CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused(R"({"test": "shear"})").find("loading.test: must be one of"), std::string::npos);
+  EXPECT_NE(refused(R"({"history": []})").find("loading.history: must be a nonempty list"), std::string::npos);
+  EXPECT_NE(refused(R"({"history": [1e-4, -1e-5]})").find("loading.history[1]: must be between 0"), std::string::npos);
+  EXPECT_NE(refused(R"({"max_displacement": 1e-3, "history": [2e-3]})").find("loading.history[0]"), std::string::npos);
+  EXPECT_NE(refused(R"({"history": [1e-4, 1e-4]})").find("loading.history[1]: repeats"), std::string::npos);
+  EXPECT_NE(refused(R"({"test": "tension"})", R"({"type": "static"})").find("loading.test: the static solver"),
+            std::string::npos);
+  EXPECT_EQ(refused(R"({"test": "brazilian", "history": [1e-4, 0.5e-4]})"), "accepted");
+  // from the command line: one line, exit code 2
+  test::TestDir dir("lab");
+  test::write_file(dir.str() + "/c.json", R"({"loading": {"test": "torsion"}})");
+  const test::CliRun r = test::cli({dir.str() + "/c.json", "--out", dir.str() + "/out"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("loading.test"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace bp2d

@@ -662,7 +662,7 @@ json to_json(const CaseSpec& c) {
     specimen["packing_fraction"] = c.specimen.packing_fraction;
     specimen["bond_gap"] = c.specimen.bond_gap;
   }
-  return json{
+  json out{
       {"name", c.name},
       {"seed", c.seed},
       {"specimen", specimen},
@@ -675,7 +675,7 @@ json to_json(const CaseSpec& c) {
       {"defects", {{"voids", voids}, {"notches", notches}, {"prebroken_bond_fraction", c.defects.prebroken_bond_fraction}}},
       {"mesostructure", {{"aggregates", {{"area_fraction", ag.area_fraction}, {"grading", grading},
                                          {"min_spacing", ag.min_spacing}, {"max_tries", ag.max_tries}}}}},
-      {"loading", {{"test", to_string(c.loading.test)}, {"history", c.loading.history}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
+      {"loading", {{"test", to_string(c.loading.test)}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
                    {"max_displacement", c.loading.max_displacement},
                    {"platen_friction", c.loading.platen_friction},
                    {"lateral_restraint", c.loading.lateral_restraint},
@@ -696,6 +696,9 @@ json to_json(const CaseSpec& c) {
                   {"checkpoint_every", c.output.checkpoint_every},
                   {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };
+  // a monotonic run has no history (an empty one is refused on reading)
+  if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
+  return out;
 }
 
 }  // namespace bp2d

@@ -199,6 +199,26 @@ TEST_F(Checkpoint, RestrainedPrismResumedPastItsPeakEqualsOneNeverStopped) {
   }
 }
 
+// A cyclic history (cases/cyclic.json) killed while unloading and while reloading past the
+// peak, and a tension test (glued rows) killed in its crack: the platen's leg and travel resume.
+TEST_F(Checkpoint, CyclicAndTensionRunsResumedEqualOneNeverStopped) {
+  for (const char* name : {"cyclic", "tension"}) {
+    nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
+    j["output"]["frames"] = 0;
+    j["output"]["checkpoint_every_steps"] = 500;
+    test::write_file(path("c.json"), j.dump());
+    const std::string ref = std::string(name) + "_ref";
+    ASSERT_EQ(run(ref), 0);
+    for (int at : {1234, 2890, 21001}) {
+      if (std::string(name) == "tension" && at > 3000) continue;  // 3050 steps
+      const std::string kill = std::string(name) + std::to_string(at);
+      ASSERT_EQ(run(kill, {"--test-signal", std::to_string(SIGKILL) + "@" + std::to_string(at)}), 128 + SIGKILL);
+      ASSERT_EQ(resume(kill), 0) << kill;
+      expect_same_run(path(ref), path(kill), kill);
+    }
+  }
+}
+
 // An irregular lattice (random packing, polydisperse, aggregates) killed inside its break
 // avalanche: the rebuilt packing, its enclosed particles and their Box2D bodies resume the same.
 TEST_F(Checkpoint, RandomPackingMesoCubeKilledInItsAvalancheResumesTheSame) {

@@ -9,6 +9,7 @@ add_library(bp2d_engine STATIC
   contact_b2.cpp
   loading.cpp
   lab_tests.cpp
+  energy.cpp
   integrator.cpp
   stability.cpp
   simulation.cpp

@@ -370,6 +370,10 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
   stats_.active_contacts = 0;
   stats_.max_overlap = 0;
+  stats_.elastic_energy = stats_.friction_dissipated = stats_.dashpot_dissipated = stats_.onset_energy = 0;
+  auto book = [&](const ContactEnergy& e) {
+    stats_.elastic_energy += e.elastic, stats_.friction_dissipated += e.friction, stats_.dashpot_dissipated += e.dashpot;
+  };
   auto note_overlap = [&](double fraction, int a, int b) {
     if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
   };
@@ -390,14 +394,17 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       const double rvx = s.vx[j] - s.omega[j] * m.p_radius[j] * tx - vpx;
       const double rvy = s.vy[j] - s.omega[j] * m.p_radius[j] * ty - vpy;
       auto& h = w.history[key];
-      if (h.seen != s.step - 1 && h.seen != s.step) h.xi = 0;  // a new touch starts unstretched
+      const bool fresh = h.seen != s.step - 1 && h.seen != s.step;
+      if (fresh) h.xi = 0;  // a new touch starts unstretched
       h.seen = s.step;
       ContactLaw law = w.setup.particle;
       law.mu = pl.mu;
       law.kn *= pl.stiffness;
       law.kt *= pl.stiffness;
-      const ContactForce f = contact_force(law, delta, rvx * pl.nx + rvy * pl.ny, rvx * tx + rvy * ty,
-                                           m.p_mass[j], dt, h.xi);
+      const double vn = rvx * pl.nx + rvy * pl.ny, vt = rvx * tx + rvy * ty, xi_trial = h.xi + vt * dt;
+      const ContactForce f = contact_force(law, delta, vn, vt, m.p_mass[j], dt, h.xi);
+      book(contact_energy(law, delta, vn, dt, xi_trial, h.xi, f));
+      if (fresh) stats_.onset_energy += 0.5 * law.kn * delta * delta;
       const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;
       s.fx[j] += fx;
       s.fy[j] += fy;
@@ -419,11 +426,14 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
     const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
     auto& h = w.history[key];
-    if (h.seen != s.step - 1 && h.seen != s.step) h.xi = 0;
+    const bool fresh = h.seen != s.step - 1 && h.seen != s.step;
+    if (fresh) h.xi = 0;
     h.seen = s.step;
     const double m_eff = m.p_mass[a] * m.p_mass[b] / (m.p_mass[a] + m.p_mass[b]);
-    const ContactForce f = contact_force(w.setup.particle, delta, rvx * nx + rvy * ny, rvx * tx + rvy * ty,
-                                         m_eff, dt, h.xi);
+    const double vn = rvx * nx + rvy * ny, vt = rvx * tx + rvy * ty, xi_trial = h.xi + vt * dt;
+    const ContactForce f = contact_force(w.setup.particle, delta, vn, vt, m_eff, dt, h.xi);
+    book(contact_energy(w.setup.particle, delta, vn, dt, xi_trial, h.xi, f));
+    if (fresh) stats_.onset_energy += 0.5 * w.setup.particle.kn * delta * delta;
     const double fx = f.fn * nx + f.ft * tx, fy = f.fn * ny + f.ft * ty;
     s.fx[b] += fx;
     s.fy[b] += fy;

@@ -57,6 +57,10 @@ struct ContactStats {
   int64_t pair_audits = 0;           // pair audits so far
   int64_t full_audits = 0;           // of them over the whole cell grid (the rest: broken pairs only)
   double audit_s = 0;                // wall time of the audit, within the contact stage [s]
+  // the energy budget's (engine/energy.h), last step: the springs' stored energy, what Coulomb
+  // slip and the dashpots dissipated in it, and what the contacts that began in it started
+  // with (a broken beam's pair, compressed, touches at once) [J]
+  double elastic_energy = 0, friction_dissipated = 0, dashpot_dissipated = 0, onset_energy = 0;
 };
 
 class ContactWorld {

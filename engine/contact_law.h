@@ -37,4 +37,18 @@ inline ContactForce contact_force(const ContactLaw& law, double delta, double vn
   return {fn, ft};
 }
 
+// The energy of one contact in one force pass (engine/energy.h): its springs' stored energy, and
+// what the dashpot and the Coulomb slip dissipated over the step. xi_trial: the tangential
+// stretch before the cap (xi as passed in + vt dt); xi: as contact_force left it.
+struct ContactEnergy {
+  double elastic, friction, dashpot;  // [J]
+};
+inline ContactEnergy contact_energy(const ContactLaw& law, double delta, double vn, double dt, double xi_trial,
+                                    double xi, const ContactForce& f) {
+  // the dashpot's part of fn is what is not the spring's (the clamp at no adhesion included)
+  const double dashpot = -(f.fn - law.kn * delta) * vn * dt;
+  const double friction = -f.ft * (xi_trial - xi);  // zero while sticking
+  return {0.5 * law.kn * delta * delta + 0.5 * law.kt * xi * xi, friction, dashpot};
+}
+
 }  // namespace bp2d

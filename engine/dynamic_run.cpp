@@ -185,6 +185,12 @@ class DynamicSolver final : public RunSolver {
                                 {"contact", sim_.times().contact}, {"integration", sim_.times().integration},
                                 {"output", rec.output_s}}}});
     j.update(mesostructure_summary(m, s));  // phases, beams per type, pre-broken beams, aggregates
+    // the energy budget at the last row: its terms, and the residual as a fraction of the work
+    const EnergyRow e = rec.rows.empty() ? EnergyRow{} : rec.rows.back().energy;
+    j["energy_J"] = {{"work", e.work}, {"beam_elastic", e.beam_elastic}, {"contact_elastic", e.contact_elastic},
+                     {"kinetic", e.kinetic}, {"damping", e.damping}, {"friction", e.friction}, {"dashpot", e.dashpot},
+                     {"released", e.released}, {"released_into_contacts", e.into_contacts}, {"residual", e.residual()}};
+    j["energy_residual"] = e.work != 0 ? e.residual() / e.work : 0.0;
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {
@@ -230,7 +236,7 @@ class DynamicSolver final : public RunSolver {
     // load and displacement of the same force pass (the platen has moved on since)
     const State& s = sim_.state();
     return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (sim_.model().nominal_width * sim_.model().thickness),
-                    s.broken_beams, s.kinetic_energy(sim_.model())};
+                    s.broken_beams, s.kinetic_energy(sim_.model()), sim_.energy()};
   }
   bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }

@@ -59,6 +59,10 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   curve_ = open(dir + "/curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J\n";
   flush_checked(curve_, dir + "/curve.csv");
+  energy_ = open(dir + "/energy.csv");
+  energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
+             "released_J,released_into_contacts_J,residual_J\n";
+  flush_checked(energy_, dir + "/energy.csv");
   cracks_ = open(dir + "/cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
   flush_checked(cracks_, dir + "/cracks.csv");
@@ -84,7 +88,8 @@ constexpr StreamedFile kStreamed[] = {{"curve.csv", &OutputOffsets::curve},
                                       {"cracks.csv", &OutputOffsets::cracks},
                                       {"fractal.csv", &OutputOffsets::fractal},
                                       {"fractal_boxes.csv", &OutputOffsets::fractal_boxes},
-                                      {"snapshots/index.csv", &OutputOffsets::index}};
+                                      {"snapshots/index.csv", &OutputOffsets::index},
+                                      {"energy.csv", &OutputOffsets::energy}};
 
 }  // namespace
 
@@ -102,7 +107,7 @@ std::string OutputWriter::resume_problem(const std::string& dir, const OutputOff
 }
 
 OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
-  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_};
+  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_};
   for (size_t k = 0; k < std::size(kStreamed); ++k) {
     const std::string path = dir + "/" + kStreamed[k].name;
     std::error_code ec;
@@ -128,6 +133,7 @@ OutputOffsets OutputWriter::offsets() {
   at.fractal = static_cast<uint64_t>(fractal_.tellp());
   at.fractal_boxes = static_cast<uint64_t>(fractal_boxes_.tellp());
   at.index = static_cast<uint64_t>(index_.tellp());
+  at.energy = static_cast<uint64_t>(energy_.tellp());
   at.snapshots = snapshots_;
   return at;
 }
@@ -136,6 +142,12 @@ void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
          << r.broken_beams << ',' << r.kinetic_energy_J << '\n';
   flush_checked(curve_, dir_ + "/curve.csv");
+  if (!r.energy.valid) return;
+  const EnergyRow& e = r.energy;
+  energy_ << r.step << ',' << r.time_s << ',' << e.work << ',' << e.beam_elastic << ',' << e.contact_elastic << ','
+          << e.kinetic << ',' << e.damping << ',' << e.friction << ',' << e.dashpot << ',' << e.released << ','
+          << e.into_contacts << ',' << e.residual() << '\n';
+  flush_checked(energy_, dir_ + "/energy.csv");
 }
 
 void OutputWriter::cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events) {

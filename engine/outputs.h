@@ -13,6 +13,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "engine/energy.h"
 #include "engine/failure.h"
 #include "engine/fractal.h"
 #include "engine/model.h"
@@ -25,6 +26,7 @@ struct CurveRow {
   double time_s, displacement_m, load_N, stress_Pa;
   int broken_beams;
   double kinetic_energy_J;
+  EnergyRow energy{};  // energy.csv's row (dynamic runs)
 };
 
 // a write that failed: what() is "<file>: <reason>"
@@ -35,14 +37,14 @@ struct OutputError : std::runtime_error {
 // Where each streamed file ends: a checkpoint keeps these, and a resumed run cuts each file
 // back to them (what a killed run wrote after its checkpoint is written again, the same).
 struct OutputOffsets {
-  uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0;
+  uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0, energy = 0;
   int32_t snapshots = 0;
 };
 
 class OutputWriter {
  public:
   // Creates dir/snapshots in the run folder `dir` (made by RunFolder) and opens curve.csv,
-  // cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
+  // energy.csv, cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
   OutputWriter(const std::string& dir, const Model& m);
   // Reopens a run's files cut back to `at`, and removes the snapshots from `at.snapshots` on.
   // Check resume_problem first: this cuts the files.
@@ -51,6 +53,7 @@ class OutputWriter {
   // or empty if they can; touches nothing.
   static std::string resume_problem(const std::string& dir, const OutputOffsets& at);
   OutputOffsets offsets();
+  // a curve.csv row, and its energy.csv row if it has one
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
   void snapshot(const Model& m, const State& s);
@@ -65,7 +68,7 @@ class OutputWriter {
 
  private:
   std::string dir_;
-  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_;
+  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_, energy_;
   int snapshots_ = 0;
 };
 

@@ -65,6 +65,18 @@ void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
   for (const auto* v : {&t, &d, &load, &stress}) w.put_vector(*v);
   w.put_vector(broken);
   w.put_vector(ke);
+  // energy rows: a flag and the nine terms, field by field
+  std::vector<uint8_t> valid(rows.size());
+  std::vector<double> terms(9 * rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const EnergyRow& e = rows[k].energy;
+    valid[k] = e.valid;
+    const double v[9] = {e.work,     e.beam_elastic, e.contact_elastic, e.kinetic,      e.damping,
+                         e.friction, e.dashpot,      e.released,        e.into_contacts};
+    std::copy(v, v + 9, terms.begin() + 9 * k);
+  }
+  w.put_vector(valid);
+  w.put_vector(terms);
 }
 
 std::vector<CurveRow> get_rows(ByteReader& r) {
@@ -74,8 +86,17 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
                             stress = r.get_vector<double>(n);
   const std::vector<int32_t> broken = r.get_vector<int32_t>(n);
   const std::vector<double> ke = r.get_vector<double>(n);
+  const std::vector<uint8_t> valid = r.get_vector<uint8_t>(n);
+  const std::vector<double> terms = r.get_vector<double>(9 * n);
   std::vector<CurveRow> rows(step.size());
-  for (size_t k = 0; k < rows.size(); ++k) rows[k] = {step[k], t[k], d[k], load[k], stress[k], broken[k], ke[k]};
+  for (size_t k = 0; k < rows.size(); ++k) {
+    rows[k] = {step[k], t[k], d[k], load[k], stress[k], broken[k], ke[k]};
+    EnergyRow& e = rows[k].energy;
+    const double* v = terms.data() + 9 * k;
+    e.valid = valid[k] != 0;
+    e.work = v[0], e.beam_elastic = v[1], e.contact_elastic = v[2], e.kinetic = v[3];
+    e.damping = v[4], e.friction = v[5], e.dashpot = v[6], e.released = v[7], e.into_contacts = v[8];
+  }
   return rows;
 }
 
@@ -156,7 +177,8 @@ class Run {
       try {
         ByteReader in(checkpoint_->payload.data(), checkpoint_->payload.size(), checkpoint_->file);
         at.curve = in.get<uint64_t>(), at.cracks = in.get<uint64_t>(), at.fractal = in.get<uint64_t>();
-        at.fractal_boxes = in.get<uint64_t>(), at.index = in.get<uint64_t>(), at.snapshots = in.get<int32_t>();
+        at.fractal_boxes = in.get<uint64_t>(), at.index = in.get<uint64_t>(), at.energy = in.get<uint64_t>();
+        at.snapshots = in.get<int32_t>();
         wall_before_ = in.get<double>();
         rec.restore(in);
         solver_->restore(in);
@@ -291,7 +313,7 @@ class Run {
     const auto t0 = watch_.elapsed();
     ByteWriter w;
     const OutputOffsets at = rec.out->offsets();
-    for (uint64_t v : {at.curve, at.cracks, at.fractal, at.fractal_boxes, at.index}) w.put(v);
+    for (uint64_t v : {at.curve, at.cracks, at.fractal, at.fractal_boxes, at.index, at.energy}) w.put(v);
     w.put(at.snapshots);
     w.put(wall_before_ + watch_.elapsed());
     rec.save(w);

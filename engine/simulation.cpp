@@ -48,12 +48,14 @@ void Simulation::save(ByteWriter& w) const {
   save_state(w, state_);
   contacts_->save(w);
   for (double t : {times_.beams, times_.failure, times_.contact, times_.integration}) w.put(t);
+  energy_.save(w);
 }
 
 void Simulation::restore(ByteReader& r) {
   load_state(r, model_, state_);
   contacts_->restore(r, state_);
   for (double* t : {&times_.beams, &times_.failure, &times_.contact, &times_.integration}) *t = r.get<double>();
+  energy_.restore(r);
 }
 
 void Simulation::step() {
@@ -66,17 +68,23 @@ void Simulation::step() {
   accumulate_beam_forces(m, s, spec_.failure, broken_);        // Eq. 3-6, Eq. 7 check
   const auto t1 = Clock::now();
   if (!broken_.empty()) {
+    energy_.on_breaks(m, s, broken_, dt_);                           // their stored energy is released
     process_broken(m, s, broken_);                              // remove failed beams
     contacts_->on_beams_broken(s, broken_);                     // freed pairs may now touch
   }
   const auto t2 = Clock::now();
   contacts_->accumulate_contact_forces(s, dt_);                 // Eq. 8-9 via Box2D contacts
+  energy_.on_contacts(contacts_->stats());                      // friction and dashpots
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
+  energy_.before_damping(s);
   apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
   integrate(m, s, dt_);                                         // central difference
+  energy_.after_integration(m, s, dt_);                         // what the damping took
+  const double platen_before = s.platen_displacement;
   advance_platen(spec_.loading, s, dt_);                        // displacement control
+  energy_.on_platen(s.load, s.platen_displacement - platen_before);
   move_grips(m, s);                                             // tension: the top row with its platen
   ++s.step;
   s.time += dt_;

@@ -7,6 +7,7 @@
 
 #include "engine/case.h"
 #include "engine/contact_b2.h"
+#include "engine/energy.h"
 #include "engine/failure.h"
 #include "engine/model.h"
 #include "engine/stability.h"
@@ -48,6 +49,8 @@ class Simulation {
   const ContactStats& contact_stats() const { return contacts_->stats(); }
   const StageTimes& times() const { return times_; }
   double units_per_metre() const { return contacts_->units_per_metre(); }
+  // the energy budget so far (engine/energy.h), at the state after the last step
+  EnergyRow energy() const { return energy_.row(model_, state_, contacts_->stats().elastic_energy, dt_); }
   // checkpoints (engine/checkpoint.h): the state, the contact stage's (ContactWorld::save), the
   // stage times; restore throws CheckpointError on a payload that does not fit this model
   void save(ByteWriter& w) const;
@@ -61,6 +64,7 @@ class Simulation {
   StabilityEstimate stability_;
   std::unique_ptr<ContactWorld> contacts_;
   std::vector<BreakEvent> broken_;
+  EnergyBudget energy_;
   StageTimes times_;
 };
 

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+#include "engine/energy.h"
+
+#include "engine/beams.h"
+#include "engine/contact_b2.h"
+
+namespace bp2d {
+
+void EnergyBudget::before_damping(const State& s) {
+  fx_ = s.fx;
+  fy_ = s.fy;
+  tau_ = s.tau;
+}
+
+void EnergyBudget::after_integration(const Model& m, const State& s, double dt) {
+  // the damping force is what apply_damping added; the mid-step velocity of a free degree of
+  // freedom is v(n+1/2) - dt/2 F/m, with F the damped force the integrator used
+  double d = 0;
+  for (int p = 0; p < m.np(); ++p) {
+    const uint8_t fixed = m.p_fixed[p];
+    const double im = 0.5 * dt / m.p_mass[p], ii = 0.5 * dt / m.p_inertia[p];
+    if (!(fixed & kFixX)) d -= (s.fx[p] - fx_[p]) * (s.vx[p] - im * s.fx[p]);
+    if (!(fixed & kFixY)) d -= (s.fy[p] - fy_[p]) * (s.vy[p] - im * s.fy[p]);
+    if (!(fixed & kFixTheta)) d -= (s.tau[p] - tau_[p]) * (s.omega[p] - ii * s.tau[p]);
+  }
+  damping_ += d * dt;
+}
+
+void EnergyBudget::on_contacts(const ContactStats& c) {
+  friction_ += c.friction_dissipated;
+  dashpot_ += c.dashpot_dissipated;
+  into_contacts_ += c.onset_energy;
+}
+
+namespace {
+
+// A beam's energy half a step back, between the positions of this step and the last: what the
+// central difference conserves. Its beam forces' work telescopes to k x_n x_(n+1) / 2 (for a
+// linear spring), the energy at the mid-step to second order; the energy at the step itself
+// would book a breaking beam's release, in the avalanche's fast motion, a per cent too high.
+double beam_energy_mid_step(const Model& m, const State& s, int b, double dt) {
+  const int i = m.b_i[b], j = m.b_j[b];
+  const double h = 0.5 * dt;
+  return beam_energy(beam_constants(m, b), (s.ux[j] - h * s.vx[j]) - (s.ux[i] - h * s.vx[i]),
+                     (s.uy[j] - h * s.vy[j]) - (s.uy[i] - h * s.vy[i]), s.theta[i] - h * s.omega[i],
+                     s.theta[j] - h * s.omega[j]);
+}
+
+}  // namespace
+
+void EnergyBudget::on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt) {
+  for (const BreakEvent& e : events) released_ += beam_energy_mid_step(m, s, e.beam, dt);
+}
+
+EnergyRow EnergyBudget::row(const Model& m, const State& s, double contact_elastic, double dt) const {
+  EnergyRow r;
+  r.valid = true;
+  r.work = work_;
+  for (int b = 0; b < m.nb(); ++b)
+    if (s.beam_status[b] == BeamStatus::intact) r.beam_elastic += beam_energy_mid_step(m, s, b, dt);
+  r.contact_elastic = contact_elastic;
+  for (int p = 0; p < m.np(); ++p) {
+    const uint8_t fixed = m.p_fixed[p];
+    if (!(fixed & kFixX)) r.kinetic += 0.5 * m.p_mass[p] * s.vx[p] * s.vx[p];
+    if (!(fixed & kFixY)) r.kinetic += 0.5 * m.p_mass[p] * s.vy[p] * s.vy[p];
+    if (!(fixed & kFixTheta)) r.kinetic += 0.5 * m.p_inertia[p] * s.omega[p] * s.omega[p];
+  }
+  r.damping = damping_;
+  r.friction = friction_;
+  r.dashpot = dashpot_;
+  r.released = released_;
+  r.into_contacts = into_contacts_;
+  return r;
+}
+
+void EnergyBudget::save(ByteWriter& w) const {
+  for (double v : {work_, damping_, friction_, dashpot_, released_, into_contacts_}) w.put(v);
+}
+
+void EnergyBudget::restore(ByteReader& r) {
+  for (double* v : {&work_, &damping_, &friction_, &dashpot_, &released_, &into_contacts_}) *v = r.get<double>();
+}
+
+}  // namespace bp2d

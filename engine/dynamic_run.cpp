@@ -4,6 +4,7 @@
 // blow-up; curve rows every output.curve_every steps plus the peak's row.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -44,12 +45,17 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
 
 // The failure peak: the largest load before the load first falls 10 % below its running maximum
 // with beams broken. A broken specimen can jam and climb past it later (README "Known limit"),
-// so the largest load of the run is not always the strength. Index into rows, or -1.
+// so the largest load of the run is not always the strength. Only a fall on the envelope counts
+// (the platen as far as it has ever been): a cyclic history's unloading is no failure. Index
+// into rows, or -1.
 int failure_peak(const std::vector<CurveRow>& rows) {
   int best = -1;
+  double farthest = -INFINITY;
   for (size_t k = 0; k < rows.size(); ++k) {
     if (best < 0 || rows[k].load_N > rows[best].load_N) best = static_cast<int>(k);
-    if (best >= 0 && rows[k].broken_beams > 0 && rows[k].load_N < 0.9 * rows[best].load_N) return best;
+    const bool envelope = rows[k].displacement_m >= farthest;
+    farthest = std::max(farthest, rows[k].displacement_m);
+    if (envelope && rows[k].broken_beams > 0 && rows[k].load_N < 0.9 * rows[best].load_N) return best;
   }
   return -1;
 }

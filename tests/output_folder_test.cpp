@@ -222,7 +222,8 @@ TEST(OutputFolder, AFailedWriteFailsTheRunAndSaysWhichFile) {
   const auto s = summary_of(tmp.str("o"));
   const std::string status = s["status"];
   EXPECT_EQ(status.rfind("failed: ", 0), 0u) << status;
-  EXPECT_NE(status.find("curve.csv"), std::string::npos) << status;
+  // energy.csv, with every curve row and longer rows, is the file that reaches the limit first
+  EXPECT_NE(status.find("energy.csv"), std::string::npos) << status;
   EXPECT_NE(status.find("File too large"), std::string::npos) << status;
 }
 

@@ -455,7 +455,10 @@ CaseSpec parse_case(const json& j) {
     Reader r(root.sub("loading"), "loading");
     LoadingSpec& s = c.loading;
     r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
-                              {"brazilian", TestType::brazilian}});
+                              {"brazilian", TestType::brazilian}, {"bending", TestType::bending}});
+    r.number("span", s.span, 0, kInf, false, "m");
+    if (s.span > c.specimen.width)
+      fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
     r.number("velocity", s.velocity, 0, kInf, true, "m/s");
     r.number("ramp_time", s.ramp_time, 0, kInf, false, "s");
     r.number("max_displacement", s.max_displacement, 0, kInf, true, "m");
@@ -675,7 +678,7 @@ json to_json(const CaseSpec& c) {
       {"defects", {{"voids", voids}, {"notches", notches}, {"prebroken_bond_fraction", c.defects.prebroken_bond_fraction}}},
       {"mesostructure", {{"aggregates", {{"area_fraction", ag.area_fraction}, {"grading", grading},
                                          {"min_spacing", ag.min_spacing}, {"max_tries", ag.max_tries}}}}},
-      {"loading", {{"test", to_string(c.loading.test)}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
+      {"loading", {{"test", to_string(c.loading.test)}, {"span", c.loading.span}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
                    {"max_displacement", c.loading.max_displacement},
                    {"platen_friction", c.loading.platen_friction},
                    {"lateral_restraint", c.loading.lateral_restraint},

@@ -113,8 +113,9 @@ struct MesostructureSpec {
 };
 
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
-// apart; brazilian: the packing cut to a disc, split between flat platens (engine/lab_tests.h)
-enum class TestType { compression, tension, brazilian };
+// apart; brazilian: the packing cut to a disc, split between flat platens; bending: three-point
+// bending on two supports (engine/lab_tests.h)
+enum class TestType { compression, tension, brazilian, bending };
 const char* to_string(TestType t);
 
 struct LoadingSpec {
@@ -122,6 +123,7 @@ struct LoadingSpec {
   // cyclic loading: platen displacements [m] visited in turn at `velocity` (load, unload,
   // reload); empty: monotonic to max_displacement. The run stops at the last target.
   std::vector<double> history;
+  double span = 0;                   // bending: distance between the supports [m]; 0: width less a diameter at each end
   double velocity = 0.05;            // top platen speed, downward [m/s]
   double ramp_time = 0;              // time to ramp the platen speed up to `velocity` [s]
   double max_displacement = 1.2e-3;  // stop when the platen has travelled this far [m]

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "engine/health.h"
+#include "engine/lab_tests.h"
 #include "engine/loading.h"
 #include "engine/mesostructure.h"
 #include "engine/run_control.h"
@@ -241,8 +242,9 @@ class DynamicSolver final : public RunSolver {
   CurveRow row_now() const {
     // load and displacement of the same force pass (the platen has moved on since)
     const State& s = sim_.state();
-    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (sim_.model().nominal_width * sim_.model().thickness),
-                    s.broken_beams, s.kinetic_energy(sim_.model()), sim_.energy()};
+    const Model& m = sim_.model();
+    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
+                    s.broken_beams, s.kinetic_energy(m), sim_.energy(), m.cmod_left >= 0 ? cmod(m, s) : NAN};
   }
   bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }

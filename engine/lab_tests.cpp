@@ -12,6 +12,7 @@ const char* to_string(TestType t) {
     case TestType::compression: return "compression";
     case TestType::tension: return "tension";
     case TestType::brazilian: return "brazilian";
+    case TestType::bending: return "bending";
   }
   return "?";
 }
@@ -44,43 +45,91 @@ bool in_test_shape(const CaseSpec& c, double x, double y, double r) {
   return std::hypot(x - d.cx, y - d.cy) + r <= 0.5 * d.diameter + 1e-6 * r;
 }
 
+namespace {
+
+// the particle of `row` nearest to x
+int nearest_in(const Model& m, const std::vector<int>& row, double x) {
+  int best = -1;
+  for (int p : row)
+    if (best < 0 || std::abs(m.p_x0[p] - x) < std::abs(m.p_x0[best] - x)) best = p;
+  return best;
+}
+
+}  // namespace
+
+double bending_span(const CaseSpec& c) {
+  return c.loading.span > 0 ? c.loading.span : c.specimen.width - 2 * c.specimen.particle_diameter;
+}
+
 void finish_test_specimen(Model& m, const CaseSpec& c) {
   if (c.loading.test == TestType::brazilian) {
     m.nominal_width = 0.5 * std::numbers::pi * brazilian_disc(c).diameter;
     return;
   }
-  if (c.loading.test != TestType::tension) return;
+  if (c.loading.test != TestType::tension && c.loading.test != TestType::bending) return;
   // the end rows: centres within a quarter radius of the lowest and highest centre
   double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY;
   for (int p = 0; p < m.np(); ++p)
     y_low = std::min(y_low, m.p_y0[p]), y_high = std::max(y_high, m.p_y0[p]), r_min = std::min(r_min, m.p_radius[p]);
+  std::vector<int> bottom, top;
+  for (int p = 0; p < m.np(); ++p) {
+    if (m.p_y0[p] <= y_low + 0.25 * r_min) bottom.push_back(p);
+    else if (m.p_y0[p] >= y_high - 0.25 * r_min) top.push_back(p);
+  }
   m.grip_bottom.clear();
   m.grip_top.clear();
-  for (int p = 0; p < m.np(); ++p) {
-    if (m.p_y0[p] <= y_low + 0.25 * r_min) m.grip_bottom.push_back(p);
-    else if (m.p_y0[p] >= y_high - 0.25 * r_min) m.grip_top.push_back(p);
-    else continue;
-    m.p_fixed[p] = kFixX | kFixY | kFixTheta;
+  if (c.loading.test == TestType::tension) {
+    m.grip_bottom.assign(bottom.begin(), bottom.end());
+    m.grip_top.assign(top.begin(), top.end());
+    for (int p : bottom) m.p_fixed[p] = kFixX | kFixY | kFixTheta;
+    for (int p : top) m.p_fixed[p] = kFixX | kFixY | kFixTheta;
+    m.grip_sense = 1;
+    // the strain's gauge: the glued rows' centres
+    m.nominal_height = y_high - y_low;
+    return;
   }
-  // the strain's gauge: the glued rows' centres
-  m.nominal_height = y_high - y_low;
+  // bending: a pin and a roller under the bottom row, the loading point on the top row's middle
+  // particle pushed down (free to slide and turn, as a frictionless knife edge: held in x with
+  // the pin it would make the beam an arch, 30 % stiffer)
+  const double mid = 0.5 * c.specimen.width, half_span = 0.5 * bending_span(c);
+  const int pin = nearest_in(m, bottom, mid - half_span), roller = nearest_in(m, bottom, mid + half_span);
+  const int load = nearest_in(m, top, mid);
+  m.p_fixed[pin] = kFixX | kFixY;
+  m.p_fixed[roller] = kFixY;
+  m.p_fixed[load] = kFixY;
+  m.grip_bottom = {pin, roller};
+  m.grip_top = {load};
+  m.grip_sense = -1;
+  // CMOD: the bottom particles a diameter either side of the mid-span (across a notch there)
+  m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
+  m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);
+  // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
+  const double L = m.p_x0[roller] - m.p_x0[pin], h = m.top - m.bottom;
+  m.nominal_width = 2 * h * h / (3 * L);
 }
 
 void move_grips(const Model& m, State& s) {
+  const double sense = m.grip_sense;
   for (int p : m.grip_top) {
-    s.ux[p] = 0, s.uy[p] = s.platen_displacement, s.theta[p] = 0;
-    s.vx[p] = 0, s.vy[p] = s.platen_velocity, s.omega[p] = 0;
+    s.uy[p] = sense * s.platen_displacement, s.vy[p] = sense * s.platen_velocity;
+    if (m.p_fixed[p] & kFixX) s.ux[p] = 0, s.vx[p] = 0;
+    if (m.p_fixed[p] & kFixTheta) s.theta[p] = 0, s.omega[p] = 0;
   }
 }
 
 void measure_grip_loads(const Model& m, State& s) {
   if (m.grip_top.empty()) return;
-  // the grip holds the row against the lattice's pull: minus the row's net force
+  // the grip holds its particles against the lattice: minus their net force, in the loading sense
   double top = 0, bottom = 0;
-  for (int p : m.grip_top) top -= s.fy[p];
-  for (int p : m.grip_bottom) bottom += s.fy[p];
+  for (int p : m.grip_top) top -= m.grip_sense * s.fy[p];
+  for (int p : m.grip_bottom) bottom += m.grip_sense * s.fy[p];
   s.load = top;
   s.load_bottom = bottom;
+}
+
+double cmod(const Model& m, const State& s) {
+  if (m.cmod_left < 0) return 0;
+  return s.ux[m.cmod_right] - s.ux[m.cmod_left];
 }
 
 }  // namespace bp2d

@@ -8,6 +8,11 @@
 //    specimen's centre (hexagonal rows: the poles on one particle each, see brazilian_disc),
 //    split between the usual flat platens; the stress reported is the splitting
 //    stress 2P/(pi D t) (the specimen's nominal width is pi D / 2 so that load / (width t) is it).
+//  - bending: three-point bending; a pin and a roller (bottom-row particles held in y, the pin in
+//    x too) loading.span apart, the top row's middle particle pushed down (free to slide and
+//    turn); no platens. The stress is the flexural 3PL/(2 t h^2) over the full depth h; CMOD
+//    the opening of the bottom particles a diameter either side of mid-span (a notch there:
+//    defects.notches).
 #pragma once
 
 #include "engine/case.h"
@@ -31,10 +36,15 @@ bool in_test_shape(const CaseSpec& c, double x, double y, double r);
 // fixed particles), its gauge length; the Brazilian disc's stress width.
 void finish_test_specimen(Model& m, const CaseSpec& c);
 
+// The distance between the bending supports asked for [m].
+double bending_span(const CaseSpec& c);
+
 // Moves the top grip with the platen (after the integration step).
 void move_grips(const Model& m, State& s);
 // The grips' loads from the force pass (before damping touches the forces): s.load on the top
-// grip, s.load_bottom on the bottom one, tension positive.
+// grip, s.load_bottom on the bottom one, positive in the loading sense.
 void measure_grip_loads(const Model& m, State& s);
+// Bending: the crack mouth opening displacement [m] (0 for the other tests).
+double cmod(const Model& m, const State& s);
 
 }  // namespace bp2d

@@ -64,8 +64,10 @@ struct Model {
   std::vector<ParticleType> p_type;
   std::vector<uint8_t> p_fixed;        // FixedDof mask (tests, static solves, grips)
   // loading.test tension: the end rows glued to the platens (fixed; the top one moves with its
-  // platen), engine/lab_tests.h
+  // platen); bending: the two supports (bottom) and the loading point (top), engine/lab_tests.h
   std::vector<int32_t> grip_bottom, grip_top;
+  int grip_sense = 1;                  // the top grip moves up (tension, +1) or down (bending, -1)
+  int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
 
   // beams (nb); i < j, in build order
   std::vector<int32_t> b_i, b_j;

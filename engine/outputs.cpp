@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -57,7 +58,8 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   std::filesystem::create_directories(dir + "/snapshots", ec);
   if (ec) throw OutputError(dir + "/snapshots", ec.value());
   curve_ = open(dir + "/curve.csv");
-  curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J\n";
+  curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J" << (m.cmod_left >= 0 ? ",cmod_m" : "")
+         << '\n';
   flush_checked(curve_, dir + "/curve.csv");
   energy_ = open(dir + "/energy.csv");
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
@@ -140,7 +142,9 @@ OutputOffsets OutputWriter::offsets() {
 
 void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
-         << r.broken_beams << ',' << r.kinetic_energy_J << '\n';
+         << r.broken_beams << ',' << r.kinetic_energy_J;
+  if (!std::isnan(r.cmod_m)) curve_ << ',' << r.cmod_m;
+  curve_ << '\n';
   flush_checked(curve_, dir_ + "/curve.csv");
   if (!r.energy.valid) return;
   const EnergyRow& e = r.energy;

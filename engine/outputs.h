@@ -5,6 +5,7 @@
 // files: docs/outputs.md.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <stdexcept>
@@ -27,6 +28,7 @@ struct CurveRow {
   int broken_beams;
   double kinetic_energy_J;
   EnergyRow energy{};  // energy.csv's row (dynamic runs)
+  double cmod_m = NAN;  // bending: the crack mouth opening, curve.csv's last column [m]
 };
 
 // a write that failed: what() is "<file>: <reason>"

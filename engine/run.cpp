@@ -77,6 +77,9 @@ void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
   }
   w.put_vector(valid);
   w.put_vector(terms);
+  std::vector<double> cmod(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) cmod[k] = rows[k].cmod_m;
+  w.put_vector(cmod);
 }
 
 std::vector<CurveRow> get_rows(ByteReader& r) {
@@ -88,9 +91,11 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
   const std::vector<double> ke = r.get_vector<double>(n);
   const std::vector<uint8_t> valid = r.get_vector<uint8_t>(n);
   const std::vector<double> terms = r.get_vector<double>(9 * n);
+  const std::vector<double> cmod = r.get_vector<double>(n);
   std::vector<CurveRow> rows(step.size());
   for (size_t k = 0; k < rows.size(); ++k) {
     rows[k] = {step[k], t[k], d[k], load[k], stress[k], broken[k], ke[k]};
+    rows[k].cmod_m = cmod[k];
     EnergyRow& e = rows[k].energy;
     const double* v = terms.data() + 9 * k;
     e.valid = valid[k] != 0;

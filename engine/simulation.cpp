@@ -21,8 +21,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
     : model_(std::move(model)), spec_(spec) {
   state_.reset(model_);
   ContactSetup setup = contact_setup(spec_);
-  // tension: the end rows are glued to the platens, which touch nothing
-  setup.platens = options.platens && spec_.loading.test != TestType::tension;
+  // tension: the end rows are glued to the platens, which touch nothing; bending: no platens
+  setup.platens = options.platens && spec_.loading.test != TestType::tension && spec_.loading.test != TestType::bending;
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.test_drop_pairs = options.test_drop_pairs;

@@ -334,8 +334,20 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
   // tension: the grips hold the end rows and the top one moves up with its platen
   const double travel = run.test == "tension" ? -snap.platen_displacement : snap.platen_displacement;
   const double top_face = f.py(m.top - mag * travel), bottom_face = f.py(m.bottom);
-  push_rect(sc.triangles, f.px(m.left) - over, top_face - t, f.px(m.right) + over, top_face, kPlaten);
-  push_rect(sc.triangles, f.px(m.left) - over, bottom_face, f.px(m.right) + over, bottom_face + t, kPlaten);
+  if (run.load_point >= 0) {
+    // bending: a triangle under each support particle, a block on the loading point (moving with it)
+    const double r = run.diameter * f.scale;
+    for (int p : {run.support_pin, run.support_roller}) {
+      const double x = f.px(X[p]), y = f.py(Y[p] - m.radius[p]);
+      push_tri(sc.triangles, x, y, x - r, y + 1.6 * r, x + r, y + 1.6 * r, kPlaten);
+    }
+    const int q = run.load_point;
+    const double x = f.px(X[q]), y = f.py(Y[q] + m.radius[q]);
+    push_rect(sc.triangles, x - 0.6 * r, y - 1.6 * r, x + 0.6 * r, y, kPlaten);
+  } else {
+    push_rect(sc.triangles, f.px(m.left) - over, top_face - t, f.px(m.right) + over, top_face, kPlaten);
+    push_rect(sc.triangles, f.px(m.left) - over, bottom_face, f.px(m.right) + over, bottom_face + t, kPlaten);
+  }
   if (run.lateral_restraint) {
     const double wt = 0.4 * t;
     push_rect(sc.triangles, f.px(m.left) - wt, top_face, f.px(m.left), bottom_face, kPlaten);

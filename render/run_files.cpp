@@ -534,6 +534,14 @@ std::string read_test_type(const std::string& run_dir) {
   return v.empty() ? "compression" : v;
 }
 
+double read_span(const std::string& run_dir) {
+  bool missing = false;
+  const std::string v = find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "span");
+  char* end = nullptr;
+  const double span = v.empty() ? 0 : std::strtod(v.c_str(), &end);
+  return std::isfinite(span) && span > 0 ? span : 0;
+}
+
 }  // namespace bp2d::render
 
 
@@ -592,6 +600,27 @@ RunData load_run(const std::string& dir) {
   double sum = 0;
   for (double r : run.model.radius) sum += 2 * r;
   run.diameter = run.model.np() ? sum / run.model.np() : 0.01 * (run.model.right - run.model.left);
+  if (run.test == "bending" && run.model.np() > 0) {
+    // as engine/lab_tests.cpp: the bottom-row particles nearest the supports, the top row's
+    // nearest the middle (the specimen starts at the particles' left edge)
+    const RunModel& m = run.model;
+    double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY;
+    for (size_t p = 0; p < m.np(); ++p)
+      y_low = std::min(y_low, m.y0[p]), y_high = std::max(y_high, m.y0[p]), r_min = std::min(r_min, m.radius[p]);
+    const double width = m.right - m.left, mid = m.left + 0.5 * width;
+    const double span = read_span(dir) > 0 ? read_span(dir) : width - 2 * run.diameter;
+    auto nearest = [&](double x, bool top) {
+      int best = -1;
+      for (size_t p = 0; p < m.np(); ++p) {
+        if (top ? m.y0[p] < y_high - 0.25 * r_min : m.y0[p] > y_low + 0.25 * r_min) continue;
+        if (best < 0 || std::abs(m.x0[p] - x) < std::abs(m.x0[best] - x)) best = static_cast<int>(p);
+      }
+      return best;
+    };
+    run.support_pin = nearest(mid - 0.5 * span, false);
+    run.support_roller = nearest(mid + 0.5 * span, false);
+    run.load_point = nearest(mid, true);
+  }
   return run;
 }
 

@@ -93,6 +93,8 @@ std::string read_case_name(const std::string& run_dir);
 bool read_lateral_restraint(const std::string& run_dir);
 // loading.test from case.json ("compression" when absent: a run from before the key)
 std::string read_test_type(const std::string& run_dir);
+// loading.span from case.json [m]; 0 when absent
+double read_span(const std::string& run_dir);
 
 }  // namespace bp2d::render
 
@@ -113,6 +115,9 @@ struct RunData {
   bool lateral_restraint = false;
   // loading.test: "tension" draws the grips glued to the end rows, the top one moving up
   std::string test = "compression";
+  // bending: the support particles (pin, roller) and the loading point's, from case.json's
+  // loading.span as the engine picks them (engine/lab_tests.cpp); -1 otherwise
+  int support_pin = -1, support_roller = -1, load_point = -1;
   std::vector<int64_t> break_step;       // per beam, from cracks.csv; -1 when not listed
   int64_t first_break_step = 0;          // the stage colour ramp runs over these steps
   int64_t last_step = 1;

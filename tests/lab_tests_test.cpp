@@ -118,6 +118,40 @@ TEST(LabTests, BrazilianDiscCentreStressIsTwoPOverPiDt) {
   EXPECT_LT(std::abs(large), 0.07);
 }
 
+// Three-point bending of an unnotched beam (300 x 60 mm, 290 mm span): the mid-span deflection
+// at the neutral axis (the loading point's local indentation left out) against Timoshenko's
+// P L^3 / (48 E I) + P L / (4 kappa G A), with the lattice's E and nu (G = E / (2 (1 + nu)),
+// kappa = 5/6) and the depth of 13 rows of pitch sqrt3/2 d (measured +3.6 %). Tolerance 10 %: point supports and
+// load on single particles, and a beam only 4.8 depths long.
+TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
+  CaseSpec c = elastic(TestType::bending, 0.3, 0.06);
+  c.loading.span = 0.29;
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  ASSERT_EQ(m.grip_bottom.size(), 2u);
+  ASSERT_EQ(m.grip_top.size(), 1u);
+  load_and_settle(sim, 2e-5);
+  const State& s = sim.state();
+  // the particle nearest the centre of the beam
+  const double cx = 0.5 * (m.left + m.right), cy = 0.5 * (m.bottom + m.top);
+  int centre = 0;
+  for (int p = 0; p < m.np(); ++p)
+    if (std::hypot(m.p_x0[p] - cx, m.p_y0[p] - cy) < std::hypot(m.p_x0[centre] - cx, m.p_y0[centre] - cy)) centre = p;
+  const double w = -s.uy[centre];
+  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness), nu = (kn - kt) / (3 * kn + kt);
+  const double L = m.p_x0[m.grip_bottom[1]] - m.p_x0[m.grip_bottom[0]];
+  const double rows = std::round((m.top - m.bottom - c.specimen.particle_diameter) / (0.5 * std::sqrt(3.0) * c.specimen.particle_diameter)) + 1;
+  const double h = rows * 0.5 * std::sqrt(3.0) * c.specimen.particle_diameter;
+  const double I = m.thickness * h * h * h / 12, A = m.thickness * h, G = E / (2 * (1 + nu));
+  const double closed = s.load * L * L * L / (48 * E * I) + s.load * L / (4 * (5.0 / 6.0) * G * A);
+  std::printf("  bending: mid-span deflection %.4g m, Timoshenko %.4g m (%+.2f %%) at P = %.1f N, L = %.3f m, h = %.4f m\n",
+              w, closed, 100 * (w / closed - 1), s.load, L, h);
+  EXPECT_NEAR(w / closed, 1.0, 0.10);
+  EXPECT_NEAR(s.load_bottom / s.load, 1.0, 1e-3);  // the supports carry the load
+  EXPECT_GT(cmod(m, s), 0);  // the bottom fibre stretches: the mouth opens
+}
+
 // A history of targets is visited in turn: the platen lands on each exactly, turns, and the run
 // ends on the last.
 TEST(LabTests, CyclicHistoryReturnsToItsTargets) {

@@ -10,6 +10,7 @@ add_library(bp2d_engine STATIC
   loading.cpp
   lab_tests.cpp
   energy.cpp
+  events.cpp
   integrator.cpp
   stability.cpp
   simulation.cpp

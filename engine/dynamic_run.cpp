@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "engine/events.h"
 #include "engine/health.h"
 #include "engine/lab_tests.h"
 #include "engine/loading.h"
@@ -134,7 +135,18 @@ class DynamicSolver final : public RunSolver {
                                              "bp2d --resume continues it" : "");
     }
     const auto to0 = Clock::now();
-    if (!sim_.breaks().empty()) rec.record_breaks(s, sim_.breaks());
+    if (!sim_.breaks().empty()) {
+      rec.record_breaks(s, sim_.breaks());
+      std::vector<Break> breaks;
+      for (size_t k = 0; k < sim_.breaks().size(); ++k) {
+        const int b = sim_.breaks()[k].beam, i = m.b_i[b], j = m.b_j[b];
+        breaks.push_back({s.step, m.origin_x + 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]),
+                          m.origin_y + 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]), sim_.break_energies()[k],
+                          sim_.breaks()[k].mode == BeamStatus::broken_tension});
+      }
+      events_.add(breaks, s.time);
+    }
+    for (const AeEvent& e : events_.close_before(s.step)) rec.out->event(e);
     if (s.load > r.peak_load_N) {
       r.peak_load_N = s.load;
       r.peak_stress_Pa = s.load / rec.area;
@@ -163,6 +175,7 @@ class DynamicSolver final : public RunSolver {
     if (pending_peak_ && pending_peak_->step < s.step) rec.write_row(*pending_peak_);
     if (rec.rows.back().step != s.step) rec.write_row(row_now());
     if (c_.output.snapshots > 0) rec.snapshot(s, s.step);
+    for (const AeEvent& e : events_.close_all()) rec.out->event(e);
     rec.fractal_final = rec.fractal_of(s.step);
     // the initial slope is fitted below the strength: the failure peak where there is one
     if (const int k = failure_peak(rec.rows); k >= 0) failure_ = rec.rows[k];
@@ -198,6 +211,11 @@ class DynamicSolver final : public RunSolver {
                      {"kinetic", e.kinetic}, {"damping", e.damping}, {"friction", e.friction}, {"dashpot", e.dashpot},
                      {"released", e.released}, {"released_into_contacts", e.into_contacts}, {"residual", e.residual()}};
     j["energy_residual"] = e.work != 0 ? e.residual() / e.work : 0.0;
+    // acoustic emission: the events closed so far and their Gutenberg-Richter b-value
+    const std::vector<double>& mags = events_.magnitudes();
+    j["events"] = events_.events_closed();
+    j["b_value"] = b_value(mags);
+    j["largest_magnitude"] = mags.empty() ? 0.0 : *std::max_element(mags.begin(), mags.end());
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {
@@ -225,6 +243,7 @@ class DynamicSolver final : public RunSolver {
     w.put(peak_step_);
     put_rows(w, pending_peak_ ? std::vector<CurveRow>{*pending_peak_} : std::vector<CurveRow>{});
     w.put(wall_expected_);
+    events_.save(w);
   }
 
   void restore(ByteReader& r) override {
@@ -236,6 +255,7 @@ class DynamicSolver final : public RunSolver {
     pending_peak_.reset();
     if (!pending.empty()) pending_peak_ = pending[0];
     wall_expected_ = r.get<double>();
+    events_.restore(r);
   }
 
  private:
@@ -274,6 +294,7 @@ class DynamicSolver final : public RunSolver {
   int64_t peak_step_ = 0;
   std::optional<CurveRow> pending_peak_;  // the peak row, if not yet written
   double wall_expected_ = -1;             // from the first hundred steps
+  EventClusterer events_{sim_.model().diameter()};  // acoustic emission (events.csv)
   // wall clock only
   double loop_t0_ = -1;
   int64_t loop_t0_step_ = 0;

@@ -48,8 +48,13 @@ double beam_energy_mid_step(const Model& m, const State& s, int b, double dt) {
 
 }  // namespace
 
-void EnergyBudget::on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt) {
-  for (const BreakEvent& e : events) released_ += beam_energy_mid_step(m, s, e.beam, dt);
+void EnergyBudget::on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt,
+                             std::vector<double>& energies) {
+  energies.clear();
+  for (const BreakEvent& e : events) {
+    energies.push_back(beam_energy_mid_step(m, s, e.beam, dt));
+    released_ += energies.back();
+  }
 }
 
 EnergyRow EnergyBudget::row(const Model& m, const State& s, double contact_elastic, double dt) const {

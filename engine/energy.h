@@ -43,7 +43,9 @@ class EnergyBudget {
   void before_damping(const State& s);
   // After the integration: the damping's work at the mid-step velocities.
   void after_integration(const Model& m, const State& s, double dt);
-  void on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt);
+  // books the breaks' release; `energies` gets each one's (for the acoustic emission)
+  void on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt,
+                 std::vector<double>& energies);
   void on_contacts(const ContactStats& c);
   // the moving platen's (or top grip's) load over its travel this step
   void on_platen(double load, double travel) { work_ += load * travel; }

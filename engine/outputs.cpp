@@ -65,6 +65,9 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
              "released_J,released_into_contacts_J,residual_J\n";
   flush_checked(energy_, dir + "/energy.csv");
+  events_ = open(dir + "/events.csv");
+  events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode\n";
+  flush_checked(events_, dir + "/events.csv");
   cracks_ = open(dir + "/cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
   flush_checked(cracks_, dir + "/cracks.csv");
@@ -91,7 +94,8 @@ constexpr StreamedFile kStreamed[] = {{"curve.csv", &OutputOffsets::curve},
                                       {"fractal.csv", &OutputOffsets::fractal},
                                       {"fractal_boxes.csv", &OutputOffsets::fractal_boxes},
                                       {"snapshots/index.csv", &OutputOffsets::index},
-                                      {"energy.csv", &OutputOffsets::energy}};
+                                      {"energy.csv", &OutputOffsets::energy},
+                                      {"events.csv", &OutputOffsets::events}};
 
 }  // namespace
 
@@ -109,7 +113,7 @@ std::string OutputWriter::resume_problem(const std::string& dir, const OutputOff
 }
 
 OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
-  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_};
+  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
   for (size_t k = 0; k < std::size(kStreamed); ++k) {
     const std::string path = dir + "/" + kStreamed[k].name;
     std::error_code ec;
@@ -136,6 +140,7 @@ OutputOffsets OutputWriter::offsets() {
   at.fractal_boxes = static_cast<uint64_t>(fractal_boxes_.tellp());
   at.index = static_cast<uint64_t>(index_.tellp());
   at.energy = static_cast<uint64_t>(energy_.tellp());
+  at.events = static_cast<uint64_t>(events_.tellp());
   at.snapshots = snapshots_;
   return at;
 }
@@ -152,6 +157,12 @@ void OutputWriter::curve(const CurveRow& r) {
           << e.kinetic << ',' << e.damping << ',' << e.friction << ',' << e.dashpot << ',' << e.released << ','
           << e.into_contacts << ',' << e.residual() << '\n';
   flush_checked(energy_, dir_ + "/energy.csv");
+}
+
+void OutputWriter::event(const AeEvent& e) {
+  events_ << e.id << ',' << e.first_step << ',' << e.last_step << ',' << e.time_s << ',' << e.x() << ',' << e.y() << ','
+          << e.breaks << ',' << e.energy << ',' << e.magnitude() << ',' << e.mode() << '\n';
+  flush_checked(events_, dir_ + "/events.csv");
 }
 
 void OutputWriter::cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events) {

@@ -15,6 +15,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/energy.h"
+#include "engine/events.h"
 #include "engine/failure.h"
 #include "engine/fractal.h"
 #include "engine/model.h"
@@ -39,14 +40,14 @@ struct OutputError : std::runtime_error {
 // Where each streamed file ends: a checkpoint keeps these, and a resumed run cuts each file
 // back to them (what a killed run wrote after its checkpoint is written again, the same).
 struct OutputOffsets {
-  uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0, energy = 0;
+  uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0, energy = 0, events = 0;
   int32_t snapshots = 0;
 };
 
 class OutputWriter {
  public:
   // Creates dir/snapshots in the run folder `dir` (made by RunFolder) and opens curve.csv,
-  // energy.csv, cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
+  // energy.csv, events.csv, cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
   OutputWriter(const std::string& dir, const Model& m);
   // Reopens a run's files cut back to `at`, and removes the snapshots from `at.snapshots` on.
   // Check resume_problem first: this cuts the files.
@@ -58,6 +59,8 @@ class OutputWriter {
   // a curve.csv row, and its energy.csv row if it has one
   void curve(const CurveRow& r);
   void cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events);
+  // one events.csv row (engine/events.h)
+  void event(const AeEvent& e);
   void snapshot(const Model& m, const State& s);
   // one fractal.csv row and the box counts behind it in fractal_boxes.csv; stage is the
   // snapshot index, or "peak" for the crack pattern at the peak load
@@ -70,7 +73,7 @@ class OutputWriter {
 
  private:
   std::string dir_;
-  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_, energy_;
+  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_, energy_, events_;
   int snapshots_ = 0;
 };
 

@@ -183,6 +183,7 @@ class Run {
         ByteReader in(checkpoint_->payload.data(), checkpoint_->payload.size(), checkpoint_->file);
         at.curve = in.get<uint64_t>(), at.cracks = in.get<uint64_t>(), at.fractal = in.get<uint64_t>();
         at.fractal_boxes = in.get<uint64_t>(), at.index = in.get<uint64_t>(), at.energy = in.get<uint64_t>();
+        at.events = in.get<uint64_t>();
         at.snapshots = in.get<int32_t>();
         wall_before_ = in.get<double>();
         rec.restore(in);
@@ -318,7 +319,7 @@ class Run {
     const auto t0 = watch_.elapsed();
     ByteWriter w;
     const OutputOffsets at = rec.out->offsets();
-    for (uint64_t v : {at.curve, at.cracks, at.fractal, at.fractal_boxes, at.index, at.energy}) w.put(v);
+    for (uint64_t v : {at.curve, at.cracks, at.fractal, at.fractal_boxes, at.index, at.energy, at.events}) w.put(v);
     w.put(at.snapshots);
     w.put(wall_before_ + watch_.elapsed());
     rec.save(w);

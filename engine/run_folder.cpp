@@ -37,7 +37,7 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   const size_t depth = std::distance(rel.begin(), rel.end());
   if (depth == 1) {
     if (is_dir) return top == "snapshots" || top == "frames" || top == "vtk";
-    for (const char* f : {kRunMarker, "checkpoint.0.bin", "checkpoint.1.bin", "curve.csv", "energy.csv", "cracks.csv", "fractal.csv", "fractal_boxes.csv", "summary.json",
+    for (const char* f : {kRunMarker, "checkpoint.0.bin", "checkpoint.1.bin", "curve.csv", "energy.csv", "events.csv", "cracks.csv", "fractal.csv", "fractal_boxes.csv", "summary.json",
                           "case.json", "model.bin", "crack_history.png", "curve.png", "fractal.png", "video.mp4"})
       if (name == f) return true;
     return ends_with(name, ".tmp");

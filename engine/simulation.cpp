@@ -66,9 +66,10 @@ void Simulation::step() {
   s.fy = s.ext_fy;
   s.tau = s.ext_tau;
   accumulate_beam_forces(m, s, spec_.failure, broken_);        // Eq. 3-6, Eq. 7 check
+  break_energy_.clear();
   const auto t1 = Clock::now();
   if (!broken_.empty()) {
-    energy_.on_breaks(m, s, broken_, dt_);                           // their stored energy is released
+    energy_.on_breaks(m, s, broken_, dt_, break_energy_);                           // their stored energy is released
     process_broken(m, s, broken_);                              // remove failed beams
     contacts_->on_beams_broken(s, broken_);                     // freed pairs may now touch
   }

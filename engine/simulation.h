@@ -46,6 +46,7 @@ class Simulation {
   double dt() const { return dt_; }
   const StabilityEstimate& stability() const { return stability_; }
   const std::vector<BreakEvent>& breaks() const { return broken_; }  // of the last step
+  const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
   const StageTimes& times() const { return times_; }
   double units_per_metre() const { return contacts_->units_per_metre(); }
@@ -64,6 +65,7 @@ class Simulation {
   StabilityEstimate stability_;
   std::unique_ptr<ContactWorld> contacts_;
   std::vector<BreakEvent> broken_;
+  std::vector<double> break_energy_;
   EnergyBudget energy_;
   StageTimes times_;
 };

@@ -469,6 +469,10 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
   stats_.active_contacts = 0;
   stats_.max_overlap = 0;
+  stats_.elastic_energy = stats_.friction_dissipated = stats_.dashpot_dissipated = stats_.onset_energy = 0;
+  auto book = [&](const ContactEnergy& e) {
+    stats_.elastic_energy += e.elastic, stats_.friction_dissipated += e.friction, stats_.dashpot_dissipated += e.dashpot;
+  };
   auto note_overlap = [&](double fraction, int a, int b) {
     if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
   };
@@ -491,10 +495,14 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       const double vpx = 0, vpy = pl.moves ? -s.platen_velocity : 0.0;
       const double rvx = s.vx[j] - s.omega[j] * rad[j] * tx - vpx;
       const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
-      if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;  // a new touch starts unstretched
+      const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
+      if (fresh) pair.xi = 0;  // a new touch starts unstretched
       pair.seen = s.step;
-      const ContactForce f = contact_force_damped(w.law_of(pair.b), delta, rvx * pl.nx + rvy * pl.ny,
-                                                  rvx * tx + rvy * ty, pair.damping, dt, pair.xi);
+      const ContactLaw& law = w.law_of(pair.b);
+      const double vn = rvx * pl.nx + rvy * pl.ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
+      const ContactForce f = contact_force_damped(law, delta, vn, vt, pair.damping, dt, pair.xi);
+      book(contact_energy(law, delta, vn, dt, xi_trial, pair.xi, f));
+      if (fresh) stats_.onset_energy += 0.5 * law.kn * delta * delta;
       const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;
       s.fx[j] += fx;
       s.fy[j] += fy;
@@ -519,10 +527,13 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
     const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
     const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
-    if (pair.seen != s.step - 1 && pair.seen != s.step) pair.xi = 0;
+    const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
+    if (fresh) pair.xi = 0;
     pair.seen = s.step;
-    const ContactForce f = contact_force_damped(w.setup.particle, delta, rvx * nx + rvy * ny, rvx * tx + rvy * ty,
-                                                pair.damping, dt, pair.xi);
+    const double vn = rvx * nx + rvy * ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
+    const ContactForce f = contact_force_damped(w.setup.particle, delta, vn, vt, pair.damping, dt, pair.xi);
+    book(contact_energy(w.setup.particle, delta, vn, dt, xi_trial, pair.xi, f));
+    if (fresh) stats_.onset_energy += 0.5 * w.setup.particle.kn * delta * delta;
     const double fx = f.fn * nx + f.ft * tx, fy = f.fn * ny + f.ft * ty;
     s.fx[b] += fx;
     s.fy[b] += fy;

@@ -4,12 +4,16 @@
 // blow-up; curve rows every output.curve_every steps plus the peak's row.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 
+#include "engine/events.h"
 #include "engine/health.h"
+#include "engine/lab_tests.h"
+#include "engine/loading.h"
 #include "engine/mesostructure.h"
 #include "engine/run_control.h"
 #include "engine/run_loop.h"
@@ -43,12 +47,17 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
 
 // The failure peak: the largest load before the load first falls 10 % below its running maximum
 // with beams broken. A broken specimen can jam and climb past it later (README "Known limit"),
-// so the largest load of the run is not always the strength. Index into rows, or -1.
+// so the largest load of the run is not always the strength. Only a fall on the envelope counts
+// (the platen as far as it has ever been): a cyclic history's unloading is no failure. Index
+// into rows, or -1.
 int failure_peak(const std::vector<CurveRow>& rows) {
   int best = -1;
+  double farthest = -INFINITY;
   for (size_t k = 0; k < rows.size(); ++k) {
     if (best < 0 || rows[k].load_N > rows[best].load_N) best = static_cast<int>(k);
-    if (best >= 0 && rows[k].broken_beams > 0 && rows[k].load_N < 0.9 * rows[best].load_N) return best;
+    const bool envelope = rows[k].displacement_m >= farthest;
+    farthest = std::max(farthest, rows[k].displacement_m);
+    if (envelope && rows[k].broken_beams > 0 && rows[k].load_N < 0.9 * rows[best].load_N) return best;
   }
   return -1;
 }
@@ -102,7 +111,9 @@ class DynamicSolver final : public RunSolver {
     State& s = sim_.state();
     RunResult& r = rec.r;
     if (loop_t0_ < 0) loop_t0_ = watch_now(), loop_t0_step_ = s.step;
-    if (s.platen_displacement >= c_.loading.max_displacement) return "loading.max_displacement reached";
+    if (c_.loading.history.empty() && s.platen_displacement >= c_.loading.max_displacement)
+      return "loading.max_displacement reached";
+    if (history_done(c_.loading, s)) return "loading.history completed";
     if (s.step >= c_.solver.max_steps) return "solver.max_steps reached";
     if (c_.loading.stop_load_fraction > 0 && r.peak_load_N > 0 && s.step > peak_step_ &&
         s.load < c_.loading.stop_load_fraction * r.peak_load_N && s.platen_displacement > 1.5 * r.displacement_at_peak_m)
@@ -124,7 +135,18 @@ class DynamicSolver final : public RunSolver {
                                              "bp2d --resume continues it" : "");
     }
     const auto to0 = Clock::now();
-    if (!sim_.breaks().empty()) rec.record_breaks(s, sim_.breaks());
+    if (!sim_.breaks().empty()) {
+      rec.record_breaks(s, sim_.breaks());
+      std::vector<Break> breaks;
+      for (size_t k = 0; k < sim_.breaks().size(); ++k) {
+        const int b = sim_.breaks()[k].beam, i = m.b_i[b], j = m.b_j[b];
+        breaks.push_back({s.step, m.origin_x + 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]),
+                          m.origin_y + 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]), sim_.break_energies()[k],
+                          sim_.breaks()[k].mode == BeamStatus::broken_tension});
+      }
+      events_.add(breaks, s.time);
+    }
+    for (const AeEvent& e : events_.close_before(s.step)) rec.out->event(e);
     if (s.load > r.peak_load_N) {
       r.peak_load_N = s.load;
       r.peak_stress_Pa = s.load / rec.area;
@@ -153,6 +175,7 @@ class DynamicSolver final : public RunSolver {
     if (pending_peak_ && pending_peak_->step < s.step) rec.write_row(*pending_peak_);
     if (rec.rows.back().step != s.step) rec.write_row(row_now());
     if (c_.output.snapshots > 0) rec.snapshot(s, s.step);
+    for (const AeEvent& e : events_.close_all()) rec.out->event(e);
     rec.fractal_final = rec.fractal_of(s.step);
     // the initial slope is fitted below the strength: the failure peak where there is one
     if (const int k = failure_peak(rec.rows); k >= 0) failure_ = rec.rows[k];
@@ -182,6 +205,17 @@ class DynamicSolver final : public RunSolver {
                                 {"contact", sim_.times().contact}, {"integration", sim_.times().integration},
                                 {"output", rec.output_s}}}});
     j.update(mesostructure_summary(m, s));  // phases, beams per type, pre-broken beams, aggregates
+    // the energy budget at the last row: its terms, and the residual as a fraction of the work
+    const EnergyRow e = rec.rows.empty() ? EnergyRow{} : rec.rows.back().energy;
+    j["energy_J"] = {{"work", e.work}, {"beam_elastic", e.beam_elastic}, {"contact_elastic", e.contact_elastic},
+                     {"kinetic", e.kinetic}, {"damping", e.damping}, {"friction", e.friction}, {"dashpot", e.dashpot},
+                     {"released", e.released}, {"released_into_contacts", e.into_contacts}, {"residual", e.residual()}};
+    j["energy_residual"] = e.work != 0 ? e.residual() / e.work : 0.0;
+    // acoustic emission: the events closed so far and their Gutenberg-Richter b-value
+    const std::vector<double>& mags = events_.magnitudes();
+    j["events"] = events_.events_closed();
+    j["b_value"] = b_value(mags);
+    j["largest_magnitude"] = mags.empty() ? 0.0 : *std::max_element(mags.begin(), mags.end());
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {
@@ -209,6 +243,7 @@ class DynamicSolver final : public RunSolver {
     w.put(peak_step_);
     put_rows(w, pending_peak_ ? std::vector<CurveRow>{*pending_peak_} : std::vector<CurveRow>{});
     w.put(wall_expected_);
+    events_.save(w);
   }
 
   void restore(ByteReader& r) override {
@@ -220,16 +255,18 @@ class DynamicSolver final : public RunSolver {
     pending_peak_.reset();
     if (!pending.empty()) pending_peak_ = pending[0];
     wall_expected_ = r.get<double>();
+    events_.restore(r);
   }
 
  private:
   CurveRow row_now() const {
     // load and displacement of the same force pass (the platen has moved on since)
     const State& s = sim_.state();
-    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (sim_.model().nominal_width * sim_.model().thickness),
-                    s.broken_beams, s.kinetic_energy(sim_.model())};
+    const Model& m = sim_.model();
+    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
+                    s.broken_beams, s.kinetic_energy(m), sim_.energy(), m.cmod_left >= 0 ? cmod(m, s) : NAN};
   }
-  bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(sim_.state().platen_displacement, 1e-15); }
+  bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
   void progress(const State& s) {
@@ -239,7 +276,7 @@ class DynamicSolver final : public RunSolver {
     const double since = std::chrono::duration<double>(now - last_progress_).count();
     if (since < c_.output.progress_interval || s.step == last_progress_step_) return;
     const double rate = (s.step - last_progress_step_) / since;
-    const double left_steps = (c_.loading.max_displacement - s.platen_displacement) / (c_.loading.velocity * sim_.dt());
+    const double left_steps = (loading_travel(c_.loading) - s.platen_travel) / (c_.loading.velocity * sim_.dt());
     std::fprintf(stderr, "\r  %.4f mm  %8.2f kN  %6d broken  %8.3g steps/s  %6.0f s left   ",
                  s.platen_displacement * 1e3, s.load * 1e-3, s.broken_beams, rate, left_steps / rate);
     last_progress_ = now;
@@ -257,6 +294,7 @@ class DynamicSolver final : public RunSolver {
   int64_t peak_step_ = 0;
   std::optional<CurveRow> pending_peak_;  // the peak row, if not yet written
   double wall_expected_ = -1;             // from the first hundred steps
+  EventClusterer events_{sim_.model().diameter()};  // acoustic emission (events.csv)
   // wall clock only
   double loop_t0_ = -1;
   int64_t loop_t0_step_ = 0;

@@ -455,7 +455,8 @@ CaseSpec parse_case(const json& j) {
     Reader r(root.sub("loading"), "loading");
     LoadingSpec& s = c.loading;
     r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
-                              {"brazilian", TestType::brazilian}, {"bending", TestType::bending}});
+                              {"brazilian", TestType::brazilian}, {"bending", TestType::bending},
+                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial}});
     r.number("span", s.span, 0, kInf, false, "m");
     if (s.span > c.specimen.width)
       fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
@@ -467,6 +468,21 @@ CaseSpec parse_case(const json& j) {
     r.number("restraint_friction", s.restraint_friction, 0, 100, false, "");
     r.number("restraint_stiffness", s.restraint_stiffness, 0, 1, true, "");
     r.number("stop_load_fraction", s.stop_load_fraction, 0, 1, false, "");
+    const bool pressure_given = r.has("lateral_pressure"), ratio_given = r.has("lateral_ratio");
+    r.number("lateral_pressure", s.lateral_pressure, 0, kInf, true, "Pa");
+    r.number("lateral_ratio", s.lateral_ratio, 0, 100, false, "");
+    if (s.test != TestType::biaxial && (pressure_given || ratio_given))
+      fail(pressure_given ? "loading.lateral_pressure" : "loading.lateral_ratio",
+           "applies to loading.test \"biaxial\" only (the servo-held side walls); remove it or set the test");
+    if (s.test == TestType::biaxial) {
+      if (pressure_given && ratio_given)
+        fail("loading.lateral_ratio", "is given with loading.lateral_pressure; keep one (sigma2 = k sigma1, or a constant pressure)");
+      if (!pressure_given && !ratio_given)
+        fail("loading.lateral_pressure", "is missing: loading.test \"biaxial\" needs it [Pa] or loading.lateral_ratio (sigma2 = k sigma1)");
+      if (r.has("lateral_restraint") && !s.lateral_restraint)
+        fail("loading.lateral_restraint", "is false, but loading.test \"biaxial\" needs its side walls; remove it");
+      s.lateral_restraint = true;  // the walls the servo moves
+    }
     if (s.max_displacement >= c.specimen.height)
       fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
     if (r.has("history")) {
@@ -701,6 +717,11 @@ json to_json(const CaseSpec& c) {
   };
   // a monotonic run has no history (an empty one is refused on reading)
   if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
+  // the servo's target, the one given (other tests echo as they always have)
+  if (c.loading.test == TestType::biaxial) {
+    if (c.loading.lateral_ratio >= 0) out["loading"]["lateral_ratio"] = c.loading.lateral_ratio;
+    else out["loading"]["lateral_pressure"] = c.loading.lateral_pressure;
+  }
   return out;
 }
 

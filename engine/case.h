@@ -115,7 +115,7 @@ struct MesostructureSpec {
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
 // apart; brazilian: the packing cut to a disc, split between flat platens; bending: three-point
 // bending on two supports (engine/lab_tests.h)
-enum class TestType { compression, tension, brazilian, bending };
+enum class TestType { compression, tension, brazilian, bending, biaxial };
 const char* to_string(TestType t);
 
 struct LoadingSpec {
@@ -134,6 +134,10 @@ struct LoadingSpec {
   double restraint_friction = 0.0;   // side wall Coulomb coefficient [-]
   double restraint_stiffness = 1.0;  // side wall contact stiffness, fraction of contact.normal_stiffness [-]
   double stop_load_fraction = 0.0;   // stop once past the peak the load falls below this x peak [-]
+  // biaxial: the side walls servo-held at a lateral stress, one of the two given: a constant
+  // pressure [Pa], or k x the current axial stress (proportional loading sigma2 = k sigma1)
+  double lateral_pressure = 0;       // [Pa]; 0: not given
+  double lateral_ratio = -1;         // k [-]; negative: not given
 };
 
 struct SolverSpec {

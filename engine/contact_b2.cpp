@@ -21,6 +21,7 @@ ContactSetup contact_setup(const CaseSpec& c) {
   s.restraint_stiffness = c.loading.restraint_stiffness;
   s.skin = c.contact.skin;
   s.lateral_restraint = c.loading.lateral_restraint;
+  s.side_walls_move = c.loading.test == TestType::biaxial;
   return s;
 }
 
@@ -34,7 +35,7 @@ const char* const kWallName[kWalls] = {"top platen", "bottom platen", "left wall
 struct Plane {
   double x0, y0;   // a point of the plane at rest [m]
   double nx, ny;   // unit normal pointing to the particles' side
-  bool moves;      // moves with the top platen
+  bool moves;      // moves: the top platen with the platen, the side walls with their servo
   double mu;
   double stiffness;  // fraction of the particle law's kn, kt
   double lo = 0, hi = 0;  // extent of the wall's face along the plane (x for platens, y for side walls) [m]
@@ -102,6 +103,7 @@ struct ContactWorld::Impl {
   std::vector<double> ref_ux, ref_uy;  // displacement at the reference pose [m]
   std::vector<b2Vec2> ref_b2;   // reference pose in Box2D's frame
   double ref_platen = 0;        // platen travel at the reference pose [m]
+  double ref_side[2] = {0, 0};  // the side walls' advance at the reference pose [m]
   int64_t last_step = -1;       // the step of the last force evaluation
   // the audit's own view: which wall pairs the list holds (bit w per particle), the smallest
   // rest gap of two particles no beam ever linked, scratch for the cell grid
@@ -128,10 +130,22 @@ struct ContactWorld::Impl {
       if (m.adj_other[k] == j && s.beam_status[m.adj_beam[k]] == BeamStatus::intact) return true;
     return false;
   }
-  // signed distance of particle p's centre from the plane of a wall, for the contact force
-  double wall_distance(int p, const Plane& pl, const State& s) const {
-    const double shift = pl.moves ? -s.platen_displacement : 0.0;
-    return (m.p_x0[p] - pl.x0) * pl.nx + (m.p_y0[p] - pl.y0 - shift) * pl.ny + s.ux[p] * pl.nx + s.uy[p] * pl.ny;
+  // how far wall w has advanced along its normal (towards the particles) [m], and how fast [m/s]
+  static double advance(int w, const State& s) {
+    return w == kTop ? s.platen_displacement : w >= kLeft ? s.side_advance[w - kLeft] : 0.0;
+  }
+  static double advance_velocity(int w, const State& s) {
+    return w == kTop ? s.platen_velocity : w >= kLeft ? s.side_velocity[w - kLeft] : 0.0;
+  }
+  // signed distance of particle p's centre from the plane of wall w, for the contact force
+  double wall_distance(int p, int w, const State& s) const {
+    const Plane& pl = plane[w];
+    const double a = pl.moves ? advance(w, s) : 0.0;
+    return (m.p_x0[p] - pl.x0 - pl.nx * a) * pl.nx + (m.p_y0[p] - pl.y0 - pl.ny * a) * pl.ny + s.ux[p] * pl.nx +
+           s.uy[p] * pl.ny;
+  }
+  double ref_advance(int w) const {
+    return w == kTop ? ref_platen : w >= kLeft ? ref_side[w - kLeft] : 0.0;
   }
 
   Impl(const Model& model, const ContactSetup& s) : m(model), setup(s) {
@@ -171,8 +185,9 @@ struct ContactWorld::Impl {
     return box;
   }
   b2AABB wall_box(int w) const {
-    const double shift = plane[w].moves ? ref_platen : 0.0;
-    return box_around(to_b2(wall_cx[w], wall_cy[w] - shift), float(wall_hx[w] * scale), float(wall_hy[w] * scale));
+    const double a = plane[w].moves ? ref_advance(w) : 0.0;
+    return box_around(to_b2(wall_cx[w] + plane[w].nx * a, wall_cy[w] + plane[w].ny * a), float(wall_hx[w] * scale),
+                      float(wall_hy[w] * scale));
   }
   // the skin circle of p at its reference pose overlaps q's, or wall q - np's box (float32)
   bool skin_overlap(int p, int q) const {
@@ -253,6 +268,10 @@ struct ContactWorld::Impl {
   bool moved_too_far(const State& s) const {
     const double t2 = trigger * trigger;
     if (wall_proxy[kTop] >= 0 && std::abs(s.platen_displacement - ref_platen) > trigger) return true;
+    // a moving side wall as a particle (its travel alone against the trigger, as the platen's)
+    for (int w = kLeft; w <= kRight; ++w)
+      if (wall_proxy[w] >= 0 && plane[w].moves && std::abs(s.side_advance[w - kLeft] - ref_side[w - kLeft]) > trigger)
+        return true;
     bool far = false;
     for (int p : active) {
       const double dx = s.ux[p] - ref_ux[p], dy = s.uy[p] - ref_uy[p];
@@ -293,6 +312,11 @@ struct ContactWorld::Impl {
       ref_platen = s.platen_displacement;
       tree.MoveProxy(wall_proxy[kTop], wall_box(kTop), b2Vec2(0.0f, 0.0f));
     }
+    for (int w = kLeft; w <= kRight; ++w)
+      if (wall_proxy[w] >= 0 && plane[w].moves) {
+        ref_side[w - kLeft] = s.side_advance[w - kLeft];
+        tree.MoveProxy(wall_proxy[w], wall_box(w), b2Vec2(0.0f, 0.0f));
+      }
     scratch.clear();
     for (int p = 0; p < m.np(); ++p) {
       if (proxy[p] < 0) continue;
@@ -372,8 +396,8 @@ void ContactWorld::make_walls() {
   }
   if (setup.lateral_restraint) {
     const double hy = height;
-    w.make_wall(kLeft, b2_staticBody, m.left - thick, cy, thick, hy, {m.left, cy, 1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
-    w.make_wall(kRight, b2_staticBody, m.right + thick, cy, thick, hy, {m.right, cy, -1, 0, false, setup.restraint_mu, setup.restraint_stiffness});
+    w.make_wall(kLeft, b2_staticBody, m.left - thick, cy, thick, hy, {m.left, cy, 1, 0, setup.side_walls_move, setup.restraint_mu, setup.restraint_stiffness});
+    w.make_wall(kRight, b2_staticBody, m.right + thick, cy, thick, hy, {m.right, cy, -1, 0, setup.side_walls_move, setup.restraint_mu, setup.restraint_stiffness});
   }
 }
 
@@ -466,6 +490,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
 
   // 2. forces from the double state, over the listed pairs in key order
   s.load = s.load_bottom = 0;
+  s.side_load[0] = s.side_load[1] = 0;
+  s.side_contacts[0] = s.side_contacts[1] = 0;
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
   stats_.active_contacts = 0;
   stats_.max_overlap = 0;
@@ -486,13 +512,14 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       const int j = pair.a;
       const int wi = pair.b - np;
       const Plane& pl = w.plane[wi];
-      const double dist = w.wall_distance(j, pl, s);  // the top platen moves down
+      const double dist = w.wall_distance(j, wi, s);  // the top platen moves down, side walls in
       const double delta = rad[j] - dist;
       if (delta <= 0) continue;
       ++stats_.active_contacts;
       note_overlap(delta / rad[j], j, -1);
       const double tx = -pl.ny, ty = pl.nx;
-      const double vpx = 0, vpy = pl.moves ? -s.platen_velocity : 0.0;
+      const double v_wall = pl.moves ? Impl::advance_velocity(wi, s) : 0.0;
+      const double vpx = pl.nx * v_wall, vpy = pl.ny * v_wall;
       const double rvx = s.vx[j] - s.omega[j] * rad[j] * tx - vpx;
       const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
       const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
@@ -509,6 +536,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
       s.tau[j] -= rad[j] * f.ft;
       if (wi == kTop) s.load -= fy;
       if (wi == kBottom) s.load_bottom += fy;
+      if (wi >= kLeft) s.side_load[wi - kLeft] += fx * pl.nx + fy * pl.ny, ++s.side_contacts[wi - kLeft];
       continue;
     }
     const int a = pair.a, b = pair.b;
@@ -583,8 +611,10 @@ void ContactWorld::audit_walls(const State& s, bool all) {
     const double* a0 = horizontal ? m.p_x0.data() : m.p_y0.data();  // along them
     const double* ua = horizontal ? s.ux.data() : s.uy.data();
     const double sa = horizontal ? pa.ny : pa.nx, sb = horizontal ? pb.ny : pb.nx;
-    const double at_a = (horizontal ? pa.y0 : pa.x0) - (pa.moves ? s.platen_displacement : 0.0);
-    const double at_b = (horizontal ? pb.y0 : pb.x0) - (pb.moves ? s.platen_displacement : 0.0);
+    // the planes where they are now (the top platen moved down, the side walls in)
+    const double adv_a = pa.moves ? Impl::advance(wa, s) : 0.0, adv_b = pb.moves ? Impl::advance(wb, s) : 0.0;
+    const double at_a = horizontal ? pa.y0 + pa.ny * adv_a : pa.x0 + pa.nx * adv_a;
+    const double at_b = horizontal ? pb.y0 + pb.ny * adv_b : pb.x0 + pb.nx * adv_b;
     // overlap past the tolerance [m] of particle p with each wall
     auto over_a = [&](int p) { return keep * r[p] - sa * ((q0[p] + uq[p]) - at_a); };
     auto over_b = [&](int p) { return keep * r[p] - sb * ((q0[p] + uq[p]) - at_b); };

@@ -28,6 +28,7 @@ struct ContactSetup {
   double skin = 0.05;           // detection margin, fraction of the radius [-]
   bool platens = true;          // top (moving) and bottom (fixed) platens
   bool lateral_restraint = false;
+  bool side_walls_move = false; // biaxial: the side walls follow State::side_advance (their servo)
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
   // The audit, which does not trust Box2D: every step each particle against each wall, every
   // audit_every steps every pair that can touch, in double. An overlap above audit_tolerance (a

@@ -119,7 +119,7 @@ class DynamicSolver final : public RunSolver {
         s.load < c_.loading.stop_load_fraction * r.peak_load_N && s.platen_displacement > 1.5 * r.displacement_at_peak_m)
       return "load fell below loading.stop_load_fraction of the peak";
     sim_.step();
-    work_in_ += s.load * s.platen_velocity * sim_.dt();
+    work_in_ += (s.load * s.platen_velocity + s.side_load[0] * s.side_velocity[0] + s.side_load[1] * s.side_velocity[1]) * sim_.dt();
     if (std::string why = check_health(m, s, sim_.contact_stats(), limits_, work_in_); !why.empty()) {
       rec.status = why;
       if (!o_.quiet) std::fprintf(stderr, "%sbp2d %s: %s\n", tty_ ? "\n" : "", c_.name.c_str(), why.c_str());
@@ -263,8 +263,10 @@ class DynamicSolver final : public RunSolver {
     // load and displacement of the same force pass (the platen has moved on since)
     const State& s = sim_.state();
     const Model& m = sim_.model();
-    return CurveRow{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
-                    s.broken_beams, s.kinetic_energy(m), sim_.energy(), m.cmod_left >= 0 ? cmod(m, s) : NAN};
+    CurveRow row{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
+                 s.broken_beams, s.kinetic_energy(m), sim_.energy(), m.cmod_left >= 0 ? cmod(m, s) : NAN};
+    if (m.lateral_columns) row.lateral_stress_Pa = lateral_stress(m, s), row.lateral_strain = lateral_strain(m, s);
+    return row;
   }
   bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }

@@ -13,6 +13,7 @@ const char* to_string(TestType t) {
     case TestType::tension: return "tension";
     case TestType::brazilian: return "brazilian";
     case TestType::bending: return "bending";
+    case TestType::biaxial: return "biaxial";
   }
   return "?";
 }
@@ -62,6 +63,7 @@ double bending_span(const CaseSpec& c) {
 }
 
 void finish_test_specimen(Model& m, const CaseSpec& c) {
+  m.lateral_columns = c.loading.test == TestType::biaxial;
   if (c.loading.test == TestType::brazilian) {
     m.nominal_width = 0.5 * std::numbers::pi * brazilian_disc(c).diameter;
     return;
@@ -125,6 +127,32 @@ void measure_grip_loads(const Model& m, State& s) {
   for (int p : m.grip_bottom) bottom += m.grip_sense * s.fy[p];
   s.load = top;
   s.load_bottom = bottom;
+}
+
+double current_height(const Model& m, const State& s) { return (m.top - m.bottom) - s.platen_displacement; }
+
+double lateral_target(const Model& m, const LoadingSpec& l, const State& s) {
+  if (l.lateral_ratio >= 0) return l.lateral_ratio * std::max(0.0, s.load / (m.nominal_width * m.thickness));
+  return l.lateral_pressure;
+}
+
+double lateral_stress(const Model& m, const State& s) {
+  return 0.5 * (s.side_load[0] + s.side_load[1]) / (current_height(m, s) * m.thickness);
+}
+
+double lateral_strain(const Model& m, const State& s) {
+  return (s.side_advance[0] + s.side_advance[1]) / (m.right - m.left);
+}
+
+void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s) {
+  const double target = lateral_target(m, l, s) * current_height(m, s) * m.thickness;
+  for (int w = 0; w < 2; ++w) {
+    // the move that would close kServoFraction of the force error on the wall's contacts alone
+    const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
+    const double move = std::clamp(kServoFraction * (target - s.side_load[w]) / stiffness, -cap, cap);
+    s.side_advance[w] += move;
+    s.side_velocity[w] = move / dt;
+  }
 }
 
 double cmod(const Model& m, const State& s) {

@@ -13,6 +13,9 @@
 //    turn); no platens. The stress is the flexural 3PL/(2 t h^2) over the full depth h; CMOD
 //    the opening of the bottom particles a diameter either side of mid-span (a notch there:
 //    defects.notches).
+//  - biaxial (alias confined): compression between the platens with the side walls held at a
+//    lateral stress by a servo, a constant loading.lateral_pressure or sigma2 = k sigma1
+//    (loading.lateral_ratio k, of the current axial stress). See servo_side_walls.
 #pragma once
 
 #include "engine/case.h"
@@ -44,6 +47,27 @@ void move_grips(const Model& m, State& s);
 // The grips' loads from the force pass (before damping touches the forces): s.load on the top
 // grip, s.load_bottom on the bottom one, positive in the loading sense.
 void measure_grip_loads(const Model& m, State& s);
+// Biaxial: the servo of the side walls, force control, after the integration step. Each wall
+// moves in by kServoFraction of the move that would close its force error on its contacts
+// alone, F_error / (k N_contacts) (the standard DEM servo, wall velocity = gain x (F_target -
+// F_measured), gain = kServoFraction / (k N dt)). k is what one wall contact opposes to a move
+// within a step: its spring and its dashpot, kn + c / dt (the default critical dashpot is ten
+// times the spring at the cube's step; with the spring alone the walls chattered at the cap).
+// Below 1 it cannot overshoot even with the particles behind held rigid, and the specimen behind
+// only makes it softer, so it closes less. The move is capped at kServoSpeedCap x the case's
+// platen speed (loading.velocity, also once the platen is held): at equal biaxial strains each
+// wall needs half the platen's, so the cap lets it keep up and keeps the first touch (no
+// contacts yet, N taken as 1) from hammering the specimen. The target force is the target
+// stress over the current height times the thickness.
+inline constexpr double kServoFraction = 0.5, kServoSpeedCap = 1.0;
+// `cap`: the largest move per step [m]
+void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s);
+// the target lateral stress now [Pa]: the pressure, or k x the axial stress (compression positive)
+double lateral_target(const Model& m, const LoadingSpec& l, const State& s);
+// the walls' mean reaction over the current height times the thickness [Pa], compression positive
+double lateral_stress(const Model& m, const State& s);
+// the walls' inward travel over the specimen's width, compression positive
+double lateral_strain(const Model& m, const State& s);
 // Bending: the crack mouth opening displacement [m] (0 for the other tests).
 double cmod(const Model& m, const State& s);
 

@@ -67,6 +67,7 @@ struct Model {
   // platen); bending: the two supports (bottom) and the loading point (top), engine/lab_tests.h
   std::vector<int32_t> grip_bottom, grip_top;
   int grip_sense = 1;                  // the top grip moves up (tension, +1) or down (bending, -1)
+  bool lateral_columns = false;  // biaxial: curve.csv's lateral_stress_Pa and lateral_strain
   int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
 
   // beams (nb); i < j, in build order

@@ -59,7 +59,7 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
   if (ec) throw OutputError(dir + "/snapshots", ec.value());
   curve_ = open(dir + "/curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J" << (m.cmod_left >= 0 ? ",cmod_m" : "")
-         << '\n';
+         << (m.lateral_columns ? ",lateral_stress_Pa,lateral_strain" : "") << '\n';
   flush_checked(curve_, dir + "/curve.csv");
   energy_ = open(dir + "/energy.csv");
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
@@ -149,6 +149,7 @@ void OutputWriter::curve(const CurveRow& r) {
   curve_ << r.step << ',' << r.time_s << ',' << r.displacement_m << ',' << r.load_N << ',' << r.stress_Pa << ','
          << r.broken_beams << ',' << r.kinetic_energy_J;
   if (!std::isnan(r.cmod_m)) curve_ << ',' << r.cmod_m;
+  if (!std::isnan(r.lateral_stress_Pa)) curve_ << ',' << r.lateral_stress_Pa << ',' << r.lateral_strain;
   curve_ << '\n';
   flush_checked(curve_, dir_ + "/curve.csv");
   if (!r.energy.valid) return;

@@ -30,6 +30,8 @@ struct CurveRow {
   double kinetic_energy_J;
   EnergyRow energy{};  // energy.csv's row (dynamic runs)
   double cmod_m = NAN;  // bending: the crack mouth opening, curve.csv's last column [m]
+  // biaxial: the side walls' mean stress [Pa] and the lateral strain, curve.csv's last columns
+  double lateral_stress_Pa = NAN, lateral_strain = NAN;
 };
 
 // a write that failed: what() is "<file>: <reason>"

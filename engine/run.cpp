@@ -80,6 +80,9 @@ void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
   std::vector<double> cmod(rows.size());
   for (size_t k = 0; k < rows.size(); ++k) cmod[k] = rows[k].cmod_m;
   w.put_vector(cmod);
+  std::vector<double> lateral(2 * rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) lateral[2 * k] = rows[k].lateral_stress_Pa, lateral[2 * k + 1] = rows[k].lateral_strain;
+  w.put_vector(lateral);
 }
 
 std::vector<CurveRow> get_rows(ByteReader& r) {
@@ -92,10 +95,12 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
   const std::vector<uint8_t> valid = r.get_vector<uint8_t>(n);
   const std::vector<double> terms = r.get_vector<double>(9 * n);
   const std::vector<double> cmod = r.get_vector<double>(n);
+  const std::vector<double> lateral = r.get_vector<double>(2 * n);
   std::vector<CurveRow> rows(step.size());
   for (size_t k = 0; k < rows.size(); ++k) {
     rows[k] = {step[k], t[k], d[k], load[k], stress[k], broken[k], ke[k]};
     rows[k].cmod_m = cmod[k];
+    rows[k].lateral_stress_Pa = lateral[2 * k], rows[k].lateral_strain = lateral[2 * k + 1];
     EnergyRow& e = rows[k].energy;
     const double* v = terms.data() + 9 * k;
     e.valid = valid[k] != 0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/simulation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 
@@ -38,6 +39,16 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
     throw CaseError(s.str());
   }
   contacts_ = std::make_unique<ContactWorld>(model_, state_, setup);
+  servo_speed_ = kServoSpeedCap * spec_.loading.velocity;
+  {
+    // a wall contact's response to a wall move within one step: its spring and its dashpot
+    // (c / dt; with the default critical dashpot ten times the spring), of the heaviest particle
+    ContactLaw wall = setup.particle;
+    wall.kn *= spec_.loading.restraint_stiffness;
+    double heaviest = 0;
+    for (double mass : model_.p_mass) heaviest = std::max(heaviest, mass);
+    servo_stiffness_ = wall.kn + contact_damping(wall, heaviest) / dt_;
+  }
   if (spec_.solver.lock_rotation)
     for (uint8_t& f : model_.p_fixed) f |= kFixTheta;
 }
@@ -49,6 +60,9 @@ void Simulation::save(ByteWriter& w) const {
   contacts_->save(w);
   for (double t : {times_.beams, times_.failure, times_.contact, times_.integration}) w.put(t);
   energy_.save(w);
+  if (spec_.loading.test == TestType::biaxial)  // the servo's walls (other tests write as they always have)
+    for (int k = 0; k < 2; ++k) w.put(state_.side_advance[k]), w.put(state_.side_velocity[k]), w.put(state_.side_load[k]),
+        w.put(state_.side_contacts[k]);
 }
 
 void Simulation::restore(ByteReader& r) {
@@ -56,6 +70,13 @@ void Simulation::restore(ByteReader& r) {
   contacts_->restore(r, state_);
   for (double* t : {&times_.beams, &times_.failure, &times_.contact, &times_.integration}) *t = r.get<double>();
   energy_.restore(r);
+  if (spec_.loading.test == TestType::biaxial)
+    for (int k = 0; k < 2; ++k) {
+      state_.side_advance[k] = r.get<double>();
+      state_.side_velocity[k] = r.get<double>();
+      state_.side_load[k] = r.get<double>();
+      state_.side_contacts[k] = r.get<int>();
+    }
 }
 
 void Simulation::step() {
@@ -87,6 +108,11 @@ void Simulation::step() {
   advance_platen(spec_.loading, s, dt_);                        // displacement control
   energy_.on_platen(s.load, s.platen_displacement - platen_before);
   move_grips(m, s);                                             // tension: the top row with its platen
+  if (spec_.loading.test == TestType::biaxial) {                // the side walls' servo, and their work
+    const double before[2] = {s.side_advance[0], s.side_advance[1]};
+    servo_side_walls(m, spec_.loading, servo_stiffness_, servo_speed_ * dt_, dt_, s);
+    for (int k = 0; k < 2; ++k) energy_.on_platen(s.side_load[k], s.side_advance[k] - before[k]);
+  }
   ++s.step;
   s.time += dt_;
   const auto t4 = Clock::now();

@@ -62,6 +62,8 @@ class Simulation {
   CaseSpec spec_;
   State state_;
   double dt_ = 0;
+  double servo_speed_ = 0;
+  double servo_stiffness_ = 0;  // biaxial: a wall contact's stiffness within a step, spring + dashpot / dt [N/m]  // biaxial: the side walls' speed cap, from the case's platen speed (held or not) [m/s]
   StabilityEstimate stability_;
   std::unique_ptr<ContactWorld> contacts_;
   std::vector<BreakEvent> broken_;

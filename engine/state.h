@@ -38,6 +38,11 @@ struct State {
   double load = 0;                  // reaction on the top platen, positive in the loading sense [N]
   double load_displacement = 0;     // platen displacement at which `load` was evaluated [m]
   double load_bottom = 0;           // reaction on the bottom platen [N]
+  // biaxial: the side walls (left, right), servo-held (engine/lab_tests.h servo_side_walls)
+  double side_advance[2] = {0, 0};  // inward displacement of each wall [m]
+  double side_velocity[2] = {0, 0}; // inward velocity over the last step [m/s]
+  double side_load[2] = {0, 0};     // reaction of each wall, compression positive, last force pass [N]
+  int side_contacts[2] = {0, 0};    // particles touching each wall, last force pass
   int broken_beams = 0;             // broken by the loading (prebroken ones not counted)
   int prebroken_beams = 0;          // broken before step 0
 

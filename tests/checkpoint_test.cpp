@@ -200,9 +200,10 @@ TEST_F(Checkpoint, RestrainedPrismResumedPastItsPeakEqualsOneNeverStopped) {
 }
 
 // A cyclic history (cases/cyclic.json) killed while unloading and while reloading past the
-// peak, and a tension test (glued rows) killed in its crack: the platen's leg and travel resume.
-TEST_F(Checkpoint, CyclicAndTensionRunsResumedEqualOneNeverStopped) {
-  for (const char* name : {"cyclic", "tension"}) {
+// peak, a tension test (glued rows) killed in its crack, and the biaxial test (servo-held side
+// walls) killed while loading: the platen's leg and travel, the walls' advance, resume.
+TEST_F(Checkpoint, CyclicTensionAndBiaxialRunsResumedEqualOneNeverStopped) {
+  for (const char* name : {"cyclic", "tension", "biaxial"}) {
     nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
     j["output"]["frames"] = 0;
     j["output"]["checkpoint_every_steps"] = 500;
@@ -210,7 +211,7 @@ TEST_F(Checkpoint, CyclicAndTensionRunsResumedEqualOneNeverStopped) {
     const std::string ref = std::string(name) + "_ref";
     ASSERT_EQ(run(ref), 0);
     for (int at : {1234, 2890, 21001}) {
-      if (std::string(name) == "tension" && at > 3000) continue;  // 3050 steps
+      if (std::string(name) != "cyclic" && at > 3000) continue;  // tension: 3050 steps
       const std::string kill = std::string(name) + std::to_string(at);
       ASSERT_EQ(run(kill, {"--test-signal", std::to_string(SIGKILL) + "@" + std::to_string(at)}), 128 + SIGKILL);
       ASSERT_EQ(resume(kill), 0) << kill;

@@ -49,7 +49,7 @@ TEST(Energy, ResidualWithoutBreaksIsFirstOrderInTheStep) {
 // release is booked, the part of it that went straight into contacts less than the whole.
 TEST(Energy, ShippedCasesCloseTheirBudgetUnderOnePerCent) {
   test::TestDir dir("energy");
-  for (const char* name : {"cube", "tension", "brazilian", "cyclic", "bending"}) {
+  for (const char* name : {"cube", "tension", "brazilian", "cyclic", "bending", "biaxial"}) {
     const std::string out = dir.str() + "/" + name;
     const test::CliRun r = test::cli({std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json", "--out", out,
                                       "--quiet", "--set", "output.frames=0"});

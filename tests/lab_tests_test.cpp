@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "engine/beams.h"
 #include "engine/loading.h"
@@ -178,6 +179,122 @@ TEST(LabTests, CyclicHistoryReturnsToItsTargets) {
   EXPECT_EQ(s.platen_displacement, at_end);  // done: the platen stays
 }
 
+// The hexagonal lattice's closed forms: kn, kt of its beams (as in the tension test above), its
+// modulus and Poisson's ratio nu = (kn - kt) / (3 kn + kt).
+struct LatticeElastic {
+  double E, nu;
+};
+LatticeElastic lattice_elastic(const Model& m) {
+  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  return {2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness), (kn - kt) / (3 * kn + kt)};
+}
+
+// the mean displacement of the particles whose rest centre is within a quarter radius of the
+// extreme one in x (axis 0) or y (axis 1), lowest (side -1) or highest (side +1)
+double edge_displacement(const Model& m, const State& s, int axis, int side, double* at) {
+  const std::vector<double>& q = axis == 0 ? m.p_x0 : m.p_y0;
+  const std::vector<double>& u = axis == 0 ? s.ux : s.uy;
+  double extreme = side < 0 ? INFINITY : -INFINITY;
+  for (double v : q) extreme = side < 0 ? std::min(extreme, v) : std::max(extreme, v);
+  double sum = 0;
+  int n = 0;
+  for (int p = 0; p < m.np(); ++p)
+    if (std::abs(q[p] - extreme) < 0.25 * m.p_radius[p]) sum += u[p], ++n;
+  *at = extreme;
+  return sum / n;
+}
+
+CaseSpec elastic_biaxial(double side) {
+  CaseSpec c = elastic(TestType::biaxial, side, side);
+  c.loading.lateral_restraint = true;  // what the case reader sets for the test
+  c.loading.platen_friction = 0;       // free lateral expansion at the platens: the closed form's
+  return c;
+}
+
+// Side walls servo-held at a constant pressure, the platen loaded and held, the lattice settled
+// (failure off): the walls' stress is the target to 0.5 %, and the lattice's strains, from its
+// edge rows' and columns' displacements, are the closed form's eps1 = (s1 - nu s2) / E and
+// eps2 = (s2 - nu s1) / E to 5 % at 32 particles across (measured +3.1 % and +4.6 %: the
+// tension test's allowance for the free edges; at 12 across both are 9-11 % off); the Poisson
+// ratio solved from the two, 0.2395 against 0.2531, to 0.02.
+TEST(LabTests, BiaxialServoHoldsTheLateralPressureAndTheLatticeAnswersWithItsPoissonRatio) {
+  CaseSpec c = elastic_biaxial(0.16);
+  c.loading.lateral_pressure = 2e6;
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  ASSERT_TRUE(m.lateral_columns);
+  load_and_settle(sim, 2e-5);
+  const State& s = sim.state();
+  const double sigma1 = s.load / (m.nominal_width * m.thickness), sigma2 = lateral_stress(m, s);
+  double x_left, x_right, y_bottom, y_top;
+  const double u_left = edge_displacement(m, s, 0, -1, &x_left), u_right = edge_displacement(m, s, 0, 1, &x_right);
+  const double u_bottom = edge_displacement(m, s, 1, -1, &y_bottom), u_top = edge_displacement(m, s, 1, 1, &y_top);
+  const double eps1 = -(u_top - u_bottom) / (y_top - y_bottom), eps2 = -(u_right - u_left) / (x_right - x_left);
+  const LatticeElastic L = lattice_elastic(m);
+  const double eps1_closed = (sigma1 - L.nu * sigma2) / L.E, eps2_closed = (sigma2 - L.nu * sigma1) / L.E;
+  // the lattice's own Poisson ratio and modulus from the two strains under the two stresses
+  const double nu = (eps1 * sigma2 - eps2 * sigma1) / (eps1 * sigma1 - eps2 * sigma2), E = (sigma1 - nu * sigma2) / eps1;
+  std::printf("  measured nu = %.4f (closed %.4f), E = %.3f GPa (closed %.3f)\n", nu, L.nu, E / 1e9, L.E / 1e9);
+  std::printf("  biaxial, p = %.2f MPa: sigma2 = %.4f MPa, sigma1 = %.3f MPa; E = %.2f GPa, nu = %.3f; eps1 %.4g "
+              "(closed %.4g, %+.2f %%), eps2 %.4g (closed %.4g, %+.2f %%); walls' strain %.4g, %d + %d contacts\n",
+              c.loading.lateral_pressure / 1e6, sigma2 / 1e6, sigma1 / 1e6, L.E / 1e9, L.nu, eps1, eps1_closed,
+              100 * (eps1 / eps1_closed - 1), eps2, eps2_closed, 100 * (eps2 / eps2_closed - 1), lateral_strain(m, s),
+              s.side_contacts[0], s.side_contacts[1]);
+  EXPECT_NEAR(sigma2 / c.loading.lateral_pressure, 1.0, 5e-3);
+  EXPECT_NEAR(s.side_load[0] / s.side_load[1], 1.0, 5e-3);  // both walls hold it
+  EXPECT_NEAR(eps1 / eps1_closed, 1.0, 0.05);
+  EXPECT_NEAR(eps2 / eps2_closed, 1.0, 0.05);
+  EXPECT_NEAR(nu, L.nu, 0.02);
+  EXPECT_GT(lateral_strain(m, s), eps2);  // the walls' travel also holds their contacts' overlap
+}
+
+// Proportional loading sigma2 = k sigma1: settled, the walls hold k times the axial stress, to
+// 0.5 %; while loading they follow it (the servo lags the moving platen by little).
+TEST(LabTests, BiaxialProportionalLoadingHoldsKTimesTheAxialStress) {
+  CaseSpec c = elastic_biaxial(0.06);
+  c.loading.lateral_ratio = 0.5;
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  const State& s = sim.state();
+  double worst_while_loading = 0;
+  while (s.platen_displacement < 2e-5) {
+    sim.step();
+    const double sigma1 = s.load / (m.nominal_width * m.thickness);
+    if (s.platen_displacement > 1e-5)
+      worst_while_loading = std::max(worst_while_loading, std::abs(lateral_stress(m, s) / sigma1 - 0.5));
+  }
+  load_and_settle(sim, 2e-5);
+  const double ratio = lateral_stress(m, s) / (s.load / (m.nominal_width * m.thickness));
+  std::printf("  biaxial, k = 0.5: settled sigma2 / sigma1 = %.5f; while loading off by at most %.4f\n", ratio,
+              worst_while_loading);
+  EXPECT_NEAR(ratio, 0.5, 0.5 * 5e-3);
+  EXPECT_LT(worst_while_loading, 0.05);
+}
+
+// The shipped case from the command line, to a fifth of its travel: curve.csv has the lateral
+// columns, and the walls hold sigma2 = sigma1 (k = 1) on its rows past the start.
+TEST(LabTests, BiaxialCaseRunsFromTheCommandLineWithItsLateralColumns) {
+  test::TestDir dir("biaxial_cli");
+  const test::CliRun r = test::cli({std::string(BP2D_SOURCE_DIR) + "/cases/biaxial.json", "--out", dir.str() + "/out",
+                                    "--quiet", "--set", "output.frames=0", "--set", "loading.max_displacement=2.4e-4"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream curve(test::read_file(dir.str() + "/out/curve.csv"));
+  std::string line;
+  std::getline(curve, line);
+  EXPECT_EQ(line, "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J,lateral_stress_Pa,lateral_strain");
+  int rows = 0;
+  double last_ratio = 0;
+  while (std::getline(curve, line)) {
+    std::vector<double> v;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 9u) << line;
+    if (v[4] > 1e6) last_ratio = v[7] / v[4], ++rows;
+  }
+  EXPECT_GT(rows, 10);
+  EXPECT_NEAR(last_ratio, 1.0, 0.05);
+}
+
 TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
   auto refused = [](const std::string& loading, const std::string& solver = "{}") {
     try {
@@ -195,6 +312,24 @@ TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
   EXPECT_NE(refused(R"({"test": "tension"})", R"({"type": "static"})").find("loading.test: the static solver"),
             std::string::npos);
   EXPECT_EQ(refused(R"({"test": "brazilian", "history": [1e-4, 0.5e-4]})"), "accepted");
+  // biaxial: one servo target, only for that test, with its side walls
+  EXPECT_NE(refused(R"({"lateral_pressure": 1e6})").find("loading.lateral_pressure: applies to loading.test \"biaxial\""),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "bending", "lateral_ratio": 1})").find("loading.lateral_ratio: applies"), std::string::npos);
+  EXPECT_NE(refused(R"({"test": "biaxial"})").find("loading.lateral_pressure: is missing"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": 1e6, "lateral_ratio": 1})").find("loading.lateral_ratio: is given with loading.lateral_pressure"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": 0})").find("loading.lateral_pressure: must be > 0"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_ratio": -1})").find("loading.lateral_ratio: must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_ratio": 1, "lateral_restraint": false})")
+                .find("loading.lateral_restraint: is false"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "confined", "lateral_ratio": 1})", R"({"type": "static"})").find("loading.test: the static"),
+            std::string::npos);
+  EXPECT_EQ(refused(R"({"test": "confined", "lateral_pressure": 1e6})"), "accepted");
   // from the command line: one line, exit code 2
   test::TestDir dir("lab");
   test::write_file(dir.str() + "/c.json", R"({"loading": {"test": "torsion"}})");

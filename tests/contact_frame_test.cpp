@@ -170,10 +170,14 @@ TEST(ContactFrame, ShippedCasesCompleteWithTheAudit) {
 // (many list rebuilds) and beams break in batches (pairs and particles added between rebuilds).
 // Every overlapping pair no intact beam links, and every particle pressed into a platen, is a
 // contact of the step; the audit (tolerance 0, every step) finds no pair the list lacks; lazy
-// proxies give the same forces to the last bit as a proxy for every particle.
-TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
+// proxies give the same forces to the last bit as a proxy for every particle. Then again with
+// the biaxial test's side walls moving in (the packing squeezed sideways with them), so that
+// their travel too must rebuild the list and the audit follow them.
+void brute_force_search(bool side_walls_moving) {
   std::ifstream in(std::string(BP2D_SOURCE_DIR) + "/cases/cube_random.json");
-  const CaseSpec spec = parse_case(nlohmann::json::parse(in));
+  nlohmann::json j = nlohmann::json::parse(in);
+  if (side_walls_moving) j["loading"]["test"] = "biaxial", j["loading"]["lateral_ratio"] = 1;
+  const CaseSpec spec = parse_case(j);
   const Model m = build_specimen(spec);
   ContactSetup setup = contact_setup(spec);
   setup.audit_every = 1;
@@ -186,8 +190,8 @@ TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
   ContactWorld lazy(m, s, setup), eager(m, e, eager_setup);
   Rng rng(7);
   const double r_min = *std::min_element(m.p_radius.begin(), m.p_radius.end());
-  const double height = m.top - m.bottom;
-  int64_t pairs_seen = 0, walls_seen = 0;
+  const double height = m.top - m.bottom, width = m.right - m.left, cx = 0.5 * (m.left + m.right);
+  int64_t pairs_seen = 0, walls_seen = 0, side_seen = 0;
   std::vector<double> walk_x(m.np(), 0.0), walk_y(m.np(), 0.0);
   for (int step = 0; step < 400; ++step) {
     if (step % 40 == 20) {  // a tenth of the intact beams break
@@ -211,10 +215,14 @@ TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
       walk_y[p] += rng.uniform(-kick, kick) * r_min;
       s.ux[p] = walk_x[p];
       s.uy[p] = -strain * (m.p_y0[p] - m.bottom) + walk_y[p];
+      if (side_walls_moving) s.ux[p] -= strain * (m.p_x0[p] - cx);
     }
     s.platen_displacement = strain * height;
     s.step = step;
+    if (side_walls_moving)  // each wall a little past the squeezed packing, at its own pace
+      for (int w = 0; w < 2; ++w) s.side_advance[w] = (0.5 + 0.1 * w) * strain * width, s.side_velocity[w] = 0.01 * (w + 1);
     e.ux = s.ux, e.uy = s.uy, e.platen_displacement = s.platen_displacement, e.step = s.step;
+    for (int w = 0; w < 2; ++w) e.side_advance[w] = s.side_advance[w], e.side_velocity[w] = s.side_velocity[w];
     for (State* t : {&s, &e}) {
       t->fx.assign(m.np(), 0.0);
       t->fy.assign(m.np(), 0.0);
@@ -238,6 +246,13 @@ TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
       const int platens = (m.p_radius[a] - (m.top - s.platen_displacement - y) > 0) + (m.p_radius[a] - (y - m.bottom) > 0);
       expected += platens;
       walls_seen += platens;
+      if (side_walls_moving) {
+        const double x = m.p_x0[a] + s.ux[a];
+        const int sides = (m.p_radius[a] - (x - (m.left + s.side_advance[0])) > 0) +
+                          (m.p_radius[a] - ((m.right - s.side_advance[1]) - x) > 0);
+        expected += sides;
+        side_seen += sides;
+      }
     }
     ASSERT_EQ(eager.stats().active_contacts, expected) << "step " << step;
     ASSERT_EQ(lazy.stats().active_contacts, expected) << "step " << step;
@@ -249,11 +264,16 @@ TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) {
   }
   EXPECT_GT(pairs_seen, 100 * m.np());  // the search had contacts to find, walls included
   EXPECT_GT(walls_seen, 400);
+  if (side_walls_moving) EXPECT_GT(side_seen, 400);
   // the list was rebuilt as particles moved, and kept between rebuilds
   EXPECT_GT(lazy.stats().list_builds, 20);
-  std::printf("  %lld list builds in 400 steps\n", static_cast<long long>(lazy.stats().list_builds));
+  std::printf("  %lld list builds in 400 steps, %lld side wall contacts\n", static_cast<long long>(lazy.stats().list_builds),
+              static_cast<long long>(side_seen));
   EXPECT_LT(lazy.stats().list_builds, 200);
 }
+
+TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) { brute_force_search(false); }
+TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearchWithMovingSideWalls) { brute_force_search(true); }
 
 }  // namespace
 }  // namespace bp2d

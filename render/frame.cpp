@@ -350,8 +350,15 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
   }
   if (run.lateral_restraint) {
     const double wt = 0.4 * t;
-    push_rect(sc.triangles, f.px(m.left) - wt, top_face, f.px(m.left), bottom_face, kPlaten);
-    push_rect(sc.triangles, f.px(m.right), top_face, f.px(m.right) + wt, bottom_face, kPlaten);
+    // biaxial: the servo's walls moved in, each by half the lateral strain's travel (curve.csv's
+    // last row at or before the snapshot; the walls' own positions are not in the snapshots)
+    double side = 0;
+    if (run.test == "biaxial")
+      for (const CurveRow& r : run.curve)
+        if (r.step <= snap.step) side = 0.5 * r.lateral_strain * (m.right - m.left);
+    const double left = f.px(m.left + mag * side), right = f.px(m.right - mag * side);
+    push_rect(sc.triangles, left - wt, top_face, left, bottom_face, kPlaten);
+    push_rect(sc.triangles, right, top_face, right + wt, bottom_face, kPlaten);
   }
 
   // cracks: a segment across each broken beam at its midpoint, about a particle diameter long.

@@ -414,6 +414,7 @@ std::vector<CurveRow> parse_curve(std::string text, const std::string& path) {
     r.stress = csv.num("stress_Pa", v) ? v : 0;
     r.broken_beams = csv.integer("broken_beams", n, 0, INT64_MAX) ? n : 0;
     r.kinetic_energy = csv.num("kinetic_energy_J", v) ? v : 0;
+    r.lateral_strain = csv.num("lateral_strain", v) ? v : 0;
     out.push_back(r);
   }
   return out;

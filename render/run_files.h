@@ -52,6 +52,7 @@ struct CurveRow {
   double time = 0, displacement = 0, load = 0, stress = 0;
   int64_t broken_beams = 0;
   double kinetic_energy = 0;
+  double lateral_strain = 0;  // biaxial: the side walls' inward travel over the width (0 without the column)
 };
 
 // a row of cracks.csv

@@ -40,23 +40,10 @@ const char* kBreaking = R"({"name": "brk", "specimen": {"width": 0.03, "height":
 // 128 + the signal that ended it
 int run_bp2d(const std::vector<std::string>& args, std::string* err = nullptr) {
   const std::string err_path = fs::temp_directory_path() / ("checkpoint_test_err_" + std::to_string(getpid()));
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int devnull = open("/dev/null", O_WRONLY);
-    const int errfd = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(devnull, STDOUT_FILENO);
-    dup2(errfd, STDERR_FILENO);
-    std::vector<const char*> argv{BP2D_EXE};
-    for (auto& a : args) argv.push_back(a.c_str());
-    argv.push_back(nullptr);
-    execv(BP2D_EXE, const_cast<char* const*>(argv.data()));
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int code = test::wait_exit(test::spawn_bp2d(args, err_path));
   if (err) *err = test::read_file(err_path);
   fs::remove(err_path);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return code;
 }
 
 // every file of a run folder but the checkpoints and summary.json, by relative path

@@ -39,32 +39,6 @@ const char* kLong = R"({"name": "long", "specimen": {"width": 0.02, "height": 0.
 
 nlohmann::json summary_of(const std::string& dir) { return nlohmann::json::parse(test::read_file(dir + "/summary.json")); }
 
-// the real executable in a child; `limit_bytes` > 0 caps every file it writes (RLIMIT_FSIZE)
-pid_t spawn(const std::vector<std::string>& args, long limit_bytes = 0) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (limit_bytes > 0) {
-      rlimit rl{static_cast<rlim_t>(limit_bytes), static_cast<rlim_t>(limit_bytes)};
-      setrlimit(RLIMIT_FSIZE, &rl);
-      signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG instead of killing
-    }
-    const int devnull = open("/dev/null", O_WRONLY);
-    dup2(devnull, STDOUT_FILENO);
-    std::vector<const char*> argv{BP2D_EXE};
-    for (auto& a : args) argv.push_back(a.c_str());
-    argv.push_back(nullptr);
-    execv(BP2D_EXE, const_cast<char* const*>(argv.data()));
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 // a test's tmpfs goes at scope exit, even when an assertion ends the test early
 struct Unmount {
   std::string path;
@@ -192,7 +166,7 @@ TEST(OutputFolder, AFullDiskFailsTheRunAndSaysWhichFile) {
   EXPECT_EQ(big.code, 2) << big.err;
   EXPECT_NE(big.err.find("output.snapshots"), std::string::npos) << big.err;
   EXPECT_FALSE(fs::exists(mnt + "/o"));
-  const pid_t pid = spawn({tmp.str("c.json"), "--out", mnt + "/o", "--quiet", "--set", "output.snapshots=20", "--set",
+  const pid_t pid = test::spawn_bp2d({tmp.str("c.json"), "--out", mnt + "/o", "--quiet", "--set", "output.snapshots=20", "--set",
                           "output.curve_every=5000"});
   ASSERT_TRUE(wait_rows(mnt + "/o", 2));
   {
@@ -200,7 +174,7 @@ TEST(OutputFolder, AFullDiskFailsTheRunAndSaysWhichFile) {
     const std::string block(4096, 'x');
     while (filler.write(block.data(), block.size())) filler.flush();
   }
-  const int code = wait_exit(pid);
+  const int code = test::wait_exit(pid);
   EXPECT_EQ(code, 1);
   std::string status = "(no summary)";
   try {
@@ -217,8 +191,8 @@ TEST(OutputFolder, AFailedWriteFailsTheRunAndSaysWhichFile) {
   test::TempDir tmp("fsize");
   test::write_file(tmp.str("c.json"), R"({"name": "big", "specimen": {"width": 0.02, "height": 0.02},
       "loading": {"max_displacement": 4e-4}, "solver": {"dt": 1e-6}, "output": {"curve_every": 1}})");
-  const pid_t pid = spawn({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet"}, 100 * 1024);
-  EXPECT_EQ(wait_exit(pid), 1);
+  const pid_t pid = test::spawn_bp2d({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet"}, "", 100 * 1024);
+  EXPECT_EQ(test::wait_exit(pid), 1);
   const auto s = summary_of(tmp.str("o"));
   const std::string status = s["status"];
   EXPECT_EQ(status.rfind("failed: ", 0), 0u) << status;
@@ -232,7 +206,7 @@ TEST(OutputFolder, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstWrites) {
   test::write_file(tmp.str("long.json"), kLong);
   test::write_file(tmp.str("c.json"), kSmall);
   const std::string out = tmp.str("o");
-  const pid_t first = spawn({tmp.str("long.json"), "--out", out, "--quiet"});
+  const pid_t first = test::spawn_bp2d({tmp.str("long.json"), "--out", out, "--quiet"});
   ASSERT_TRUE(wait_rows(out, 5));
   const CliRun second = cli({tmp.str("c.json"), "--out", out, "--quiet", "--overwrite"});
   EXPECT_EQ(second.code, 2);
@@ -240,7 +214,7 @@ TEST(OutputFolder, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstWrites) {
   // killed, the first run's lock goes with it; its summary says how far it got
   ASSERT_TRUE(wait_rows(out, 60));
   kill(first, SIGKILL);
-  EXPECT_EQ(wait_exit(first), 128 + SIGKILL);
+  EXPECT_EQ(test::wait_exit(first), 128 + SIGKILL);
   const auto s = summary_of(out);
   EXPECT_EQ(s["status"], "running");
   EXPECT_GT(s["steps"].get<int64_t>(), 0);
@@ -260,10 +234,10 @@ TEST(OutputFolder, InterruptedHasItsOwnExitCodeOnBothSolvers) {
                                      std::string("solver.type=") + solver};
     if (std::string(solver) == "static")  // a big lattice, so the removals take a while
       args.insert(args.end(), {"--set", "specimen.width=0.2", "--set", "specimen.height=0.2", "--set", "output.snapshots=4"});
-    const pid_t pid = spawn(args);
+    const pid_t pid = test::spawn_bp2d(args);
     ASSERT_TRUE(wait_rows(out, std::string(solver) == "static" ? 3 : 5)) << solver;
     kill(pid, std::string(solver) == "static" ? SIGINT : SIGTERM);  // Ctrl-C on the static solver too
-    EXPECT_EQ(wait_exit(pid), 3) << solver;
+    EXPECT_EQ(test::wait_exit(pid), 3) << solver;
     const auto s = summary_of(out);
     EXPECT_EQ(s["status"], "interrupted") << solver;
     EXPECT_EQ(s["stop_reason"], "interrupted by a signal") << solver;

@@ -34,6 +34,9 @@ target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE box2d::box2d CGAL::CGAL)
 
+# two threads or more (solver.threads) for the beam, contact and integration stages
+target_link_libraries(bp2d_engine PRIVATE OpenMP::OpenMP_CXX)
+
 # the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
 find_package(Git QUIET)
 set(BP2D_GIT_HASH "unknown")

@@ -516,6 +516,7 @@ CaseSpec parse_case(const json& j) {
     r.integer("max_steps", s.max_steps, 1, INT64_MAX);
     r.number("max_wall_s", s.max_wall_s, 0, kInf, false, "s");
     r.boolean("lock_rotation", s.lock_rotation);
+    r.integer("threads", s.threads, 1, kMaxThreads);
   }
   {
     Reader r(root.sub("failure"), "failure");

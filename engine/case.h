@@ -140,6 +140,8 @@ struct LoadingSpec {
   double lateral_ratio = -1;         // k [-]; negative: not given
 };
 
+inline constexpr int kMaxThreads = 64;  // solver.threads' upper bound
+
 struct SolverSpec {
   // dynamic: the explicit beam-particle model; static: the classic lattice way (Schlangen & van
   // Mier): linear static solves, the most critical beam removed at each step, no contact
@@ -151,6 +153,10 @@ struct SolverSpec {
   int64_t max_steps = 2'000'000;
   double max_wall_s = 0;             // stop cleanly (status interrupted) after this wall time [s]; 0: no limit
   bool lock_rotation = false;        // hold every particle's rotation at zero (ablation studies)
+  // threads of the beam, contact and integration stages; any count gives the same bytes, so it is
+  // a way of running the case, not part of it: to_json (case.json, the checkpoints' case hash)
+  // leaves it out, and a run may be resumed with another count
+  int threads = 1;
 };
 
 struct FailureSpec {

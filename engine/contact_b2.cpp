@@ -7,6 +7,8 @@
 #include <numbers>
 #include <limits>
 
+#include <omp.h>
+
 #include <box2d/b2_dynamic_tree.h>
 #include <box2d/b2_body.h>
 
@@ -22,6 +24,7 @@ ContactSetup contact_setup(const CaseSpec& c) {
   s.skin = c.contact.skin;
   s.lateral_restraint = c.loading.lateral_restraint;
   s.side_walls_move = c.loading.test == TestType::biaxial;
+  s.threads = c.solver.threads;
   return s;
 }
 
@@ -72,6 +75,24 @@ void for_each_close_pair(const std::vector<double>& x, const std::vector<double>
 
 }  // namespace
 
+namespace {
+
+// What one listed pair did in a force pass (ContactWorld::Impl::evaluate).
+struct Outcome {
+  double fx, fy;          // force on b, a wall pair's on its particle (a gets the opposite) [N]
+  double ft;              // tangential force [N]
+  ContactEnergy energy;   // engine/energy.h
+  double onset;           // at a first touch, the energy it starts with [J]
+  double fraction;        // overlap over the smaller radius [-]
+  bool fresh;             // a first touch
+};
+struct Touch {
+  int32_t pair;           // index in the list
+  Outcome outcome;
+};
+
+}  // namespace
+
 struct ContactWorld::Impl {
   const Model& m;
   ContactSetup setup;
@@ -116,6 +137,17 @@ struct ContactWorld::Impl {
   // tree query scratch
   std::vector<int> found;
   b2AABB query_box;
+  // the threaded force pass (setup.threads > 1): each listed pair's force of this step, the
+  // pairs that touched per thread (in list order), and per particle its pairs in list order
+  struct PairForce {
+    double fx, fy, ft;
+  };
+  std::vector<PairForce> pair_force;
+  std::vector<uint8_t> pair_touches;
+  std::vector<std::vector<Touch>> touches;
+  std::vector<int32_t> by_particle_start;  // np + 1
+  std::vector<uint32_t> by_particle;       // pair index << 1, | 1 where the particle is a particle pair's a
+  bool by_particle_stale = true;           // the list changed since by_particle was built
 
   uint64_t pair_key(int a, int b) const {  // a < b, b >= np a wall
     return static_cast<uint64_t>(a + 1) * (m.np() + 1 + kWalls) + static_cast<uint64_t>(b + 1);
@@ -233,6 +265,159 @@ struct ContactWorld::Impl {
     return !((setup.test_drop_pairs == 1 && b >= m.np()) || (setup.test_drop_pairs == 2 && b < m.np()));
   }
 
+  // The contact law on one listed pair, in double on the state: false if it does not touch.
+  // Changes only the pair's spring (xi, seen), so pairs may be evaluated in any order.
+  bool evaluate(Pair& pair, const State& s, double dt, Outcome& o) const {
+    const int np = m.np();
+    const double* rad = m.p_radius.data();
+    if (pair.b >= np) {
+      const int j = pair.a;
+      const int wi = pair.b - np;
+      const Plane& pl = plane[wi];
+      const double dist = wall_distance(j, wi, s);  // the top platen moves down, side walls in
+      const double delta = rad[j] - dist;
+      if (delta <= 0) return false;
+      const double tx = -pl.ny, ty = pl.nx;
+      const double v_wall = pl.moves ? advance_velocity(wi, s) : 0.0;
+      const double vpx = pl.nx * v_wall, vpy = pl.ny * v_wall;
+      const double rvx = s.vx[j] - s.omega[j] * rad[j] * tx - vpx;
+      const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
+      const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
+      if (fresh) pair.xi = 0;  // a new touch starts unstretched
+      pair.seen = s.step;
+      const ContactLaw& law = law_of(pair.b);
+      const double vn = rvx * pl.nx + rvy * pl.ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
+      const ContactForce f = contact_force_damped(law, delta, vn, vt, pair.damping, dt, pair.xi);
+      o.energy = contact_energy(law, delta, vn, dt, xi_trial, pair.xi, f);
+      o.fresh = fresh;
+      o.onset = fresh ? 0.5 * law.kn * delta * delta : 0.0;
+      o.fraction = delta / rad[j];
+      o.fx = f.fn * pl.nx + f.ft * tx;
+      o.fy = f.fn * pl.ny + f.ft * ty;
+      o.ft = f.ft;
+      return true;
+    }
+    const double* x0 = m.p_x0.data();
+    const double* y0 = m.p_y0.data();
+    const double* ux = s.ux.data();
+    const double* uy = s.uy.data();
+    const int a = pair.a, b = pair.b;
+    const double dx = (x0[b] - x0[a]) + (ux[b] - ux[a]);
+    const double dy = (y0[b] - y0[a]) + (uy[b] - uy[a]);
+    const double ra = rad[a], rb = rad[b];
+    const double reach = ra + rb;
+    const double d2 = dx * dx + dy * dy;
+    // clearly apart: skip the square root (the margin keeps every delta > 0 below, to the last bit)
+    if (d2 > (1.0 + 1e-12) * (reach * reach)) return false;
+    const double dist = std::sqrt(d2);
+    const double delta = reach - dist;
+    if (delta <= 0 || dist == 0) return false;
+    const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+    const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
+    const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
+    const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
+    if (fresh) pair.xi = 0;
+    pair.seen = s.step;
+    const double vn = rvx * nx + rvy * ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
+    const ContactForce f = contact_force_damped(setup.particle, delta, vn, vt, pair.damping, dt, pair.xi);
+    o.energy = contact_energy(setup.particle, delta, vn, dt, xi_trial, pair.xi, f);
+    o.fresh = fresh;
+    o.onset = fresh ? 0.5 * setup.particle.kn * delta * delta : 0.0;
+    o.fraction = delta / std::min(ra, rb);
+    o.fx = f.fn * nx + f.ft * tx;
+    o.fy = f.fn * ny + f.ft * ty;
+    o.ft = f.ft;
+    return true;
+  }
+  // A touching pair's forces into s.f*, s.tau, as the serial pass adds them.
+  void apply(const Pair& pair, const Outcome& o, State& s) const {
+    const double* rad = m.p_radius.data();
+    if (pair.b >= m.np()) {
+      s.fx[pair.a] += o.fx;
+      s.fy[pair.a] += o.fy;
+      s.tau[pair.a] -= rad[pair.a] * o.ft;
+      return;
+    }
+    s.fx[pair.b] += o.fx;
+    s.fy[pair.b] += o.fy;
+    s.fx[pair.a] -= o.fx;
+    s.fy[pair.a] -= o.fy;
+    s.tau[pair.a] -= rad[pair.a] * o.ft;
+    s.tau[pair.b] -= rad[pair.b] * o.ft;
+  }
+
+  // by_particle anew from the list: each particle's pairs in increasing list index
+  void index_by_particle() {
+    const int np = m.np();
+    by_particle_start.assign(np + 1, 0);
+    for (const Pair& p : pairs) {
+      ++by_particle_start[p.a + 1];
+      if (p.b < np) ++by_particle_start[p.b + 1];
+    }
+    for (int p = 0; p < np; ++p) by_particle_start[p + 1] += by_particle_start[p];
+    by_particle.resize(by_particle_start[np]);
+    std::vector<int32_t> fill(by_particle_start.begin(), by_particle_start.end() - 1);
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const uint32_t e = static_cast<uint32_t>(k) << 1;
+      if (pairs[k].b < np) {
+        by_particle[fill[pairs[k].a]++] = e | 1u;
+        by_particle[fill[pairs[k].b]++] = e;
+      } else {
+        by_particle[fill[pairs[k].a]++] = e;
+      }
+    }
+    by_particle_stale = false;
+  }
+
+  // The force pass on `threads` threads, the same bytes as the serial one: each thread evaluates
+  // a fixed, contiguous range of the list, then each particle adds its touching pairs' forces in
+  // list order, the order the serial pass adds them in. The touches (per thread, in list order)
+  // are left for the caller's tally, which must run in list order.
+  void evaluate_threaded(State& s, double dt, int threads) {
+    if (by_particle_stale) index_by_particle();
+    const int n = static_cast<int>(pairs.size()), np = m.np();
+    pair_force.resize(n);
+    pair_touches.resize(n);
+    touches.resize(threads);
+    for (std::vector<Touch>& list : touches) list.clear();
+    const double* rad = m.p_radius.data();
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num(), T = omp_get_num_threads();
+      std::vector<Touch>& mine = touches[t];
+      for (int k = int(int64_t(n) * t / T), last = int(int64_t(n) * (t + 1) / T); k < last; ++k) {
+        Outcome o;
+        pair_touches[k] = evaluate(pairs[k], s, dt, o);
+        if (!pair_touches[k]) continue;
+        pair_force[k] = {o.fx, o.fy, o.ft};
+        mine.push_back({k, o});
+      }
+#pragma omp barrier
+      for (int p = int(int64_t(np) * t / T), last = int(int64_t(np) * (t + 1) / T); p < last; ++p) {
+        const int first_entry = by_particle_start[p], end_entry = by_particle_start[p + 1];
+        if (first_entry == end_entry) continue;
+        double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];
+        const double r = rad[p];
+        for (int e = first_entry; e < end_entry; ++e) {
+          const uint32_t k = by_particle[e] >> 1;
+          if (!pair_touches[k]) continue;
+          const PairForce& f = pair_force[k];
+          if (by_particle[e] & 1u) {
+            fx -= f.fx;
+            fy -= f.fy;
+          } else {
+            fx += f.fx;
+            fy += f.fy;
+          }
+          tau -= r * f.ft;
+        }
+        s.fx[p] = fx;
+        s.fy[p] = fy;
+        s.tau[p] = tau;
+      }
+    }
+  }
+
   void set_reference(int p, const State& s) {
     ref_ux[p] = s.ux[p];
     ref_uy[p] = s.uy[p];
@@ -295,6 +480,7 @@ struct ContactWorld::Impl {
       }
     }
     pairs.swap(merged);
+    by_particle_stale = true;
   }
   void note_wall_pairs() {
     for (const Pair& p : pairs)
@@ -333,6 +519,7 @@ struct ContactWorld::Impl {
       if (i < pairs.size() && pairs[i].key == n.key) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
     }
     pairs.swap(scratch);
+    by_particle_stale = true;
     std::fill(wall_reported.begin(), wall_reported.end(), uint8_t(0));
     note_wall_pairs();
     list_stale = false;
@@ -502,73 +689,36 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
   auto note_overlap = [&](double fraction, int a, int b) {
     if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
   };
-  const double* x0 = m.p_x0.data();
-  const double* y0 = m.p_y0.data();
-  const double* ux = s.ux.data();
-  const double* uy = s.uy.data();
-  const double* rad = m.p_radius.data();
-  for (Impl::Pair& pair : w.pairs) {
-    if (pair.b >= np) {
-      const int j = pair.a;
-      const int wi = pair.b - np;
-      const Plane& pl = w.plane[wi];
-      const double dist = w.wall_distance(j, wi, s);  // the top platen moves down, side walls in
-      const double delta = rad[j] - dist;
-      if (delta <= 0) continue;
-      ++stats_.active_contacts;
-      note_overlap(delta / rad[j], j, -1);
-      const double tx = -pl.ny, ty = pl.nx;
-      const double v_wall = pl.moves ? Impl::advance_velocity(wi, s) : 0.0;
-      const double vpx = pl.nx * v_wall, vpy = pl.ny * v_wall;
-      const double rvx = s.vx[j] - s.omega[j] * rad[j] * tx - vpx;
-      const double rvy = s.vy[j] - s.omega[j] * rad[j] * ty - vpy;
-      const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
-      if (fresh) pair.xi = 0;  // a new touch starts unstretched
-      pair.seen = s.step;
-      const ContactLaw& law = w.law_of(pair.b);
-      const double vn = rvx * pl.nx + rvy * pl.ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
-      const ContactForce f = contact_force_damped(law, delta, vn, vt, pair.damping, dt, pair.xi);
-      book(contact_energy(law, delta, vn, dt, xi_trial, pair.xi, f));
-      if (fresh) stats_.onset_energy += 0.5 * law.kn * delta * delta;
-      const double fx = f.fn * pl.nx + f.ft * tx, fy = f.fn * pl.ny + f.ft * ty;
-      s.fx[j] += fx;
-      s.fy[j] += fy;
-      s.tau[j] -= rad[j] * f.ft;
-      if (wi == kTop) s.load -= fy;
-      if (wi == kBottom) s.load_bottom += fy;
-      if (wi >= kLeft) s.side_load[wi - kLeft] += fx * pl.nx + fy * pl.ny, ++s.side_contacts[wi - kLeft];
-      continue;
-    }
-    const int a = pair.a, b = pair.b;
-    const double dx = (x0[b] - x0[a]) + (ux[b] - ux[a]);
-    const double dy = (y0[b] - y0[a]) + (uy[b] - uy[a]);
-    const double ra = rad[a], rb = rad[b];
-    const double reach = ra + rb;
-    const double d2 = dx * dx + dy * dy;
-    // clearly apart: skip the square root (the margin keeps every delta > 0 below, to the last bit)
-    if (d2 > (1.0 + 1e-12) * (reach * reach)) continue;
-    const double dist = std::sqrt(d2);
-    const double delta = reach - dist;
-    if (delta <= 0 || dist == 0) continue;
+  // the stats and the walls' loads, in list order (the sums' order)
+  auto tally = [&](const Impl::Pair& pair, const Outcome& o) {
     ++stats_.active_contacts;
-    note_overlap(delta / std::min(ra, rb), a, b);
-    const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
-    const double rvx = (s.vx[b] - s.omega[b] * rb * tx) - (s.vx[a] + s.omega[a] * ra * tx);
-    const double rvy = (s.vy[b] - s.omega[b] * rb * ty) - (s.vy[a] + s.omega[a] * ra * ty);
-    const bool fresh = pair.seen != s.step - 1 && pair.seen != s.step;
-    if (fresh) pair.xi = 0;
-    pair.seen = s.step;
-    const double vn = rvx * nx + rvy * ny, vt = rvx * tx + rvy * ty, xi_trial = pair.xi + vt * dt;
-    const ContactForce f = contact_force_damped(w.setup.particle, delta, vn, vt, pair.damping, dt, pair.xi);
-    book(contact_energy(w.setup.particle, delta, vn, dt, xi_trial, pair.xi, f));
-    if (fresh) stats_.onset_energy += 0.5 * w.setup.particle.kn * delta * delta;
-    const double fx = f.fn * nx + f.ft * tx, fy = f.fn * ny + f.ft * ty;
-    s.fx[b] += fx;
-    s.fy[b] += fy;
-    s.fx[a] -= fx;
-    s.fy[a] -= fy;
-    s.tau[a] -= ra * f.ft;
-    s.tau[b] -= rb * f.ft;
+    book(o.energy);
+    if (o.fresh) stats_.onset_energy += o.onset;
+    if (pair.b < np) {
+      note_overlap(o.fraction, pair.a, pair.b);
+      return;
+    }
+    note_overlap(o.fraction, pair.a, -1);
+    const int wi = pair.b - np;
+    if (wi == kTop) s.load -= o.fy;
+    if (wi == kBottom) s.load_bottom += o.fy;
+    if (wi >= kLeft) {
+      const Plane& pl = w.plane[wi];
+      s.side_load[wi - kLeft] += o.fx * pl.nx + o.fy * pl.ny, ++s.side_contacts[wi - kLeft];
+    }
+  };
+  // a short list is not worth the threads' start (the bytes are the same either way)
+  if (w.setup.threads > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
+    w.evaluate_threaded(s, dt, w.setup.threads);
+    for (const std::vector<Touch>& list : w.touches)
+      for (const Touch& t : list) tally(w.pairs[t.pair], t.outcome);
+  } else {
+    for (Impl::Pair& pair : w.pairs) {
+      Outcome o;
+      if (!w.evaluate(pair, s, dt, o)) continue;
+      tally(pair, o);
+      w.apply(pair, o, s);
+    }
   }
   if (w.setup.audit_every > 0) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -30,6 +30,9 @@ struct ContactSetup {
   bool lateral_restraint = false;
   bool side_walls_move = false; // biaxial: the side walls follow State::side_advance (their servo)
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
+  int threads = 1;              // the force pass's threads (solver.threads); the same bytes for any count
+  // a shorter list is evaluated on one thread (the threads' start would cost more than they save)
+  int threaded_min_pairs = 256;
   // The audit, which does not trust Box2D: every step each particle against each wall, every
   // audit_every steps every pair that can touch, in double. An overlap above audit_tolerance (a
   // fraction of the smaller radius) that Box2D did not report touching is a missed contact.

@@ -18,5 +18,9 @@ namespace bp2d {
 // Viscous: F -= damping x m v (rate in 1/s), for comparison.
 void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt);
 void integrate(const Model& m, State& s, double dt);
+// Both on particles [first, last) only: each particle's update is its own, so threads that split
+// the particles into ranges compute the very same numbers.
+void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last);
+void integrate(const Model& m, State& s, double dt, int first, int last);
 
 }  // namespace bp2d

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <omp.h>
 #include <sstream>
 
 #include "engine/beams.h"
@@ -26,6 +27,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.platens = options.platens && spec_.loading.test != TestType::tension && spec_.loading.test != TestType::bending;
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
+  setup.threaded_min_pairs = options.threaded_min_pairs;
   setup.test_drop_pairs = options.test_drop_pairs;
   setup.test_b2_shift_x = options.test_b2_shift_x;
   setup.test_b2_shift_y = options.test_b2_shift_y;
@@ -51,6 +53,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   }
   if (spec_.solver.lock_rotation)
     for (uint8_t& f : model_.p_fixed) f |= kFixTheta;
+  threads_ = spec_.solver.threads;
 }
 
 Simulation::~Simulation() = default;
@@ -83,10 +86,14 @@ void Simulation::step() {
   const Model& m = model_;
   State& s = state_;
   const auto t0 = Clock::now();
-  s.fx = s.ext_fx;
-  s.fy = s.ext_fy;
-  s.tau = s.ext_tau;
-  accumulate_beam_forces(m, s, spec_.failure, broken_);        // Eq. 3-6, Eq. 7 check
+  if (threads_ > 1) {
+    accumulate_beam_forces_threaded(m, s, spec_.failure, broken_, beam_pass_, threads_);  // the same sums
+  } else {
+    s.fx = s.ext_fx;
+    s.fy = s.ext_fy;
+    s.tau = s.ext_tau;
+    accumulate_beam_forces(m, s, spec_.failure, broken_);      // Eq. 3-6, Eq. 7 check
+  }
   break_energy_.clear();
   const auto t1 = Clock::now();
   if (!broken_.empty()) {
@@ -101,8 +108,19 @@ void Simulation::step() {
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
   energy_.before_damping(s);
-  apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
-  integrate(m, s, dt_);                                         // central difference
+  if (threads_ > 1) {
+    // each particle's own update: fixed ranges of particles, the same numbers
+#pragma omp parallel num_threads(threads_)
+    {
+      const int t = omp_get_thread_num(), T = omp_get_num_threads();
+      const int first = static_cast<int>(int64_t(m.np()) * t / T), last = static_cast<int>(int64_t(m.np()) * (t + 1) / T);
+      apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_, first, last);
+      integrate(m, s, dt_, first, last);
+    }
+  } else {
+    apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
+    integrate(m, s, dt_);                                       // central difference
+  }
   energy_.after_integration(m, s, dt_);                         // what the damping took
   const double platen_before = s.platen_displacement;
   advance_platen(spec_.loading, s, dt_);                        // displacement control

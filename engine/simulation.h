@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "engine/beams.h"
 #include "engine/case.h"
 #include "engine/contact_b2.h"
 #include "engine/energy.h"
@@ -20,6 +21,7 @@ struct SimulationOptions {
   bool lazy_bodies = true;   // false: every particle a Box2D body from the start
   bool force_dt = false;     // accept a step over the stability limit
   int audit_every = ContactSetup{}.audit_every;  // steps between the contact audit's pair searches; 0: no audit
+  int threaded_min_pairs = ContactSetup{}.threaded_min_pairs;  // ContactSetup::threaded_min_pairs
   int test_drop_pairs = 0;   // tests only: ContactSetup::test_drop_pairs
   double test_b2_shift_x = 0, test_b2_shift_y = 0;  // tests only: ContactSetup::test_b2_shift_*
 };
@@ -70,6 +72,8 @@ class Simulation {
   std::vector<double> break_energy_;
   EnergyBudget energy_;
   StageTimes times_;
+  int threads_ = 1;     // solver.threads: the beam, contact and integration stages
+  BeamPass beam_pass_;  // the threaded beam stage's scratch
 };
 
 }  // namespace bp2d

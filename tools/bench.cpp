@@ -4,7 +4,9 @@
 // particle count and steps in the same invocation. Each measurement runs in its own child process
 // so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
 //   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] [--vs-lammps]
-//         [--peer PATH] [--case cases/cube.json] [--markdown docs/performance.md]
+//         [--threads 1,2] [--peer PATH] [--case cases/cube.json] [--markdown docs/performance.md]
+// --threads 1,2: each measurement on each thread count (solver.threads), alternating within every
+// repetition, one row per count, and a table of the speed-ups with the machine's load.
 // --markdown FILE: also writes the tables into FILE between its "<!-- bench:begin -->" and
 // "<!-- bench:end -->" lines (the prose around them stays).
 #include <sys/resource.h>
@@ -24,6 +26,8 @@
 #include <string>
 #include <vector>
 
+#include <omp.h>
+
 #include <nlohmann/json.hpp>
 
 #include "engine/case.h"
@@ -40,6 +44,7 @@ struct Options {
   std::vector<std::string> regimes = {"intact", "mid", "post"};
   int steps = 0;        // 0: about 2e7 particle-steps per run, at least 200 and at most 2000 steps
   int reps = 3;
+  std::vector<int> threads = {1};
   bool vs_lammps = false;
   std::string peer = std::string(BP2D_SOURCE_DIR) + "/../shared/peers/run_lammps.sh";
   std::string case_file = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
@@ -100,7 +105,7 @@ void block_size(double n, int& nx, int& ny) {
 // The regimes: intact (loading from rest, nothing breaks within the run); mid (10 % of the
 // beams, at random, broken before the run: contacts live along them); post (every beam broken
 // before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens).
-Result measure(const Options& o, const std::string& regime, double n, int steps) {
+Result measure(const Options& o, const std::string& regime, double n, int steps, int threads) {
   Result r;
   r.baseline_kb = peak_rss_kb();
   std::ifstream in(o.case_file);
@@ -111,6 +116,7 @@ Result measure(const Options& o, const std::string& regime, double n, int steps)
   j["specimen"]["width"] = nx * d;
   j["specimen"]["height"] = (ny - 1) * d * std::sqrt(3.0) / 2 + d;
   j["loading"]["max_displacement"] = 0.5 * j["specimen"]["height"].get<double>();
+  j["solver"]["threads"] = threads;
   const CaseSpec spec = parse_case(j);
   const auto t0 = std::chrono::steady_clock::now();
   Model m = build_specimen(spec);
@@ -142,13 +148,13 @@ Result measure(const Options& o, const std::string& regime, double n, int steps)
   return r;
 }
 
-Result measure_in_child(const Options& o, const std::string& regime, double n, int steps) {
+Result measure_in_child(const Options& o, const std::string& regime, double n, int steps, int threads) {
   int fd[2];
   if (pipe(fd) != 0) std::exit(1);
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    const Result r = measure(o, regime, n, steps);
+    const Result r = measure(o, regime, n, steps, threads);
     if (write(fd[1], &r, sizeof r) != sizeof r) _exit(1);
     _exit(0);
   }
@@ -191,6 +197,41 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
+// the machine's load: /proc/loadavg's 1-minute figure
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1;
+  in >> one;
+  return one;
+}
+
+// The cost of one synchronisation of `threads` OpenMP threads [us]: an empty parallel region
+// (the fork and join of the stages' regions) and a barrier inside one, median of 21 batches.
+void sync_cost(int threads, double& region_us, double& barrier_us) {
+  using Clock = std::chrono::steady_clock;
+  const int batch = 2000;
+  std::vector<double> regions, barriers;
+  for (int k = 0; k < 21; ++k) {
+    auto t0 = Clock::now();
+    for (int i = 0; i < batch; ++i) {
+#pragma omp parallel num_threads(threads)
+      { asm volatile("" ::: "memory"); }
+    }
+    auto t1 = Clock::now();
+#pragma omp parallel num_threads(threads)
+    for (int i = 0; i < batch; ++i) {
+#pragma omp barrier
+    }
+    auto t2 = Clock::now();
+    regions.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / batch);
+    barriers.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count() / batch);
+  }
+  std::sort(regions.begin(), regions.end());
+  std::sort(barriers.begin(), barriers.end());
+  region_us = regions[regions.size() / 2];
+  barrier_us = barriers[barriers.size() / 2];
+}
+
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -217,6 +258,13 @@ int main(int argc, char** argv) {
       o.steps = std::atoi(value().c_str());
     } else if (arg == "--reps") {
       o.reps = std::max(1, std::atoi(value().c_str()));
+    } else if (arg == "--threads") {
+      o.threads.clear();
+      for (const std::string& t : split(value())) {
+        const int n = std::atoi(t.c_str());
+        if (n < 1 || n > kMaxThreads) { std::fprintf(stderr, "bench: --threads takes counts from 1 to %d, e.g. 1,2\n", kMaxThreads); return 2; }
+        o.threads.push_back(n);
+      }
     } else if (arg == "--vs-lammps") {
       o.vs_lammps = true;
     } else if (arg == "--peer") {
@@ -227,43 +275,81 @@ int main(int argc, char** argv) {
       o.markdown = value();
     } else {
       std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
-                           "[--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
+                           "[--threads 1,2] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
       return arg == "--help" ? 0 : 2;
     }
   }
   for (const std::string& g : o.regimes)
     if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
 
-  out("| regime | particles | steps | broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
-              o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
-  out("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|" : "");
-  std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step)
+  const bool several = o.threads.size() > 1;
+  const double load_before = load_average();
+  out("| regime | particles | steps |%s broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
+      several ? " threads |" : "", o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
+  out("|---|---|---|%s---|---|---|---|---|---|---|---|---|---|---|%s\n", several ? "---|" : "", o.vs_lammps ? "---|---|" : "");
+  std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step), first thread count
+  std::string speedups;  // the speed-up table's rows
   for (const std::string& regime : o.regimes) {
     for (double n : o.sizes) {
       const int steps = o.steps > 0 ? o.steps : std::clamp(static_cast<int>(2e7 / n), 200, 2000);
-      std::vector<Result> runs;
-      std::vector<double> peer;
+      std::vector<std::vector<Result>> runs(o.threads.size());
+      std::vector<double> peer, loads;
       int peer_particles = 0;
       for (int rep = 0; rep < o.reps; ++rep) {  // alternating: the machine's load hits both alike
-        runs.push_back(measure_in_child(o, regime, n, steps));
+        for (size_t t = 0; t < o.threads.size(); ++t) runs[t].push_back(measure_in_child(o, regime, n, steps, o.threads[t]));
+        loads.push_back(load_average());
         double rate = 0;
         if (o.vs_lammps && run_lammps(o, regime, n, steps, rate, peer_particles)) peer.push_back(rate);
       }
-      std::sort(runs.begin(), runs.end(), [](const Result& a, const Result& b) { return a.total() < b.total(); });
-      const Result& r = runs[runs.size() / 2];
-      const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
-      const double rate = ps / r.total();
-      const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
-      out("| %s | %d | %d | %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
-                  r.particles, r.steps, 100 * r.broken_fraction, double(r.contacts) / r.particles, static_cast<long long>(r.list_builds), rate,
-                  r.beams_s * ns, r.failure_s * ns, r.contact_s * ns, r.integration_s * ns, r.total() * ns, bytes,
-                  r.build_s);
-      if (o.vs_lammps) {
-        if (peer.empty()) out(" (peer failed) | |");
-        else out(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
+      for (size_t t = 0; t < o.threads.size(); ++t) {
+        std::vector<Result> sorted = runs[t];
+        std::sort(sorted.begin(), sorted.end(), [](const Result& a, const Result& b) { return a.total() < b.total(); });
+        const Result& r = sorted[sorted.size() / 2];
+        const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
+        const double rate = ps / r.total();
+        const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
+        char threads_col[32] = "";
+        if (several) std::snprintf(threads_col, sizeof threads_col, " %d |", o.threads[t]);
+        out("| %s | %d | %d |%s %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
+            r.particles, r.steps, threads_col, 100 * r.broken_fraction, double(r.contacts) / r.particles,
+            static_cast<long long>(r.list_builds), rate, r.beams_s * ns, r.failure_s * ns, r.contact_s * ns,
+            r.integration_s * ns, r.total() * ns, bytes, r.build_s);
+        if (o.vs_lammps) {
+          if (peer.empty()) out(" (peer failed) | |");
+          else out(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
+        }
+        out("\n");
+        if (t == 0) scaling[regime].push_back({double(r.particles), r.total() * ns});
+        if (t > 0) {
+          // per repetition, the first count's time over this one's (the runs side by side)
+          std::vector<double> ratio, stage[3];
+          for (int rep = 0; rep < o.reps; ++rep) {
+            const Result &a = runs[0][rep], &b = runs[t][rep];
+            ratio.push_back(a.total() / b.total());
+            stage[0].push_back(a.beams_s / b.beams_s);
+            stage[1].push_back(a.contact_s / b.contact_s);
+            stage[2].push_back(a.integration_s / b.integration_s);
+          }
+          const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
+          const auto [llo, lhi] = std::minmax_element(loads.begin(), loads.end());
+          char row[512];
+          std::snprintf(row, sizeof row, "| %s | %d | %d vs %d | %.2f | %.2f–%.2f | %.2f | %.2f | %.2f | %.1f–%.1f |\n",
+                        regime.c_str(), r.particles, o.threads[0], o.threads[t], median(ratio), *lo, *hi,
+                        median(stage[0]), median(stage[1]), median(stage[2]), *llo, *lhi);
+          speedups += row;
+        }
       }
-      out("\n");
-      scaling[regime].push_back({double(r.particles), r.total() * ns});
+    }
+  }
+  if (several) {
+    out("\n| regime | particles | threads | speed-up (median) | range over %d repetitions | beams | contact | integration | load average (1 min) |\n",
+        o.reps);
+    out("|---|---|---|---|---|---|---|---|---|\n%s", speedups.c_str());
+    for (size_t t = 1; t < o.threads.size(); ++t) {
+      double region = 0, barrier = 0;
+      sync_cost(o.threads[t], region, barrier);
+      out("\nOne synchronisation of %d threads (median of 21 x 2000): an empty parallel region %.2f us, a barrier %.2f us; "
+          "load average %.1f at the start, %.1f at the end.\n", o.threads[t], region, barrier, load_before, load_average());
     }
   }
   // cost exponent: cost per step ~ N^k, so ns per particle-step ~ N^(k-1); least squares in logs

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <cstring>
@@ -43,6 +44,8 @@ const char* kUsage =
     "  --quiet            no report and no progress line\n"
     "  --force            run even with a time step over the stability limit\n"
     "  --eager-bodies     make every particle a Box2D body from the start (for comparison)\n"
+    "  --threads N        threads of the beam, contact and integration stages (solver.threads, default 1):\n"
+    "                     the same outputs, byte for byte, for any N; also with --resume\n"
     "  --resume OUTDIR    continue the run in OUTDIR from its newest checkpoint (output.checkpoint_every,\n"
     "                     and on Ctrl-C/SIGTERM): the same outputs, byte for byte, as a run never stopped;\n"
     "                     the case is OUTDIR/case.json (a CASE.json given must be the same case)\n"
@@ -72,6 +75,7 @@ int cli_main(int argc, const char* const* argv) {
   }
   std::string case_path, resume_dir;
   std::vector<std::string> sets;
+  int threads = 0;  // --threads; 0: the case's solver.threads
   RunOptions opts;
   for (int a = 0; a < argc; ++a) {
     if (a) opts.command_line += ' ';
@@ -108,6 +112,13 @@ int cli_main(int argc, const char* const* argv) {
       opts.force = true;
     } else if (arg == "--eager-bodies") {
       opts.lazy_bodies = false;
+    } else if (arg == "--threads") {
+      const char* v = value("--threads");
+      char* end = nullptr;
+      const long n = v ? std::strtol(v, &end, 10) : 0;
+      if (!v || *end != '\0' || n < 1 || n > kMaxThreads)
+        return bad_input("--threads needs a count from 1 to " + std::to_string(kMaxThreads) + ", e.g. --threads 2");
+      threads = static_cast<int>(n);
     } else if (arg == "--resume") {
       const char* v = value("--resume");
       if (!v) return bad_input("--resume needs the output folder of the run to continue, e.g. --resume out/run1");
@@ -149,7 +160,8 @@ int cli_main(int argc, const char* const* argv) {
     if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
     nlohmann::json j = read_json_file(case_path);
     for (const std::string& s : sets) apply_override(j, s);
-    const CaseSpec spec = parse_case(j);
+    CaseSpec spec = parse_case(j);
+    if (threads > 0) spec.solver.threads = threads;  // not part of the case: a resume may change it
     const RunResult r = run_case(spec, opts);
     int code = exit_code(r.status);
     if (spec.output.frames > 0 || spec.output.video) {

@@ -19,7 +19,6 @@ add_compile_options(-Wall -Wextra -ffp-contract=off)
 find_package(box2d 2.4 REQUIRED CONFIG)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)  # solver.threads: GCC's libgomp, which comes with g++
 find_package(CGAL 5.5 REQUIRED)  # the regular triangulation of random packings (engine/packing.cpp)
 
 add_subdirectory(engine)

@@ -22,6 +22,7 @@ add_library(bp2d_engine STATIC
   vtk_output.cpp
   model.cpp
   beams.cpp
+  thread_team.cpp
   fractal.cpp
   health.cpp
   static_run.cpp
@@ -34,8 +35,9 @@ target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE box2d::box2d CGAL::CGAL)
 
-# two threads or more (solver.threads) for the beam, contact and integration stages
-target_link_libraries(bp2d_engine PRIVATE OpenMP::OpenMP_CXX)
+# solver.threads: std::thread (engine/thread_team.h)
+find_package(Threads REQUIRED)
+target_link_libraries(bp2d_engine PRIVATE Threads::Threads)
 
 # the commit a run was built from, for summary.json's provenance (re-read when HEAD moves)
 find_package(Git QUIET)

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "engine/beams.h"
 
-#include <omp.h>
-
 #include "engine/beam_kernel.h"
 
 namespace bp2d {
@@ -26,12 +24,6 @@ inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec
   return true;
 }
 
-// [first, last) of n items for thread t of T: fixed, contiguous, in order
-inline void thread_range(int n, int t, int T, int& first, int& last) {
-  first = static_cast<int>(int64_t(n) * t / T);
-  last = static_cast<int>(int64_t(n) * (t + 1) / T);
-}
-
 }  // namespace
 
 void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure,
@@ -52,27 +44,25 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
 }
 
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
-                                     std::vector<BreakEvent>& broken, BeamPass& pass, int threads) {
+                                     std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team) {
   const int nb = m.nb(), np = m.np();
   pass.forces.resize(nb);
   pass.adds.resize(nb);
-  pass.broken.resize(threads);
+  pass.broken.resize(team.size());
   for (std::vector<BreakEvent>& list : pass.broken) list.clear();
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num(), T = omp_get_num_threads();
+  team.run([&](int t, int T) {
     int first, last;
-    thread_range(nb, t, T, first, last);
+    ThreadTeam::range(nb, t, T, first, last);
     std::vector<BreakEvent>& mine = pass.broken[t];
     for (int b = first; b < last; ++b) {
       BeamForces f;
       pass.adds[b] = intact_beam_forces(m, s, failure, b, f, mine);
       if (pass.adds[b]) pass.forces[b] = {f.fx, f.fy, f.tau_i, f.tau_j};
     }
-#pragma omp barrier
+    team.barrier();
     // each particle's sum over its beams, in increasing beam index; i < j, so p is a beam's i
     // end when the other end is above it
-    thread_range(np, t, T, first, last);
+    ThreadTeam::range(np, t, T, first, last);
     for (int p = first; p < last; ++p) {
       double fx = s.ext_fx[p], fy = s.ext_fy[p], tau = s.ext_tau[p];
       for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) {
@@ -93,7 +83,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
       s.fy[p] = fy;
       s.tau[p] = tau;
     }
-  }
+  });
   broken.clear();
   for (const std::vector<BreakEvent>& list : pass.broken) broken.insert(broken.end(), list.begin(), list.end());
 }

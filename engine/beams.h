@@ -9,6 +9,7 @@
 #include "engine/failure.h"
 #include "engine/model.h"
 #include "engine/state.h"
+#include "engine/thread_team.h"
 
 namespace bp2d {
 
@@ -32,13 +33,13 @@ struct BeamPass {
   std::vector<std::vector<BreakEvent>> broken;  // per thread: the breaks of its beams, in beam order
 };
 
-// The same on `threads` threads, the same bytes: s.f* = s.ext_f* plus the beams, where each
+// The same on the team's threads, the same bytes: s.f* = s.ext_f* plus the beams, where each
 // thread computes the forces of a fixed, contiguous range of beams into `pass`, and then each
 // particle sums its beams in increasing beam index (Model::adj_beam's order), the order the
 // serial scatter adds them in, so every sum is the same floating-point sequence. `broken`: the
 // threads' breaks concatenated, beam order as the serial stage.
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
-                                     std::vector<BreakEvent>& broken, BeamPass& pass, int threads);
+                                     std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team);
 
 // Total elastic energy of the intact beams [J].
 double beam_energy_total(const Model& m, const State& s);

@@ -7,8 +7,6 @@
 #include <numbers>
 #include <limits>
 
-#include <omp.h>
-
 #include <box2d/b2_dynamic_tree.h>
 #include <box2d/b2_body.h>
 
@@ -24,7 +22,6 @@ ContactSetup contact_setup(const CaseSpec& c) {
   s.skin = c.contact.skin;
   s.lateral_restraint = c.loading.lateral_restraint;
   s.side_walls_move = c.loading.test == TestType::biaxial;
-  s.threads = c.solver.threads;
   return s;
 }
 
@@ -373,27 +370,28 @@ struct ContactWorld::Impl {
   // a fixed, contiguous range of the list, then each particle adds its touching pairs' forces in
   // list order, the order the serial pass adds them in. The touches (per thread, in list order)
   // are left for the caller's tally, which must run in list order.
-  void evaluate_threaded(State& s, double dt, int threads) {
+  void evaluate_threaded(State& s, double dt, ThreadTeam& team) {
     if (by_particle_stale) index_by_particle();
     const int n = static_cast<int>(pairs.size()), np = m.np();
     pair_force.resize(n);
     pair_touches.resize(n);
-    touches.resize(threads);
+    touches.resize(team.size());
     for (std::vector<Touch>& list : touches) list.clear();
     const double* rad = m.p_radius.data();
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num(), T = omp_get_num_threads();
+    team.run([&](int t, int T) {
       std::vector<Touch>& mine = touches[t];
-      for (int k = int(int64_t(n) * t / T), last = int(int64_t(n) * (t + 1) / T); k < last; ++k) {
+      int first, last;
+      ThreadTeam::range(n, t, T, first, last);
+      for (int k = first; k < last; ++k) {
         Outcome o;
         pair_touches[k] = evaluate(pairs[k], s, dt, o);
         if (!pair_touches[k]) continue;
         pair_force[k] = {o.fx, o.fy, o.ft};
         mine.push_back({k, o});
       }
-#pragma omp barrier
-      for (int p = int(int64_t(np) * t / T), last = int(int64_t(np) * (t + 1) / T); p < last; ++p) {
+      team.barrier();
+      ThreadTeam::range(np, t, T, first, last);
+      for (int p = first; p < last; ++p) {
         const int first_entry = by_particle_start[p], end_entry = by_particle_start[p + 1];
         if (first_entry == end_entry) continue;
         double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];
@@ -415,7 +413,7 @@ struct ContactWorld::Impl {
         s.fy[p] = fy;
         s.tau[p] = tau;
       }
-    }
+    });
   }
 
   void set_reference(int p, const State& s) {
@@ -666,7 +664,7 @@ void ContactWorld::on_beams_broken(const State& s, const std::vector<BreakEvent>
   stats_.bodies = static_cast<int>(w.active.size());
 }
 
-void ContactWorld::accumulate_contact_forces(State& s, double dt) {
+void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* team) {
   Impl& w = *impl_;
   const Model& m = w.m;
   const int np = m.np();
@@ -708,8 +706,8 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt) {
     }
   };
   // a short list is not worth the threads' start (the bytes are the same either way)
-  if (w.setup.threads > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
-    w.evaluate_threaded(s, dt, w.setup.threads);
+  if (team && team->size() > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
+    w.evaluate_threaded(s, dt, *team);
     for (const std::vector<Touch>& list : w.touches)
       for (const Touch& t : list) tally(w.pairs[t.pair], t.outcome);
   } else {

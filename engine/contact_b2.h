@@ -17,6 +17,7 @@
 #include "engine/failure.h"
 #include "engine/model.h"
 #include "engine/state.h"
+#include "engine/thread_team.h"
 
 namespace bp2d {
 
@@ -30,7 +31,6 @@ struct ContactSetup {
   bool lateral_restraint = false;
   bool side_walls_move = false; // biaxial: the side walls follow State::side_advance (their servo)
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
-  int threads = 1;              // the force pass's threads (solver.threads); the same bytes for any count
   // a shorter list is evaluated on one thread (the threads' start would cost more than they save)
   int threaded_min_pairs = 256;
   // The audit, which does not trust Box2D: every step each particle against each wall, every
@@ -79,8 +79,9 @@ class ContactWorld {
   // pair itself collide from now on.
   void on_beams_broken(const State& s, const std::vector<BreakEvent>& events);
   // Rebuilds the neighbour list if a particle or the platen moved too far since its build, adds
-  // contact forces into s.f*, s.tau and sets s.load (top platen) and s.load_bottom.
-  void accumulate_contact_forces(State& s, double dt);
+  // contact forces into s.f*, s.tau and sets s.load (top platen) and s.load_bottom. With a team
+  // (solver.threads > 1) the force pass runs on its threads, the same bytes.
+  void accumulate_contact_forces(State& s, double dt, ThreadTeam* team = nullptr);
   // Audits this step's pairs against a brute-force search in double (cell grid over every
   // particle, or only the broken beams' pairs while no other pair can have closed its rest gap)
   // and records a missed contact in stats(). Called by accumulate_contact_forces every

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <omp.h>
 #include <sstream>
 
 #include "engine/beams.h"
@@ -53,7 +52,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   }
   if (spec_.solver.lock_rotation)
     for (uint8_t& f : model_.p_fixed) f |= kFixTheta;
-  threads_ = spec_.solver.threads;
+  if (spec_.solver.threads > 1) team_ = std::make_unique<ThreadTeam>(spec_.solver.threads);
 }
 
 Simulation::~Simulation() = default;
@@ -86,8 +85,8 @@ void Simulation::step() {
   const Model& m = model_;
   State& s = state_;
   const auto t0 = Clock::now();
-  if (threads_ > 1) {
-    accumulate_beam_forces_threaded(m, s, spec_.failure, broken_, beam_pass_, threads_);  // the same sums
+  if (team_) {
+    accumulate_beam_forces_threaded(m, s, spec_.failure, broken_, beam_pass_, *team_);  // the same sums
   } else {
     s.fx = s.ext_fx;
     s.fy = s.ext_fy;
@@ -102,21 +101,20 @@ void Simulation::step() {
     contacts_->on_beams_broken(s, broken_);                     // freed pairs may now touch
   }
   const auto t2 = Clock::now();
-  contacts_->accumulate_contact_forces(s, dt_);                 // Eq. 8-9 via Box2D contacts
+  contacts_->accumulate_contact_forces(s, dt_, team_.get());   // Eq. 8-9 on the neighbour list
   energy_.on_contacts(contacts_->stats());                      // friction and dashpots
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
   energy_.before_damping(s);
-  if (threads_ > 1) {
+  if (team_) {
     // each particle's own update: fixed ranges of particles, the same numbers
-#pragma omp parallel num_threads(threads_)
-    {
-      const int t = omp_get_thread_num(), T = omp_get_num_threads();
-      const int first = static_cast<int>(int64_t(m.np()) * t / T), last = static_cast<int>(int64_t(m.np()) * (t + 1) / T);
+    team_->run([&](int t, int T) {
+      int first, last;
+      ThreadTeam::range(m.np(), t, T, first, last);
       apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_, first, last);
       integrate(m, s, dt_, first, last);
-    }
+    });
   } else {
     apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
     integrate(m, s, dt_);                                       // central difference

@@ -72,8 +72,8 @@ class Simulation {
   std::vector<double> break_energy_;
   EnergyBudget energy_;
   StageTimes times_;
-  int threads_ = 1;     // solver.threads: the beam, contact and integration stages
-  BeamPass beam_pass_;  // the threaded beam stage's scratch
+  std::unique_ptr<ThreadTeam> team_;  // solver.threads > 1: the beam, contact and integration stages' threads
+  BeamPass beam_pass_;                // the threaded beam stage's scratch
 };
 
 }  // namespace bp2d

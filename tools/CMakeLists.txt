@@ -25,6 +25,6 @@ set_target_properties(elastic_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 
 # throughput by regime, size and stage, memory, and the LAMMPS peer side by side (docs/performance.md)
 add_executable(bench bench.cpp)
-target_link_libraries(bench PRIVATE bp2d_engine OpenMP::OpenMP_CXX)
+target_link_libraries(bench PRIVATE bp2d_engine)
 target_compile_definitions(bench PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

@@ -26,14 +26,13 @@
 #include <string>
 #include <vector>
 
-#include <omp.h>
-
 #include <nlohmann/json.hpp>
 
 #include "engine/case.h"
 #include "engine/rng.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
+#include "engine/thread_team.h"
 
 using namespace bp2d;
 
@@ -205,23 +204,20 @@ double load_average() {
   return one;
 }
 
-// The cost of one synchronisation of `threads` OpenMP threads [us]: an empty parallel region
-// (the fork and join of the stages' regions) and a barrier inside one, median of 21 batches.
+// The cost of one synchronisation of a team of `threads` (engine/thread_team.h) [us]: an empty
+// run() (a stage's start and end) and a barrier inside one, median of 21 batches.
 void sync_cost(int threads, double& region_us, double& barrier_us) {
   using Clock = std::chrono::steady_clock;
   const int batch = 2000;
+  ThreadTeam team(threads);
   std::vector<double> regions, barriers;
   for (int k = 0; k < 21; ++k) {
     auto t0 = Clock::now();
-    for (int i = 0; i < batch; ++i) {
-#pragma omp parallel num_threads(threads)
-      { asm volatile("" ::: "memory"); }
-    }
+    for (int i = 0; i < batch; ++i) team.run([](int, int) {});
     auto t1 = Clock::now();
-#pragma omp parallel num_threads(threads)
-    for (int i = 0; i < batch; ++i) {
-#pragma omp barrier
-    }
+    team.run([&](int, int) {
+      for (int i = 0; i < batch; ++i) team.barrier();
+    });
     auto t2 = Clock::now();
     regions.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / batch);
     barriers.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count() / batch);
@@ -348,7 +344,7 @@ int main(int argc, char** argv) {
     for (size_t t = 1; t < o.threads.size(); ++t) {
       double region = 0, barrier = 0;
       sync_cost(o.threads[t], region, barrier);
-      out("\nOne synchronisation of %d threads (median of 21 x 2000): an empty parallel region %.2f us, a barrier %.2f us; "
+      out("\nOne synchronisation of %d threads (median of 21 x 2000): an empty run() (a stage's start and end) %.2f us, a barrier %.2f us; "
           "load average %.1f at the start, %.1f at the end.\n", o.threads[t], region, barrier, load_before, load_average());
     }
   }

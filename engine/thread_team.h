@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// A fixed team of threads for the stages' loops (solver.threads), started once per simulation:
+// run(f) calls f(t, T) on the T threads (the caller is thread 0) and returns when every one has
+// finished; barrier() inside f makes them meet (the stages' two phases: compute, then gather).
+//
+// Waits spin briefly, then sleep in the kernel (C++20 atomic wait, a futex): on a shared machine
+// a thread that only spins burns the time slice its partner needs (OpenMP's spinning default,
+// tried first, ran 8x slower than one thread under a load of 7 on 2 cores; docs/performance.md).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <thread>
+#include <vector>
+
+namespace bp2d {
+
+class ThreadTeam {
+ public:
+  explicit ThreadTeam(int threads);
+  ~ThreadTeam();
+  ThreadTeam(const ThreadTeam&) = delete;
+  ThreadTeam& operator=(const ThreadTeam&) = delete;
+
+  int size() const { return size_; }
+  // f(thread, threads) on every thread; returns when all are done
+  void run(const std::function<void(int, int)>& f);
+  // inside run: returns once every thread has called it
+  void barrier();
+
+  // [first, last) of n items for thread t of T: fixed, contiguous, in order
+  static void range(int64_t n, int t, int T, int& first, int& last) {
+    first = static_cast<int>(n * t / T);
+    last = static_cast<int>(n * (t + 1) / T);
+  }
+
+ private:
+  void worker(int t);
+
+  int size_;
+  std::atomic<int> waiting_;       // threads yet to reach the barrier of this phase
+  std::atomic<uint32_t> phase_{0}; // barrier phases completed
+  const std::function<void(int, int)>* job_ = nullptr;
+  bool stop_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace bp2d

@@ -7,6 +7,7 @@
 //         [--threads 1,2] [--peer PATH] [--case cases/cube.json] [--markdown docs/performance.md]
 // --threads 1,2: each measurement on each thread count (solver.threads), alternating within every
 // repetition, one row per count, and a table of the speed-ups with the machine's load.
+// --memory: a table of where the peak RSS falls: while building, once built, after the steps.
 // --markdown FILE: also writes the tables into FILE between its "<!-- bench:begin -->" and
 // "<!-- bench:end -->" lines (the prose around them stays).
 #include <sys/resource.h>
@@ -44,6 +45,7 @@ struct Options {
   int steps = 0;        // 0: about 2e7 particle-steps per run, at least 200 and at most 2000 steps
   int reps = 3;
   std::vector<int> threads = {1};
+  bool memory = false;  // --memory: where the peak RSS falls (building, after it, stepping)
   bool vs_lammps = false;
   std::string peer = std::string(BP2D_SOURCE_DIR) + "/../shared/peers/run_lammps.sh";
   std::string case_file = std::string(BP2D_SOURCE_DIR) + "/cases/cube.json";
@@ -82,11 +84,20 @@ struct Result {
   int particles = 0, beams = 0, steps = 0;
   double beams_s = 0, failure_s = 0, contact_s = 0, integration_s = 0, build_s = 0;
   double rss_kb = 0, baseline_kb = 0;  // peak RSS of the run; of the process before the model
+  double built_peak_kb = 0, built_kb = 0;  // peak RSS once the simulation is built; RSS then
   int contacts = 0, pairs = 0;
   int64_t list_builds = 0;     // neighbour list builds within the measured steps
   double broken_fraction = 0;
   double total() const { return beams_s + failure_s + contact_s + integration_s; }
 };
+
+// the process's resident set now [kB]
+double rss_now_kb() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024.0);
+}
 
 double peak_rss_kb() {
   rusage u{};
@@ -124,6 +135,8 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
     if (regime == "post" || (regime == "mid" && rng.uniform() < 0.1)) m.b_prebroken[b] = Prebroken::bond;
   Simulation sim(std::move(m), spec);
   r.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.built_peak_kb = peak_rss_kb();
+  r.built_kb = rss_now_kb();
   const int warm = 5;
   for (int k = 0; k < warm; ++k) sim.step();
   const StageTimes before = sim.times();
@@ -261,6 +274,8 @@ int main(int argc, char** argv) {
         if (n < 1 || n > kMaxThreads) { std::fprintf(stderr, "bench: --threads takes counts from 1 to %d, e.g. 1,2\n", kMaxThreads); return 2; }
         o.threads.push_back(n);
       }
+    } else if (arg == "--memory") {
+      o.memory = true;
     } else if (arg == "--vs-lammps") {
       o.vs_lammps = true;
     } else if (arg == "--peer") {
@@ -271,7 +286,7 @@ int main(int argc, char** argv) {
       o.markdown = value();
     } else {
       std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
-                           "[--threads 1,2] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
+                           "[--threads 1,2] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
       return arg == "--help" ? 0 : 2;
     }
   }
@@ -285,6 +300,7 @@ int main(int argc, char** argv) {
   out("|---|---|---|%s---|---|---|---|---|---|---|---|---|---|---|%s\n", several ? "---|" : "", o.vs_lammps ? "---|---|" : "");
   std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step), first thread count
   std::string speedups;  // the speed-up table's rows
+  std::string memory;    // --memory's rows
   for (const std::string& regime : o.regimes) {
     for (double n : o.sizes) {
       const int steps = o.steps > 0 ? o.steps : std::clamp(static_cast<int>(2e7 / n), 200, 2000);
@@ -316,6 +332,13 @@ int main(int argc, char** argv) {
         }
         out("\n");
         if (t == 0) scaling[regime].push_back({double(r.particles), r.total() * ns});
+        if (o.memory) {
+          auto per = [&](double kb) { return (kb - r.baseline_kb) * 1024.0 / r.particles; };
+          char row[256];
+          std::snprintf(row, sizeof row, "| %s | %d | %d | %.0f | %.0f | %.0f | %.1f | %.2f |\n", regime.c_str(), r.particles,
+                        o.threads[t], per(r.built_peak_kb), per(r.built_kb), per(r.rss_kb), r.rss_kb / 1048576.0, r.build_s);
+          memory += row;
+        }
         if (t > 0) {
           // per repetition, the first count's time over this one's (the runs side by side)
           std::vector<double> ratio, stage[3];
@@ -336,6 +359,10 @@ int main(int argc, char** argv) {
         }
       }
     }
+  }
+  if (o.memory) {
+    out("\n| regime | particles | threads | B/particle: peak while building | resident once built | peak after the steps | peak RSS GB | build s |\n"
+        "|---|---|---|---|---|---|---|---|\n%s", memory.c_str());
   }
   if (several) {
     out("\n| regime | particles | threads | speed-up (median) | range over %d repetitions | beams | contact | integration | load average (1 min) |\n",

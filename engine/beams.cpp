@@ -65,6 +65,10 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     ThreadTeam::range(np, t, T, first, last);
     for (int p = first; p < last; ++p) {
       double fx = s.ext_fx[p], fy = s.ext_fy[p], tau = s.ext_tau[p];
+      if (s.intact_beams[p] == 0) {  // no beam of it was intact at the start of the step
+        s.fx[p] = fx, s.fy[p] = fy, s.tau[p] = tau;
+        continue;
+      }
       for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) {
         const int b = m.adj_beam[k];
         if (!pass.adds[b]) continue;

@@ -83,9 +83,11 @@ struct Outcome {
   double fraction;        // overlap over the smaller radius [-]
   bool fresh;             // a first touch
 };
+// what the tally needs of a touching pair, kept by the threaded pass (the forces are in pair_force)
 struct Touch {
   int32_t pair;           // index in the list
-  Outcome outcome;
+  bool fresh;
+  double elastic, friction, dashpot, onset, fraction;
 };
 
 }  // namespace
@@ -387,7 +389,7 @@ struct ContactWorld::Impl {
         pair_touches[k] = evaluate(pairs[k], s, dt, o);
         if (!pair_touches[k]) continue;
         pair_force[k] = {o.fx, o.fy, o.ft};
-        mine.push_back({k, o});
+        mine.push_back({k, o.fresh, o.energy.elastic, o.energy.friction, o.energy.dashpot, o.onset, o.fraction});
       }
       team.barrier();
       ThreadTeam::range(np, t, T, first, last);
@@ -688,33 +690,37 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
     if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
   };
   // the stats and the walls' loads, in list order (the sums' order)
-  auto tally = [&](const Impl::Pair& pair, const Outcome& o) {
+  auto tally = [&](const Impl::Pair& pair, const ContactEnergy& e, bool fresh, double onset, double fraction,
+                   double fx, double fy) {
     ++stats_.active_contacts;
-    book(o.energy);
-    if (o.fresh) stats_.onset_energy += o.onset;
+    book(e);
+    if (fresh) stats_.onset_energy += onset;
     if (pair.b < np) {
-      note_overlap(o.fraction, pair.a, pair.b);
+      note_overlap(fraction, pair.a, pair.b);
       return;
     }
-    note_overlap(o.fraction, pair.a, -1);
+    note_overlap(fraction, pair.a, -1);
     const int wi = pair.b - np;
-    if (wi == kTop) s.load -= o.fy;
-    if (wi == kBottom) s.load_bottom += o.fy;
+    if (wi == kTop) s.load -= fy;
+    if (wi == kBottom) s.load_bottom += fy;
     if (wi >= kLeft) {
       const Plane& pl = w.plane[wi];
-      s.side_load[wi - kLeft] += o.fx * pl.nx + o.fy * pl.ny, ++s.side_contacts[wi - kLeft];
+      s.side_load[wi - kLeft] += fx * pl.nx + fy * pl.ny, ++s.side_contacts[wi - kLeft];
     }
   };
   // a short list is not worth the threads' start (the bytes are the same either way)
   if (team && team->size() > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
     w.evaluate_threaded(s, dt, *team);
     for (const std::vector<Touch>& list : w.touches)
-      for (const Touch& t : list) tally(w.pairs[t.pair], t.outcome);
+      for (const Touch& t : list) {
+        const Impl::PairForce& f = w.pair_force[t.pair];
+        tally(w.pairs[t.pair], {t.elastic, t.friction, t.dashpot}, t.fresh, t.onset, t.fraction, f.fx, f.fy);
+      }
   } else {
     for (Impl::Pair& pair : w.pairs) {
       Outcome o;
       if (!w.evaluate(pair, s, dt, o)) continue;
-      tally(pair, o);
+      tally(pair, o.energy, o.fresh, o.onset, o.fraction, o.fx, o.fy);
       w.apply(pair, o, s);
     }
   }

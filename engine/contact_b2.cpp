@@ -266,7 +266,8 @@ struct ContactWorld::Impl {
 
   // The contact law on one listed pair, in double on the state: false if it does not touch.
   // Changes only the pair's spring (xi, seen), so pairs may be evaluated in any order.
-  bool evaluate(Pair& pair, const State& s, double dt, Outcome& o) const {
+  // (inlined into both passes: called out of line, its outcome went through memory)
+  [[gnu::always_inline]] bool evaluate(Pair& pair, const State& s, double dt, Outcome& o) const {
     const int np = m.np();
     const double* rad = m.p_radius.data();
     if (pair.b >= np) {

@@ -51,6 +51,7 @@ class Simulation {
   const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
   const StageTimes& times() const { return times_; }
+  ThreadTeam* team() { return team_.get(); }  // solver.threads > 1; tools/bench profiles it
   double units_per_metre() const { return contacts_->units_per_metre(); }
   // the energy budget so far (engine/energy.h), at the state after the last step
   EnergyRow energy() const { return energy_.row(model_, state_, contacts_->stats().elastic_energy, dt_); }

@@ -29,6 +29,15 @@ class ThreadTeam {
   // inside run: returns once every thread has called it
   void barrier();
 
+  // Profiling (tools/bench; set before the first run): each thread's CPU time per phase, from
+  // one barrier to the next, which a loaded machine's preemption does not inflate (the stretch
+  // between two runs is a phase too: the caller's serial work, the workers asleep).
+  // critical_cpu_s sums each phase's slowest thread, lead_cpu_s the calling thread's: its CPU
+  // time less lead_cpu_s plus critical_cpu_s is what it would take on free cores, waits aside.
+  void set_profiling(bool on) { profiling_ = on; }
+  double critical_cpu_s() const { return critical_cpu_s_; }
+  double lead_cpu_s() const { return lead_cpu_s_; }
+
   // [first, last) of n items for thread t of T: fixed, contiguous, in order
   static void range(int64_t n, int t, int T, int& first, int& last) {
     first = static_cast<int>(n * t / T);
@@ -37,6 +46,8 @@ class ThreadTeam {
 
  private:
   void worker(int t);
+  void end_phase();  // profiling: this thread's CPU time since its phase began
+  void wait_for_all();
 
   int size_;
   std::atomic<int> waiting_;       // threads yet to reach the barrier of this phase
@@ -44,6 +55,10 @@ class ThreadTeam {
   const std::function<void(int, int)>* job_ = nullptr;
   bool stop_ = false;
   std::vector<std::thread> workers_;
+  bool profiling_ = false;
+  std::vector<double> phase_cpu_;      // per thread, this phase [s]
+  std::vector<double> phase_start_;    // per thread, CPU clock at the phase's start [s]
+  double critical_cpu_s_ = 0, lead_cpu_s_ = 0;
 };
 
 }  // namespace bp2d

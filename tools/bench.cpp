@@ -85,6 +85,9 @@ struct Result {
   double beams_s = 0, failure_s = 0, contact_s = 0, integration_s = 0, build_s = 0;
   double rss_kb = 0, baseline_kb = 0;  // peak RSS of the run; of the process before the model
   double built_peak_kb = 0, built_kb = 0;  // peak RSS once the simulation is built; RSS then
+  // the calling thread's CPU time over the measured steps, and what they would take on free
+  // cores: that less its own phases in the team plus each phase's slowest thread (ThreadTeam)
+  double cpu_s = 0, free_cores_s = 0;
   int contacts = 0, pairs = 0;
   int64_t list_builds = 0;     // neighbour list builds within the measured steps
   double broken_fraction = 0;
@@ -134,6 +137,7 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   for (int b = 0; b < m.nb(); ++b)
     if (regime == "post" || (regime == "mid" && rng.uniform() < 0.1)) m.b_prebroken[b] = Prebroken::bond;
   Simulation sim(std::move(m), spec);
+  if (sim.team()) sim.team()->set_profiling(true);
   r.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.built_peak_kb = peak_rss_kb();
   r.built_kb = rss_now_kb();
@@ -141,7 +145,16 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   for (int k = 0; k < warm; ++k) sim.step();
   const StageTimes before = sim.times();
   const int64_t builds_before = sim.contact_stats().list_builds;
+  auto thread_cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  ThreadTeam* team = sim.team();
+  const double cpu0 = thread_cpu(), critical0 = team ? team->critical_cpu_s() : 0, lead0 = team ? team->lead_cpu_s() : 0;
   for (int k = 0; k < steps; ++k) sim.step();
+  r.cpu_s = thread_cpu() - cpu0;
+  r.free_cores_s = r.cpu_s - (team ? team->lead_cpu_s() - lead0 : 0) + (team ? team->critical_cpu_s() - critical0 : 0);
   const StageTimes& t = sim.times();
   r.particles = sim.model().np();
   r.beams = sim.model().nb();
@@ -341,10 +354,11 @@ int main(int argc, char** argv) {
         }
         if (t > 0) {
           // per repetition, the first count's time over this one's (the runs side by side)
-          std::vector<double> ratio, stage[3];
+          std::vector<double> ratio, stage[3], projected;
           for (int rep = 0; rep < o.reps; ++rep) {
             const Result &a = runs[0][rep], &b = runs[t][rep];
             ratio.push_back(a.total() / b.total());
+            projected.push_back(a.cpu_s / b.free_cores_s);
             stage[0].push_back(a.beams_s / b.beams_s);
             stage[1].push_back(a.contact_s / b.contact_s);
             stage[2].push_back(a.integration_s / b.integration_s);
@@ -352,9 +366,10 @@ int main(int argc, char** argv) {
           const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
           const auto [llo, lhi] = std::minmax_element(loads.begin(), loads.end());
           char row[512];
-          std::snprintf(row, sizeof row, "| %s | %d | %d vs %d | %.2f | %.2f–%.2f | %.2f | %.2f | %.2f | %.1f–%.1f |\n",
+          const auto [plo, phi] = std::minmax_element(projected.begin(), projected.end());
+          std::snprintf(row, sizeof row, "| %s | %d | %d vs %d | %.2f | %.2f–%.2f | %.2f | %.2f | %.2f | %.1f–%.1f | %.2f (%.2f–%.2f) |\n",
                         regime.c_str(), r.particles, o.threads[0], o.threads[t], median(ratio), *lo, *hi,
-                        median(stage[0]), median(stage[1]), median(stage[2]), *llo, *lhi);
+                        median(stage[0]), median(stage[1]), median(stage[2]), *llo, *lhi, median(projected), *plo, *phi);
           speedups += row;
         }
       }
@@ -365,9 +380,9 @@ int main(int argc, char** argv) {
         "|---|---|---|---|---|---|---|---|\n%s", memory.c_str());
   }
   if (several) {
-    out("\n| regime | particles | threads | speed-up (median) | range over %d repetitions | beams | contact | integration | load average (1 min) |\n",
+    out("\n| regime | particles | threads | speed-up (median) | range over %d repetitions | beams | contact | integration | load average (1 min) | on free cores, from CPU times |\n",
         o.reps);
-    out("|---|---|---|---|---|---|---|---|---|\n%s", speedups.c_str());
+    out("|---|---|---|---|---|---|---|---|---|---|\n%s", speedups.c_str());
     for (size_t t = 1; t < o.threads.size(); ++t) {
       double region = 0, barrier = 0;
       sync_cost(o.threads[t], region, barrier);

@@ -96,9 +96,16 @@ class DynamicSolver final : public RunSolver {
   void report_start() const override {
     if (o_.quiet) return;
     const Model& m = sim_.model();
+    const StepLimit& limit = sim_.step_limit();
+    const double granular = sim_.stability().dt_contacts;
     std::fprintf(stderr, "bp2d %s: %d particles, %d beams, %d voids; dt = %.3g s = %.2f x critical (%.3g s, %s)\n",
-                 c_.name.c_str(), m.np(), m.nb(), m.voids_placed, sim_.dt(), sim_.dt() / sim_.stability().dt_crit,
-                 sim_.stability().dt_crit, sim_.stability().limiting_mode.c_str());
+                 c_.name.c_str(), m.np(), m.nb(), m.voids_placed, sim_.dt(), sim_.dt() / limit.dt, limit.dt,
+                 limit.mode.c_str());
+    if (sim_.dt() > granular && granular < limit.dt)
+      std::fprintf(stderr,
+                   "bp2d %s: dt is %.2f x the all-contacts bound (%.3g s), which only confined specimens are held to: a "
+                   "crushed zone that keeps its contacts could go unstable; the energy check would stop the run\n",
+                   c_.name.c_str(), sim_.dt() / granular, granular);
   }
 
   void start(RunRecord& rec) override {
@@ -159,6 +166,14 @@ class DynamicSolver final : public RunSolver {
       if (pending_peak_ && pending_peak_->step < row.step) rec.write_row(*pending_peak_);
       pending_peak_.reset();
       rec.write_row(row);
+      // the row is written first: the run's last row shows the imbalance that stopped it
+      if (std::string why = check_energy_balance(row.energy, limits_, s.step, sim_.dt(), sim_.step_limit().dt,
+                                                   sim_.stability().dt_contacts);
+          !why.empty()) {
+        rec.status = why;
+        if (!o_.quiet) std::fprintf(stderr, "%sbp2d %s: %s\n", tty_ ? "\n" : "", c_.name.c_str(), why.c_str());
+        return why;
+      }
     }
     while (snap_due(rec)) rec.snapshot(s, s.step), ++rec.next_snap;
     rec.output_s += std::chrono::duration<double>(Clock::now() - to0).count();
@@ -197,7 +212,8 @@ class DynamicSolver final : public RunSolver {
     const State& s = sim_.state();
     const StabilityEstimate& st = sim_.stability();
     j.update({{"dt_s", sim_.dt()}, {"dt_critical_s", st.dt_crit}, {"dt_limiting_mode", st.limiting_mode},
-              {"dt_granular_bound_s", st.dt_contacts}, {"estimated_steps", steps_expected_},
+              {"dt_granular_bound_s", st.dt_contacts},
+              {"dt_enforced_limit_s", sim_.step_limit().dt}, {"estimated_steps", steps_expected_},
               {"estimated_wall_s", wall_expected_}, {"failure_peak_load_N", failure_.load_N},
               {"failure_peak_stress_Pa", failure_.stress_Pa}, {"displacement_at_failure_peak_m", failure_.displacement_m},
               {"box2d_bodies", sim_.contact_stats().bodies}, {"box2d_units_per_metre", sim_.units_per_metre()},

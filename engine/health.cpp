@@ -79,4 +79,25 @@ std::string check_health(const Model& m, const State& s, const ContactStats& con
   return {};
 }
 
+std::string check_energy_balance(const EnergyRow& e, const HealthLimits& limits, int64_t step, double dt,
+                                 double dt_limit, double dt_granular) {
+  if (!e.valid) return {};
+  const double residual = e.residual();
+  if (std::abs(residual) <= limits.energy_balance * (std::abs(e.work) + limits.energy_floor)) return {};
+  char fix[256];
+  if (dt > dt_limit)
+    std::snprintf(fix, sizeof fix, "lower solver.dt: %.3g s is over the stability limit %.3g s", dt, dt_limit);
+  else
+    std::snprintf(fix, sizeof fix,
+                  "most likely the contacts of a crushed packing held together; lower solver.dt below the "
+                  "all-contacts bound %.3g s",
+                  dt_granular);
+  char why[640];
+  std::snprintf(why, sizeof why,
+                "failed: the energy budget does not close at step %lld: work put in %.3g J, residual %.3g J "
+                "(dashpots %.3g J, damping %.3g J, friction %.3g J): the explicit scheme is unstable (blow-up); %s",
+                static_cast<long long>(step), e.work, residual, e.dashpot, e.damping, e.friction, fix);
+  return why;
+}
+
 }  // namespace bp2d

@@ -30,14 +30,10 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.test_b2_shift_x = options.test_b2_shift_x;
   setup.test_b2_shift_y = options.test_b2_shift_y;
   stability_ = estimate_critical_step(model_, setup.particle);
-  dt_ = spec_.solver.dt > 0 ? spec_.solver.dt : spec_.solver.dt_fraction * stability_.dt_crit;
-  if (dt_ > stability_.dt_crit && !options.force_dt) {
-    std::ostringstream s;
-    s << (spec_.solver.dt > 0 ? "solver.dt: " : "solver.dt_fraction: ") << dt_ << " s is over the stability limit "
-      << stability_.dt_crit << " s (" << stability_.limiting_mode << "); use at most that, leave solver.dt out to take "
-      << spec_.solver.dt_fraction << " x the limit, or pass --force";
-    throw CaseError(s.str());
-  }
+  // side walls hold a crushed packing together: where beams can break, the all-contacts limit
+  // applies too
+  limit_ = enforced_step_limit(stability_, spec_.loading.lateral_restraint && spec_.failure.enabled);
+  dt_ = choose_time_step(spec_.solver.dt, spec_.solver.dt_fraction, limit_, options.force_dt);
   contacts_ = std::make_unique<ContactWorld>(model_, state_, setup);
   servo_speed_ = kServoSpeedCap * spec_.loading.velocity;
   {

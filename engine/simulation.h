@@ -45,6 +45,7 @@ class Simulation {
   const State& state() const { return state_; }
   double dt() const { return dt_; }
   const StabilityEstimate& stability() const { return stability_; }
+  const StepLimit& step_limit() const { return limit_; }  // what dt is held to
   const std::vector<BreakEvent>& breaks() const { return broken_; }  // of the last step
   const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
@@ -65,6 +66,7 @@ class Simulation {
   double servo_speed_ = 0;
   double servo_stiffness_ = 0;  // biaxial: a wall contact's stiffness within a step, spring + dashpot / dt [N/m]  // biaxial: the side walls' speed cap, from the case's platen speed (held or not) [m/s]
   StabilityEstimate stability_;
+  StepLimit limit_;
   std::unique_ptr<ContactWorld> contacts_;
   std::vector<BreakEvent> broken_;
   std::vector<double> break_energy_;

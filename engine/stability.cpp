@@ -6,6 +6,9 @@
 #include <numbers>
 #include <vector>
 
+#include <sstream>
+
+#include "engine/case.h"
 #include "engine/static_solver.h"
 
 namespace bp2d {
@@ -79,6 +82,24 @@ StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& conta
     e.dt_contacts = std::min({e.dt_contacts, limit(lt, ln), limit(lr, 0.0)});
   }
   return e;
+}
+
+StepLimit enforced_step_limit(const StabilityEstimate& e, bool confined) {
+  if (confined && e.dt_contacts < e.dt_crit)
+    return {e.dt_contacts, "granular: every beam lost to contacts, held together by the side walls"};
+  return {e.dt_crit, e.limiting_mode};
+}
+
+double choose_time_step(double solver_dt, double dt_fraction, const StepLimit& limit, bool force) {
+  const double dt = solver_dt > 0 ? solver_dt : dt_fraction * limit.dt;
+  if (dt > limit.dt && !force) {
+    std::ostringstream s;
+    s << (solver_dt > 0 ? "solver.dt: " : "solver.dt_fraction: ") << dt << " s is over the stability limit "
+      << limit.dt << " s (" << limit.mode << "); use at most that, leave solver.dt out to take " << dt_fraction
+      << " x the limit, or pass --force";
+    throw CaseError(s.str());
+  }
+  return dt;
 }
 
 }  // namespace bp2d

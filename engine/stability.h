@@ -7,7 +7,9 @@
 // packing), one contact spring, since a contact can only take the place of a missing or broken
 // beam. The contact dashpot's reduction of the central-difference limit is included. dt_crit is
 // enforced; dt_contacts, the same bound for a particle that has lost all six beams to contacts,
-// is reported only (it is loose: measured stable well above it, docs/stability.md).
+// is enforced too where side walls confine the specimen (a crushed packing held together keeps
+// all its contacts, and its dashpots go unstable just above this bound: docs/stability.md), and
+// reported only elsewhere (an unconfined crushed zone falls apart: measured stable above it).
 #pragma once
 
 #include <string>
@@ -26,5 +28,16 @@ struct StabilityEstimate {
 };
 
 StabilityEstimate estimate_critical_step(const Model& m, const ContactLaw& contact);
+
+// The limit a run is held to: dt_crit, and for a confined specimen dt_contacts as well.
+struct StepLimit {
+  double dt = 0;
+  std::string mode;  // what sets it, for the messages
+};
+StepLimit enforced_step_limit(const StabilityEstimate& e, bool confined);
+
+// solver.dt, or solver.dt_fraction x the limit; over the limit throws CaseError naming the key
+// and the fix, unless forced.
+double choose_time_step(double solver_dt, double dt_fraction, const StepLimit& limit, bool force);
 
 }  // namespace bp2d

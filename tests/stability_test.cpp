@@ -8,12 +8,19 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "engine/beams.h"
 #include "engine/rng.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
 #include "engine/static_solver.h"
+#include "engine/health.h"
+#include "tests/cli_runner.h"
 #include "tests/fixture.h"
+#include "tests/test_dir.h"
 
 namespace bp2d {
 namespace {
@@ -92,6 +99,82 @@ TEST(Stability, StepOverTheLimitIsRefused) {
   c.solver.dt = 0;  // default: the stated fraction of the limit
   Simulation sim(m, c);
   EXPECT_DOUBLE_EQ(sim.dt(), c.solver.dt_fraction * crit);
+}
+
+// A confined specimen whose beams can break is held to the all-contacts bound too: crushed and
+// held together by the side walls, the packing keeps every contact, and its dashpots go
+// unstable near that bound (cases/biaxial.json, bound 0.939 us: 6 of 6 seeds stable at 0.95 x
+// it, 1 of 7 runs unstable at 0.99-1.0 x, 5 of 6 at 1.05 x). Unconfined, or with failure off, it is
+// not.
+TEST(Stability, ConfinedSpecimensAreHeldToTheAllContactsBound) {
+  CaseSpec c = test::spec_from(R"({"loading": {"lateral_restraint": true}})");
+  const Model m = build_specimen(c);
+  const StabilityEstimate e = estimate_critical_step(m, contact_setup(c).particle);
+  ASSERT_LT(e.dt_contacts, e.dt_crit);
+  EXPECT_DOUBLE_EQ(enforced_step_limit(e, true).dt, e.dt_contacts);
+  EXPECT_DOUBLE_EQ(enforced_step_limit(e, false).dt, e.dt_crit);
+  c.solver.dt = 0.5 * (e.dt_contacts + e.dt_crit);  // under the lattice's limit, over the bound
+  try {
+    Simulation sim(m, c);
+    FAIL() << "a confined step over the all-contacts bound was accepted";
+  } catch (const CaseError& err) {
+    EXPECT_NE(std::string(err.what()).find("solver.dt"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("granular"), std::string::npos) << err.what();
+  }
+  c.failure.enabled = false;  // nothing can break: the lattice's limit
+  EXPECT_NO_THROW(Simulation(m, c));
+  c.failure.enabled = true;
+  c.loading.lateral_restraint = false;
+  EXPECT_NO_THROW(Simulation(m, c));
+}
+
+// The confined broken packing at 0.95 x its enforced limit closes its energy budget (3 seeds,
+// each crushed to every beam broken); forced over it, the dashpots run away without making
+// kinetic energy (no other check sees it) and the energy check stops the run, exit 1, with
+// every row up to it kept.
+TEST(Stability, ConfinedCrushAtTheLimitIsBalancedAndOverItIsCaught) {
+  test::TestDir dir("stability");
+  const std::string biaxial = std::string(BP2D_SOURCE_DIR) + "/cases/biaxial.json";
+  for (int seed : {1, 2, 3}) {
+    const std::string out = dir.str() + "/seed" + std::to_string(seed);
+    const test::CliRun r = test::cli({biaxial, "--out", out, "--quiet", "--set", "solver.dt=0", "--set",
+                                      "solver.dt_fraction=0.95", "--set", "seed=" + std::to_string(seed), "--set",
+                                      "output.frames=0", "--set", "output.snapshots=0"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json s = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+    std::printf("  seed %d at 0.95 x the all-contacts bound: %d of %d beams broken, energy residual %.2e\n", seed,
+                s["broken_beams"].get<int>(), s["beams"].get<int>(), s["energy_residual"].get<double>());
+    EXPECT_GT(s["broken_beams"].get<int>(), 0.9 * s["beams"].get<int>());
+    EXPECT_LT(std::abs(s["energy_residual"].get<double>()), 0.01);
+  }
+  const std::string out = dir.str() + "/forced";
+  const test::CliRun r = test::cli({biaxial, "--out", out, "--force", "--set", "solver.dt=1e-6", "--set",
+                                    "output.frames=0", "--set", "output.snapshots=0"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("energy budget does not close"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("over the stability limit"), std::string::npos) << r.err;
+  std::ifstream curve(out + "/curve.csv");
+  int rows = 0;
+  for (std::string line; std::getline(curve, line);) ++rows;
+  EXPECT_GT(rows, 1000);  // the rows up to the stop are kept
+}
+
+TEST(Stability, EnergyBalanceCheckTolerance) {
+  HealthLimits h;
+  h.energy_floor = 1e-3;
+  EnergyRow e;
+  EXPECT_TRUE(check_energy_balance(e, h, 0, 1e-6, 1e-6, 1e-6).empty());  // not booked (static): no check
+  e.valid = true;
+  e.work = 10;
+  e.friction = 10 - 0.09 * (10 + 1e-3);  // residual 9 % of work + floor
+  EXPECT_TRUE(check_energy_balance(e, h, 5, 1e-6, 1e-6, 1e-6).empty());
+  e.friction = 10 - 0.11 * (10 + 1e-3);
+  const std::string why = check_energy_balance(e, h, 5, 1e-6, 1e-6, 9e-7);
+  EXPECT_NE(why.find("step 5"), std::string::npos) << why;
+  EXPECT_NE(why.find("all-contacts bound 9e-07"), std::string::npos) << why;
+  e.friction = 10 + 0.11 * (10 + 1e-3);  // too much booked as dissipated: the same
+  EXPECT_FALSE(check_energy_balance(e, h, 5, 2e-6, 1e-6, 9e-7).empty());
+  EXPECT_NE(check_energy_balance(e, h, 5, 2e-6, 1e-6, 9e-7).find("over the stability limit"), std::string::npos);
 }
 
 }  // namespace

@@ -24,8 +24,8 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 import numpy as np
 
 CASE = {"name": "vtk", "specimen": {"width": 0.03, "height": 0.03},
-        "loading": {"max_displacement": 3e-4, "lateral_restraint": True, "restraint_stiffness": 0.01},
-        "solver": {"dt": 1e-6}, "output": {"snapshots": 4, "vtk": True}}
+        "loading": {"max_displacement": 2e-4, "lateral_restraint": True, "restraint_stiffness": 0.01},
+        "solver": {"dt": 9e-7}, "output": {"snapshots": 4, "vtk": True}}
 
 
 def read_model(path):

@@ -12,8 +12,9 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
 CUBE = os.path.join(ROOT, "cases", "cube.json")
+BIAXIAL = os.path.join(ROOT, "cases", "biaxial.json")
 
-# (label, extra bp2d args); every run of the cube unless it says otherwise
+# (label, extra bp2d args[, case]); every run of the cube unless it names another case
 CASES = [
     ("Table 1 cube, dt = 1 us", []),
     ("time step 0.99 x critical", ["--set", "solver.dt=0", "--set", "solver.dt_fraction=0.99"]),
@@ -45,6 +46,10 @@ CASES = [
      ["--set", "materials.matrix.tensile_strength=1", "--set", "materials.matrix.compressive_strength=1"]),
     ("strengths with extreme scatter (99 %)", ["--set", "materials.matrix.strength_scatter=0.99"]),
     ("no damping", ["--set", "solver.damping_kind=none"]),
+    ("equal biaxial crush (confined), dt = 1 us", ["--set", "solver.dt=1e-6"], BIAXIAL),
+    ("equal biaxial crush, dt = 1 us, --force", ["--set", "solver.dt=1e-6", "--force"], BIAXIAL),
+    ("equal biaxial crush, 0.95 x the all-contacts bound",
+     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=0.95"], BIAXIAL),
 ]
 
 
@@ -53,9 +58,9 @@ def main():
     doc = os.path.join(ROOT, "docs", "stability.md")
     t0 = time.time()
     rows = []
-    for k, (label, args) in enumerate(CASES):
+    for k, (label, args, *case) in enumerate(CASES):
         d = os.path.join(out, "case%02d" % k)
-        p = subprocess.run([BP2D, CUBE, "--out", d, "--overwrite", "--quiet", "--set", "output.frames=0"] + args,
+        p = subprocess.run([BP2D, case[0] if case else CUBE, "--out", d, "--overwrite", "--quiet", "--set", "output.frames=0"] + args,
                            capture_output=True, text=True)
         if p.returncode == 2:
             verdict, steps, note = "refused", 0, p.stderr.strip().replace("bp2d: error: ", "")
@@ -67,7 +72,7 @@ def main():
             else:
                 verdict = "stable"
                 note = "%s; dt = %.3g s (%.2f x critical), peak %.1f MPa, %d of %d beams broken, %.1f s" % (
-                    s["stop_reason"], s["dt_s"], s["dt_s"] / s["dt_critical_s"], s["peak_stress_Pa"] / 1e6,
+                    s["stop_reason"], s["dt_s"], s["dt_s"] / s["dt_enforced_limit_s"], s["peak_stress_Pa"] / 1e6,
                     s["broken_beams"], s["beams"], s["wall_s"])
         rows.append((label, verdict, steps, note))
         print("%-60s %-8s %8d" % (label, verdict, steps), flush=True)
@@ -79,6 +84,22 @@ def main():
                 "(exit 2). The critical step is a safe bound (beams: 0.70 of the exact limit on a small block, "
                 "`stability_test`; contacts are counted in every free neighbour slot), so a forced step a "
                 "little over it can still be stable.\n\n"
+                "**Confined specimens** (side walls: `loading.lateral_restraint`, the biaxial test) whose beams "
+                "can break are also held to the *all-contacts bound* (`dt_granular_bound_s`: the same estimate "
+                "for a particle that has lost every beam to contacts, dashpots included). Crushed and held "
+                "together by the walls, the packing keeps all its contacts, and at a step over that bound the "
+                "contact dashpots go unstable without making kinetic energy: the equal biaxial cube at 1 us "
+                "(1.06 x the bound, 0.96 x the lattice's limit) ran to its end before this check and booked "
+                "76,000 J of dashpot dissipation against 582 J of work. The bound is an estimate, not a safe "
+                "bound: over 6 seeds of `cases/biaxial.json` (bound 0.939 us) the crush is stable at 0.80, 0.85, "
+                "0.90 and 0.95 x it, 1 run of 7 near 0.99-1.0 x went unstable, and 5 of 6 at 1.05 x; the same "
+                "test on the random packing of `cube_random` and `prism_restrained`'s fixed walls were stable "
+                "at 1.05 x for 6 of 6 seeds. So a step near the bound can still fail; the **energy check** "
+                "catches that: at every curve row the budget of `energy.csv` must close to 10 %% of the work "
+                "(plus the kinetic energy of the specimen at the platen speed); the shipped cases stay under "
+                "3 %% at their first rows and under 1 %% at the end. Unconfined specimens are not held to the "
+                "bound (a crushed zone falls apart and loses contacts: the cube runs at 1.06 x it), and bp2d "
+                "says so at the start of such a run.\n\n"
                 % (time.strftime("%Y-%m-%d"), time.time() - t0))
         f.write("| case | verdict | steps | what bp2d said or measured |\n|---|---|---|---|\n")
         for label, verdict, steps, note in rows:

@@ -69,14 +69,19 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
     return;
   }
   if (c.loading.test != TestType::tension && c.loading.test != TestType::bending) return;
-  // the end rows: centres within a quarter radius of the lowest and highest centre
-  double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY;
-  for (int p = 0; p < m.np(); ++p)
+  // the end rows: particles whose edge is within a quarter radius of the lowest and highest
+  // edge (by the edge, not the centre: a random packing's discs of several sizes all touch the
+  // specimen's edge, and by the centre only the smallest few were glued); the gauge runs between
+  // the lowest and highest centre
+  double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY, edge_low = INFINITY, edge_high = -INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
     y_low = std::min(y_low, m.p_y0[p]), y_high = std::max(y_high, m.p_y0[p]), r_min = std::min(r_min, m.p_radius[p]);
+    edge_low = std::min(edge_low, m.p_y0[p] - m.p_radius[p]), edge_high = std::max(edge_high, m.p_y0[p] + m.p_radius[p]);
+  }
   std::vector<int> bottom, top;
   for (int p = 0; p < m.np(); ++p) {
-    if (m.p_y0[p] <= y_low + 0.25 * r_min) bottom.push_back(p);
-    else if (m.p_y0[p] >= y_high - 0.25 * r_min) top.push_back(p);
+    if (m.p_y0[p] - m.p_radius[p] <= edge_low + 0.25 * r_min) bottom.push_back(p);
+    else if (m.p_y0[p] + m.p_radius[p] >= edge_high - 0.25 * r_min) top.push_back(p);
   }
   m.grip_bottom.clear();
   m.grip_top.clear();

@@ -28,8 +28,9 @@ using json = nlohmann::json;
 
 const char* kUsage =
     "usage: bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D]\n"
-    "                      [--target-ratio ft/fc] [--seeds N] [--out DIR] [--tolerance 0.02]\n"
-    "                      [--fractal-tolerance 0.05] [--max-runs R]\n"
+    "                      [--target-tensile FT [--tension-case FILE] [--tensile-knob xi-eta|bond]\n"
+    "                      [--tensile-tolerance 0.05]] [--target-ratio ft/fc] [--seeds N] [--out DIR]\n"
+    "                      [--tolerance 0.02] [--fractal-tolerance 0.05] [--max-runs R]\n"
     "Inverse analysis on real runs. Every material (matrix, reinforcing, bond) is scaled by common\n"
     "factors: the ratios between the materials and each one's own G/E and xi/eta are kept.\n"
     "  --target-modulus E      the beams' E and G by one factor until the initial modulus of stress\n"
@@ -38,10 +39,20 @@ const char* kUsage =
     "  --target-fractal D      with --target-strength, a second knob: xi/eta (every material's xi by\n"
     "                          one factor), an outer secant/bisection on xi/eta for summary.json's\n"
     "                          fractal_dimension_at_peak around the inner fit of k for the peak\n"
-    "  --target-ratio ft/fc    the compressive strengths set first, the matrix's to tensile_strength /\n"
-    "                          ratio, the others' by the same factor. bp2d has no direct-tension test,\n"
-    "                          so there is no --target-tensile: give tensile_strength in the case and\n"
-    "                          fit the compressive/tensile pair with this ratio\n"
+    "  --target-tensile FT     with --target-strength, fit on two tests: the case's peak (compression)\n"
+    "                          to S and the same materials' direct-tension peak to FT [Pa], by an outer\n"
+    "                          secant/bisection on a second knob around the inner fit of k for S\n"
+    "  --tension-case FILE     the direct-tension specimen: FILE with its materials replaced by the\n"
+    "                          case's (default: the case itself with loading.test = tension, its loading\n"
+    "                          replaced by a pull to 0.25 % strain at the case's velocity, ramped over\n"
+    "                          0.1 ms, e.g. cases/tension.json)\n"
+    "  --tensile-knob K        the second knob: xi-eta (default; every material's xi/eta by one factor,\n"
+    "                          the homogeneous lattice's ft/fc follows it) or bond (the bond beams'\n"
+    "                          strengths by one factor: the ITZ of a meso-structure, materials.bond)\n"
+    "  --tensile-tolerance T   relative, for FT (default 0.05: the tension peak is noisier over seeds)\n"
+    "  --target-ratio ft/fc    the beams' compressive strengths set first, the matrix's to\n"
+    "                          tensile_strength / ratio, the others' by the same factor (a beam-level\n"
+    "                          ratio, not the specimens' ft/fc: for that give --target-tensile)\n"
     "  --seeds N               each evaluation is the mean over the case's seed and the N-1 next ones\n"
     "                          (default 1); the spread over them is reported (D is noisy across seeds)\n"
     "  --tolerance T           relative, for the modulus and the peak (default 0.02)\n"
@@ -59,9 +70,10 @@ struct RunStopped {
 
 // One evaluation: the mean over the seeds, and the spread.
 struct Eval {
-  double fm = 1, fs = 1, q = 1;  // the knobs: modulus, strength and xi/eta factors
+  double fm = 1, fs = 1, q = 1;  // the knobs: modulus, strength and second (xi/eta or bond) factors
   double E0 = 0, S = 0, D = 0;
   double S_lo = 0, S_hi = 0, D_lo = 0, D_hi = 0;
+  double T = 0, T_lo = 0, T_hi = 0;  // the direct-tension peak, when measured (T > 0)
 };
 
 struct Calibrator {
@@ -72,9 +84,12 @@ struct Calibrator {
   uint64_t seed0 = 1;
   double wall = 0;
   double max_displacement = 0;  // of the case as given [m]
+  bool q_is_bond = false;       // the second knob scales the bond's strengths instead of xi
+  json tension_base;            // --tension-case as read (null: the case itself, pulled)
 
-  // The case with every material scaled: E and G by fm, eta by fs, xi by fs x q. A material the
-  // file leaves out inherits the matrix's, scaled with it.
+  // The case with every material scaled: E and G by fm, eta by fs, xi by fs x q (or, with the
+  // bond knob, xi by fs and the bond's two strengths by q). A material the file leaves out
+  // inherits the matrix's, scaled with it.
   json scaled(double fm, double fs, double q) const {
     json j = base;
     for (int t = 0; t < kBeamTypes; ++t) {
@@ -84,14 +99,36 @@ struct Calibrator {
       j["materials"][key]["E"] = m.E * fm;
       j["materials"][key]["G"] = m.G * fm;
       j["materials"][key]["eta"] = m.eta * fs;
-      j["materials"][key]["xi"] = m.xi * fs * q;
+      j["materials"][key]["xi"] = m.xi * fs * (q_is_bond ? 1 : q);
+      if (q_is_bond && t == static_cast<int>(BeamType::bond)) {
+        j["materials"][key]["tensile_strength"] = m.tensile_strength * q;
+        j["materials"][key]["compressive_strength"] = m.compressive_strength * q;
+      }
     }
     return j;
   }
 
+  // The direct-tension specimen of the scaled case j: --tension-case with j's materials, or j
+  // itself pulled between glued end rows to 0.25 % strain (cases/tension.json's 0.15 mm on 60 mm),
+  // ramped over 0.1 ms against the start's shock, at the case's speed.
+  json tension_case(const json& j) const {
+    if (!tension_base.is_null()) {
+      json t = tension_base;
+      t["materials"] = j["materials"];
+      return t;
+    }
+    json t = j;
+    const CaseSpec spec = parse_case(j);
+    json l = {{"test", "tension"}, {"velocity", spec.loading.velocity}, {"ramp_time", 1e-4},
+              {"max_displacement", 2.5e-3 * spec.specimen.height}};
+    if (j.contains("loading") && j["loading"].contains("stop_load_fraction")) l["stop_load_fraction"] = j["loading"]["stop_load_fraction"];
+    t["loading"] = l;
+    return t;
+  }
+
   // One real run; returns (E0, strength, D): the failure peak where the run has one, else the
   // largest stress, and the crack pattern's box-counting dimension there.
-  std::array<double, 3> run_one(json j, bool failure, uint64_t seed) {
+  std::array<double, 3> run_one(json j, bool failure, uint64_t seed, const char* folder = "/run") {
     j["seed"] = seed;
     j["failure"]["enabled"] = failure;
     j["output"]["snapshots"] = 0;
@@ -104,7 +141,7 @@ struct Calibrator {
     const CaseSpec spec = parse_case(j);
     RunOptions o;
     o.quiet = true;
-    o.out_dir = dir + "/run";
+    o.out_dir = dir + folder;
     o.overwrite = true;  // each trial replaces the last
     const auto t0 = std::chrono::steady_clock::now();
     RunResult r = run_case(spec, o);
@@ -146,10 +183,22 @@ struct Calibrator {
     return e;
   }
 
+  // The direct-tension peak at e's knobs, the mean over the same seeds as e's.
+  void eval_tension(Eval& e) {
+    const json j = tension_case(scaled(e.fm, e.fs, e.q));
+    e.T = 0, e.T_lo = INFINITY, e.T_hi = -INFINITY;
+    for (int i = 0; i < seeds; ++i) {
+      const uint64_t s = seed0 <= uint64_t(INT64_MAX) - uint64_t(seeds) ? seed0 + i : seed0 - i;
+      const double T = run_one(j, true, s, "/run_tension")[1];
+      e.T += T / seeds, e.T_lo = std::min(e.T_lo, T), e.T_hi = std::max(e.T_hi, T);
+    }
+  }
+
   // matrix values, as reported
   double E(const Eval& e) const { return mat0[0].E * e.fm; }
   double eta(const Eval& e) const { return mat0[0].eta * e.fs; }
-  double xi(const Eval& e) const { return mat0[0].xi * e.fs * e.q; }
+  double xi_factor(const Eval& e) const { return e.fs * (q_is_bond ? 1 : e.q); }
+  double xi(const Eval& e) const { return mat0[0].xi * xi_factor(e); }
 };
 
 // "" with one seed, else " [a, b] over N seeds"
@@ -185,12 +234,15 @@ int calibrate_main(int argc, const char* const* argv) {
     std::fprintf(stderr, "bp2d: error: %s\n", CaseError(msg).what());  // one line, whatever it quotes
     return 2;
   };
-  std::string case_path, out_dir;
-  double target_E = 0, target_S = 0, target_D = 0, ratio = 0, tol = 0.02, tol_D = 0.05, max_runs = 0, seeds = 1;
+  std::string case_path, out_dir, tension_path, knob = "xi-eta";
+  double target_E = 0, target_S = 0, target_D = 0, target_T = 0, ratio = 0, tol = 0.02, tol_D = 0.05, tol_T = 0.05,
+         max_runs = 0, seeds = 1;
   const NumberFlag flags[] = {
       {"--target-modulus", &target_E, 0, INFINITY, false, "a number > 0 [Pa]", "12.8e9"},
       {"--target-strength", &target_S, 0, INFINITY, false, "a number > 0 [Pa]", "30e6"},
       {"--target-fractal", &target_D, 0, 2, false, "a box-counting dimension > 0 and <= 2", "1.3"},
+      {"--target-tensile", &target_T, 0, INFINITY, false, "a number > 0 [Pa]", "3e6"},
+      {"--tensile-tolerance", &tol_T, 0, 0.5, false, "a number > 0 and <= 0.5", "0.05"},
       {"--target-ratio", &ratio, 0, INFINITY, false, "a number > 0", "0.124"},
       {"--tolerance", &tol, 0, 0.5, false, "a number > 0 and <= 0.5", "0.02"},
       {"--fractal-tolerance", &tol_D, 0, 1, false, "a number > 0 and <= 1", "0.05"},
@@ -214,9 +266,15 @@ int calibrate_main(int argc, const char* const* argv) {
           (flag->integer && std::floor(v) != v))
         return bad(wanted + "; got " + clip(text));
       *flag->value = v;
-    } else if (arg == "--target-tensile") {
-      return bad("--target-tensile: bp2d has no direct-tension test to fit it on; give tensile_strength in the case and "
-                 "--target-ratio ft/fc (see bp2d calibrate --help)");
+    } else if (arg == "--tension-case") {
+      if (a + 1 >= argc || argv[a + 1][0] == 0)
+        return bad("--tension-case needs a case file, e.g. --tension-case cases/tension.json");
+      tension_path = argv[++a];
+    } else if (arg == "--tensile-knob") {
+      const std::string v = a + 1 < argc ? argv[a + 1] : "";
+      if (v != "xi-eta" && v != "bond")
+        return bad("--tensile-knob needs xi-eta or bond, e.g. --tensile-knob bond" + (a + 1 < argc ? "; got " + clip(v) : ""));
+      knob = argv[++a];
     } else if (arg == "--out") {
       if (a + 1 >= argc || argv[a + 1][0] == 0) return bad("--out needs a folder, e.g. --out out/cal");
       out_dir = argv[++a];
@@ -229,13 +287,28 @@ int calibrate_main(int argc, const char* const* argv) {
   if (case_path.empty() || target_S <= 0)
     return bad("calibrate needs CASE.json and --target-strength S > 0 [Pa] (with --target-modulus E, --target-fractal D "
                "or both); see bp2d calibrate --help");
-  const bool fit_E = target_E > 0, fit_D = target_D > 0;
-  if (max_runs == 0) max_runs = (fit_D ? 60 : 30) * seeds;
+  const bool fit_E = target_E > 0, fit_D = target_D > 0, fit_T = target_T > 0;
+  if (fit_T && fit_D)
+    return bad("--target-tensile and --target-fractal both need the second knob; give one of them");
+  if (!fit_T && (!tension_path.empty() || knob != "xi-eta"))
+    return bad("--tension-case and --tensile-knob go with --target-tensile FT, e.g. --target-tensile 3e6");
+  if (max_runs == 0) max_runs = (fit_D || fit_T ? 60 : 30) * seeds;
   try {
     Calibrator c;
     c.seeds = static_cast<int>(seeds);
     c.base = read_json_file(case_path);
     CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
+    c.q_is_bond = knob == "bond";
+    if (!tension_path.empty()) {
+      c.tension_base = read_json_file(tension_path);
+      const CaseSpec t = parse_case(c.tension_base);
+      if (t.loading.test != TestType::tension)
+        throw CaseError("--tension-case: " + clip(tension_path) + " is not a direct-tension case; give one with loading.test "
+                        "\"tension\" (e.g. cases/tension.json)");
+    }
+    if (c.q_is_bond && !(c.base.contains("materials") && c.base["materials"].contains("bond")))
+      throw CaseError("--tensile-knob bond: the case has no materials.bond to scale; give a meso-structure case with a "
+                      "bond material, or --tensile-knob xi-eta");
     c.max_displacement = spec0.loading.max_displacement;
     c.seed0 = spec0.seed;
     c.dir = out_dir.empty() ? "out/" + spec0.name + "_calibration" : out_dir;
@@ -245,6 +318,11 @@ int calibrate_main(int argc, const char* const* argv) {
                       "eta or xi > 0");
     if (fit_D && !(m0.eta > 0 && m0.xi > 0))
       throw CaseError("--target-fractal: the fit moves materials.matrix's xi/eta, which needs eta > 0 and xi > 0");
+    if (fit_T && !c.q_is_bond && !(m0.eta > 0 && m0.xi > 0))
+      throw CaseError("--target-tensile: the fit moves materials.matrix's xi/eta, which needs eta > 0 and xi > 0 (or "
+                      "--tensile-knob bond)");
+    if (!c.base.contains("materials")) c.base["materials"] = json::object();
+    if (fit_T) parse_case(c.tension_case(c.base));  // the tension specimen is valid too
     // the folder is checked and made before the first run: a file in its place is bad input,
     // not an exception half-way through
     {
@@ -270,7 +348,9 @@ int calibrate_main(int argc, const char* const* argv) {
       spec0 = parse_case(c.base);
     }
     c.mat0 = spec0.materials;
-    const double r0 = fit_D ? m0.xi / m0.eta : 0;  // the matrix's xi/eta as given
+    // the second knob's value as given: the matrix's xi/eta, or 1 (the bond's strengths as given)
+    const double r0 = c.q_is_bond ? 1 : (fit_D || fit_T) ? m0.xi / m0.eta : 0;
+    const char* knob_name = c.q_is_bond ? "bond strength factor" : "xi/eta";
 
     // 1. modulus: the lattice alone is linear in the beams' E (the closed form), but the platen
     //    contacts in series are not: a proportional first step, then secant steps on E0(E)
@@ -300,8 +380,8 @@ int calibrate_main(int argc, const char* const* argv) {
     auto report = [&](const Eval& e) {
       std::string line = "calibrate: run " + std::string(c.runs < 10 ? " " : "") + std::to_string(c.runs) + "  ";
       char buf[400];
-      if (fit_D)
-        std::snprintf(buf, sizeof buf, "xi/eta = %.4g, ", r0 * e.q), line += buf;
+      if (fit_D || fit_T)
+        std::snprintf(buf, sizeof buf, "%s = %.4g, ", knob_name, r0 * e.q), line += buf;
       std::snprintf(buf, sizeof buf, "eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)", c.eta(e), c.xi(e), e.S,
                     100 * (e.S / target_S - 1));
       line += buf + spread(c, e.S_lo, e.S_hi, "%.4g");
@@ -354,7 +434,84 @@ int calibrate_main(int argc, const char* const* argv) {
 
     Eval best;
     std::string why;  // why not matched, when not
-    if (!fit_D) {
+    auto tensile_ok = [&](const Eval& e) { return std::abs(e.T / target_T - 1) <= tol_T; };
+    if (fit_T) {
+      // 3'. the second knob for the direct-tension peak. Both peaks scale nearly as 1/k, so ft/fc
+      //     is the second knob's alone (measured: ft/fc of the cube's lattice 0.077 at xi/eta 0.1,
+      //     0.12 at 0.2, 0.34 at 0.78; the meso cube's falls with the bond's strength). Each point
+      //     fits k for S (at most kInner evaluations), then runs the tension specimen there; the
+      //     outer steps are secant steps on log FT(log q) (FT rises with either knob), bisection
+      //     once bracketed when a step would leave the bracket's middle 80 %.
+      const double kQmin = c.q_is_bond ? 0.02 : 0.05 / r0, kQmax = c.q_is_bond ? 5 : 5 / r0;
+      const int kInner = 6;
+      std::vector<Eval> outer;
+      auto start_k = [&](double) {  // the last point's k corrected for its peak
+        return outer.empty() ? 1.0 : outer.back().fs * outer.back().S / target_S;
+      };
+      auto at = [&](double q) {
+        Eval e = fit_k(q, start_k(q), kInner);
+        c.eval_tension(e);
+        char buf[300];
+        std::snprintf(buf, sizeof buf, "calibrate: run %2d  %s = %.4g -> tensile peak %.4g Pa (%.2f%% off), ft/fc %.4f", c.runs,
+                      knob_name, r0 * e.q, e.T, 100 * (e.T / target_T - 1), e.T / e.S);
+        std::fprintf(stderr, "%s%s\n", buf, spread(c, e.T_lo, e.T_hi, "%.4g").c_str());
+        outer.push_back(e);
+        return e;
+      };
+      auto done = [&](const Eval& e) { return peak_ok(e, tol) && tensile_ok(e); };
+      auto g = [&](const Eval& e) { return std::log(e.T / target_T); };  // rises with log q
+      auto budget = [&] { return c.runs + 8 * c.seeds <= max_runs; };  // room for one more point
+      Eval e = at(1);
+      const Eval* below = nullptr;  // the bracket: the largest q with FT under the target, the smallest over
+      const Eval* above = nullptr;
+      double slope = 0.7;           // d log FT / d log q, measured on the cube's lattice, until two points
+      while (!done(e) && budget()) {
+        const Eval* prev = outer.size() > 1 ? &outer[outer.size() - 2] : nullptr;
+        below = above = nullptr;
+        for (const Eval& o : outer)
+          if (g(o) < 0) { if (!below || o.q > below->q) below = &o; }
+          else if (!above || o.q < above->q) above = &o;
+        double x;
+        if (below && above && below->q < above->q) {
+          const double a = std::log(below->q), b = std::log(above->q), w = b - a;
+          if (w < std::log(1.01)) {
+            char buf[240];
+            std::snprintf(buf, sizeof buf, "FT jumps from %.4g to %.4g Pa between %s %.4g and %.4g: the failure mode switches "
+                          "there; more --seeds average over it (%d now)", below->T, above->T, knob_name, r0 * below->q,
+                          r0 * above->q, c.seeds);
+            why = buf;
+            break;
+          }
+          x = a + w * (0 - g(*below)) / (g(*above) - g(*below));
+          if (!std::isfinite(x) || (x - a) / w < 0.1 || (x - a) / w > 0.9) x = a + 0.5 * w;
+        } else {
+          if (prev) {
+            const double a = (g(e) - g(*prev)) / (std::log(e.q) - std::log(prev->q));
+            if (std::isfinite(a) && a > 0.1) slope = a;
+          }
+          // unbracketed: a secant step, at most a factor 4 at once, within the knob's range
+          x = std::log(e.q) + std::clamp(-g(e) / slope, -std::log(4.0), std::log(4.0));
+          x = std::clamp(x, std::log(kQmin), std::log(kQmax));
+          if (std::abs(x - std::log(e.q)) < 1e-9) {  // already at the bound
+            double rmin = INFINITY, rmax = -INFINITY;
+            for (const Eval& o : outer) rmin = std::min(rmin, o.T / o.S), rmax = std::max(rmax, o.T / o.S);
+            char buf[240];
+            std::snprintf(buf, sizeof buf, "FT is not reached within %s [%.3g, %.3g]: ft/fc ranged over [%.4f, %.4f]", knob_name,
+                          r0 * kQmin, r0 * kQmax, rmin, rmax);
+            why = buf;
+            break;
+          }
+        }
+        e = at(std::exp(x));
+      }
+      auto score = [&](const Eval& x) {  // the peak met first, then FT
+        return (peak_ok(x, tol) ? 0.0 : 10 + std::abs(x.S / target_S - 1)) + std::abs(x.T / target_T - 1);
+      };
+      best = outer.front();
+      for (const Eval& o : outer)
+        if (score(o) < score(best)) best = o;
+      if (!done(best) && why.empty()) why = "the run budget (--max-runs) ran out";
+    } else if (!fit_D) {
       best = fit_k(1, 1, std::numeric_limits<int>::max());
     } else {
       // 3. xi/eta for D: on the cube D falls as xi/eta rises (the 1.65 at 0.5, 0.86 at 0.6;
@@ -461,15 +618,21 @@ int calibrate_main(int argc, const char* const* argv) {
     // the modulus is the failure run's (the fit's point), as before
     const bool ok_E = !fit_E || std::abs(best.E0 / target_E - 1) <= tol, ok_S = peak_ok(best, tol);
     const bool ok_D = !fit_D || std::abs(best.D - target_D) <= tol_D;
-    const bool ok = ok_E && ok_S && ok_D;
+    const bool ok_T = !fit_T || tensile_ok(best);
+    const bool ok = ok_E && ok_S && ok_D && ok_T;
     if (!ok && why.empty()) why = "the run budget (--max-runs) ran out";
 
     json out = c.scaled(best.fm, best.fs, best.q);
     {
       std::ostringstream s;
       s << "calibrated by bp2d calibrate: every material's E, G x " << best.fm << ", eta x " << best.fs << ", xi x "
-        << best.fs * best.q << "; initial modulus " << best.E0 << " Pa, peak " << best.S << " Pa";
+        << c.xi_factor(best);
+      if (c.q_is_bond) s << ", the bond's strengths x " << best.q;
+      s << "; initial modulus " << best.E0 << " Pa, peak " << best.S << " Pa";
       if (fit_D) s << ", D at peak " << best.D;
+      if (fit_T)
+        s << ", " << knob_name << " " << r0 * best.q << ", direct-tension peak " << best.T << " Pa (ft/fc " << best.T / best.S
+          << ")";
       if (c.seeds > 1) s << " (mean over " << c.seeds << " seeds)";
       if (!ok) s << "; NOT matched: " << why;
       out["$comment"] = s.str();
@@ -481,6 +644,19 @@ int calibrate_main(int argc, const char* const* argv) {
       std::fprintf(stderr, "bp2d: error: cannot write %s\n", CaseError(path).what());
       return 1;
     }
+    std::string tension_written;
+    if (fit_T) {  // the tension specimen with the same materials: the second test, ready to run
+      tension_written = c.dir + "/calibrated_tension.json";
+      json t = c.tension_case(out);
+      t["$comment"] = "the direct-tension specimen of " + out["$comment"].get<std::string>();
+      std::ofstream tf(tension_written);
+      tf << t.dump(2) << '\n';
+      if (!tf.flush()) {
+        std::fprintf(stderr, "bp2d: error: cannot write %s\n", CaseError(tension_written).what());
+        return 1;
+      }
+      tension_written = " and " + tension_written;
+    }
     char modulus_buf[64] = "E as given";
     if (fit_E) std::snprintf(modulus_buf, sizeof modulus_buf, "%.2f%%", 100 * (best.E0 / target_E - 1));
     const std::string modulus_off = modulus_buf;
@@ -491,13 +667,22 @@ int calibrate_main(int argc, const char* const* argv) {
                     best.D - target_D, target_D, tol_D);
       tail = buf + spread(c, best.D_lo, best.D_hi, "%.3f");
     }
+    if (fit_T) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf, ", %s = %.4g; direct-tension peak %.4g Pa (%+.2f%%, target %.4g +- %.0f%%)", knob_name,
+                    r0 * best.q, best.T, 100 * (best.T / target_T - 1), target_T, 100 * tol_T);
+      tail = buf + spread(c, best.T_lo, best.T_hi, "%.4g");
+      std::snprintf(buf, sizeof buf, ", ft/fc %.4f (target %.4f)", best.T / best.S, target_T / target_S);
+      tail += buf;
+    }
     std::fprintf(stderr,
                  "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g (materials.matrix; every "
                  "material scaled: E, G x %.4g, eta x %.4g, xi x %.4g); initial modulus %.4g Pa (%s), peak %.4g Pa "
-                 "(%.2f%%)%s%s; wrote %s\n",
+                 "(%.2f%%)%s%s; wrote %s%s\n",
                  ok ? "matched" : "NOT matched (closest point)", c.runs, c.wall, c.E(best), c.mat0[0].G * best.fm, c.eta(best),
-                 c.xi(best), best.fm, best.fs, best.fs * best.q, best.E0, modulus_off.c_str(), best.S,
-                 100 * (best.S / target_S - 1), spread(c, best.S_lo, best.S_hi, "%.4g").c_str(), tail.c_str(), path.c_str());
+                 c.xi(best), best.fm, best.fs, c.xi_factor(best), best.E0, modulus_off.c_str(), best.S,
+                 100 * (best.S / target_S - 1), spread(c, best.S_lo, best.S_hi, "%.4g").c_str(), tail.c_str(), path.c_str(),
+                 tension_written.c_str());
     if (!ok) std::fprintf(stderr, "calibrate: NOT matched: %s\n", why.c_str());
     return ok ? 0 : 1;
   } catch (const RunStopped& e) {

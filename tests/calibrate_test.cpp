@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Tests for tools/calibrate.cpp: every material scaled by common factors (a two-phase case keeps
 // its ratios), the homogeneous fit as before, the two-target fit (the failure peak and the
-// fractal dimension at it) met or reported NOT matched, and every bad flag refused with one line.
+// fractal dimension at it) met or reported NOT matched, the fit on two tests (compression and
+// direct-tension peaks) met or reported NOT matched, and every bad flag refused with one line.
 #include "tools/calibrate.h"
 
 #include <gtest/gtest.h>
@@ -134,6 +135,77 @@ TEST(Calibrate, TwoTargetsPeakAndFractalDimension) {
   EXPECT_NE(far["$comment"].get<std::string>().find("NOT matched"), std::string::npos);
 }
 
+// Two tests, one material: the compression peak and the direct-tension peak of the same materials
+// (the case pulled between glued end rows), by xi/eta; then an ft/fc below what any xi/eta in
+// [0.05, 5] gives on this small specimen (measured: 0.137 at 0.05).
+TEST(Calibrate, TwoTestsCompressionAndTension) {
+  test::TempDir tmp("cal_tension");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--target-tensile", "4.5e6", "--out",
+                        tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("calibrate: matched after"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ft/fc"), std::string::npos) << r.err;
+  const auto m = materials_of(tmp.str("cal/calibrated.json"));
+  EXPECT_LT(m[0].xi / m[0].eta, 0.9 * 1.32 / 1.7) << "xi/eta was lowered: the lattice's ft/fc is 0.39 at the case's";
+  EXPECT_DOUBLE_EQ(m[0].tensile_strength, 31e6);  // the beams' strengths are not the knob
+  // the tension specimen written beside it: the same materials, a tension test
+  const json t = read_json_file(tmp.str("cal/calibrated_tension.json"));
+  EXPECT_EQ(t["loading"]["test"], "tension");
+  EXPECT_EQ(t["materials"], read_json_file(tmp.str("cal/calibrated.json"))["materials"]);
+  // both, run again, give their targets (the peak within 2 %, the tensile within 5 %)
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  EXPECT_NEAR(summary(tmp.str("check"))["failure_peak_stress_Pa"].get<double>(), 25e6, 0.02 * 25e6);
+  ASSERT_EQ(cli({tmp.str("cal/calibrated_tension.json"), "--out", tmp.str("check_t"), "--quiet"}).code, 0);
+  EXPECT_NEAR(summary(tmp.str("check_t"))["peak_stress_Pa"].get<double>(), 4.5e6, 0.05 * 4.5e6);
+
+  // ft/fc = 0.08 here: xi/eta runs into its bound; the closest point is written, NOT matched
+  const CliRun u = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--target-tensile", "2e6", "--out",
+                        tmp.str("far")});
+  EXPECT_EQ(u.code, 1) << u.err;
+  EXPECT_NE(u.err.find("NOT matched (closest point)"), std::string::npos) << u.err;
+  EXPECT_NE(u.err.find("calibrate: NOT matched: FT is not reached within xi/eta"), std::string::npos) << u.err;
+  const json far = read_json_file(tmp.str("far/calibrated.json"));
+  EXPECT_NE(far["$comment"].get<std::string>().find("NOT matched"), std::string::npos);
+  EXPECT_NEAR(materials_of(tmp.str("far/calibrated.json"))[0].xi / materials_of(tmp.str("far/calibrated.json"))[0].eta,
+              0.05, 1e-9);
+}
+
+// The tension specimen given as a file: its geometry and loading, the case's materials; and the
+// bond knob moves the bond's strengths alone (a two-phase case).
+TEST(Calibrate, TensionCaseAndBondKnob) {
+  test::TempDir tmp("cal_tension_case");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  test::write_file(tmp.str("t.json"), R"({"name": "t", "specimen": {"width": 0.02, "height": 0.04},
+      "materials": {"matrix": {"eta": 9, "xi": 9}},
+      "loading": {"test": "tension", "ramp_time": 1e-4, "max_displacement": 1e-4}, "solver": {"dt": 1e-6}})");
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-strength", "25e6", "--target-tensile", "4.5e6",
+                        "--tension-case", tmp.str("t.json"), "--max-runs", "12", "--out", tmp.str("cal")});
+  ASSERT_NE(r.code, 2) << r.err;
+  const json t = read_json_file(tmp.str("cal/calibrated_tension.json"));
+  EXPECT_EQ(t["specimen"]["height"], 0.04);  // the file's geometry
+  EXPECT_EQ(t["materials"], read_json_file(tmp.str("cal/calibrated.json"))["materials"]);  // the case's materials
+
+  test::write_file(tmp.str("two.json"), kTwoPhase);
+  const auto before = materials_of(tmp.str("two.json"));
+  const CliRun b = cli({"calibrate", tmp.str("two.json"), "--target-strength", "20e6", "--target-tensile", "2e6",
+                        "--tensile-knob", "bond", "--max-runs", "14", "--out", tmp.str("bond")});
+  ASSERT_NE(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find("bond strength factor = "), std::string::npos) << b.err;
+  const auto after = materials_of(tmp.str("bond/calibrated.json"));
+  const double k = after[0].eta / before[0].eta, q = after[2].tensile_strength / before[2].tensile_strength;
+  EXPECT_GT(std::abs(q - 1), 0.01) << b.err;  // the bond was moved
+  EXPECT_NEAR(after[2].compressive_strength / before[2].compressive_strength, q, 1e-9);
+  for (int t = 0; t < 2; ++t) {  // the matrix's and the aggregates' strengths are not
+    EXPECT_DOUBLE_EQ(after[t].tensile_strength, before[t].tensile_strength);
+    EXPECT_DOUBLE_EQ(after[t].compressive_strength, before[t].compressive_strength);
+  }
+  for (int t = 0; t < kBeamTypes; ++t) {  // eta and xi by the one factor k, each one's xi/eta kept
+    EXPECT_NEAR(after[t].eta / before[t].eta, k, 1e-9);
+    EXPECT_NEAR(after[t].xi / before[t].xi, k, 1e-9);
+  }
+}
+
 // Each evaluation over N seeds: the run count is N per evaluation and the spread is reported.
 TEST(Calibrate, SeedsAverageAndReportTheSpread) {
   test::TempDir tmp("cal_seeds");
@@ -164,14 +236,28 @@ TEST(Calibrate, BadFlagsExitTwoWithOneLine) {
       {{"--seeds", "x"}, "--seeds"},
       {{"--fractal-tolerance", "0"}, "--fractal-tolerance"},
       {{"--fractal-tolerance", "2"}, "--fractal-tolerance"},
-      {{"--target-tensile", "3e6"}, "--target-ratio"},
+      {{"--target-tensile", "0"}, "--target-tensile"},
+      {{"--target-tensile", "-3e6"}, "--target-tensile"},
+      {{"--target-tensile", "nan"}, "--target-tensile"},
+      {{"--target-tensile"}, "--target-tensile"},
+      {{"--target-tensile", "3e6", "--tensile-tolerance", "0"}, "--tensile-tolerance"},
+      {{"--target-tensile", "3e6", "--tensile-tolerance", "0.9"}, "--tensile-tolerance"},
+      {{"--target-tensile", "3e6", "--tensile-knob", "eta"}, "--tensile-knob"},
+      {{"--target-tensile", "3e6", "--tensile-knob"}, "--tensile-knob"},
+      {{"--target-tensile", "3e6", "--tension-case"}, "--tension-case"},
+      {{"--target-tensile", "3e6", "--tension-case", "/nonexistent/t.json"}, "t.json"},
+      {{"--target-tensile", "3e6", "--tension-case", "CASE"}, "--tension-case"},  // a compression case
+      {{"--target-tensile", "3e6", "--tensile-knob", "bond"}, "materials.bond"},  // no bond to scale
+      {{"--target-tensile", "3e6", "--target-fractal", "1.3"}, "--target-fractal"},
+      {{"--tension-case", "CASE"}, "--target-tensile"},
+      {{"--tensile-knob", "bond"}, "--target-tensile"},
       {{"--max-runs", "0"}, "--max-runs"},
       {{"--target-modulus", "abc"}, "--target-modulus"},
       {{"--bogus"}, "--bogus"},
   };
   for (const auto& [extra, key] : bad) {
     std::vector<std::string> args = ok;
-    args.insert(args.end(), extra.begin(), extra.end());
+    for (const std::string& e : extra) args.push_back(e == "CASE" ? tmp.str("c.json") : e);
     const CliRun r = cli(args);
     EXPECT_EQ(r.code, 2) << extra[0] << ": " << r.err;
     EXPECT_NE(r.err.find(key), std::string::npos) << extra[0] << ": " << r.err;
@@ -192,7 +278,8 @@ TEST(Calibrate, BadFlagsExitTwoWithOneLine) {
   testing::internal::CaptureStdout();
   EXPECT_EQ(cli({"calibrate", "--help"}).code, 0);
   const std::string help = testing::internal::GetCapturedStdout();
-  for (const char* f : {"--target-fractal", "--seeds", "--target-ratio", "--fractal-tolerance", "direct-tension"})
+  for (const char* f : {"--target-fractal", "--seeds", "--target-ratio", "--fractal-tolerance", "direct-tension", "--target-tensile",
+                        "--tension-case", "--tensile-knob", "--tensile-tolerance"})
     EXPECT_NE(help.find(f), std::string::npos) << f;
 }
 

@@ -132,8 +132,8 @@ def section(w, sw, name, what):
             runs = cells.get((f, h), [])
             peaks = [p[0] / 1e6 for _, p in runs if p]
             largest = [r.summary["peak_stress_Pa"] / 1e6 for r, _ in runs]
-            cell = med(peaks) + " MPa" if peaks else "no failure peak"
-            if len(peaks) < len(runs):
+            cell = med(peaks) + " MPa" if peaks else "no failure peak (%d of %d)" % (len(runs), len(runs))
+            if peaks and len(peaks) < len(runs):
                 cell += "; %d of %d without a failure peak" % (len(runs) - len(peaks), len(runs))
             jam = [l for (r, p), l in zip(runs, largest) if p and l > 1.2 * p[0] / 1e6]
             if jam or len(peaks) < len(runs):
@@ -180,8 +180,8 @@ def section(w, sw, name, what):
                                                  *collapse[(f, x)]))
     w("")
     w("The first softening branch alone (robust to a later re-hardening): the post-peak displacement at which the "
-      "stress first falls to 75, 50 and 25 %% of the failure peak, median (min–max) over the seeds with a failure peak "
-      "[mm]; \"max/min\" is the ratio of the largest to the smallest h/d median (1 is a perfect collapse), the same "
+      "stress first falls to 75, 50 and 25 %% of the failure peak [mm], median (min–max) over the seeds that get there "
+      "[how many of the seeds with a failure peak]; \"max/min\" is the ratio of the largest to the smallest h/d median (1 is a perfect collapse), the same "
       "for the post-peak strain (δ − δ_peak)/h (a collapse in displacement makes it the ratio of the heights, %g).\n"
       % (heights[-1] / heights[0]))
     w("| platen friction | stress / peak | " + " | ".join("h/d %g" % (h / width) for h in heights)
@@ -192,8 +192,9 @@ def section(w, sw, name, what):
             per_h, meds, meds_strain = [], [], []
             for h in heights:
                 v = [fall_to(p, level) for _, p in cells.get((f, h), []) if p]
+                n = len(v)
                 v = [x for x in v if np.isfinite(x)]
-                per_h.append(med(np.multiply(v, 1e3), "%.3f") if v else "-")
+                per_h.append((med(np.multiply(v, 1e3), "%.3f") if v else "-") + " [%d of %d]" % (len(v), n) if n else "-")
                 if v:
                     meds.append(np.median(v))
                     meds_strain.append(np.median(v) / h)

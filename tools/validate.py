@@ -35,7 +35,8 @@ INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
             ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
             ("Post-peak against loading rate", ["post_peak_notes.md", "post_peak.md", "post_peak_cube.md",
                                                 "post_peak_meso_random_notes.md", "post_peak_meso_random.md"]),
-            ("The laboratory tests (issue 10), seed 1", ["laboratory.md"])]
+            ("The laboratory tests (issue 10)", ["laboratory.md"]),
+            ("Platen friction × slenderness (RILEM TC 148-SSC)", ["rilem.md", "rilem_notes.md"])]
 SNAPSHOTS = 120          # fractal stages 1/120 of the loading apart (0.01 mm for the cube)
 
 # what the paper says, per case (None: it says nothing about that case)

@@ -103,9 +103,9 @@ TEST(Stability, StepOverTheLimitIsRefused) {
 
 // A confined specimen whose beams can break is held to the all-contacts bound too: crushed and
 // held together by the side walls, the packing keeps every contact, and its dashpots go
-// unstable near that bound (cases/biaxial.json, bound 0.939 us: 6 of 6 seeds stable at 0.95 x
-// it, 1 of 7 runs unstable at 0.99-1.0 x, 5 of 6 at 1.05 x). Unconfined, or with failure off, it is
-// not.
+// unstable near that bound (cases/biaxial.json, bound 0.939 us, measured on the paper's material
+// and on the laboratory one: 6 of 6 seeds stable at 0.95 x it, 1 of 6-7 unstable at 0.99-1.0 x,
+// 5 of 6 at 1.05 x resp. 1.1 x). Unconfined, or with failure off, it is not.
 TEST(Stability, ConfinedSpecimensAreHeldToTheAllContactsBound) {
   CaseSpec c = test::spec_from(R"({"loading": {"lateral_restraint": true}})");
   const Model m = build_specimen(c);
@@ -129,7 +129,8 @@ TEST(Stability, ConfinedSpecimensAreHeldToTheAllContactsBound) {
 }
 
 // The confined broken packing at 0.95 x its enforced limit closes its energy budget (3 seeds,
-// each crushed to every beam broken); forced over it, the dashpots run away without making
+// each crushed to every beam broken); forced to 1.2 x it (unstable for 6 of 6 seeds on the
+// case's material, and for 5 of 6 at 1.1 x), the dashpots run away without making
 // kinetic energy (no other check sees it) and the energy check stops the run, exit 1, with
 // every row up to it kept.
 TEST(Stability, ConfinedCrushAtTheLimitIsBalancedAndOverItIsCaught) {
@@ -148,15 +149,16 @@ TEST(Stability, ConfinedCrushAtTheLimitIsBalancedAndOverItIsCaught) {
     EXPECT_LT(std::abs(s["energy_residual"].get<double>()), 0.01);
   }
   const std::string out = dir.str() + "/forced";
-  const test::CliRun r = test::cli({biaxial, "--out", out, "--force", "--set", "solver.dt=1e-6", "--set",
-                                    "output.frames=0", "--set", "output.snapshots=0"});
+  const test::CliRun r = test::cli({biaxial, "--out", out, "--force", "--set", "solver.dt=0", "--set",
+                                    "solver.dt_fraction=1.2", "--set", "output.frames=0", "--set",
+                                    "output.snapshots=0"});
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("energy budget does not close"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("over the stability limit"), std::string::npos) << r.err;
   std::ifstream curve(out + "/curve.csv");
   int rows = 0;
   for (std::string line; std::getline(curve, line);) ++rows;
-  EXPECT_GT(rows, 1000);  // the rows up to the stop are kept
+  EXPECT_GT(rows, 100);  // the rows up to the stop are kept
 }
 
 TEST(Stability, EnergyBalanceCheckTolerance) {

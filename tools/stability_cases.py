@@ -47,7 +47,8 @@ CASES = [
     ("strengths with extreme scatter (99 %)", ["--set", "materials.matrix.strength_scatter=0.99"]),
     ("no damping", ["--set", "solver.damping_kind=none"]),
     ("equal biaxial crush (confined), dt = 1 us", ["--set", "solver.dt=1e-6"], BIAXIAL),
-    ("equal biaxial crush, dt = 1 us, --force", ["--set", "solver.dt=1e-6", "--force"], BIAXIAL),
+    ("equal biaxial crush, 1.2 x the all-contacts bound, --force",
+     ["--set", "solver.dt=0", "--set", "solver.dt_fraction=1.2", "--force"], BIAXIAL),
     ("equal biaxial crush, 0.95 x the all-contacts bound",
      ["--set", "solver.dt=0", "--set", "solver.dt_fraction=0.95"], BIAXIAL),
 ]
@@ -89,10 +90,13 @@ def main():
                 "for a particle that has lost every beam to contacts, dashpots included). Crushed and held "
                 "together by the walls, the packing keeps all its contacts, and at a step over that bound the "
                 "contact dashpots go unstable without making kinetic energy: the equal biaxial cube at 1 us "
-                "(1.06 x the bound, 0.96 x the lattice's limit) ran to its end before this check and booked "
-                "76,000 J of dashpot dissipation against 582 J of work. The bound is an estimate, not a safe "
-                "bound: over 6 seeds of `cases/biaxial.json` (bound 0.939 us) the crush is stable at 0.80, 0.85, "
-                "0.90 and 0.95 x it, 1 run of 7 near 0.99-1.0 x went unstable, and 5 of 6 at 1.05 x; the same "
+                "(1.06 x the bound, 0.96 x the lattice's limit, the paper's material) ran to its end before this "
+                "check and booked 76,000 J of dashpot dissipation against 582 J of work. The bound is an "
+                "estimate, not a safe bound: over 6 seeds of `cases/biaxial.json` (bound 0.939 us) on the "
+                "paper's material the crush is stable at 0.80, 0.85, 0.90 and 0.95 x it, 1 run of 7 near "
+                "0.99-1.0 x went unstable, and 5 of 6 at 1.05 x; on the laboratory material it ships with, "
+                "stable at 0.95 x (6 of 6), unstable in 1 of 6 at 1.0 x, 0 of 6 at 1.05 x, 5 of 6 at 1.1 x and "
+                "6 of 6 at 1.2 x; the same "
                 "test on the random packing of `cube_random` and `prism_restrained`'s fixed walls were stable "
                 "at 1.05 x for 6 of 6 seeds. So a step near the bound can still fail; the **energy check** "
                 "catches that: at every curve row the budget of `energy.csv` must close to 10 %% of the work "

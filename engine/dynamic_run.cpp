@@ -138,12 +138,9 @@ class DynamicSolver final : public RunSolver {
     if (!sim_.breaks().empty()) {
       rec.record_breaks(s, sim_.breaks());
       std::vector<Break> breaks;
-      for (size_t k = 0; k < sim_.breaks().size(); ++k) {
-        const int b = sim_.breaks()[k].beam, i = m.b_i[b], j = m.b_j[b];
-        breaks.push_back({s.step, m.origin_x + 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]),
-                          m.origin_y + 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]), sim_.break_energies()[k],
-                          sim_.breaks()[k].mode == BeamStatus::broken_tension});
-      }
+      for (size_t k = 0; k < sim_.breaks().size(); ++k)
+        breaks.push_back(break_of_step(m, s, sim_.breaks()[k].beam, sim_.dt(), sim_.break_energies()[k],
+                                       sim_.breaks()[k].mode == BeamStatus::broken_tension));
       events_.add(breaks, s.time);
     }
     for (const AeEvent& e : events_.close_before(s.step)) rec.out->event(e);
@@ -211,11 +208,7 @@ class DynamicSolver final : public RunSolver {
                      {"kinetic", e.kinetic}, {"damping", e.damping}, {"friction", e.friction}, {"dashpot", e.dashpot},
                      {"released", e.released}, {"released_into_contacts", e.into_contacts}, {"residual", e.residual()}};
     j["energy_residual"] = e.work != 0 ? e.residual() / e.work : 0.0;
-    // acoustic emission: the events closed so far and their Gutenberg-Richter b-value
-    const std::vector<double>& mags = events_.magnitudes();
-    j["events"] = events_.events_closed();
-    j["b_value"] = b_value(mags);
-    j["largest_magnitude"] = mags.empty() ? 0.0 : *std::max_element(mags.begin(), mags.end());
+    ae_summary(events_, j);  // acoustic emission: the events closed so far, their b-values
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {

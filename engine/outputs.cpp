@@ -66,7 +66,7 @@ OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
              "released_J,released_into_contacts_J,residual_J\n";
   flush_checked(energy_, dir + "/energy.csv");
   events_ = open(dir + "/events.csv");
-  events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode\n";
+  events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude\n";
   flush_checked(events_, dir + "/events.csv");
   cracks_ = open(dir + "/cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
@@ -162,7 +162,8 @@ void OutputWriter::curve(const CurveRow& r) {
 
 void OutputWriter::event(const AeEvent& e) {
   events_ << e.id << ',' << e.first_step << ',' << e.last_step << ',' << e.time_s << ',' << e.x() << ',' << e.y() << ','
-          << e.breaks << ',' << e.energy << ',' << e.magnitude() << ',' << e.mode() << '\n';
+          << e.breaks << ',' << e.energy << ',' << e.magnitude() << ',' << e.mode() << ',' << e.moment() << ','
+          << e.moment_mag() << '\n';
   flush_checked(events_, dir_ + "/events.csv");
 }
 

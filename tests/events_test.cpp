@@ -1,17 +1,22 @@
 // SPDX-License-Identifier: MIT
 // Tests for engine/events.cpp: breaks clustered into acoustic-emission events in space and time
-// on a constructed break sequence, the energy magnitude, Aki's b-value on a synthetic
-// Gutenberg-Richter catalogue, the clusterer's checkpoint, and the command line's events.csv.
+// on a constructed break sequence, the energy magnitude, the moment tensor and moment magnitude of
+// breaks with known forces, the force at break recovered after a Simulation step, Aki's b-value
+// on a synthetic Gutenberg-Richter catalogue, the clusterer's checkpoint, and the command line's
+// events.csv.
 #include "engine/events.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/beams.h"
 #include "engine/rng.h"
+#include "engine/simulation.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/test_dir.h"
@@ -59,6 +64,90 @@ TEST(Events, EnergyMagnitudeIsGutenbergRichters) {
   EXPECT_NEAR(energy_magnitude(1e-3) - energy_magnitude(1e-6), 2.0, 1e-12);  // 1000 x: 2 units
 }
 
+TEST(Events, MomentMagnitudeIsHanksKanamoris) {
+  EXPECT_NEAR(moment_magnitude(std::pow(10.0, 9.1)), 0.0, 1e-12);  // IASPEI: Mw = (2/3)(log10 M0 - 9.1)
+  EXPECT_NEAR(moment_magnitude(1.0), -6.0 - 0.2 / 3, 1e-12);
+  EXPECT_NEAR(moment_magnitude(1e3) - moment_magnitude(1.0), 2.0, 1e-12);  // 1000 x: 2 units
+}
+
+// A beam pulled straight along its axis by s: the force on i is N = alpha s towards j, the
+// chord l + s, so M = diag(N (l + s), 0) and M0 = N (l + s) / sqrt 2. Rotated by any angle the
+// tensor rotates and M0 stays. Sheared instead (end rotations only, no stretch): f on i is
+// Q (ey, -ex) with Q = (M_i + M_j) / L, M = (L Q / 2)(e n + n e), M0 = L |Q| / 2.
+TEST(Events, BreakMomentOfAKnownForce) {
+  const double l = 0.005, stretch = 2e-6;
+  for (double angle : {0.0, 0.6, 2.0}) {
+    const Model m = test::chain(2, l, angle, Material{});
+    const double ex = std::cos(angle), ey = std::sin(angle);
+    const MomentTensor t = beam_break_moment(m, 0, stretch * ex, stretch * ey, 0, 0);
+    const double N = m.b_alpha[0] * stretch, L = l + stretch;
+    EXPECT_NEAR(t.xx, N * L * ex * ex, 1e-9 * N * L);
+    EXPECT_NEAR(t.xy, N * L * ex * ey, 1e-9 * N * L);
+    EXPECT_NEAR(t.yy, N * L * ey * ey, 1e-9 * N * L);
+    EXPECT_NEAR(scalar_moment(t.xx, t.xy, t.yy), N * L / std::sqrt(2.0), 1e-9 * N * L);
+    EXPECT_GT(t.xx + t.yy, 0.0);  // an opening crack: an explosive (positive) trace
+    // shear: the same rotation at both ends, the chord fixed
+    const double theta = 1e-4;
+    const BeamForces f = beam_forces(beam_constants(m, 0), 0, 0, theta, theta);
+    const MomentTensor q = beam_break_moment(m, 0, 0, 0, theta, theta);
+    EXPECT_NEAR(q.xx + q.yy, 0.0, 1e-9 * std::abs(f.Q) * l);  // no volume change
+    EXPECT_NEAR(scalar_moment(q.xx, q.xy, q.yy), l * std::abs(f.Q) / 2, 1e-9 * std::abs(f.Q) * l);
+  }
+}
+
+// An event of two breaks, tension across x (N1 over L1) and across y (N2 over L2): the tensor is
+// diag(N1 L1, N2 L2), M0 = sqrt((N1 L1)^2 + (N2 L2)^2) / sqrt 2, and Mw follows.
+TEST(Events, EventMomentIsTheSumOfItsBreaks) {
+  EventClusterer c(d);
+  const double a = 40.0 * 0.005, b = 25.0 * 0.0049;  // N L [N m]
+  const MomentTensor ta = break_moment(0.005, 0, 40.0, 0), tb = break_moment(0, 0.0049, 0, 25.0);
+  c.add({{5, 0, 0, 1e-6, true, ta.xx, ta.xy, ta.yy}, {5, 0.005, 0, 1e-6, true, tb.xx, tb.xy, tb.yy}}, 5e-6);
+  const std::vector<AeEvent> e = c.close_all();
+  ASSERT_EQ(e.size(), 1u);
+  const double m0 = std::sqrt((a * a + b * b) / 2);
+  EXPECT_NEAR(e[0].moment(), m0, 1e-12 * m0);
+  EXPECT_NEAR(e[0].moment_mag(), 2.0 / 3.0 * (std::log10(m0) - 9.1), 1e-12);
+  ASSERT_EQ(c.moment_magnitudes().size(), 1u);
+  EXPECT_DOUBLE_EQ(c.moment_magnitudes()[0], e[0].moment_mag());
+  // opposite tensors cancel: a break and its exact reverse make no moment
+  EventClusterer z(d);
+  z.add({{5, 0, 0, 1e-6, true, ta.xx, ta.xy, ta.yy}, {5, 0, 0, 1e-6, false, -ta.xx, -ta.xy, -ta.yy}}, 5e-6);
+  EXPECT_EQ(z.close_all()[0].moment(), 0.0);
+}
+
+// The force at break is the one the beam carried in the force pass that broke it: two discs
+// pulled apart; before every step the beam's force from the state as the step starts; after the
+// step that breaks it, break_of_step recovers that force's moment tensor from the moved state.
+TEST(Events, BreakOfStepRecoversTheBreakingForce) {
+  CaseSpec spec;
+  spec.loading.velocity = 0;
+  spec.solver.damping_kind = DampingKind::none;
+  Material mat;
+  mat.tensile_strength = 2e6;
+  SimulationOptions free;
+  free.platens = false;
+  Simulation sim(test::chain(2, 0.005, 0.4, mat), spec, free);
+  const Model& m = sim.model();
+  State& s = sim.state();
+  s.vx[1] = 0.3 * std::cos(0.4), s.vy[1] = 0.3 * std::sin(0.4), s.omega[0] = 20;  // apart, and twisting
+  MomentTensor before{};
+  bool broke = false;
+  for (int k = 0; k < 20000 && !broke; ++k) {
+    const BeamForces f = beam_forces(beam_constants(m, 0), s.ux[1] - s.ux[0], s.uy[1] - s.uy[0], s.theta[0], s.theta[1]);
+    before = break_moment(m.b_dx0[0] + s.ux[1] - s.ux[0], m.b_dy0[0] + s.uy[1] - s.uy[0], f.fx, f.fy);
+    sim.step();
+    broke = !sim.breaks().empty();
+  }
+  ASSERT_TRUE(broke);
+  const Break b = break_of_step(m, s, 0, sim.dt(), sim.break_energies()[0], true);
+  const double m0 = scalar_moment(before.xx, before.xy, before.yy);
+  EXPECT_GT(m0, 0.0);
+  EXPECT_NEAR(b.mxx, before.xx, 1e-9 * m0);
+  EXPECT_NEAR(b.mxy, before.xy, 1e-9 * m0);
+  EXPECT_NEAR(b.myy, before.yy, 1e-9 * m0);
+  EXPECT_NEAR(b.x, 0.5 * (m.p_x0[0] + s.ux[0] + m.p_x0[1] + s.ux[1]), 1e-15);
+}
+
 // Magnitudes above M_min exponential with rate b ln 10 are a Gutenberg-Richter catalogue of
 // b-value b; Aki's estimate of 4000 of them has a standard error b / sqrt(n) = 1.6 %: 5 % bound.
 TEST(Events, AkiBValueOfASyntheticCatalogue) {
@@ -77,7 +166,7 @@ TEST(Events, OpenEventsSurviveACheckpoint) {
   EventClusterer a(d), b(d);
   a.add({{10, 0, 0, 1e-3, true}}, 1e-5);
   a.close_all();
-  a.add({{20, 0.1, 0.1, 2e-3, false}, {21, 0.101, 0.1, 3e-3, true}}, 2e-5);
+  a.add({{20, 0.1, 0.1, 2e-3, false, 1.5, -0.5, 0.25}, {21, 0.101, 0.1, 3e-3, true, 0.5, 0.25, 2.0}}, 2e-5);
   ByteWriter w;
   a.save(w);
   ByteReader r(w.bytes().data(), w.bytes().size(), "test");
@@ -89,11 +178,14 @@ TEST(Events, OpenEventsSurviveACheckpoint) {
   EXPECT_EQ(ea[0].id, eb[0].id);
   EXPECT_EQ(ea[0].breaks, eb[0].breaks);
   EXPECT_EQ(ea[0].energy, eb[0].energy);
+  EXPECT_EQ(ea[0].moment(), eb[0].moment());
   EXPECT_EQ(a.magnitudes(), b.magnitudes());
+  EXPECT_EQ(a.moment_magnitudes(), b.moment_magnitudes());
 }
 
-// The cube from the command line: events.csv's events hold every break once, and the summary's
-// b-value is Aki's over its magnitudes (measured 0.71 over 111 events).
+// The cube from the command line: events.csv's events hold every break once, each row's moment
+// magnitude is its moment's, and the summary's b-values are Aki's over the moment magnitudes
+// (b_value) and the energy magnitudes (b_value_energy).
 TEST(Events, CubeRunWritesItsEventsAndBValue) {
   test::TestDir dir("events");
   const std::string out = dir.str() + "/cube";
@@ -104,28 +196,36 @@ TEST(Events, CubeRunWritesItsEventsAndBValue) {
   std::istringstream csv(test::read_file(out + "/events.csv"));
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line, "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode");
+  EXPECT_EQ(line, "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude");
   int events = 0, breaks = 0;
-  std::vector<double> magnitudes;
+  std::vector<double> magnitudes, moment_magnitudes;
   double energy = 0;
   while (std::getline(csv, line)) {
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 10u) << line;
+    ASSERT_EQ(f.size(), 12u) << line;
     ++events;
     breaks += std::stoi(f[6]);
     energy += std::stod(f[7]);
     magnitudes.push_back(std::stod(f[8]));
+    const double m0 = std::stod(f[10]);
+    EXPECT_GT(m0, 0.0) << line;
+    EXPECT_NEAR(std::stod(f[11]), moment_magnitude(m0), 1e-12) << line;
+    moment_magnitudes.push_back(std::stod(f[11]));
   }
   EXPECT_EQ(events, s["events"].get<int>());
   EXPECT_EQ(breaks, s["broken_beams"].get<int>());
   EXPECT_NEAR(energy, s["energy_J"]["released"].get<double>(), 1e-9 * energy);
   EXPECT_GT(events, kMinEventsForB);
   EXPECT_LT(events, breaks);  // breaks do cluster
-  EXPECT_NEAR(s["b_value"].get<double>(), b_value(magnitudes), 1e-6);
-  EXPECT_GT(s["b_value"].get<double>(), 0.3);
-  EXPECT_LT(s["b_value"].get<double>(), 3.0);
+  EXPECT_NEAR(s["b_value"].get<double>(), b_value(moment_magnitudes), 1e-6);
+  EXPECT_NEAR(s["b_value_energy"].get<double>(), b_value(magnitudes), 1e-6);
+  EXPECT_NEAR(s["largest_magnitude"].get<double>(), *std::max_element(moment_magnitudes.begin(), moment_magnitudes.end()), 1e-12);
+  for (const char* k : {"b_value", "b_value_energy"}) {
+    EXPECT_GT(s[k].get<double>(), 0.3) << k;
+    EXPECT_LT(s[k].get<double>(), 3.0) << k;
+  }
 }
 
 }  // namespace

@@ -533,6 +533,7 @@ CaseSpec parse_case(const json& j) {
     r.integer("image_width", c.output.image_width, 64, 16384);
     r.number("magnification", c.output.magnification, 0, 1e6, true, "");
     r.text("crack_colour", c.output.crack_colour);
+    r.boolean("events_on_frames", c.output.events_on_frames);
     r.number("checkpoint_every", c.output.checkpoint_every, 0, kInf, false, "s");
     r.integer("checkpoint_every_steps", c.output.checkpoint_every_steps, 0, INT64_MAX);
     r.boolean("vtk", c.output.vtk);
@@ -712,6 +713,7 @@ json to_json(const CaseSpec& c) {
                   {"progress_interval", c.output.progress_interval}, {"frames", c.output.frames},
                   {"video", c.output.video}, {"image_width", c.output.image_width},
                   {"magnification", c.output.magnification}, {"crack_colour", c.output.crack_colour},
+                  {"events_on_frames", c.output.events_on_frames},
                   {"checkpoint_every", c.output.checkpoint_every},
                   {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };

@@ -168,6 +168,7 @@ struct OutputSpec {
   int image_width = 1000;            // [px]
   double magnification = 1;          // displacements drawn this many times larger [-]
   std::string crack_colour = "mode"; // "mode" (tension/compression), "stage" (when it broke) or "type" (beam type)
+  bool events_on_frames = false;     // acoustic-emission events drawn on the crack images (render --events)
   // checkpoints for `bp2d --resume` (engine/checkpoint.h): every checkpoint_every of wall time
   // (0: none but the one a signal or solver.max_wall_s writes), and every checkpoint_every_steps
   // steps (beam removals for the static solver; 0: none)

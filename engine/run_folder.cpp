@@ -38,7 +38,7 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   if (depth == 1) {
     if (is_dir) return top == "snapshots" || top == "frames" || top == "vtk";
     for (const char* f : {kRunMarker, "checkpoint.0.bin", "checkpoint.1.bin", "curve.csv", "energy.csv", "events.csv", "cracks.csv", "fractal.csv", "fractal_boxes.csv", "summary.json",
-                          "case.json", "model.bin", "crack_history.png", "curve.png", "fractal.png", "video.mp4"})
+                          "case.json", "model.bin", "crack_history.png", "curve.png", "fractal.png", "magnitude_frequency.png", "video.mp4"})
       if (name == f) return true;
     return ends_with(name, ".tmp");
   }

@@ -16,6 +16,7 @@ add_library(bp2d_render STATIC
   frame.cpp
   plot.cpp
   fractal_plot.cpp
+  magnitude_plot.cpp
   sheet.cpp
   video.cpp
   render.cpp

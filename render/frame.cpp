@@ -53,6 +53,22 @@ void push_arrow(std::vector<GlVertex>& v, double x, double y, double ux, double 
   push_tri(v, x + ux * len, y + uy * len, bx + nx * hw, by + ny * hw, bx - nx * hw, by - ny * hw, c);
 }
 
+// a circle outline of the given width: quads between the inner and outer edge
+void push_ring(std::vector<GlVertex>& v, double cx, double cy, double r, double width, Rgb c) {
+  constexpr int kSides = 48;
+  const double ri = std::max(0.0, r - 0.5 * width), ro = r + 0.5 * width;
+  for (int k = 0; k < kSides; ++k) {
+    const double a0 = 2 * M_PI * k / kSides, a1 = 2 * M_PI * (k + 1) / kSides;
+    const double c0 = std::cos(a0), s0 = std::sin(a0), c1 = std::cos(a1), s1 = std::sin(a1);
+    push_quad(v, cx + ri * c0, cy + ri * s0, cx + ro * c0, cy + ro * s0, cx + ro * c1, cy + ro * s1, cx + ri * c1,
+              cy + ri * s1, c);
+  }
+}
+
+// the magnitude an event's circle is scaled by: its moment magnitude, else (a run from before
+// events.csv had it) its energy magnitude
+double event_magnitude(const EventRow& e) { return std::isfinite(e.moment_magnitude) ? e.moment_magnitude : e.magnitude; }
+
 double nice_length(double target) {  // largest 1, 2 or 5 x 10^k not above target
   if (!(target > 0)) return 0;
   const double p = std::pow(10.0, std::floor(std::log10(target)));
@@ -396,6 +412,34 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
                  vel ? kPaleCrack : crack_rgb(run, st, b, status, snap.step));
   }
 
+  // acoustic-emission events up to this frame's step: circles from 0.5 to 2 diameters across the
+  // run's magnitude range, the same size in every frame; with magnification, moved with the
+  // nearest particle's magnified displacement (events.csv has the centroid at break, unmagnified)
+  size_t events_drawn = 0;
+  if (!vel && st.events) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const EventRow& e : *st.events)
+      if (std::isfinite(event_magnitude(e))) lo = std::min(lo, event_magnitude(e)), hi = std::max(hi, event_magnitude(e));
+    const double d = run.diameter * f.scale, width = std::max(1.2, 0.06 * d);
+    for (const EventRow& e : *st.events) {
+      if (e.step > snap.step) continue;
+      ++events_drawn;
+      const double mw = event_magnitude(e);
+      const double t = std::isfinite(mw) && hi > lo ? (mw - lo) / (hi - lo) : 1.0;
+      double x = e.x, y = e.y;
+      if (mag != 1) {
+        size_t near = 0;
+        double best = INFINITY;
+        for (size_t p = 0; p < m.np(); ++p) {
+          const double dist = std::hypot(m.x0[p] + snap.ux[p] - e.x, m.y0[p] + snap.uy[p] - e.y);
+          if (dist < best) best = dist, near = p;
+        }
+        if (m.np()) x += (mag - 1) * snap.ux[near], y += (mag - 1) * snap.uy[near];
+      }
+      if (std::isfinite(f.px(x) + f.py(y))) push_ring(sc.triangles, f.px(x), f.py(y), d * (0.25 + 0.75 * t), width, kEventRing);
+    }
+  }
+
   // velocity arrows
   double vmax = 0, cell = 0;
   size_t capped = 0;
@@ -479,22 +523,24 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     // the parts that fit, chosen with the run's largest numbers so that every frame of the run
     // shows the same parts
     const SnapshotEntry& last = run.snapshots.back();
-    auto parts_of = [&](size_t nbroken, size_t nprebroken, int index, int64_t step, double time) {
+    auto parts_of = [&](size_t nbroken, size_t nprebroken, size_t nevents, int index, int64_t step, double time) {
       std::vector<std::string> p;
       if (vel)
         p.push_back(st.full_velocity ? "velocity (vx, vy)" : "horizontal velocity vx");
       else
         p.push_back(std::to_string(nbroken) + (nbroken == 1 ? " broken beam" : " broken beams"));
       if (!vel && st.defects) p.push_back(std::to_string(nprebroken) + " pre-broken");
+      if (!vel && st.events) p.push_back(std::to_string(nevents) + (nevents == 1 ? " AE event" : " AE events") + " (circles by Mw)");
       if (mag != 1) p.push_back("displacements \u00d7" + general(mag));
       p.push_back("snapshot " + std::to_string(index));
       p.push_back("step " + std::to_string(step));
       p.push_back("t = " + sig(time * 1e3, 4) + " ms");
       return p;
     };
-    const std::vector<std::string> parts = parts_of(broken, prebroken, e.index, snap.step, snap.time);
+    const std::vector<std::string> parts = parts_of(broken, prebroken, events_drawn, e.index, snap.step, snap.time);
+    const size_t all_events = st.events ? std::max<size_t>(st.events->size(), 10) : 0;
     const std::vector<std::string> widest = parts_of(std::max<size_t>(m.nb(), 10), std::max<size_t>(m.nb(), 10),
-                                                     std::max(last.index, 10),
+                                                     all_events, std::max(last.index, 10),
                                                      std::max<int64_t>(run.last_step, 10), -last.time * 1.0001);
     const TextStyle ss = style(f.small_px, kGreyInk);
     std::string line, probe;

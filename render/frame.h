@@ -31,6 +31,10 @@ struct FrameStyle {
   // the legend has an entry for pre-broken beams (status 3); set when a drawn snapshot has one,
   // so that the images of a run without defects are as before
   bool defects = false;
+  // acoustic-emission events (events.csv) drawn on the crack images as circles scaled by their
+  // magnitude, those up to the frame's step (render --events); null: none, and the images are as
+  // before the option existed
+  const std::vector<EventRow>* events = nullptr;
 };
 
 // the layout of a frame: header band, drawing area, footer band, and the world-to-pixel map
@@ -53,6 +57,7 @@ inline constexpr Rgb kTension{214, 39, 40}, kCompression{31, 87, 204};
 inline constexpr Rgb kMatrixCrack{31, 87, 204}, kReinforcingCrack{255, 215, 0}, kBondCrack{240, 90, 0};
 // a pre-broken beam (a defect, status 3): a thin near-black line across it, under the cracks
 inline constexpr Rgb kDefect{20, 20, 20};
+inline constexpr Rgb kEventRing{0, 140, 70};  // an acoustic-emission event
 inline constexpr Rgb kRightward{217, 72, 1}, kLeftward{33, 102, 172};
 Rgb stage_ramp(double t);  // t in [0, 1]: dark blue -> purple -> orange
 

@@ -11,6 +11,7 @@
 #include "render/format.h"
 #include "render/fractal_plot.h"
 #include "render/frame.h"
+#include "render/magnitude_plot.h"
 #include "render/gl_context.h"
 #include "render/plot.h"
 #include "render/png_io.h"
@@ -104,6 +105,23 @@ int run_render(const std::string& dir, const RenderOptions& o) {
     } catch (const std::invalid_argument&) {
       // no stage with cracks: no plot
     }
+  }
+
+  // the acoustic emission: magnitude_frequency.png, and the events for the frames when asked
+  bool no_events_file = false;
+  const std::vector<EventRow> events = o.curve || o.events ? read_events(dir, &no_events_file) : std::vector<EventRow>{};
+  if (o.events && no_events_file)
+    std::fprintf(stderr, "bp2d: warning: %s/events.csv not found, so no events on the frames\n", dir.c_str());
+  if (o.events) st.events = &events;
+  if (o.curve && !no_events_file) {
+    std::vector<double> mw;
+    for (const EventRow& e : events) mw.push_back(e.moment_magnitude);
+    if (std::any_of(mw.begin(), mw.end(), [](double v) { return !std::isfinite(v); }))
+      std::fprintf(stderr, "bp2d: warning: %s/events.csv has events without a moment magnitude (a run from before "
+                           "it had them), so no magnitude_frequency.png\n", dir.c_str());
+    else
+      save(draw_magnitude_plot(run.name, mw, std::max(o.width, 480)), dir + "/magnitude_frequency.png"),
+          wrote.push_back("magnitude_frequency.png");
   }
 
   std::string video_note;

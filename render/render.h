@@ -28,12 +28,16 @@ struct RenderOptions {
   std::string crack_colour = "mode";
   bool velocity = true;       // also frames/velocity_NNNN.png
   bool full_velocity = false; // velocity arrows show (vx, vy) instead of vx alone
-  bool curve = true;          // curve.png (needs no GL)
+  bool curve = true;          // curve.png, fractal.png, magnitude_frequency.png (need no GL)
+  // the acoustic-emission events of events.csv drawn on the crack images (frames, crack_history,
+  // video) as circles scaled by their moment magnitude, each from the step of its first break
+  bool events = false;
   bool quiet = false;         // no report on stdout (warnings and errors still go to stderr)
 };
 
 // Writes into out_dir (a run's output folder): frames/crack_NNNN.png and frames/velocity_NNNN.png
-// (NNNN = the snapshot's index), crack_history.png, curve.png, and video.mp4 when asked.
+// (NNNN = the snapshot's index), crack_history.png, curve.png, fractal.png (when there are
+// cracks), magnitude_frequency.png (when there is an events.csv), and video.mp4 when asked.
 // Returns 0 on success (also when the video was asked for but ffmpeg is not on PATH: a warning),
 // 2 when out_dir is not a bp2d run or an option is out of range, 1 when a file cannot be read or
 // written; errors are reported on stderr as one line "bp2d: error: ...".

@@ -20,6 +20,8 @@ const char* kUsage =
     "  frames/velocity_NNNN.png  horizontal velocity arrows\n"
     "  crack_history.png         the stages side by side, panels (a), (b), ...\n"
     "  curve.png                 load-displacement curve, peak and stages marked\n"
+    "  fractal.png               box counts of the crack pattern (when there are cracks)\n"
+    "  magnitude_frequency.png   acoustic-emission events: N(>= Mw) with the Gutenberg-Richter line\n"
     "  video.mp4                 with --video: every snapshot (needs ffmpeg on PATH)\n"
     "\n"
     "  --frames N            stages spread evenly over the run's displacement (default 4; 0: none)\n"
@@ -33,6 +35,7 @@ const char* kUsage =
     "                        type: by the beam type that broke (matrix, reinforcing, bond)\n"
     "  --full-velocity       velocity arrows show (vx, vy) instead of vx\n"
     "  --no-velocity         no velocity images\n"
+    "  --events              draw the acoustic-emission events on the crack images, circles by Mw\n"
     "  --quiet               no report line\n"
     "  --help\n"
     "Exit codes: 0 done, 1 a file could not be read or written, 2 bad arguments or not a run folder.\n";
@@ -130,6 +133,9 @@ int render_main(int argc, const char* const* argv) {
     } else if (arg == "--no-velocity") {
       if (!flag_only()) return bad("--no-velocity takes no value");
       o.velocity = false;
+    } else if (arg == "--events") {
+      if (!flag_only()) return bad("--events takes no value");
+      o.events = true;
     } else if (arg == "--quiet" || arg == "-q") {
       o.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {

@@ -462,6 +462,27 @@ std::vector<BoxCountRow> parse_box_counts(std::string text, const std::string& p
   return out;
 }
 
+std::vector<EventRow> parse_events(std::string text, const std::string& path) {
+  Csv csv(std::move(text), path, {"id", "step", "x_m", "y_m", "breaks"});
+  std::vector<EventRow> out;
+  while (csv.next()) {
+    EventRow r;
+    csv.integer("id", r.id, 0, INT64_MAX);
+    csv.integer("step", r.step, 0, kMaxStep);
+    csv.integer("breaks", r.breaks, 1, INT64_MAX);
+    if (!csv.num("x_m", r.x) || !csv.num("y_m", r.y)) continue;
+    double v;
+    r.time = csv.num("time_s", v) ? v : 0;
+    r.energy = csv.num("energy_J", v) ? v : 0;
+    if (csv.num("magnitude", v)) r.magnitude = v;
+    if (csv.num("moment_Nm", v)) r.moment = v;
+    if (csv.num("moment_magnitude", v)) r.moment_magnitude = v;
+    r.mode = csv.str("mode");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 std::string find_value(const std::string& text, const std::string& key) {
   // "key": value   (value up to the next comma, brace or line end)
   const std::string q = "\"" + key + "\"";
@@ -512,6 +533,12 @@ std::vector<BoxCountRow> read_box_counts(const std::string& run_dir) {
   std::string text = read_run_file(run_dir, "fractal_boxes.csv", kMaxCsvBytes, &missing);
   if (missing) return {};
   return parse_box_counts(std::move(text), run_dir + "/fractal_boxes.csv");
+}
+
+std::vector<EventRow> read_events(const std::string& run_dir, bool* missing) {
+  std::string text = read_run_file(run_dir, "events.csv", kMaxCsvBytes, missing);
+  if (*missing) return {};
+  return parse_events(std::move(text), run_dir + "/events.csv");
 }
 
 std::string read_case_name(const std::string& run_dir) {

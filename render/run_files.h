@@ -2,6 +2,7 @@
 // Readers for the files a bp2d run writes (docs/outputs.md). Self-contained: no engine code.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -71,6 +72,16 @@ struct BoxCountRow {
   double displacement = 0, eps = 0, boxes = 0;  // [m], box size [m], boxes holding crack
 };
 
+// a row of events.csv (acoustic-emission events); a magnitude absent from the file (an older
+// run) is NaN
+struct EventRow {
+  int64_t id = 0, step = 0;
+  double time = 0, x = 0, y = 0;  // [s], centroid [m]
+  int64_t breaks = 0;
+  double energy = 0, magnitude = NAN, moment = NAN, moment_magnitude = NAN;  // [J], energy M, M0 [N m], Mw
+  std::string mode;
+};
+
 // The readers refuse a file that is not a regular file (a FIFO, a device), counts over the
 // renderer's limits (checked against the file's size before anything is read), enum values out
 // of their range (types, beam status), and non-finite geometry. Errors name the file, and the line
@@ -88,6 +99,8 @@ std::vector<CrackRow> read_cracks(const std::string& path);
 // is absolute, holds "..", or leads through a symbolic link out of the folder is refused.
 // fractal_boxes.csv of the run folder; empty when it has none
 std::vector<BoxCountRow> read_box_counts(const std::string& run_dir);
+// events.csv of the run folder; *missing = true (and empty) when it has none
+std::vector<EventRow> read_events(const std::string& run_dir, bool* missing);
 // the "case" name and loading.lateral_restraint from summary.json / case.json, found by a plain
 // key search (no JSON library); empty / false when absent
 std::string read_case_name(const std::string& run_dir);

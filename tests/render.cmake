@@ -12,3 +12,8 @@ add_executable(render_meso_test ${CMAKE_CURRENT_LIST_DIR}/render_meso_test.cpp)
 target_link_libraries(render_meso_test PRIVATE bp2d_cli GTest::gtest_main)
 target_compile_definitions(render_meso_test PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(render_meso_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+# the acoustic emission: magnitude_frequency.png and the events on the frames, on real cube runs
+add_executable(render_events_test ${CMAKE_CURRENT_LIST_DIR}/render_events_test.cpp)
+target_link_libraries(render_events_test PRIVATE bp2d_cli GTest::gtest_main)
+target_compile_definitions(render_events_test PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(render_events_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)

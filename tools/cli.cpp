@@ -161,6 +161,7 @@ int cli_main(int argc, const char* const* argv) {
       ro.width = spec.output.image_width;
       ro.magnification = spec.output.magnification;
       ro.crack_colour = spec.output.crack_colour;
+      ro.events = spec.output.events_on_frames;
       ro.quiet = opts.quiet;
       const std::string dir = output_dir(spec, opts);
       const auto t0 = std::chrono::steady_clock::now();

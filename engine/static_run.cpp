@@ -11,6 +11,7 @@
 
 #include "engine/beam_kernel.h"
 #include "engine/beams.h"
+#include "engine/events.h"
 #include "engine/failure.h"
 #include "engine/fractal.h"
 #include "engine/outputs.h"
@@ -152,6 +153,22 @@ class StaticSolver final : public RunSolver {
     while (rec.snapshot_due(delta, 0)) rec.snapshot(s_, INT64_MAX), ++rec.next_snap;
     s_.step = event_ + 1;
     const BreakEvent e{b_best, c_best.sigma * (delta / best), c_best.mode};
+    // acoustic emission: an avalanche (the removals at one platen displacement, the weakened
+    // lattice failing with no more load) is the static solver's time window; a removal that needed
+    // more load starts another, so the open events close. In it, breaks join as in a dynamic run,
+    // the removal counter standing in for the step.
+    if (delta > from) for (const AeEvent& ev : events_.close_all()) rec.out->event(ev);
+    {
+      const int i = m_.b_i[b_best], j = m_.b_j[b_best];
+      const double dux = s_.ux[j] - s_.ux[i], duy = s_.uy[j] - s_.uy[i];
+      const MomentTensor mt = beam_break_moment(m_, b_best, dux, duy, s_.theta[i], s_.theta[j]);
+      const Break br{s_.step, m_.origin_x + 0.5 * (m_.p_x0[i] + s_.ux[i] + m_.p_x0[j] + s_.ux[j]),
+                     m_.origin_y + 0.5 * (m_.p_y0[i] + s_.uy[i] + m_.p_y0[j] + s_.uy[j]),
+                     beam_energy(beam_constants(m_, b_best), dux, duy, s_.theta[i], s_.theta[j]),
+                     c_best.mode == BeamStatus::broken_tension, mt.xx, mt.xy, mt.yy};
+      events_.add({br}, 0.0);
+      for (const AeEvent& ev : events_.close_before(s_.step)) rec.out->event(ev);
+    }
     process_broken(m_, s_, {e});
     rec.record_breaks(s_, {e});
     last_delta_ = delta;
@@ -160,6 +177,7 @@ class StaticSolver final : public RunSolver {
   }
 
   void finish(RunRecord& rec) override {
+    for (const AeEvent& ev : events_.close_all()) rec.out->event(ev);
     if (c_.output.snapshots > 0) rec.snapshot(s_, INT64_MAX);
     rec.fractal_final = rec.fractal_of(INT64_MAX);
     rec.fractal_at_peak = rec.fractal_of(peak_cracks_to_);
@@ -167,6 +185,7 @@ class StaticSolver final : public RunSolver {
 
   void summary(const RunRecord& rec, nlohmann::json& j) const override {
     j.update({{"dt_s", 0}, {"stage_wall_s", {{"solve", solve_s_}, {"output", rec.output_s}}}});
+    ae_summary(events_, j);
   }
 
   void report_end(const RunRecord& rec, double wall_s) const override {
@@ -183,6 +202,7 @@ class StaticSolver final : public RunSolver {
     w.put(last_delta_);
     w.put(solve_s_);
     w.put(peak_cracks_to_);
+    events_.save(w);
   }
   void restore(ByteReader& r) override {
     load_state(r, m_, s_);
@@ -190,6 +210,7 @@ class StaticSolver final : public RunSolver {
     last_delta_ = r.get<double>();
     solve_s_ = r.get<double>();
     peak_cracks_to_ = r.get<int64_t>();
+    events_.restore(r);
   }
 
  private:
@@ -202,6 +223,7 @@ class StaticSolver final : public RunSolver {
   double last_delta_ = 0;   // platen displacement of the last removal [m]
   double solve_s_ = 0;      // wall time of assembly and factorisation [s]
   int64_t peak_cracks_to_ = 0;  // the crack pattern at the peak: the cracks of steps up to this
+  EventClusterer events_{m_.diameter()};  // acoustic emission (events.csv)
 };
 
 }  // namespace

@@ -7,8 +7,9 @@
 // scratch folder of this process); a file with no section is absent, unknown K are ignored:
 //   0 model.bin   1 snapshots/index.csv   2..4 snapshots/snap_0000..0002.bin   5 curve.csv
 //   6 cracks.csv  7 fractal_boxes.csv     8 summary.json                       9 case.json
+//   a events.csv
 // Then load_run, load_snapshot of every entry, world_box and plan_frame (layout only), and
-// curve.png and fractal.png drawn on the CPU (no GL context). RunFileError (NotARunError) is the
+// curve.png, fractal.png and magnitude_frequency.png drawn on the CPU (no GL context). RunFileError (NotARunError) is the
 // expected answer to a damaged folder, and std::invalid_argument where render_outputs turns it
 // into exit 2 (an unusable frame size, no stage with cracks); anything else aborts, so libFuzzer
 // reports it. Seeds: tests/fuzz/corpus/render/ (a valid 3 x 3 run, the same as a meso run with an
@@ -27,6 +28,7 @@
 
 #include "render/fractal_plot.h"
 #include "render/frame.h"
+#include "render/magnitude_plot.h"
 #include "render/plot.h"
 #include "render/run_files.h"
 
@@ -47,6 +49,7 @@ const char* file_of(char k) {
     case '7': return "fractal_boxes.csv";
     case '8': return "summary.json";
     case '9': return "case.json";
+    case 'a': return "events.csv";
     default: return nullptr;
   }
 }
@@ -132,6 +135,17 @@ void exercise(const std::string& dir) {
   }
   try {
     draw_fractal_plot(run.name, series, 480);
+  } catch (const std::invalid_argument&) {
+  }
+  // magnitude_frequency.png, and the events' layout on a frame
+  bool missing = false;
+  const std::vector<EventRow> events = read_events(dir, &missing);
+  std::vector<double> mw;
+  for (const EventRow& e : events) mw.push_back(e.moment_magnitude);
+  draw_magnitude_plot(run.name, mw, 480);
+  st.events = &events;
+  try {
+    plan_frame(run, world, 300, 0, FrameKind::crack, st, true, true);
   } catch (const std::invalid_argument&) {
   }
 }

@@ -113,6 +113,8 @@ void write_run(const fs::path& dir) {
   write_text(dir / "curve.csv", curve.str());
   write_text(dir / "cracks.csv", cracks.str());
   write_text(dir / "fractal_boxes.csv", boxes.str());
+  write_text(dir / "events.csv", "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude\n"
+                                 "0,100,100,0.0001,0.025,0.02,1,0.001,-5.1,tension,3.4,-5.7\n");
   write_text(dir / "summary.json", "{\n  \"case\": \"tiny\",\n  \"status\": \"completed\"\n}\n");
 }
 
@@ -258,6 +260,39 @@ TEST(Hostile, FractalBoxSizeZeroInfOrNotANumber) {
   }
 }
 
+// ---- events.csv ------------------------------------------------------------------------------------
+
+TEST(Hostile, EventsGarbageRefusedExtremesDrawn) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run", f = run / "events.csv";
+  write_run(run);
+  const std::string good = read_text(f);
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--frames", "2", "--width", "200"},
+                                               {"--frames", "2", "--width", "200", "--events", "--magnify", "50"}}) {
+    write_text(f, replace_line(good, 2, "0,100,100,0.0001,0.025,0.02,0,0.001,-5.1,tension,3.4,-5.7"));
+    expect_refused(render(run, args), "events.csv:2:", "breaks");
+    write_text(f, replace_line(good, 2, "0,100,100,0.0001,0.02x,0.02,1,0.001,-5.1,tension,3.4,-5.7"));
+    expect_refused(render(run, args), "events.csv:2:", "not a number");
+    write_text(f, replace_line(good, 2, "0,100,100"));
+    expect_refused(render(run, args), "events.csv:2:", "fields");
+    write_text(f, replace_line(good, 1, "id,step,x_m"));
+    expect_refused(render(run, args), "events.csv:1:", "no column");
+    // non-finite or huge magnitudes and positions: no ring or point where they cannot be drawn
+    for (const char* row : {"0,100,100,0.0001,0.025,0.02,1,0.001,-5.1,tension,inf,nan",
+                            "0,100,100,0.0001,1e308,-1e308,1,0.001,-5.1,tension,3.4,-5.7",
+                            "0,100,100,0.0001,0.025,0.02,1,0.001,-5.1,tension,1e308,1e308"}) {
+      write_text(f, good + row + "\n" + "1,101,101,0.0001,0.02,0.02,1,0.001,-5.1,tension,3.4,-1e308\n");
+      expect_fine(render(run, args));
+    }
+    // many events: the frames and the plot stay quick
+    std::string many = good;
+    for (int k = 1; k < 100000; ++k) many += std::to_string(k) + ",100,100,0.0001,0.015,0.015,1,0.001,-5.1,tension,3.4," + std::to_string(-6 + 1e-5 * k) + "\n";
+    write_text(f, many);
+    expect_fine(render(run, args));
+    write_text(f, good);
+  }
+}
+
 TEST(Hostile, FractalStagesInterleavedStayFewSeries) {
   TempDir tmp;
   const fs::path run = tmp.path() / "run";
@@ -389,7 +424,7 @@ TEST(Hostile, SymlinksOutOfTheFolderAreRefused) {
   fs::create_symlink("snap_0002.bin", snap);
   expect_fine(load_all(run));
   // the folder's own files too, /dev/zero among them
-  for (const char* name : {"model.bin", "curve.csv", "cracks.csv", "summary.json", "fractal_boxes.csv", "case.json"}) {
+  for (const char* name : {"model.bin", "curve.csv", "cracks.csv", "summary.json", "fractal_boxes.csv", "case.json", "events.csv"}) {
     const fs::path r = tmp.path() / (std::string("r_") + name);
     write_run(r);
     fs::remove(r / name);
@@ -409,7 +444,7 @@ TEST(Hostile, FifosAndDevicesNeverBlock) {
   const fs::path outside = tmp.path() / "outside";
   write_run(outside);
   for (const char* name : {"model.bin", "snapshots/index.csv", "snapshots/snap_0001.bin", "curve.csv", "cracks.csv",
-                           "summary.json", "case.json", "fractal_boxes.csv"}) {
+                           "summary.json", "case.json", "fractal_boxes.csv", "events.csv"}) {
     std::string tag = name;
     std::replace(tag.begin(), tag.end(), '/', '_');
     const fs::path r = tmp.path() / ("r_" + tag);
@@ -632,9 +667,11 @@ TEST(Hostile, ImagesAreNotWrittenThroughSymlinks) {
   write_run(run);
   write_text(victim, "keep me\n");
   fs::create_symlink(victim, run / "curve.png");
+  fs::create_symlink(victim, run / "magnitude_frequency.png");
   expect_fine(render(run));
   EXPECT_EQ(read_text(victim), "keep me\n");
   EXPECT_FALSE(fs::is_symlink(run / "curve.png"));
+  EXPECT_FALSE(fs::is_symlink(run / "magnitude_frequency.png"));
   // frames/ linked elsewhere: its crack_*.png there would be deleted and overwritten
   fs::create_directories(vdir);
   write_text(vdir / "crack_0001.png", "a photo\n");

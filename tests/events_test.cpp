@@ -228,5 +228,45 @@ TEST(Events, CubeRunWritesItsEventsAndBValue) {
   }
 }
 
+// The static solver's events: every removal once, the summary's count, and its first break is the
+// dynamic run's first (the same beam at its strength: measured M0 3.459 against 3.464 N m)
+TEST(Events, StaticSolverWritesTheEventsOfItsRemovals) {
+  test::TestDir dir("events");
+  auto events_of = [&](const std::string& name, std::vector<std::string> sets) {
+    const std::string out = dir.str() + "/" + name;
+    std::vector<std::string> args = {std::string(BP2D_SOURCE_DIR) + "/cases/cube.json", "--out", out, "--quiet", "--set",
+                                     "output.frames=0"};
+    for (const std::string& x : sets) args.push_back("--set"), args.push_back(x);
+    const test::CliRun r = test::cli(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::istringstream csv(test::read_file(out + "/events.csv"));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(csv, line)) {
+      rows.emplace_back();
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) rows.back().push_back(x);
+    }
+    return std::make_pair(rows, nlohmann::json::parse(test::read_file(out + "/summary.json")));
+  };
+  const auto [st, ss] = events_of("static", {"solver.type=static"});
+  const auto [dy, ds] = events_of("dynamic", {"loading.max_displacement=1.2e-4"});
+  ASSERT_FALSE(st.empty());
+  ASSERT_FALSE(dy.empty());
+  int breaks = 0;
+  for (const auto& f : st) {
+    ASSERT_EQ(f.size(), 12u);
+    breaks += std::stoi(f[6]);
+    EXPECT_EQ(f[3], "0");  // no time in a static solve
+  }
+  EXPECT_EQ(breaks, ss["broken_beams"].get<int>());
+  EXPECT_EQ(static_cast<int>(st.size()), ss["events"].get<int>());
+  EXPECT_LT(st.size(), static_cast<size_t>(breaks));  // an avalanche's removals cluster
+  EXPECT_NEAR(std::stod(st[0][4]), std::stod(dy[0][4]), 1e-4);  // the same place
+  EXPECT_NEAR(std::stod(st[0][5]), std::stod(dy[0][5]), 1e-4);
+  EXPECT_NEAR(std::stod(st[0][10]), std::stod(dy[0][10]), 0.02 * std::stod(dy[0][10]));
+}
+
 }  // namespace
 }  // namespace bp2d

@@ -113,6 +113,33 @@ double brazilian_centre_error(double side) {
   return sigma / closed - 1;
 }
 
+// A random packing's end rows, glued to the grips: every disc whose edge lies on the specimen's
+// end, whatever its size (by the centre, the rows held only the smallest few: 2 of the 13 discs on
+// the edge, and the meso tension test broke at its grips at 1.5 MPa), and together they span the
+// width.
+TEST(LabTests, TensionGripsHoldEveryDiscOnARandomPackingsEnds) {
+  const CaseSpec c = test::spec_from(R"({"specimen": {"packing": "random", "diameter_spread": 0.3},
+                                         "loading": {"test": "tension"}})");
+  const Model m = build_specimen(c);
+  auto check_end = [&](const std::vector<int32_t>& grip, bool bottom) {
+    std::vector<char> glued(m.np(), 0);
+    for (int p : grip) glued[p] = 1;
+    int on_edge = 0;
+    double covered = 0;
+    for (int p = 0; p < m.np(); ++p) {
+      const double gap = bottom ? m.p_y0[p] - m.p_radius[p] - m.bottom : m.top - (m.p_y0[p] + m.p_radius[p]);
+      if (gap > 1e-9 * m.nominal_width) continue;
+      ++on_edge;
+      EXPECT_TRUE(glued[p]) << (bottom ? "bottom" : "top") << " disc " << p << " touches the end but is not glued";
+    }
+    for (int p : grip) covered += 2 * m.p_radius[p];
+    EXPECT_GE(on_edge, 8);
+    EXPECT_GT(covered, 0.8 * (m.right - m.left)) << (bottom ? "bottom" : "top");
+  };
+  check_end(m.grip_bottom, true);
+  check_end(m.grip_top, false);
+}
+
 TEST(LabTests, BrazilianDiscCentreStressIsTwoPOverPiDt) {
   const double small = brazilian_centre_error(0.1), large = brazilian_centre_error(0.2);
   EXPECT_LT(std::abs(large), std::abs(small));

@@ -369,11 +369,12 @@ struct ContactWorld::Impl {
     by_particle_stale = false;
   }
 
-  // The force pass on `threads` threads, the same bytes as the serial one: each thread evaluates
+  // The force pass on the team's threads, the same bytes as the serial one: each thread evaluates
   // a fixed, contiguous range of the list, then each particle adds its touching pairs' forces in
-  // list order, the order the serial pass adds them in. The touches (per thread, in list order)
-  // are left for the caller's tally, which must run in list order.
-  void evaluate_threaded(State& s, double dt, ThreadTeam& team) {
+  // list order, the order the serial pass adds them in. tally(touches) books the touches (per
+  // thread, in list order) on thread 0 while the others gather; thread 0 gathers a half share.
+  template <class Tally>
+  void evaluate_threaded(State& s, double dt, ThreadTeam& team, Tally&& tally) {
     if (by_particle_stale) index_by_particle();
     const int n = static_cast<int>(pairs.size()), np = m.np();
     pair_force.resize(n);
@@ -393,7 +394,10 @@ struct ContactWorld::Impl {
         mine.push_back({k, o.fresh, o.energy.elastic, o.energy.friction, o.energy.dashpot, o.onset, o.fraction});
       }
       team.barrier();
-      ThreadTeam::range(np, t, T, first, last);
+      if (t == 0) tally(touches);
+      // thread 0 counts as half a thread here (it tallied): shares 1/2, 1, 1, ... of the particles
+      first = t == 0 ? 0 : static_cast<int>(int64_t(np) * (2 * t - 1) / (2 * T - 1));
+      last = static_cast<int>(int64_t(np) * (2 * t + 1) / (2 * T - 1));
       for (int p = first; p < last; ++p) {
         const int first_entry = by_particle_start[p], end_entry = by_particle_start[p + 1];
         if (first_entry == end_entry) continue;
@@ -711,12 +715,13 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
   };
   // a short list is not worth the threads' start (the bytes are the same either way)
   if (team && team->size() > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
-    w.evaluate_threaded(s, dt, *team);
-    for (const std::vector<Touch>& list : w.touches)
-      for (const Touch& t : list) {
-        const Impl::PairForce& f = w.pair_force[t.pair];
-        tally(w.pairs[t.pair], {t.elastic, t.friction, t.dashpot}, t.fresh, t.onset, t.fraction, f.fx, f.fy);
-      }
+    w.evaluate_threaded(s, dt, *team, [&](const std::vector<std::vector<Touch>>& touches) {
+      for (const std::vector<Touch>& list : touches)
+        for (const Touch& t : list) {
+          const Impl::PairForce& f = w.pair_force[t.pair];
+          tally(w.pairs[t.pair], {t.elastic, t.friction, t.dashpot}, t.fresh, t.onset, t.fraction, f.fx, f.fy);
+        }
+    });
   } else {
     for (Impl::Pair& pair : w.pairs) {
       Outcome o;

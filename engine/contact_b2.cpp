@@ -200,6 +200,7 @@ struct ContactWorld::Impl {
       const double gap = std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - m.p_radius[i] - m.p_radius[j];
       min_rest_gap = std::min(min_rest_gap, gap);
     });
+    std::vector<std::pair<uint64_t, int>>().swap(cells);  // 16 B a particle, until a full audit needs it
   }
 
   // the one place lengths cross into Box2D: specimen frame [m] -> Box2D units. Box2D works in

@@ -106,17 +106,19 @@ struct ContactWorld::Impl {
   double wall_cx[kWalls] = {}, wall_cy[kWalls] = {}, wall_hx[kWalls] = {}, wall_hy[kWalls] = {};  // boxes at rest [m]
   double top_rest_x = 0, top_rest_y = 0;  // the top platen's centre at rest, specimen frame [m]
   // The Verlet list: every pair whose skin circles (radius r (1 + skin)) overlapped at the
-  // reference poses, in pair-key order, so that forces add up in one order. It is rebuilt once
+  // reference poses, in pair-key order ((a, b) lexicographic), so that forces add up in one order. It is rebuilt once
   // a particle (or the platen) has moved `trigger` from its reference pose: two particles then
   // close at most 2 trigger = 0.9 skin r_min, a particle and a wall 0.9 skin r_min, less than
   // the skin either pair was listed with; a pair left out cannot overlap before the next build.
   struct Pair {
-    uint64_t key;               // (a + 1) (np + 1 + walls) + (b + 1)
-    int a, b;                   // particles a < b; b >= np: the wall b - np
+    int a, b;                   // particles a < b; b >= np: the wall b - np (its key: pair_key(a, b))
     double xi;                  // tangential spring stretch [m]
     int64_t seen;               // step it last touched (its spring counts only from the step before)
     double damping;             // the pair's dashpot, contact_damping() [N s/m]
   };
+  // key order, which is (a, b) in lexicographic order; the key itself is not kept (8 B a pair)
+  static bool before(const Pair& x, const Pair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; }
+  static bool same(const Pair& x, const Pair& y) { return x.a == y.a && x.b == y.b; }
   std::vector<Pair> pairs, scratch;
   bool list_stale = true;       // build before the next force evaluation
   double trigger;               // rebuild once a particle or the platen moves this far [m]
@@ -152,9 +154,9 @@ struct ContactWorld::Impl {
     return static_cast<uint64_t>(a + 1) * (m.np() + 1 + kWalls) + static_cast<uint64_t>(b + 1);
   }
   bool reported(int a, int b) const {
-    const uint64_t key = pair_key(a, b);
-    auto it = std::lower_bound(pairs.begin(), pairs.end(), key, [](const Pair& p, uint64_t k) { return p.key < k; });
-    return it != pairs.end() && it->key == key;
+    const Pair probe{a, b, 0.0, 0, 0.0};
+    auto it = std::lower_bound(pairs.begin(), pairs.end(), probe, before);
+    return it != pairs.end() && same(*it, probe);
   }
   bool bonded(int i, int j, const State& s) const {
     for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
@@ -259,7 +261,7 @@ struct ContactWorld::Impl {
   }
   Pair new_pair(int a, int b) const {
     const double m_eff = b >= m.np() ? m.p_mass[a] : m.p_mass[a] * m.p_mass[b] / (m.p_mass[a] + m.p_mass[b]);
-    return {pair_key(a, b), a, b, 0.0, std::numeric_limits<int64_t>::min(), contact_damping(law_of(b), m_eff)};
+    return {a, b, 0.0, std::numeric_limits<int64_t>::min(), contact_damping(law_of(b), m_eff)};
   }
   bool listed_kind(int b) const {  // tests only: a pair finder that drops one kind of pair
     return !((setup.test_drop_pairs == 1 && b >= m.np()) || (setup.test_drop_pairs == 2 && b < m.np()));
@@ -478,8 +480,8 @@ struct ContactWorld::Impl {
     merged.reserve(pairs.size() + scratch.size());
     size_t i = 0, k = 0;
     while (i < pairs.size() || k < scratch.size()) {
-      if (k == scratch.size() || (i < pairs.size() && pairs[i].key <= scratch[k].key)) {
-        if (k < scratch.size() && pairs[i].key == scratch[k].key) ++k;
+      if (k == scratch.size() || (i < pairs.size() && !before(scratch[k], pairs[i]))) {
+        if (k < scratch.size() && same(pairs[i], scratch[k])) ++k;
         merged.push_back(pairs[i++]);
       } else {
         merged.push_back(scratch[k++]);
@@ -521,8 +523,8 @@ struct ContactWorld::Impl {
     // springs: both lists in key order; every pair that touched is listed again
     size_t i = 0;
     for (Pair& n : scratch) {
-      while (i < pairs.size() && pairs[i].key < n.key) ++i;
-      if (i < pairs.size() && pairs[i].key == n.key) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
+      while (i < pairs.size() && before(pairs[i], n)) ++i;
+      if (i < pairs.size() && same(pairs[i], n)) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
     }
     pairs.swap(scratch);
     by_particle_stale = true;
@@ -548,8 +550,8 @@ struct ContactWorld::Impl {
       const int a = std::min(m.b_i[e.beam], m.b_j[e.beam]), b = std::max(m.b_i[e.beam], m.b_j[e.beam]);
       if (listed_kind(b)) scratch.push_back(new_pair(a, b));
     }
-    std::sort(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key < y.key; });
-    scratch.erase(std::unique(scratch.begin(), scratch.end(), [](const Pair& x, const Pair& y) { return x.key == y.key; }),
+    std::sort(scratch.begin(), scratch.end(), before);
+    scratch.erase(std::unique(scratch.begin(), scratch.end(), same),
                   scratch.end());
     merge_new_pairs();
     note_wall_pairs();
@@ -604,7 +606,7 @@ void ContactWorld::save(ByteWriter& out) const {
   std::vector<uint64_t> keys;
   std::vector<double> xi;
   for (const Impl::Pair& p : w.pairs)
-    if (p.seen == w.last_step) keys.push_back(p.key), xi.push_back(p.xi);
+    if (p.seen == w.last_step) keys.push_back(w.pair_key(p.a, p.b)), xi.push_back(p.xi);
   out.put_vector(keys);
   out.put_vector(xi);
   out.put(w.last_step);

@@ -210,7 +210,7 @@ class DynamicSolver final : public RunSolver {
     const StabilityEstimate& st = sim_.stability();
     j.update({{"dt_s", sim_.dt()}, {"dt_critical_s", st.dt_crit}, {"dt_limiting_mode", st.limiting_mode},
               {"dt_granular_bound_s", st.dt_contacts},
-              {"dt_enforced_limit_s", sim_.step_limit().dt}, {"estimated_steps", steps_expected_},
+              {"dt_enforced_limit_s", sim_.step_limit().dt}, {"threads", c_.solver.threads}, {"estimated_steps", steps_expected_},
               {"estimated_wall_s", wall_expected_}, {"failure_peak_load_N", failure_.load_N},
               {"failure_peak_stress_Pa", failure_.stress_Pa}, {"displacement_at_failure_peak_m", failure_.displacement_m},
               {"box2d_bodies", sim_.contact_stats().bodies}, {"box2d_units_per_metre", sim_.units_per_metre()},

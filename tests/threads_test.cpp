@@ -124,10 +124,10 @@ std::map<std::string, std::string> outputs_of(const std::string& dir) {
   return files;
 }
 
-// summary.json without the fields that are wall clock or provenance (docs/outputs.md)
+// summary.json without the fields that are wall clock, provenance or the thread count (docs/outputs.md)
 nlohmann::json summary_results(const std::string& dir) {
   nlohmann::json j = nlohmann::json::parse(test::read_file(dir + "/summary.json"));
-  for (const char* k : {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance"}) j.erase(k);
+  for (const char* k : {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance", "threads"}) j.erase(k);
   return j;
 }
 
@@ -176,6 +176,10 @@ TEST_F(ThreadsRun, CubePastItsPeakWritesTheSameFiles) {
   EXPECT_GT(summary_results(path("one"))["broken_beams"].get<int>(), 100);
   expect_same_outputs(path("one"), path("two"), "--threads 2");
   expect_same_outputs(path("one"), path("set"), "solver.threads 2");
+  // the one field that differs: the count, recorded
+  for (const char* dir : {"two", "set"})
+    EXPECT_EQ(read_json_file(path(dir) + "/summary.json")["threads"], 2) << dir;
+  EXPECT_EQ(read_json_file(path("one") + "/summary.json")["threads"], 1);
 }
 
 // the random-packing meso cube (polydisperse discs, aggregates) through its break avalanche

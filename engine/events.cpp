@@ -39,14 +39,6 @@ Break break_of_step(const Model& m, const State& s, int b, double dt, double ene
 
 double AeEvent::magnitude() const { return energy_magnitude(energy); }
 
-double b_value(const std::vector<double>& magnitudes) {
-  if (static_cast<int>(magnitudes.size()) < kMinEventsForB) return 0;
-  double mean = 0, lowest = INFINITY;
-  for (double m : magnitudes) mean += m, lowest = std::min(lowest, m);
-  mean /= static_cast<double>(magnitudes.size());
-  return mean > lowest ? std::log10(std::exp(1.0)) / (mean - lowest) : 0;
-}
-
 void EventClusterer::add(const std::vector<Break>& breaks, double time_s) {
   for (const Break& b : breaks) {
     // the nearest open event still within reach in time and space

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/checkpoint.h"
+#include "engine/gutenberg_richter.h"
 #include "engine/model.h"
 #include "engine/state.h"
 
@@ -34,8 +35,6 @@ namespace bp2d {
 // the cube's 1 us: a shear wave (~1.7 km/s in the lattice) crosses 3 diameters in about 9 us
 inline constexpr double kJoinDiameters = 3;
 inline constexpr int64_t kJoinSteps = 10;
-// fewer events and the b-value is not estimated (its standard error b / sqrt(n) would be 30 %)
-inline constexpr int kMinEventsForB = 10;
 
 struct Break {
   int64_t step;
@@ -75,8 +74,6 @@ struct AeEvent {
 };
 
 double energy_magnitude(double energy_J);
-// Aki's estimate; 0 when fewer than kMinEventsForB magnitudes or all equal
-double b_value(const std::vector<double>& magnitudes);
 
 class EventClusterer {
  public:

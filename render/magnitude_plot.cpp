@@ -35,21 +35,13 @@ double snap_up(double lg) {
 
 }  // namespace
 
-double aki_b_value(const std::vector<double>& magnitudes) {
-  if (static_cast<int>(magnitudes.size()) < kMinEventsForB) return 0;
-  double mean = 0, lowest = INFINITY;
-  for (double m : magnitudes) mean += m, lowest = std::min(lowest, m);
-  mean /= static_cast<double>(magnitudes.size());
-  return mean > lowest ? std::log10(std::exp(1.0)) / (mean - lowest) : 0;
-}
-
 Image draw_magnitude_plot(const std::string& name, const std::vector<double>& all, int width) {
   std::vector<double> m;
   for (double v : all)
     if (std::isfinite(v)) m.push_back(v);
   std::sort(m.begin(), m.end());
   const size_t n = m.size();
-  const double b = aki_b_value(m);
+  const double b = b_value(m);
 
   const int W = width, H = static_cast<int>(std::lround(0.75 * width));
   Image im(W, H);

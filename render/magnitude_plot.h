@@ -7,17 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/gutenberg_richter.h"  // b_value, kMinEventsForB: header-only, the summary's
 #include "render/image.h"
 
 namespace bp2d::render {
-
-// the fewest events for a b-value, as engine/events.h kMinEventsForB (the renderer does not link
-// the engine)
-inline constexpr int kMinEventsForB = 10;
-
-// Aki's maximum-likelihood b = log10(e) / (mean M - M_min), as engine/events.cpp b_value: 0 with
-// fewer than kMinEventsForB magnitudes or all equal
-double aki_b_value(const std::vector<double>& magnitudes);
 
 // The plot of these moment magnitudes (non-finite ones left out). No events: the axes and a
 // line saying so, a valid image; fewer than kMinEventsForB: the points, and no line.

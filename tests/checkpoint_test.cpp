@@ -23,12 +23,15 @@
 #include "engine/case.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
+#include "tests/run_outputs.h"
 #include "tests/test_dir.h"
 
 namespace bp2d {
 namespace {
 
 namespace fs = std::filesystem;
+using test::outputs_of;
+using test::summary_results;
 
 // 33 particles to 0.3 mm: past the peak, 60 beams broken, many of them in one avalanche; 6000
 // steps; with the ParaView files, which a resumed run must write the same too
@@ -46,33 +49,8 @@ int run_bp2d(const std::vector<std::string>& args, std::string* err = nullptr) {
   return code;
 }
 
-// every file of a run folder but the checkpoints and summary.json, by relative path
-std::map<std::string, std::string> outputs_of(const std::string& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (rel == "summary.json" || rel.rfind("checkpoint.", 0) == 0 || rel == ".bp2d-run") continue;
-    files[rel] = test::read_file(e.path().string());
-  }
-  return files;
-}
-
-// summary.json without the fields that are wall clock or provenance (docs/outputs.md)
-nlohmann::json summary_results(const std::string& dir) {
-  nlohmann::json j = nlohmann::json::parse(test::read_file(dir + "/summary.json"));
-  for (const char* k : {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance"}) j.erase(k);
-  return j;
-}
-
 void expect_same_run(const std::string& ref, const std::string& run, const std::string& what) {
-  const auto a = outputs_of(ref), b = outputs_of(run);
-  ASSERT_EQ(a.size(), b.size()) << what;
-  for (const auto& [name, bytes] : a) {
-    ASSERT_TRUE(b.count(name)) << what << ": " << name << " missing";
-    EXPECT_TRUE(bytes == b.at(name)) << what << ": " << name << " differs";
-  }
-  EXPECT_EQ(summary_results(ref), summary_results(run)) << what;
+  test::expect_same_files(ref, run, what);
   EXPECT_EQ(summary_results(run)["status"], "completed") << what;
   EXPECT_FALSE(fs::exists(run + "/checkpoint.0.bin") || fs::exists(run + "/checkpoint.1.bin")) << what;
 }

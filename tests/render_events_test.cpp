@@ -82,7 +82,7 @@ TEST(RenderEvents, MagnitudePlotOfTheCube) {
   ASSERT_FALSE(missing);
   const nlohmann::json s = nlohmann::json::parse(read_text(fs::path(out) / "summary.json"));
   EXPECT_EQ(static_cast<int>(mw.size()), s["events"].get<int>());
-  EXPECT_NEAR(aki_b_value(mw), s["b_value"].get<double>(), 1e-12);
+  EXPECT_NEAR(bp2d::b_value(mw), s["b_value"].get<double>(), 1e-12);
 }
 
 // a run that ends before its first break: events.csv has its header only, and the plot is the
@@ -112,7 +112,7 @@ TEST(RenderEvents, FewEventsHaveNoLine) {
   EXPECT_EQ(few.w, 600);
   EXPECT_GT(count_px(few, kPointBlue), 0);
   EXPECT_EQ(count_px(few, kFitRed), 0);
-  EXPECT_EQ(aki_b_value({-6.0, -5.5, -5.2, -5.0, -4.9}), 0.0);
+  EXPECT_EQ(bp2d::b_value({-6.0, -5.5, -5.2, -5.0, -4.9}), 0.0);
   std::vector<double> many;
   for (int k = 0; k < 20; ++k) many.push_back(-6.0 + 0.1 * k);
   EXPECT_GT(count_px(draw_magnitude_plot("many", many, 600), kFitRed), 0);

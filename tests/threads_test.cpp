@@ -23,6 +23,7 @@
 #include "engine/specimen.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
+#include "tests/run_outputs.h"
 #include "tests/test_dir.h"
 
 namespace bp2d {
@@ -112,35 +113,14 @@ TEST(Threads, BiaxialAndTensionInLockstepEqualToTheBit) {
   }
 }
 
-// every file of a run folder but the checkpoints and summary.json, by relative path
-std::map<std::string, std::string> outputs_of(const std::string& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string rel = fs::relative(e.path(), dir).string();
-    if (rel == "summary.json" || rel.rfind("checkpoint.", 0) == 0 || rel == ".bp2d-run") continue;
-    files[rel] = test::read_file(e.path().string());
-  }
-  return files;
-}
-
-// summary.json without the fields that are wall clock, provenance or the thread count (docs/outputs.md)
-nlohmann::json summary_results(const std::string& dir) {
-  nlohmann::json j = nlohmann::json::parse(test::read_file(dir + "/summary.json"));
-  for (const char* k : {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance", "threads"}) j.erase(k);
-  return j;
-}
+// the thread count: the one summary field that differs
+nlohmann::json summary_results(const std::string& dir) { return test::summary_results(dir, {"threads"}); }
 
 void expect_same_outputs(const std::string& ref, const std::string& run, const std::string& what) {
-  const auto a = outputs_of(ref), b = outputs_of(run);
-  ASSERT_EQ(a.size(), b.size()) << what;
+  const auto a = test::outputs_of(ref);
   for (const char* must : {"curve.csv", "cracks.csv", "energy.csv", "events.csv", "model.bin", "case.json"})
     EXPECT_TRUE(a.count(must)) << what << ": no " << must;
-  for (const auto& [name, bytes] : a) {
-    ASSERT_TRUE(b.count(name)) << what << ": " << name << " missing";
-    EXPECT_TRUE(bytes == b.at(name)) << what << ": " << name << " differs";
-  }
-  EXPECT_EQ(summary_results(ref), summary_results(run)) << what;
+  test::expect_same_files(ref, run, what, {"threads"});
 }
 
 class ThreadsRun : public testing::Test {

@@ -26,11 +26,7 @@ GRID = np.linspace(0, 0.6e-3, 121)  # the figure's post-peak displacement axis [
 
 
 def med(a, fmt="%.1f"):
-    a = np.asarray(a, dtype=float)
-    a = a[np.isfinite(a)]
-    if len(a) == 0:
-        return "-"
-    return (fmt + " (" + fmt + "–" + fmt + ")") % (np.median(a), a.min(), a.max())
+    return bp2d.median_range(a, fmt)
 
 
 def post_peak(run):

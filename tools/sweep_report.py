@@ -24,11 +24,7 @@ PAPER_BAND = (1.4, 1.6)
 
 
 def med(a, fmt="%.2f"):
-    a = np.asarray(a, dtype=float)
-    a = a[np.isfinite(a)]
-    if len(a) == 0:
-        return "-"
-    return (fmt + " (" + fmt + "–" + fmt + ")") % (np.median(a), a.min(), a.max())
+    return bp2d.median_range(a, fmt)
 
 
 def base_name(b):

@@ -13,9 +13,10 @@ from .readers import (Run, SweepResult, read_case, read_cracks, read_csv, read_c
                       read_fractal_boxes, read_model, read_rows, read_run, read_snapshot, read_snapshot_index,
                       read_summary, read_sweep)
 from .commands import RunError, bp2d_executable, collect, run, sweep
+from .report import median_range
 from . import plot
 
 __all__ = ["Run", "SweepResult", "RunError", "bp2d_executable", "collect", "read_case", "read_cracks", "read_csv",
            "read_curve", "read_fractal", "read_fractal_boxes", "read_model", "read_rows", "read_run",
-           "read_snapshot", "read_snapshot_index", "read_summary", "read_sweep", "run", "sweep"]
+           "read_snapshot", "read_snapshot_index", "read_summary", "read_sweep", "run", "sweep", "median_range"]
 __version__ = "0.1.0"

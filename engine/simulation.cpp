@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <sstream>
 
 #include "engine/beams.h"
 #include "engine/integrator.h"

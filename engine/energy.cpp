@@ -6,26 +6,6 @@
 
 namespace bp2d {
 
-void EnergyBudget::before_damping(const State& s) {
-  fx_ = s.fx;
-  fy_ = s.fy;
-  tau_ = s.tau;
-}
-
-void EnergyBudget::after_integration(const Model& m, const State& s, double dt) {
-  // the damping force is what apply_damping added; the mid-step velocity of a free degree of
-  // freedom is v(n+1/2) - dt/2 F/m, with F the damped force the integrator used
-  double d = 0;
-  for (int p = 0; p < m.np(); ++p) {
-    const uint8_t fixed = m.p_fixed[p];
-    const double im = 0.5 * dt / m.p_mass[p], ii = 0.5 * dt / m.p_inertia[p];
-    if (!(fixed & kFixX)) d -= (s.fx[p] - fx_[p]) * (s.vx[p] - im * s.fx[p]);
-    if (!(fixed & kFixY)) d -= (s.fy[p] - fy_[p]) * (s.vy[p] - im * s.fy[p]);
-    if (!(fixed & kFixTheta)) d -= (s.tau[p] - tau_[p]) * (s.omega[p] - ii * s.tau[p]);
-  }
-  damping_ += d * dt;
-}
-
 void EnergyBudget::on_contacts(const ContactStats& c) {
   friction_ += c.friction_dissipated;
   dashpot_ += c.dashpot_dissipated;

@@ -39,10 +39,9 @@ struct EnergyRow {
 
 class EnergyBudget {
  public:
-  // The forces before damping touches them (after the beam and contact stages).
-  void before_damping(const State& s);
-  // After the integration: the damping's work at the mid-step velocities.
-  void after_integration(const Model& m, const State& s, double dt);
+  // The damping's work this step: its power at the mid-step velocities, summed over the
+  // particles by the integration stage (engine/integrator.h), times dt.
+  void on_damping(double power, double dt) { damping_ += power * dt; }
   // books the breaks' release; `energies` gets each one's (for the acoustic emission)
   void on_breaks(const Model& m, const State& s, const std::vector<BreakEvent>& events, double dt,
                  std::vector<double>& energies);
@@ -57,7 +56,6 @@ class EnergyBudget {
 
  private:
   double work_ = 0, damping_ = 0, friction_ = 0, dashpot_ = 0, released_ = 0, into_contacts_ = 0;
-  std::vector<double> fx_, fy_, tau_;  // scratch: the undamped forces of this step
 };
 
 }  // namespace bp2d

@@ -16,11 +16,16 @@ namespace bp2d {
 // in modes near the stability limit the half-step velocity flips sign every step and the
 // damping would then push instead of brake (measured: a broken cube blown apart at 1 us).
 // Viscous: F -= damping x m v (rate in 1/s), for comparison.
-void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt);
-void integrate(const Model& m, State& s, double dt);
-// Both on particles [first, last) only: each particle's update is its own, so threads that split
-// the particles into ranges compute the very same numbers.
-void apply_damping(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last);
-void integrate(const Model& m, State& s, double dt, int first, int last);
+//
+// The stage runs per particle, in fixed blocks of particles (kIntegrationBlock): each block's
+// damping work is summed in particle order, and the blocks' sums in block order, so threads that
+// split the blocks between them compute the very same numbers as one thread. (Up to one block,
+// the sum is the particle-order sum of the serial stage before blocks.)
+inline constexpr int kIntegrationBlock = 1024;
+
+// Particles [first, last): damping, then the update. Returns the damping's power over them [W]:
+// the damping force (what damping added) times the mid-step velocity v(n+1/2) - dt/2 F/m of each
+// free degree of freedom, F the damped force the update used (the energy budget's `damping`).
+double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last);
 
 }  // namespace bp2d

@@ -26,6 +26,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.threaded_min_pairs = options.threaded_min_pairs;
+  integration_block_ = std::max(1, options.integration_block);
   setup.test_drop_pairs = options.test_drop_pairs;
   setup.test_b2_shift_x = options.test_b2_shift_x;
   setup.test_b2_shift_y = options.test_b2_shift_y;
@@ -101,20 +102,28 @@ void Simulation::step() {
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
-  energy_.before_damping(s);
+  // damping and the update, per particle in fixed blocks; the blocks' damping powers are summed
+  // in block order, so any number of threads books the same energy
+  const int np = m.np(), block = integration_block_, blocks = (np + block - 1) / block;
+  block_damping_.resize(blocks);
+  const DampingKind kind = spec_.solver.damping_kind;
+  const double damping = spec_.solver.damping;
+  auto run_blocks = [&](int first, int last) {
+    for (int k = first; k < last; ++k)
+      block_damping_[k] = damp_and_integrate(m, s, kind, damping, dt_, k * block, std::min(np, (k + 1) * block));
+  };
   if (team_) {
-    // each particle's own update: fixed ranges of particles, the same numbers
     team_->run([&](int t, int T) {
       int first, last;
-      ThreadTeam::range(m.np(), t, T, first, last);
-      apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_, first, last);
-      integrate(m, s, dt_, first, last);
+      ThreadTeam::range(blocks, t, T, first, last);
+      run_blocks(first, last);
     });
   } else {
-    apply_damping(m, s, spec_.solver.damping_kind, spec_.solver.damping, dt_);
-    integrate(m, s, dt_);                                       // central difference
+    run_blocks(0, blocks);
   }
-  energy_.after_integration(m, s, dt_);                         // what the damping took
+  double power = 0;
+  for (double d : block_damping_) power += d;
+  energy_.on_damping(power, dt_);                               // what the damping took
   const double platen_before = s.platen_displacement;
   advance_platen(spec_.loading, s, dt_);                        // displacement control
   energy_.on_platen(s.load, s.platen_displacement - platen_before);

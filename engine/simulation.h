@@ -10,6 +10,7 @@
 #include "engine/contact_b2.h"
 #include "engine/energy.h"
 #include "engine/failure.h"
+#include "engine/integrator.h"
 #include "engine/model.h"
 #include "engine/stability.h"
 #include "engine/state.h"
@@ -22,6 +23,9 @@ struct SimulationOptions {
   bool force_dt = false;     // accept a step over the stability limit
   int audit_every = ContactSetup{}.audit_every;  // steps between the contact audit's pair searches; 0: no audit
   int threaded_min_pairs = ContactSetup{}.threaded_min_pairs;  // ContactSetup::threaded_min_pairs
+  // particles per block of the integration stage's damping sums (engine/integrator.h); tests
+  // make it small so that small specimens split between threads (other values, other last bits)
+  int integration_block = kIntegrationBlock;
   int test_drop_pairs = 0;   // tests only: ContactSetup::test_drop_pairs
   double test_b2_shift_x = 0, test_b2_shift_y = 0;  // tests only: ContactSetup::test_b2_shift_*
 };
@@ -77,6 +81,8 @@ class Simulation {
   StageTimes times_;
   std::unique_ptr<ThreadTeam> team_;  // solver.threads > 1: the beam, contact and integration stages' threads
   BeamPass beam_pass_;                // the threaded beam stage's scratch
+  int integration_block_ = kIntegrationBlock;
+  std::vector<double> block_damping_; // the integration stage's damping power, per block of particles
 };
 
 }  // namespace bp2d

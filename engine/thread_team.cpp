@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 
 namespace bp2d {
 namespace {
@@ -14,10 +15,16 @@ inline void cpu_relax() {
 #endif
 }
 
-// a few microseconds of spinning before a thread sleeps: a partner later than that is, on a
-// loaded machine, most often not running at all, and spinning on would take its core (measured
-// under a load of 7 on 2 cores: 0-256 spins about as good as each other, 2000 and 20000 worse)
-constexpr int kSpins = 256;
+// How long a waiting thread spins before it sleeps. Waking a sleeper costs tens of microseconds
+// (a futex wake and the scheduler), which, paid at each of a step's stages, cost more than the
+// second thread gained on 1e4 particles: a waiter spins as long as its recent waits lasted (up to
+// kMaxSpin), so on free cores the partner is caught spinning. A wait longer than that is, on a
+// loaded machine, most often a partner not running at all, and spinning on would take its core
+// (libgomp's 300000-spin default ran 8x slower than one thread under a load of 7): each such
+// wait halves the spin, down to kMinSpin.
+constexpr auto kMinSpin = std::chrono::microseconds(2);
+constexpr auto kMaxSpin = std::chrono::microseconds(200);
+constexpr int kSpinsPerClockRead = 16;
 
 double thread_cpu_s() {
   timespec t{};
@@ -26,6 +33,7 @@ double thread_cpu_s() {
 }
 
 thread_local int t_index = 0;  // this thread's index in its team
+thread_local std::chrono::nanoseconds t_spin = kMinSpin;  // this thread's spin before it sleeps
 
 }  // namespace
 
@@ -67,11 +75,19 @@ void ThreadTeam::wait_for_all() {
     phase_.notify_all();
     return;
   }
-  for (int k = 0; k < kSpins; ++k) {
-    if (phase_.load(std::memory_order_acquire) != phase) return;
-    cpu_relax();
-  }
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now(), give_up = start + t_spin;
+  do {
+    for (int k = 0; k < kSpinsPerClockRead; ++k) {
+      if (phase_.load(std::memory_order_acquire) != phase) return;
+      cpu_relax();
+    }
+  } while (Clock::now() < give_up);
   while (phase_.load(std::memory_order_acquire) == phase) phase_.wait(phase, std::memory_order_acquire);
+  // slept: spin long enough for a wait like this one next time, or less if it was long
+  const auto waited = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start);
+  t_spin = waited < kMaxSpin ? std::min<std::chrono::nanoseconds>(2 * waited, kMaxSpin)
+                             : std::max<std::chrono::nanoseconds>(t_spin / 2, kMinSpin);
 }
 
 void ThreadTeam::run(const std::function<void(int, int)>& f) {

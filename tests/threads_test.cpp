@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/case.h"
+#include "engine/integrator.h"
 #include "engine/run.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
@@ -49,6 +50,7 @@ void expect_lockstep(const CaseSpec& base, bool all_prebroken, int steps, int* b
       for (Prebroken& b : m.b_prebroken) b = Prebroken::bond;
     SimulationOptions o;
     o.threaded_min_pairs = 0;
+    o.integration_block = 8;  // small specimens split their integration between the threads too
     sims.push_back(std::make_unique<Simulation>(std::move(m), c, o));
   }
   *breaks_seen = 0;
@@ -111,6 +113,32 @@ TEST(Threads, BiaxialAndTensionInLockstepEqualToTheBit) {
     int breaks = 0, contacts = 0;
     expect_lockstep(c, false, 2500, &breaks, &contacts);
   }
+}
+
+// The integration stage's blocks (engine/integrator.h) change no state, only the grouping of the
+// damping's energy sum: against one block (the particle-order sum of the stage before blocks),
+// every state array is equal to the bit and the damping energy within 1e-13 of itself (a sum
+// of 3 np terms regrouped: relative error bound about 3 np eps = 2.4e-12 at 3600 particles; the
+// measured difference is far under it).
+TEST(Threads, IntegrationBlocksRegroupOnlyTheDampingSum) {
+  CaseSpec c = test::spec_from(R"({"name": "wide", "specimen": {"width": 0.3, "height": 0.3},
+                                   "loading": {"velocity": 0.5}, "solver": {"dt": 1e-6}})");
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (int block : {kIntegrationBlock, 1 << 30}) {
+    SimulationOptions o;
+    o.integration_block = block;
+    sims.push_back(std::make_unique<Simulation>(build_specimen(c), c, o));
+  }
+  ASSERT_GT(sims[0]->model().np(), 2 * kIntegrationBlock);
+  for (int k = 0; k < 400; ++k)
+    for (auto& sim : sims) sim->step();
+  const State &a = sims[0]->state(), &b = sims[1]->state();
+  EXPECT_TRUE(same_bits(a.ux, b.ux) && same_bits(a.uy, b.uy) && same_bits(a.theta, b.theta));
+  EXPECT_TRUE(same_bits(a.vx, b.vx) && same_bits(a.vy, b.vy) && same_bits(a.omega, b.omega));
+  const double da = sims[0]->energy().damping, db = sims[1]->energy().damping;
+  std::printf("  damping %.17g J in blocks, %.17g J in one sum: %.2g relative\n", da, db, std::abs(da - db) / db);
+  EXPECT_GT(db, 0);
+  EXPECT_LE(std::abs(da - db), 1e-13 * db);
 }
 
 // the thread count: the one summary field that differs

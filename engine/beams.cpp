@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "engine/beams.h"
 
+#include <algorithm>
+
 #include "engine/beam_kernel.h"
 
 namespace bp2d {
@@ -43,37 +45,96 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   }
 }
 
+void BeamPass::partition(const Model& m, int team_size) {
+  threads = team_size;
+  const int nb = m.nb(), np = m.np();
+  beam_first.resize(threads + 1);
+  for (int t = 0; t <= threads; ++t) beam_first[t] = static_cast<int>(int64_t(nb) * t / threads);
+  auto thread_of = [&](int b) {
+    return static_cast<int>(std::upper_bound(beam_first.begin(), beam_first.end(), b) - beam_first.begin()) - 1;
+  };
+  owner.assign(np, 0);  // a particle without beams: thread 0's (it has nothing to add)
+  for (int p = 0; p < np; ++p) {
+    if (m.adj_start[p] == m.adj_start[p + 1]) continue;
+    // adj_beam is in increasing beam order: the first and last beams bound its threads
+    const int first = thread_of(m.adj_beam[m.adj_start[p]]), last = thread_of(m.adj_beam[m.adj_start[p + 1] - 1]);
+    owner[p] = first == last ? static_cast<uint8_t>(first) : kShared;
+  }
+  slot_beam.clear();
+  slot_first.assign(threads + 1, 0);
+  std::vector<int32_t> slot_of(nb, -1);
+  for (int t = 0; t < threads; ++t) {
+    slot_first[t] = static_cast<int>(slot_beam.size());
+    for (int b = beam_first[t]; b < beam_first[t + 1]; ++b)
+      if (owner[m.b_i[b]] != t || owner[m.b_j[b]] != t) {
+        slot_of[b] = static_cast<int32_t>(slot_beam.size());
+        slot_beam.push_back(b);
+      }
+  }
+  slot_first[threads] = static_cast<int>(slot_beam.size());
+  shared.clear();
+  shared_start.assign(1, 0);
+  shared_slot.clear();
+  for (int p = 0; p < np; ++p) {
+    if (owner[p] != kShared) continue;
+    shared.push_back(p);
+    shared_start.push_back(shared_start.back() + m.adj_start[p + 1] - m.adj_start[p]);
+    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) shared_slot.push_back(slot_of[m.adj_beam[k]]);
+  }
+  slot_forces.resize(slot_beam.size());
+  slot_adds.resize(slot_beam.size());
+  broken.resize(threads);
+}
+
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
                                      std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team) {
-  const int nb = m.nb(), np = m.np();
-  pass.forces.resize(nb);
-  pass.adds.resize(nb);
-  pass.broken.resize(team.size());
-  for (std::vector<BreakEvent>& list : pass.broken) list.clear();
+  if (pass.threads != team.size()) pass.partition(m, team.size());
+  const int np = m.np();
+  for (PerThread<std::vector<BreakEvent>>& list : pass.broken) list.value.clear();
   team.run([&](int t, int T) {
     int first, last;
-    ThreadTeam::range(nb, t, T, first, last);
-    std::vector<BreakEvent>& mine = pass.broken[t];
-    for (int b = first; b < last; ++b) {
+    ThreadTeam::range(np, t, T, first, last);
+    for (int p = first; p < last; ++p) s.fx[p] = s.ext_fx[p], s.fy[p] = s.ext_fy[p], s.tau[p] = s.ext_tau[p];
+    team.barrier();
+    std::vector<BreakEvent>& mine = pass.broken[t].value;
+    const uint8_t me = static_cast<uint8_t>(t);
+    int slot = pass.slot_first[t];
+    for (int b = pass.beam_first[t]; b < pass.beam_first[t + 1]; ++b) {
+      const int i = m.b_i[b], j = m.b_j[b];
+      const bool own_i = pass.owner[i] == me, own_j = pass.owner[j] == me;
       BeamForces f;
-      pass.adds[b] = intact_beam_forces(m, s, failure, b, f, mine);
-      if (pass.adds[b]) pass.forces[b] = {f.fx, f.fy, f.tau_i, f.tau_j};
+      const bool adds = intact_beam_forces(m, s, failure, b, f, mine);
+      if (!(own_i && own_j)) {  // the beam's slot, next in beam order
+        pass.slot_adds[slot] = adds;
+        if (adds) pass.slot_forces[slot] = {f.fx, f.fy, f.tau_i, f.tau_j};
+        ++slot;
+      }
+      if (!adds) continue;
+      if (own_i) {
+        s.fx[i] += f.fx;
+        s.fy[i] += f.fy;
+        s.tau[i] += f.tau_i;
+      }
+      if (own_j) {
+        s.fx[j] -= f.fx;
+        s.fy[j] -= f.fy;
+        s.tau[j] += f.tau_j;
+      }
     }
     team.barrier();
-    // each particle's sum over its beams, in increasing beam index; i < j, so p is a beam's i
-    // end when the other end is above it
-    ThreadTeam::range(np, t, T, first, last);
-    for (int p = first; p < last; ++p) {
+    // the shared particles: ext_f plus their beams in increasing beam index; i < j, so p is a
+    // beam's i end when b_i is p
+    const int shared = static_cast<int>(pass.shared.size());
+    ThreadTeam::range(shared, t, T, first, last);
+    for (int e = first; e < last; ++e) {
+      const int p = pass.shared[e];
+      int entry = pass.shared_start[e];
       double fx = s.ext_fx[p], fy = s.ext_fy[p], tau = s.ext_tau[p];
-      if (s.intact_beams[p] == 0) {  // no beam of it was intact at the start of the step
-        s.fx[p] = fx, s.fy[p] = fy, s.tau[p] = tau;
-        continue;
-      }
-      for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) {
-        const int b = m.adj_beam[k];
-        if (!pass.adds[b]) continue;
-        const BeamPass::Forces& f = pass.forces[b];
-        if (m.adj_other[k] > p) {
+      for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k, ++entry) {
+        const int sl = pass.shared_slot[entry];
+        if (!pass.slot_adds[sl]) continue;
+        const BeamPass::Forces& f = pass.slot_forces[sl];
+        if (m.b_i[pass.slot_beam[sl]] == p) {
           fx += f.fx;
           fy += f.fy;
           tau += f.tau_i;
@@ -89,7 +150,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     }
   });
   broken.clear();
-  for (const std::vector<BreakEvent>& list : pass.broken) broken.insert(broken.end(), list.begin(), list.end());
+  for (const PerThread<std::vector<BreakEvent>>& list : pass.broken) broken.insert(broken.end(), list.value.begin(), list.value.end());
 }
 
 double beam_energy_total(const Model& m, const State& s) {

@@ -22,22 +22,34 @@ inline BeamConstants beam_constants(const Model& m, int b) {
 void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure,
                             std::vector<BreakEvent>& broken);
 
-// Scratch of the threaded beam stage: each beam's forces of this step.
+// The threaded beam stage's partition (fixed for a model and a thread count) and scratch. Thread
+// t computes beams [beam_first[t], beam_first[t + 1]). A particle all of whose beams fall in one
+// thread's range is that thread's: it adds their forces straight into the particle, in beam order
+// as the serial scatter does. The few particles with beams in two ranges are shared: their
+// beams' forces go to a slot, and after a barrier each shared particle sums its slots in
+// increasing beam index (Model::adj_beam's order), the serial scatter's order again.
 struct BeamPass {
   struct Forces {
     double fx, fy;       // on particle i; j gets the opposite [N]
     double tau_i, tau_j; // [N m]
   };
-  std::vector<Forces> forces;                   // per beam (nb)
-  std::vector<uint8_t> adds;                    // per beam: it added its forces this step
-  std::vector<std::vector<BreakEvent>> broken;  // per thread: the breaks of its beams, in beam order
+  static constexpr uint8_t kShared = 0xff;
+  int threads = 0;                    // the team size the partition was made for (0: not made)
+  std::vector<int> beam_first;        // per thread, and the end
+  std::vector<uint8_t> owner;         // per particle: its thread, or kShared
+  std::vector<int32_t> slot_beam;     // the beams with a shared end, in beam order (their slots)
+  std::vector<int> slot_first;        // per thread: its first slot
+  std::vector<int32_t> shared;        // the shared particles, in index order
+  std::vector<int32_t> shared_start;  // per shared particle: where its entries begin in shared_slot
+  std::vector<int32_t> shared_slot;   // per shared particle, per beam of it (adj order): its slot
+  std::vector<Forces> slot_forces;    // this step's, per slot
+  std::vector<uint8_t> slot_adds;     // per slot: the beam added its forces this step
+  std::vector<PerThread<std::vector<BreakEvent>>> broken;  // per thread: the breaks of its beams, in beam order
+  void partition(const Model& m, int threads);
 };
 
-// The same on the team's threads, the same bytes: s.f* = s.ext_f* plus the beams, where each
-// thread computes the forces of a fixed, contiguous range of beams into `pass`, and then each
-// particle sums its beams in increasing beam index (Model::adj_beam's order), the order the
-// serial scatter adds them in, so every sum is the same floating-point sequence. `broken`: the
-// threads' breaks concatenated, beam order as the serial stage.
+// The same on the team's threads, the same bytes (see BeamPass): s.f* = s.ext_f* plus the beams.
+// `broken`: the threads' breaks concatenated, beam order as the serial stage.
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
                                      std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team);
 

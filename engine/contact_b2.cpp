@@ -145,7 +145,7 @@ struct ContactWorld::Impl {
   };
   std::vector<PairForce> pair_force;
   std::vector<uint8_t> pair_touches;
-  std::vector<std::vector<Touch>> touches;
+  std::vector<PerThread<std::vector<Touch>>> touches;
   std::vector<int32_t> by_particle_start;  // np + 1
   std::vector<uint32_t> by_particle;       // pair index << 1, | 1 where the particle is a particle pair's a
   bool by_particle_stale = true;           // the list changed since by_particle was built
@@ -383,10 +383,10 @@ struct ContactWorld::Impl {
     pair_force.resize(n);
     pair_touches.resize(n);
     touches.resize(team.size());
-    for (std::vector<Touch>& list : touches) list.clear();
+    for (PerThread<std::vector<Touch>>& list : touches) list.value.clear();
     const double* rad = m.p_radius.data();
     team.run([&](int t, int T) {
-      std::vector<Touch>& mine = touches[t];
+      std::vector<Touch>& mine = touches[t].value;
       int first, last;
       ThreadTeam::range(n, t, T, first, last);
       for (int k = first; k < last; ++k) {
@@ -718,9 +718,9 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
   };
   // a short list is not worth the threads' start (the bytes are the same either way)
   if (team && team->size() > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
-    w.evaluate_threaded(s, dt, *team, [&](const std::vector<std::vector<Touch>>& touches) {
-      for (const std::vector<Touch>& list : touches)
-        for (const Touch& t : list) {
+    w.evaluate_threaded(s, dt, *team, [&](const std::vector<PerThread<std::vector<Touch>>>& touches) {
+      for (const PerThread<std::vector<Touch>>& list : touches)
+        for (const Touch& t : list.value) {
           const Impl::PairForce& f = w.pair_force[t.pair];
           tally(w.pairs[t.pair], {t.elastic, t.friction, t.dashpot}, t.fresh, t.onset, t.fraction, f.fx, f.fy);
         }

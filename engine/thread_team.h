@@ -16,6 +16,14 @@
 
 namespace bp2d {
 
+// One thread's own data (a vector it appends to), on cache lines of its own: two threads that
+// write neighbouring vector headers share a line, and each append then waits for the line to come
+// back from the other core (measured: a quarter of the threaded contact pass's samples).
+template <class T>
+struct alignas(64) PerThread {
+  T value;
+};
+
 class ThreadTeam {
  public:
   explicit ThreadTeam(int threads);

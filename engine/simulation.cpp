@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "engine/beams.h"
+#include "engine/float_mode.h"
 #include "engine/integrator.h"
 #include "engine/lab_tests.h"
 #include "engine/loading.h"
@@ -78,6 +79,7 @@ void Simulation::restore(ByteReader& r) {
 }
 
 void Simulation::step() {
+  const FlushSubnormals flush;  // engine/float_mode.h
   const Model& m = model_;
   State& s = state_;
   const auto t0 = Clock::now();

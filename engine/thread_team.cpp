@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "engine/float_mode.h"
+
 namespace bp2d {
 namespace {
 
@@ -103,6 +105,7 @@ void ThreadTeam::run(const std::function<void(int, int)>& f) {
 
 void ThreadTeam::worker(int t) {
   t_index = t;
+  const FlushSubnormals flush;  // the stages' mode on the team's threads too (engine/float_mode.h)
   for (;;) {
     barrier();
     if (stop_) return;

@@ -10,6 +10,7 @@
 
 #include "engine/beam_kernel.h"
 #include "engine/beams.h"
+#include "engine/float_mode.h"
 #include "engine/rng.h"
 #include "engine/specimen.h"
 #include "tests/fixture.h"
@@ -157,6 +158,37 @@ TEST(Dynamics, FarFromTheOriginNothingChanges) {
   EXPECT_EQ(b0, b1);
   EXPECT_GT(b0, 100);  // the comparison went through breakage
   std::printf("  broken beams after 6000 steps: %d at the origin, %d at 5 m\n", b0, b1);
+}
+
+// A column of 580 rows loaded from rest: the disturbance spreads a row a step, and shrinks about
+// tenfold a row (k dt^2 / m = 0.11), so some 300 rows behind its front the displacements decay past 1e-308
+// and would go subnormal (about a hundred times slower each, engine/float_mode.h). The engine
+// steps with them flushed to zero, on one thread and on two, and gives the caller back its own
+// floating-point mode.
+TEST(Dynamics, StepsWithSubnormalsFlushedAndRestoresTheCallersMode) {
+  CaseSpec c = test::spec_from(R"({"name": "tall", "specimen": {"width": 0.015, "height": 2.5},
+                                   "solver": {"dt": 1e-6}})");
+  auto subnormals = [](const State& s) {
+    int n = 0;
+    for (const std::vector<double>* a : {&s.ux, &s.uy, &s.theta, &s.vx, &s.vy, &s.omega, &s.fx, &s.fy, &s.tau})
+      for (double v : *a) n += std::fpclassify(v) == FP_SUBNORMAL;
+    return n;
+  };
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    c.solver.threads = threads;
+    Simulation sim(build_specimen(c), c);
+    int zeros_ahead = 0;
+    for (int k = 0; k < 500; ++k) {
+      sim.step();
+      ASSERT_FALSE(FlushSubnormals::active());  // the caller's mode is back after every step
+      ASSERT_EQ(subnormals(sim.state()), 0) << "step " << k;
+    }
+    for (double u : sim.state().uy) zeros_ahead += u == 0.0;
+    // the wave has not crossed the block: the far end is still exactly at rest
+    EXPECT_GT(zeros_ahead, 10);
+    EXPECT_LT(zeros_ahead, sim.model().np() - 10);
+  }
 }
 
 }  // namespace

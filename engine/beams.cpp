@@ -2,6 +2,8 @@
 #include "engine/beams.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 
 #include "engine/beam_kernel.h"
 
@@ -45,11 +47,17 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   }
 }
 
-void BeamPass::partition(const Model& m, int team_size) {
+void BeamPass::partition(const Model& m, int team_size, const std::vector<double>& share) {
   threads = team_size;
   const int nb = m.nb(), np = m.np();
   beam_first.resize(threads + 1);
-  for (int t = 0; t <= threads; ++t) beam_first[t] = static_cast<int>(int64_t(nb) * t / threads);
+  double upto = 0;
+  for (int t = 0; t <= threads; ++t) {
+    beam_first[t] = share.empty() ? static_cast<int>(int64_t(nb) * t / threads)
+                                  : std::clamp(static_cast<int>(std::lround(upto * nb)), beam_first[std::max(t - 1, 0)], nb);
+    if (t < threads && !share.empty()) upto += share[t];
+  }
+  beam_first[0] = 0, beam_first[threads] = nb;
   auto thread_of = [&](int b) {
     return static_cast<int>(std::upper_bound(beam_first.begin(), beam_first.end(), b) - beam_first.begin()) - 1;
   };
@@ -84,11 +92,36 @@ void BeamPass::partition(const Model& m, int team_size) {
   slot_forces.resize(slot_beam.size());
   slot_adds.resize(slot_beam.size());
   broken.resize(threads);
+  busy_s.assign(threads, {0.0});
+  steps_since_balance = 0;
+}
+
+void BeamPass::balance(const Model& m) {
+  // each thread's cost per beam over its range; new ranges in proportion to the inverse, half
+  // way from the old ones (the cost varies along the beams, so a full step would overshoot)
+  double slowest = 0, fastest = INFINITY;
+  for (const PerThread<double>& b : busy_s) slowest = std::max(slowest, b.value), fastest = std::min(fastest, b.value);
+  if (!(slowest > 1.02 * fastest)) {
+    busy_s.assign(threads, {0.0});
+    steps_since_balance = 0;
+    return;
+  }
+  std::vector<double> share(threads);
+  double sum = 0;
+  for (int t = 0; t < threads; ++t) {
+    const double beams = beam_first[t + 1] - beam_first[t];
+    share[t] = beams / std::max(busy_s[t].value, 1e-12);  // beams per second
+    sum += share[t];
+  }
+  for (int t = 0; t < threads; ++t)
+    share[t] = 0.5 * share[t] / sum + 0.5 * double(beam_first[t + 1] - beam_first[t]) / m.nb();
+  partition(m, threads, share);
 }
 
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
                                      std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team) {
   if (pass.threads != team.size()) pass.partition(m, team.size());
+  if (++pass.steps_since_balance > BeamPass::kBalanceEvery) pass.balance(m);
   const int np = m.np();
   for (PerThread<std::vector<BreakEvent>>& list : pass.broken) list.value.clear();
   team.run([&](int t, int T) {
@@ -96,6 +129,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     ThreadTeam::range(np, t, T, first, last);
     for (int p = first; p < last; ++p) s.fx[p] = s.ext_fx[p], s.fy[p] = s.ext_fy[p], s.tau[p] = s.ext_tau[p];
     team.barrier();
+    const auto start = std::chrono::steady_clock::now();
     std::vector<BreakEvent>& mine = pass.broken[t].value;
     const uint8_t me = static_cast<uint8_t>(t);
     int slot = pass.slot_first[t];
@@ -121,6 +155,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
         s.tau[j] += f.tau_j;
       }
     }
+    pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     team.barrier();
     // the shared particles: ext_f plus their beams in increasing beam index; i < j, so p is a
     // beam's i end when b_i is p

@@ -27,7 +27,10 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
 // thread's range is that thread's: it adds their forces straight into the particle, in beam order
 // as the serial scatter does. The few particles with beams in two ranges are shared: their
 // beams' forces go to a slot, and after a barrier each shared particle sums its slots in
-// increasing beam index (Model::adj_beam's order), the serial scatter's order again.
+// increasing beam index (Model::adj_beam's order), the serial scatter's order again. No sum
+// depends on where the ranges end, so they are moved to balance the threads' measured times
+// (a beam's cost varies: atan2's, the failure check's; a specimen loaded from rest is quiet on
+// its far side).
 struct BeamPass {
   struct Forces {
     double fx, fy;       // on particle i; j gets the opposite [N]
@@ -45,7 +48,12 @@ struct BeamPass {
   std::vector<Forces> slot_forces;    // this step's, per slot
   std::vector<uint8_t> slot_adds;     // per slot: the beam added its forces this step
   std::vector<PerThread<std::vector<BreakEvent>>> broken;  // per thread: the breaks of its beams, in beam order
-  void partition(const Model& m, int threads);
+  std::vector<PerThread<double>> busy_s;  // per thread: time in its beams since the last balance [s]
+  int steps_since_balance = 0;
+  static constexpr int kBalanceEvery = 128;  // steps
+  // ranges in proportion to `share` (per thread, summing to 1), or equal
+  void partition(const Model& m, int threads, const std::vector<double>& share = {});
+  void balance(const Model& m);  // new shares from busy_s, if the threads are more than 2 % apart
 };
 
 // The same on the team's threads, the same bytes (see BeamPass): s.f* = s.ext_f* plus the beams.

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/thread_team.h"
 
+#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
@@ -19,14 +20,25 @@ inline void cpu_relax() {
 
 // How long a waiting thread spins before it sleeps. Waking a sleeper costs tens of microseconds
 // (a futex wake and the scheduler), which, paid at each of a step's stages, cost more than the
-// second thread gained on 1e4 particles: a waiter spins as long as its recent waits lasted (up to
-// kMaxSpin), so on free cores the partner is caught spinning. A wait longer than that is, on a
-// loaded machine, most often a partner not running at all, and spinning on would take its core
-// (libgomp's 300000-spin default ran 8x slower than one thread under a load of 7): each such
-// wait halves the spin, down to kMinSpin.
+// second thread gained on 1e4 particles: on free cores a waiter spins as long as its recent waits
+// lasted (up to kMaxSpin), and the partner is caught spinning. But on a loaded machine a late
+// partner is most often one that is not running, and spinning on takes the core it needs
+// (libgomp's 300000-spin default ran 8x slower than one thread under a load of 7; this team, with
+// the spin alone, 8x slower beside two busy processes): a thread that the scheduler preempted
+// kLoadedSwitches times or more within its last kLoadWindow marks the team loaded (a quiet
+// machine preempts a thread a few times a second, a loaded one every time slice, some 3 ms), and
+// a loaded team's waiters sleep after kMinSpin.
 constexpr auto kMinSpin = std::chrono::microseconds(2);
 constexpr auto kMaxSpin = std::chrono::microseconds(200);
 constexpr int kSpinsPerClockRead = 16;
+constexpr auto kLoadWindow = std::chrono::milliseconds(20);
+constexpr long kLoadedSwitches = 3;
+
+long involuntary_switches() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return u.ru_nivcsw;
+}
 
 double thread_cpu_s() {
   timespec t{};
@@ -36,6 +48,8 @@ double thread_cpu_s() {
 
 thread_local int t_index = 0;  // this thread's index in its team
 thread_local std::chrono::nanoseconds t_spin = kMinSpin;  // this thread's spin before it sleeps
+thread_local std::chrono::steady_clock::time_point t_window;  // this thread's load window's start
+thread_local long t_switches = 0;                              // its involuntary switches then
 
 }  // namespace
 
@@ -78,7 +92,16 @@ void ThreadTeam::wait_for_all() {
     return;
   }
   using Clock = std::chrono::steady_clock;
-  const Clock::time_point start = Clock::now(), give_up = start + t_spin;
+  const Clock::time_point start = Clock::now();
+  if (start - t_window > kLoadWindow) {
+    const long switches = involuntary_switches();
+    const uint64_t me = uint64_t(1) << (t_index % 64);
+    if (switches - t_switches >= kLoadedSwitches) loaded_.fetch_or(me, std::memory_order_relaxed);
+    else loaded_.fetch_and(~me, std::memory_order_relaxed);
+    t_window = start, t_switches = switches;
+  }
+  const bool loaded = loaded_.load(std::memory_order_relaxed) != 0;
+  const Clock::time_point give_up = start + (loaded ? kMinSpin : t_spin);
   do {
     for (int k = 0; k < kSpinsPerClockRead; ++k) {
       if (phase_.load(std::memory_order_acquire) != phase) return;

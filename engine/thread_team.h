@@ -60,6 +60,7 @@ class ThreadTeam {
   int size_;
   std::atomic<int> waiting_;       // threads yet to reach the barrier of this phase
   std::atomic<uint32_t> phase_{0}; // barrier phases completed
+  std::atomic<uint64_t> loaded_{0};  // per thread (bit t % 64): preempted often in its last window
   const std::function<void(int, int)>* job_ = nullptr;
   bool stop_ = false;
   std::vector<std::thread> workers_;

@@ -15,7 +15,13 @@ foreach(topic beam_kernel failure static_solver dynamics stability case cli dete
   if(topic STREQUAL "sweep")
     continue()  # below, with the localhost Slurm
   endif()
-  gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(properties TIMEOUT 300)
+  if(topic STREQUAL "threads")
+    # two threads a run, on specimens of tens of particles (a barrier every few microseconds):
+    # beside other tests on two cores each barrier waits out a time slice (65 s instead of 0.3)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
 
 # bp2d sweep; its Slurm test runs against a Slurm of one node on this machine, started for it by

@@ -17,13 +17,11 @@ inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec
   if (s.beam_status[b] != BeamStatus::intact) return false;
   const int i = m.b_i[b], j = m.b_j[b];
   f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
-  if (failure.enabled) {
-    const FailureCheck c = failure_check(failure.criterion, f.N, f.M_i, f.M_j, m.b_area[b], m.b_modulus[b],
-                                         m.b_eta[b], m.b_xi[b], m.b_tensile[b], m.b_compressive[b]);
-    if (c.ratio >= 1.0) {
-      broken.push_back({b, c.sigma, c.mode});
-      return false;
-    }
+  FailureCheck c;
+  if (failure.enabled && beam_breaks(failure.criterion, f.N, f.M_i, f.M_j, m.b_area[b], m.b_modulus[b], m.b_eta[b],
+                                     m.b_xi[b], m.b_tensile[b], m.b_compressive[b], c)) {
+    broken.push_back({b, c.sigma, c.mode});
+    return false;
   }
   return true;
 }

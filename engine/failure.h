@@ -25,20 +25,38 @@ struct FailureCheck {
   BeamStatus mode;    // broken_tension or broken_compression
 };
 
-inline FailureCheck failure_check(FailureCriterion criterion, double N, double M_i, double M_j, double A,
-                                  double W, double eta, double xi, double ft, double fc) {
+// Eq. 7 at the section's two fibres [Pa]; -inf where the criterion does not check one.
+struct FibreStresses {
+  double tension, compression;
+};
+
+inline FibreStresses fibre_stresses(FailureCriterion criterion, double N, double M_i, double M_j, double A, double W,
+                                    double eta, double xi) {
   const double axial = eta * N / A;
   const double bending = xi * std::max(std::abs(M_i), std::abs(M_j)) / W;
-  double st, sc;
-  if (criterion == FailureCriterion::fibre) {
-    st = axial + bending;
-    sc = -axial + bending;
-  } else {
-    st = N >= 0 ? axial + bending : -INFINITY;
-    sc = N < 0 ? -axial + bending : -INFINITY;
-  }
-  if (st / ft >= sc / fc) return {st / ft, st, BeamStatus::broken_tension};
-  return {sc / fc, sc, BeamStatus::broken_compression};
+  if (criterion == FailureCriterion::fibre) return {axial + bending, -axial + bending};
+  return {N >= 0 ? axial + bending : -INFINITY, N < 0 ? -axial + bending : -INFINITY};
+}
+
+inline FailureCheck failure_verdict(const FibreStresses& s, double ft, double fc) {
+  if (s.tension / ft >= s.compression / fc) return {s.tension / ft, s.tension, BeamStatus::broken_tension};
+  return {s.compression / fc, s.compression, BeamStatus::broken_compression};
+}
+
+inline FailureCheck failure_check(FailureCriterion criterion, double N, double M_i, double M_j, double A,
+                                  double W, double eta, double xi, double ft, double fc) {
+  return failure_verdict(fibre_stresses(criterion, N, M_i, M_j, A, W, eta, xi), ft, fc);
+}
+
+// The beam stage's question, failure_check(...).ratio >= 1 (then `c` is the check), without the
+// check's last two divisions where the answer is plainly no: with both stresses under half their
+// strengths (most beams, most steps) neither quotient can round up to 1 (strengths > 0).
+inline bool beam_breaks(FailureCriterion criterion, double N, double M_i, double M_j, double A, double W,
+                        double eta, double xi, double ft, double fc, FailureCheck& c) {
+  const FibreStresses s = fibre_stresses(criterion, N, M_i, M_j, A, W, eta, xi);
+  if (s.tension < 0.5 * ft && s.compression < 0.5 * fc) return false;
+  c = failure_verdict(s, ft, fc);
+  return c.ratio >= 1.0;
 }
 
 // One beam that broke in this step.

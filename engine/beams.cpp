@@ -14,8 +14,8 @@ inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec
   const int i = m.b_i[b], j = m.b_j[b];
   f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
   if (failure.enabled) {
-    const FailureCheck c = failure_check(failure.criterion, f.N, f.M_i, f.M_j, m.b_area[b], m.b_modulus[b],
-                                         m.b_eta[b], m.b_xi[b], m.b_tensile[b], m.b_compressive[b]);
+    const FailureCheck c = failure_check(failure.criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b),
+                                         m.beam_eta(b), m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b));
     if (c.ratio >= 1.0) {
       broken.push_back({b, c.sigma, c.mode});
       return false;
@@ -73,7 +73,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
         const int b = m.adj_beam[k];
         if (!pass.adds[b]) continue;
         const BeamPass::Forces& f = pass.forces[b];
-        if (m.adj_other[k] > p) {
+        if (m.other_end(k, p) > p) {
           fx += f.fx;
           fy += f.fy;
           tau += f.tau_i;

@@ -14,7 +14,7 @@
 namespace bp2d {
 
 inline BeamConstants beam_constants(const Model& m, int b) {
-  return {m.b_alpha[b], m.b_s[b], m.b_beta[b], m.b_length[b], m.b_dx0[b], m.b_dy0[b]};
+  return {m.b_alpha[b], m.b_s[b], m.b_beta[b], m.b_length[b], m.beam_dx0(b), m.beam_dy0(b)};
 }
 
 // Adds beam forces into s.fx, s.fy, s.tau. With failure on, a beam at or past its strength is

@@ -26,6 +26,18 @@ uint64_t hash_vector(const std::vector<T>& v, uint64_t h) {
   return fnv1a(v.data(), v.size() * sizeof(T), h);
 }
 
+// hash_vector of the nb values value(b) had they been stored in one array
+template <class Value>
+uint64_t hash_beam_values(const Model& m, uint64_t h, Value value) {
+  const uint64_t n = m.nb();
+  h = fnv1a(&n, sizeof n, h);
+  for (int b = 0; b < m.nb(); ++b) {
+    const double v = value(b);
+    h = fnv1a(&v, sizeof v, h);
+  }
+  return h;
+}
+
 void write_all(int fd, const uint8_t* p, size_t n, const std::string& path) {
   while (n > 0) {
     const ssize_t k = ::write(fd, p, n);
@@ -54,10 +66,18 @@ uint64_t case_hash(const CaseSpec& c) {
 
 uint64_t model_hash(const Model& m) {
   uint64_t h = fnv1a(m.name.data(), m.name.size());
-  for (const auto* v : {&m.p_x0, &m.p_y0, &m.p_radius, &m.p_mass, &m.p_inertia, &m.b_dx0, &m.b_dy0, &m.b_length,
-                        &m.b_area, &m.b_modulus, &m.b_alpha, &m.b_s, &m.b_beta, &m.b_tensile, &m.b_compressive,
-                        &m.b_eta, &m.b_xi})
-    h = hash_vector(*v, h);
+  for (const auto* v : {&m.p_x0, &m.p_y0, &m.p_radius, &m.p_mass, &m.p_inertia}) h = hash_vector(*v, h);
+  // the per-beam arrays the model once stored, in their order, element by element as they were
+  // laid out: the checkpoints of earlier builds keep their hash
+  using Value = double (Model::*)(int) const;
+  auto beams = [&](Value value) { h = hash_beam_values(m, h, [&](int b) { return (m.*value)(b); }); };
+  beams(&Model::beam_dx0);
+  beams(&Model::beam_dy0);
+  h = hash_vector(m.b_length, h);
+  beams(&Model::beam_area);
+  beams(&Model::beam_modulus);
+  for (const auto* v : {&m.b_alpha, &m.b_s, &m.b_beta}) h = hash_vector(*v, h);
+  for (Value value : {&Model::beam_tensile, &Model::beam_compressive, &Model::beam_eta, &Model::beam_xi}) beams(value);
   h = hash_vector(m.b_i, h);
   h = hash_vector(m.b_j, h);
   h = hash_vector(m.b_type, h);

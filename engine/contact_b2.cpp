@@ -160,7 +160,7 @@ struct ContactWorld::Impl {
   }
   bool bonded(int i, int j, const State& s) const {
     for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
-      if (m.adj_other[k] == j && s.beam_status[m.adj_beam[k]] == BeamStatus::intact) return true;
+      if (m.other_end(k, i) == j && s.beam_status[m.adj_beam[k]] == BeamStatus::intact) return true;
     return false;
   }
   // how far wall w has advanced along its normal (towards the particles) [m], and how fast [m/s]
@@ -198,7 +198,7 @@ struct ContactWorld::Impl {
     min_rest_gap = 2 * r_max;
     for_each_close_pair(m.p_x0, m.p_y0, 4 * r_max, cells, [&](int i, int j) {
       for (int k = m.adj_start[i]; k < m.adj_start[i + 1]; ++k)
-        if (m.adj_other[k] == j) return;
+        if (m.other_end(k, i) == j) return;
       const double gap = std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - m.p_radius[i] - m.p_radius[j];
       min_rest_gap = std::min(min_rest_gap, gap);
     });
@@ -444,7 +444,7 @@ struct ContactWorld::Impl {
   }
   void activate_with_neighbours(int p, const State& s) {
     make_proxy(p, s);
-    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) make_proxy(m.adj_other[k], s);
+    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) make_proxy(m.other_end(k, p), s);
   }
 
   // `type` is the kind Box2D would give the wall's body (the top platen b2_kinematicBody); the
@@ -568,7 +568,7 @@ ContactWorld::ContactWorld(const Model& m, const State& s, const ContactSetup& s
     }
     bool near_exposed = w.exposed(p, s);
     for (int k = m.adj_start[p]; k < m.adj_start[p + 1] && !near_exposed; ++k)
-      near_exposed = w.exposed(m.adj_other[k], s);
+      near_exposed = w.exposed(m.other_end(k, p), s);
     if (near_exposed) w.make_proxy(p, s);
   }
   make_walls();

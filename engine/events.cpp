@@ -24,7 +24,7 @@ double moment_magnitude(double m0_Nm) { return 2.0 / 3.0 * (std::log10(std::max(
 
 MomentTensor beam_break_moment(const Model& m, int b, double dux, double duy, double theta_i, double theta_j) {
   const BeamForces f = beam_forces(beam_constants(m, b), dux, duy, theta_i, theta_j);
-  return break_moment(m.b_dx0[b] + dux, m.b_dy0[b] + duy, f.fx, f.fy);
+  return break_moment(m.beam_dx0(b) + dux, m.beam_dy0(b) + duy, f.fx, f.fy);
 }
 
 Break break_of_step(const Model& m, const State& s, int b, double dt, double energy, bool tension) {

@@ -75,7 +75,7 @@ Segment crack_segment(const Model& m, const State& s, int b) {
   const int i = m.b_i[b], j = m.b_j[b];
   const double x = 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
   const double y = 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
-  const double hx = -0.5 * m.b_dy0[b], hy = 0.5 * m.b_dx0[b];  // half the beam turned by 90 degrees
+  const double hx = -0.5 * m.beam_dy0(b), hy = 0.5 * m.beam_dx0(b);  // half the beam turned by 90 degrees
   return {x - hx, y - hy, x + hx, y + hy};
 }
 

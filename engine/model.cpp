@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <numbers>
 
 #include "engine/state.h"
@@ -41,31 +43,47 @@ void Model::add_particle(double x, double y, double radius, double density, Part
   p_fixed.push_back(0);
 }
 
-int Model::add_beam(int i, int j, BeamType type, const Material& m, double depth) {
+int Model::add_beam(int i, int j, BeamType type, const Material& m) {
   if (i > j) std::swap(i, j);
-  const double dx = p_x0[j] - p_x0[i], dy = p_y0[j] - p_y0[i];
-  const double l = std::hypot(dx, dy);
-  // section of the paper: h = 0.618 l, A = d h, I = d h^3 / 12, W = d h^2 / 6
-  const double h = depth > 0 ? depth : 0.618 * l;
-  const double A = thickness * h;
-  const double I = thickness * h * h * h / 12.0;
   b_i.push_back(i);
   b_j.push_back(j);
-  b_type.push_back(type);
-  b_dx0.push_back(dx);
-  b_dy0.push_back(dy);
+  const int b = nb() - 1;
+  const double l = std::hypot(beam_dx0(b), beam_dy0(b));
   b_length.push_back(l);
-  b_area.push_back(A);
-  b_modulus.push_back(thickness * h * h / 6.0);
+  // section of the paper: h = 0.618 l, A = d h, I = d h^3 / 12, W = d h^2 / 6
+  const double h = beam_depth(b);
+  const double A = thickness * h;
+  const double I = thickness * h * h * h / 12.0;
+  b_type.push_back(type);
   b_alpha.push_back(m.E * A / l);                              // Eq. 2
   b_s.push_back(m.E * I / l);                                  // Eq. 2
   b_beta.push_back(14.4 * m.E * I / (m.G * A * l * l));        // Eq. 2
-  b_tensile.push_back(m.tensile_strength);
-  b_compressive.push_back(m.compressive_strength);
-  b_eta.push_back(m.eta);
-  b_xi.push_back(m.xi);
+  b_strength.push_back(strength_record({m.eta, m.xi, m.tensile_strength, m.compressive_strength}));
+  if (!b_strength_factor.empty()) b_strength_factor.push_back(1.0);
   b_prebroken.push_back(Prebroken::no);
-  return nb() - 1;
+  return b;
+}
+
+uint8_t Model::strength_record(const Strength& r) {
+  // the same bits, not ==: a record is a value the engine computes with
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (size_t k = 0; k < strengths.size(); ++k) {
+    const Strength& q = strengths[k];
+    if (same(q.eta, r.eta) && same(q.xi, r.xi) && same(q.tensile, r.tensile) && same(q.compressive, r.compressive))
+      return static_cast<uint8_t>(k);
+  }
+  if (strengths.size() == kMaxStrengths)
+    throw std::length_error("Model: more than " + std::to_string(kMaxStrengths) + " distinct beam strength records");
+  strengths.push_back(r);
+  return static_cast<uint8_t>(strengths.size() - 1);
+}
+
+void Model::set_strength_factor(int b, double f) {
+  if (b_strength_factor.empty()) {
+    if (f == 1.0) return;
+    b_strength_factor.assign(nb(), 1.0);
+  }
+  b_strength_factor[b] = f;
 }
 
 void Model::finish() {
@@ -77,13 +95,10 @@ void Model::finish() {
   }
   for (int p = 0; p < n; ++p) adj_start[p + 1] += adj_start[p];
   adj_beam.assign(adj_start[n], 0);
-  adj_other.assign(adj_start[n], 0);
   std::vector<int32_t> fill(adj_start.begin(), adj_start.end() - 1);
   for (int b = 0; b < nb(); ++b) {
-    adj_beam[fill[b_i[b]]] = b;
-    adj_other[fill[b_i[b]]++] = b_j[b];
-    adj_beam[fill[b_j[b]]] = b;
-    adj_other[fill[b_j[b]]++] = b_i[b];
+    adj_beam[fill[b_i[b]]++] = b;
+    adj_beam[fill[b_j[b]]++] = b;
   }
 }
 

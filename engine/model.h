@@ -70,23 +70,37 @@ struct Model {
   bool lateral_columns = false;  // biaxial: curve.csv's lateral_stress_Pa and lateral_strain
   int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
 
-  // beams (nb); i < j, in build order
+  // beams (nb); i < j, in build order. Only what differs from beam to beam is stored per beam:
+  // the rest vector, the section and the Eq. 7 values are read through the accessors below,
+  // which compute them with add_beam's own expressions (the same bits as storing them).
   std::vector<int32_t> b_i, b_j;
   std::vector<BeamType> b_type;
-  std::vector<double> b_dx0, b_dy0;    // rest vector x_j - x_i [m]
   std::vector<double> b_length;        // rest length l [m]
-  std::vector<double> b_area;          // A = d h [m^2]
-  std::vector<double> b_modulus;       // section modulus W = d h^2 / 6 [m^3]
   std::vector<double> b_alpha;         // EA/l [N/m]            (Eq. 2)
   std::vector<double> b_s;             // EI/l [N m]            (Eq. 2)
   std::vector<double> b_beta;          // 14.4 EI/(G A l^2) [-] (Eq. 2)
-  std::vector<double> b_tensile;       // tensile strength (after scatter) [Pa]
-  std::vector<double> b_compressive;   // compressive strength (after scatter) [Pa]
-  std::vector<double> b_eta, b_xi;     // Eq. 7 scaling factors [-]
+  std::vector<uint8_t> b_strength;     // index into strengths: the beam's Eq. 7 record
+  // strength law factor of each beam, scaling both strengths (engine/strength_law.h); empty
+  // while no beam is scattered (then every factor is 1)
+  std::vector<double> b_strength_factor;
   std::vector<Prebroken> b_prebroken;  // broken before step 0 (voids in mode "break", notches, bond fraction)
 
+  // The distinct Eq. 7 records of the beams, before any strength law: in practice one per
+  // material (at most kMaxStrengths).
+  struct Strength {
+    double eta, xi;                    // Eq. 7 scaling factors [-]
+    double tensile, compressive;       // strengths [Pa]
+  };
+  static constexpr int kMaxStrengths = 256;
+  std::vector<Strength> strengths;
+
+  // Section depth h of every beam: the paper's 0.618 l, or 0.618 (r_i + r_j) on random packings
+  // (engine/specimen.cpp link_triangulation), where l is not the discs' diameter.
+  enum class Depth : uint8_t { chord = 0, radii = 1 };
+  Depth beam_depth_rule = Depth::chord;
+
   // particle -> beams adjacency (CSR): beams of particle p are adj_beam[adj_start[p] .. adj_start[p+1])
-  std::vector<int32_t> adj_start, adj_beam, adj_other;
+  std::vector<int32_t> adj_start, adj_beam;
 
   // specimen frame: the lattice occupies [left, right] x [bottom, top] (particle extents) [m]
   double left = 0, right = 0, bottom = 0, top = 0;
@@ -114,14 +128,41 @@ struct Model {
   double min_mass() const;
 
   void add_particle(double x, double y, double radius, double density, ParticleType type);
-  // Adds the beam i-j (either order), section from the plane thickness, Eq. 2 constants from m.
-  // Section depth h: the paper's 0.618 l unless given.
-  int add_beam(int i, int j, BeamType type, const Material& m, double h = 0);
+  // Adds the beam i-j (either order), section from the plane thickness and beam_depth_rule, Eq. 2
+  // constants and Eq. 7 values from m.
+  int add_beam(int i, int j, BeamType type, const Material& m);
   // Fewer intact beams than this and particle p may touch a particle it is not bonded to.
   int enclosing_beams(int p) const { return p_enclosing_beams.empty() ? lattice_neighbours : p_enclosing_beams[p]; }
   double diameter() const { return nominal_diameter > 0 ? nominal_diameter : p_radius.empty() ? 0 : 2 * p_radius[0]; }
+  // Index of record r in strengths, appended if no record has its bits.
+  uint8_t strength_record(const Strength& r);
+  // Sets beam b's strength law factor (once): its strengths become the record's times f.
+  void set_strength_factor(int b, double f);
   // Rebuilds the adjacency lists; call after the last add_beam.
   void finish();
+
+  // Beam b's values, computed as add_beam computed them when they were stored per beam.
+  double beam_dx0(int b) const { return p_x0[b_j[b]] - p_x0[b_i[b]]; }  // rest vector x_j - x_i [m]
+  double beam_dy0(int b) const { return p_y0[b_j[b]] - p_y0[b_i[b]]; }
+  double beam_depth(int b) const {  // section depth h [m]
+    return beam_depth_rule == Depth::radii ? 0.618 * (p_radius[b_i[b]] + p_radius[b_j[b]]) : 0.618 * b_length[b];
+  }
+  double beam_area(int b) const { return thickness * beam_depth(b); }  // A = d h [m^2]
+  double beam_modulus(int b) const {  // section modulus W = d h^2 / 6 [m^3]
+    const double h = beam_depth(b);
+    return thickness * h * h / 6.0;
+  }
+  double beam_eta(int b) const { return strengths[b_strength[b]].eta; }
+  double beam_xi(int b) const { return strengths[b_strength[b]].xi; }
+  // x 1.0 for an unscattered beam is exact: the record's value itself
+  double beam_strength_factor(int b) const { return b_strength_factor.empty() ? 1.0 : b_strength_factor[b]; }
+  double beam_tensile(int b) const { return strengths[b_strength[b]].tensile * beam_strength_factor(b); }  // [Pa]
+  double beam_compressive(int b) const { return strengths[b_strength[b]].compressive * beam_strength_factor(b); }
+  // The other end of adjacency entry k of particle p.
+  int other_end(int k, int p) const {
+    const int b = adj_beam[k];
+    return b_i[b] == p ? b_j[b] : b_i[b];
+  }
 };
 
 }  // namespace bp2d

@@ -175,10 +175,9 @@ void check_specimen(const CaseSpec& c) {
 namespace {
 
 // Adds a beam for every pair (i < j), in the order given: the strength (and stiffness) draws
-// follow it, so the same pairs give the same lattice byte for byte. depth(i, j) is the beam's
-// section depth h (0: the paper's 0.618 l).
-template <class Depth>
-void add_beams(Model& m, const CaseSpec& c, const std::vector<std::pair<int, int>>& pairs, Depth depth) {
+// follow it, so the same pairs give the same lattice byte for byte. The section depth follows
+// m.beam_depth_rule.
+void add_beams(Model& m, const CaseSpec& c, const std::vector<std::pair<int, int>>& pairs) {
   Rng rng(c.seed ^ 0x5eedbea3ull);  // strength (and stiffness) draws, beam by beam in build order
   for (auto [i, j] : pairs) {
     const BeamType t = beam_type(m.p_type[i], m.p_type[j]);
@@ -192,14 +191,11 @@ void add_beams(Model& m, const CaseSpec& c, const std::vector<std::pair<int, int
       const double k = stiffness_factor(mat, rng);
       scaled.E *= k;
       scaled.G *= k;
-      b = m.add_beam(i, j, t, scaled, depth(i, j));
+      b = m.add_beam(i, j, t, scaled);
     } else {
-      b = m.add_beam(i, j, t, mat, depth(i, j));
+      b = m.add_beam(i, j, t, mat);
     }
-    if (f != 1.0) {
-      m.b_tensile[b] *= f;
-      m.b_compressive[b] *= f;
-    }
+    m.set_strength_factor(b, f);
   }
   m.finish();
 }
@@ -236,7 +232,7 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
     for (int j : near)
       if (std::abs(std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - spacing) <= tol) pairs.emplace_back(i, j);
   }
-  add_beams(m, c, pairs, [](int, int) { return 0.0; });
+  add_beams(m, c, pairs);
 }
 
 namespace {
@@ -267,7 +263,8 @@ void link_triangulation(Model& m, const CaseSpec& c) {
   const TriangulationNeighbours t = triangulation_neighbours(m.p_x0, m.p_y0, m.p_radius, c.specimen.bond_gap);
   // the paper's h = 0.618 l with l the pair's diameter r_i + r_j: the same for touching discs,
   // and a beam across a gap no deeper than one between touching discs of the same sizes
-  add_beams(m, c, t.pairs, [&](int i, int j) { return 0.618 * (m.p_radius[i] + m.p_radius[j]); });
+  m.beam_depth_rule = Model::Depth::radii;
+  add_beams(m, c, t.pairs);
   m.p_enclosing_beams.resize(m.np());
   for (int p = 0; p < m.np(); ++p)
     m.p_enclosing_beams[p] = t.enclosed[p] ? m.adj_start[p + 1] - m.adj_start[p] : INT32_MAX;

@@ -123,8 +123,8 @@ class StaticSolver final : public RunSolver {
       const int i = m_.b_i[b], j = m_.b_j[b];
       const BeamForces bf = beam_forces(beam_constants(m_, b), 1e-9 * (u[3 * j] - u[3 * i]),
                                         1e-9 * (u[3 * j + 1] - u[3 * i + 1]), 1e-9 * u[3 * i + 2], 1e-9 * u[3 * j + 2]);
-      const FailureCheck fc = failure_check(c_.failure.criterion, bf.N, bf.M_i, bf.M_j, m_.b_area[b], m_.b_modulus[b],
-                                            m_.b_eta[b], m_.b_xi[b], m_.b_tensile[b], m_.b_compressive[b]);
+      const FailureCheck fc = failure_check(c_.failure.criterion, bf.N, bf.M_i, bf.M_j, m_.beam_area(b), m_.beam_modulus(b),
+                                            m_.beam_eta(b), m_.beam_xi(b), m_.beam_tensile(b), m_.beam_compressive(b));
       if (fc.ratio <= 0) continue;
       const double at = 1e-9 / fc.ratio;  // Eq. 7 is linear in the displacement
       if (at < best) best = at, b_best = b, c_best = fc;

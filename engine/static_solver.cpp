@@ -18,7 +18,7 @@ Eigen::Matrix<double, 6, 6> beam_element_stiffness(const Model& m, int b) {
        -a, 0, 0, a, 0, 0,
        0, -k1, -k2, 0, k1, -k2,
        0, k2, k4, 0, -k2, k3;
-  const double cs = m.b_dx0[b] / l, sn = m.b_dy0[b] / l;
+  const double cs = m.beam_dx0(b) / l, sn = m.beam_dy0(b) / l;
   Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Zero();
   for (int n = 0; n < 2; ++n) {
     t(3 * n, 3 * n) = cs;

@@ -113,8 +113,8 @@ void VtkWriter::stage(const State& s) {
     if (s.beam_status[b] != BeamStatus::intact) continue;
     const int i = m.b_i[b], j = m.b_j[b];
     const BeamForces f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
-    const FailureCheck fc = failure_check(c_.failure.criterion, f.N, f.M_i, f.M_j, m.b_area[b], m.b_modulus[b], m.b_eta[b],
-                                          m.b_xi[b], m.b_tensile[b], m.b_compressive[b]);
+    const FailureCheck fc = failure_check(c_.failure.criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
+                                          m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b));
     line_conn.insert(line_conn.end(), {i, j});
     line_off.push_back(static_cast<int64_t>(line_conn.size()));
     cell(1, b, static_cast<int32_t>(m.b_type[b]), -1, 0, f.N, f.Q, f.M_i, f.M_j, fc.ratio);

@@ -20,14 +20,14 @@ Model one_beam(double angle) {
 }
 
 BeamConstants constants(const Model& m) {
-  return {m.b_alpha[0], m.b_s[0], m.b_beta[0], m.b_length[0], m.b_dx0[0], m.b_dy0[0]};
+  return {m.b_alpha[0], m.b_s[0], m.b_beta[0], m.b_length[0], m.beam_dx0(0), m.beam_dy0(0)};
 }
 
 TEST(BeamKernel, SectionAndConstantsFollowEq2) {
   const Model m = one_beam(0);
   const double l = 0.005, d = 0.05, h = 0.618 * l, A = d * h, I = d * h * h * h / 12;
-  EXPECT_NEAR(m.b_area[0], A, 1e-18);
-  EXPECT_NEAR(m.b_modulus[0], d * h * h / 6, 1e-20);
+  EXPECT_NEAR(m.beam_area(0), A, 1e-18);
+  EXPECT_NEAR(m.beam_modulus(0), d * h * h / 6, 1e-20);
   EXPECT_NEAR(m.b_alpha[0], 28e9 * A / l, 1e-3);
   EXPECT_NEAR(m.b_s[0], 28e9 * I / l, 1e-9);
   EXPECT_NEAR(m.b_beta[0], 14.4 * 28e9 * I / (13e9 * A * l * l), 1e-12);

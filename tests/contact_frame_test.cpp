@@ -239,7 +239,7 @@ void brute_force_search(bool side_walls_moving) {
         if (m.p_radius[a] + m.p_radius[b] - std::sqrt(dx * dx + dy * dy) <= 0) continue;
         bool bonded = false;
         for (int k = m.adj_start[a]; k < m.adj_start[a + 1]; ++k)
-          bonded |= m.adj_other[k] == b && s.beam_status[m.adj_beam[k]] == BeamStatus::intact;
+          bonded |= m.other_end(k, a) == b && s.beam_status[m.adj_beam[k]] == BeamStatus::intact;
         if (!bonded) ++expected, ++pairs_seen;
       }
       const double y = m.p_y0[a] + s.uy[a];

@@ -134,7 +134,7 @@ TEST(Events, BreakOfStepRecoversTheBreakingForce) {
   bool broke = false;
   for (int k = 0; k < 20000 && !broke; ++k) {
     const BeamForces f = beam_forces(beam_constants(m, 0), s.ux[1] - s.ux[0], s.uy[1] - s.uy[0], s.theta[0], s.theta[1]);
-    before = break_moment(m.b_dx0[0] + s.ux[1] - s.ux[0], m.b_dy0[0] + s.uy[1] - s.uy[0], f.fx, f.fy);
+    before = break_moment(m.beam_dx0(0) + s.ux[1] - s.ux[0], m.beam_dy0(0) + s.uy[1] - s.uy[0], f.fx, f.fy);
     sim.step();
     broke = !sim.breaks().empty();
   }

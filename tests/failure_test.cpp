@@ -55,7 +55,7 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
   s.reset(m);
   FailureSpec failure;
   // stretch so that N/A sits just below, then just above, the tensile strength
-  const double N_break = mat.tensile_strength * m.b_area[0];
+  const double N_break = mat.tensile_strength * m.beam_area(0);
   std::vector<BreakEvent> broken;
   for (double f : {0.999, 1.001}) {
     const double stretch = f * N_break / m.b_alpha[0];

@@ -99,7 +99,7 @@ double brazilian_centre_error(double side) {
     if ((xi - cut) * (xj - cut) >= 0 || std::abs(ym - disc.cy) > 0.25 * disc.diameter) continue;
     const BeamForces f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
     const double pull = xi < xj ? f.fx : -f.fx;  // on the left end: tension positive
-    if (std::abs(m.b_dy0[b]) < 1e-9) level += pull, ++n_level;
+    if (std::abs(m.beam_dy0(b)) < 1e-9) level += pull, ++n_level;
     else inclined += pull, ++n_inclined;
   }
   EXPECT_GT(n_level, 5);

@@ -142,13 +142,13 @@ TEST(Aggregates, SameSeedSameMesostructureByteForByte) {
   const Model a = build_specimen(parse_case(j)), b = build_specimen(parse_case(j));
   EXPECT_TRUE(same_bytes(a.agg_x, b.agg_x) && same_bytes(a.agg_y, b.agg_y) && same_bytes(a.agg_r, b.agg_r));
   EXPECT_TRUE(same_bytes(a.p_type, b.p_type) && same_bytes(a.b_type, b.b_type));
-  EXPECT_TRUE(same_bytes(a.b_tensile, b.b_tensile) && same_bytes(a.b_alpha, b.b_alpha));
+  EXPECT_TRUE(same_bytes(a.b_strength_factor, b.b_strength_factor) && same_bytes(a.b_alpha, b.b_alpha));
   EXPECT_TRUE(same_bytes(a.b_prebroken, b.b_prebroken) && same_bytes(a.void_r, b.void_r));
   j["seed"] = 5;
   const Model c = build_specimen(parse_case(j));
   EXPECT_FALSE(same_bytes(a.agg_x, c.agg_x));
   EXPECT_FALSE(same_bytes(a.p_type, c.p_type));
-  EXPECT_FALSE(same_bytes(a.b_tensile, c.b_tensile));
+  EXPECT_FALSE(same_bytes(a.b_strength_factor, c.b_strength_factor));
   // aggregates draw from their own stream: the voids of a seed stay where they were without them
   j["seed"] = 4;
   j["mesostructure"]["aggregates"]["area_fraction"] = 0;

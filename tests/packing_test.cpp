@@ -97,7 +97,7 @@ TEST(Packing, SameSeedSameLatticeAnotherSeedDiffers) {
   EXPECT_EQ(a.p_radius, b.p_radius);
   EXPECT_EQ(a.b_i, b.b_i);
   EXPECT_EQ(a.b_j, b.b_j);
-  EXPECT_EQ(a.b_tensile, b.b_tensile);
+  EXPECT_EQ(a.b_strength_factor, b.b_strength_factor);
   EXPECT_NE(a.p_x0, c.p_x0);
 }
 

@@ -7,8 +7,9 @@ namespace bp2d {
 namespace {
 
 // Beam b's forces, if it is intact and holds: false if it is broken, or breaks now (then it is
-// reported in `broken`).
-inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec& failure, int b, BeamForces& f,
+// reported in `broken`). Inlined into the loops, which then load the Model's array pointers and
+// its loop-invariant flags (depth rule, strength factors) once, not per beam.
+[[gnu::always_inline]] inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec& failure, int b, BeamForces& f,
                                std::vector<BreakEvent>& broken) {
   if (s.beam_status[b] != BeamStatus::intact) return false;
   const int i = m.b_i[b], j = m.b_j[b];

@@ -4,6 +4,7 @@
 // and keep their spacing, and come back byte for byte from a seed; the strength laws have the
 // moments they claim; voids in mode "break" and notches break exactly their beams before the
 // run, which then starts with them broken, out of cracks.csv, and the shipped cube runs as before.
+// The beams' values read through the Model's accessors are those it once stored per beam.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/checkpoint.h"
 #include "engine/mesostructure.h"
 #include "engine/run.h"
 #include "engine/simulation.h"
@@ -131,6 +133,54 @@ TEST(Aggregates, NeverOverlapAndKeepTheirSpacing) {
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// A scattered meso case (Gaussian strengths and stiffnesses, Weibull aggregates, voids, bond
+// defects), on both lattices: the section from the chord and from the radii.
+json scattered_meso(bool random) {
+  json j = json::parse(R"({"name": "m", "seed": 4, "specimen": {"width": 0.06, "height": 0.06, "particle_diameter": 0.0025},
+    "materials": {"matrix": {"strength_law": "gaussian", "strength_cv": 0.2, "stiffness_cv": 0.1},
+                  "reinforcing": {"strength_law": "weibull", "weibull_modulus": 5}},
+    "mesostructure": {"aggregates": {"area_fraction": 0.4}},
+    "defects": {"prebroken_bond_fraction": 0.1, "voids": {"count": 3, "radius_min": 0.002, "radius_max": 0.004, "mode": "break"}}})");
+  if (random) {
+    j["specimen"]["packing"] = "random";
+    j["specimen"]["diameter_spread"] = 0.3;
+    j["solver"]["dt_fraction"] = 0.9;
+  }
+  return j;
+}
+
+TEST(Aggregates, BeamValuesAreThoseOnceStoredPerBeam) {
+  // model_hash runs over every beam's rest vector, section and Eq. 7 values in the layout of the
+  // per-beam arrays; these are the hashes the build that stored them (9eb2a5d) wrote into its
+  // checkpoints of these two cases
+  const std::pair<bool, uint64_t> golden[] = {{false, 0x8cb76500b96393f7ull}, {true, 0xc300c04d61edbd10ull}};
+  for (auto [random, hash] : golden) {
+    const CaseSpec c = parse_case(scattered_meso(random));
+    const Model m = build_specimen(c);
+    EXPECT_EQ(model_hash(m), hash) << (random ? "random" : "hexagonal");
+    // one Eq. 7 record per material, a strength factor per beam
+    EXPECT_LE(m.strengths.size(), 3u);
+    ASSERT_EQ(m.b_strength_factor.size(), static_cast<size_t>(m.nb()));
+    std::set<double> factors(m.b_strength_factor.begin(), m.b_strength_factor.end());
+    EXPECT_GT(factors.size(), static_cast<size_t>(m.nb() / 2));
+    for (int b = 0; b < m.nb(); ++b) {
+      const Material& mat = c.materials[static_cast<int>(m.b_type[b])];
+      const double f = m.b_strength_factor[b];
+      EXPECT_TRUE(m.beam_eta(b) == mat.eta && m.beam_xi(b) == mat.xi) << b;
+      EXPECT_TRUE(m.beam_tensile(b) == mat.tensile_strength * f && m.beam_compressive(b) == mat.compressive_strength * f) << b;
+      const double h = random ? 0.618 * (m.p_radius[m.b_i[b]] + m.p_radius[m.b_j[b]]) : 0.618 * m.b_length[b];
+      EXPECT_TRUE(m.beam_area(b) == m.thickness * h && m.beam_modulus(b) == m.thickness * h * h / 6.0) << b;
+      EXPECT_EQ(m.b_length[b], std::hypot(m.beam_dx0(b), m.beam_dy0(b))) << b;
+    }
+    // the adjacency's other end, from the beam's two ends
+    for (int p = 0; p < m.np(); ++p)
+      for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) {
+        const int b = m.adj_beam[k], q = m.other_end(k, p);
+        EXPECT_TRUE((m.b_i[b] == p && m.b_j[b] == q) || (m.b_j[b] == p && m.b_i[b] == q)) << p;
+      }
+  }
 }
 
 TEST(Aggregates, SameSeedSameMesostructureByteForByte) {

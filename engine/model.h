@@ -95,7 +95,8 @@ struct Model {
   std::vector<Strength> strengths;
 
   // Section depth h of every beam: the paper's 0.618 l, or 0.618 (r_i + r_j) on random packings
-  // (engine/specimen.cpp link_triangulation), where l is not the discs' diameter.
+  // (engine/specimen.cpp link_triangulation), where l is not the discs' diameter. Set before the
+  // first add_beam: alpha, s and beta are computed from it there.
   enum class Depth : uint8_t { chord = 0, radii = 1 };
   Depth beam_depth_rule = Depth::chord;
 

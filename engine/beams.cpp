@@ -11,15 +11,16 @@ namespace bp2d {
 namespace {
 
 // Beam b's forces, if it is intact and holds: false if it is broken, or breaks now (then it is
-// reported in `broken`).
-inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec& failure, int b, BeamForces& f,
+// reported in `broken`). Inlined into the loops, which then load the Model's array pointers and
+// its loop-invariant flags (depth rule, strength factors) once, not per beam.
+[[gnu::always_inline]] inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec& failure, int b, BeamForces& f,
                                std::vector<BreakEvent>& broken) {
   if (s.beam_status[b] != BeamStatus::intact) return false;
   const int i = m.b_i[b], j = m.b_j[b];
   f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
   FailureCheck c;
-  if (failure.enabled && beam_breaks(failure.criterion, f.N, f.M_i, f.M_j, m.b_area[b], m.b_modulus[b], m.b_eta[b],
-                                     m.b_xi[b], m.b_tensile[b], m.b_compressive[b], c)) {
+  if (failure.enabled && beam_breaks(failure.criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b),
+                                     m.beam_eta(b), m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b), c)) {
     broken.push_back({b, c.sigma, c.mode});
     return false;
   }

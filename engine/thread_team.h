@@ -3,9 +3,12 @@
 // run(f) calls f(t, T) on the T threads (the caller is thread 0) and returns when every one has
 // finished; barrier() inside f makes them meet (the stages' two phases: compute, then gather).
 //
-// Waits spin briefly, then sleep in the kernel (C++20 atomic wait, a futex): on a shared machine
-// a thread that only spins burns the time slice its partner needs (OpenMP's spinning default,
-// tried first, ran 8x slower than one thread under a load of 7 on 2 cores; docs/performance.md).
+// Waits spin as long as the thread's recent waits lasted (on free cores the partner is caught
+// spinning, without a wake-up's tens of microseconds), then sleep in the kernel (C++20 atomic
+// wait, a futex); a team whose threads the scheduler keeps preempting sleeps at once, since on a
+// loaded machine a thread that spins burns the time slice its partner needs (OpenMP's spinning
+// default, tried first, ran 8x slower than one thread under a load of 7 on 2 cores;
+// thread_team.cpp, docs/performance.md).
 #pragma once
 
 #include <atomic>

@@ -83,11 +83,23 @@ struct Outcome {
   double fraction;        // overlap over the smaller radius [-]
   bool fresh;             // a first touch
 };
-// what the tally needs of a touching pair, kept by the threaded pass (the forces are in pair_force)
-struct Touch {
-  int32_t pair;           // index in the list
-  bool fresh;
-  double elastic, friction, dashpot, onset, fraction;
+// The sums of the touching pairs of one block of particles (a pair belongs to the block of its
+// lower particle a), in list order [J]
+struct BlockTally {
+  double elastic = 0, friction = 0, dashpot = 0, onset = 0;
+};
+// a wall pair's force on its particle, for the walls' loads (summed in list order) [N]
+struct WallTouch {
+  int32_t pair;
+  double fx, fy;
+};
+// What one thread's range of the list counted: the touching pairs, the largest overlap (the first
+// in list order of equal ones) and the wall touches in list order.
+struct RangeTally {
+  int active = 0;
+  double max_overlap = 0;
+  int max_a = -1, max_b = -1;
+  std::vector<WallTouch> walls;
 };
 
 }  // namespace
@@ -138,17 +150,29 @@ struct ContactWorld::Impl {
   // tree query scratch
   std::vector<int> found;
   b2AABB query_box;
-  // the threaded force pass (setup.threads > 1): each listed pair's force of this step, the
-  // pairs that touched per thread (in list order), and per particle its pairs in list order
+  // The force pass goes by blocks of particles (setup.tally_block, by the pair's lower particle
+  // a): each block's energy sums are summed in list order, the blocks' in block order, so the
+  // grouping depends on neither the thread count nor which untouching pairs the list holds (a
+  // resumed run lists other pairs). On the team's threads each thread takes a contiguous run of
+  // blocks; a particle all of whose pairs fall in one thread's run is that thread's, which adds
+  // their forces straight in (list order, as the serial pass); the rest, on the runs' edges, are
+  // shared: their pairs' forces go to pair_force, and after a barrier each sums them in list order.
   struct PairForce {
     double fx, fy, ft;
   };
-  std::vector<PairForce> pair_force;
-  std::vector<uint8_t> pair_touches;
-  std::vector<PerThread<std::vector<Touch>>> touches;
-  std::vector<int32_t> by_particle_start;  // np + 1
-  std::vector<uint32_t> by_particle;       // pair index << 1, | 1 where the particle is a particle pair's a
-  bool by_particle_stale = true;           // the list changed since by_particle was built
+  std::vector<PairForce> pair_force;  // per listed pair with a shared end: its force this step
+  std::vector<uint8_t> pair_touches;  // per listed pair with a shared end: it touched this step
+  std::vector<BlockTally> block_tally;
+  std::vector<PerThread<RangeTally>> range_tally;
+  static constexpr uint8_t kShared = 0xff, kNoPair = 0xfe;
+  int partition_threads = 0;               // the team size the partition below was made for
+  bool partition_stale = true;             // the list changed since it was made
+  std::vector<int> range_block;            // per thread, and the end: its first block
+  std::vector<int> range_pair;             // per thread, and the end: its first pair
+  std::vector<uint8_t> owner;              // per particle: its thread, kShared, or kNoPair
+  std::vector<int32_t> shared;             // the shared particles, in index order
+  std::vector<int32_t> shared_start;       // per shared particle: its entries in shared_pairs
+  std::vector<uint32_t> shared_pairs;      // pair index << 1, | 1 where the particle is a particle pair's a
 
   uint64_t pair_key(int a, int b) const {  // a < b, b >= np a wall
     return static_cast<uint64_t>(a + 1) * (m.np() + 1 + kWalls) + static_cast<uint64_t>(b + 1);
@@ -332,98 +356,130 @@ struct ContactWorld::Impl {
     o.ft = f.ft;
     return true;
   }
-  // A touching pair's forces into s.f*, s.tau, as the serial pass adds them.
-  void apply(const Pair& pair, const Outcome& o, State& s) const {
-    const double* rad = m.p_radius.data();
-    if (pair.b >= m.np()) {
-      s.fx[pair.a] += o.fx;
-      s.fy[pair.a] += o.fy;
-      s.tau[pair.a] -= rad[pair.a] * o.ft;
-      return;
-    }
-    s.fx[pair.b] += o.fx;
-    s.fy[pair.b] += o.fy;
-    s.fx[pair.a] -= o.fx;
-    s.fy[pair.a] -= o.fy;
-    s.tau[pair.a] -= rad[pair.a] * o.ft;
-    s.tau[pair.b] -= rad[pair.b] * o.ft;
+  int blocks() const { return (m.np() + setup.tally_block - 1) / setup.tally_block; }
+  // the first listed pair whose particle a is at least p
+  int first_pair_from(int p) const {
+    const Pair probe{p, -1, 0.0, 0, 0.0};
+    return static_cast<int>(std::lower_bound(pairs.begin(), pairs.end(), probe, before) - pairs.begin());
   }
 
-  // by_particle anew from the list: each particle's pairs in increasing list index
-  void index_by_particle() {
-    const int np = m.np();
-    by_particle_start.assign(np + 1, 0);
-    for (const Pair& p : pairs) {
-      ++by_particle_start[p.a + 1];
-      if (p.b < np) ++by_particle_start[p.b + 1];
+  // The threads' runs of blocks, and who owns which particle, anew for the list.
+  void partition(int threads) {
+    const int np = m.np(), nblocks = blocks();
+    range_block.resize(threads + 1);
+    range_pair.resize(threads + 1);
+    for (int t = 0; t <= threads; ++t) {
+      int first, last;
+      ThreadTeam::range(nblocks, std::min(t, threads - 1), threads, first, last);
+      range_block[t] = t == threads ? nblocks : first;
+      range_pair[t] = t == threads ? static_cast<int>(pairs.size()) : first_pair_from(std::min(np, first * setup.tally_block));
     }
-    for (int p = 0; p < np; ++p) by_particle_start[p + 1] += by_particle_start[p];
-    by_particle.resize(by_particle_start[np]);
-    std::vector<int32_t> fill(by_particle_start.begin(), by_particle_start.end() - 1);
+    owner.assign(np, kNoPair);
+    auto claim = [&](int p, uint8_t t) { owner[p] = owner[p] == kNoPair || owner[p] == t ? t : kShared; };
+    for (int t = 0; t < threads; ++t)
+      for (int k = range_pair[t]; k < range_pair[t + 1]; ++k) {
+        claim(pairs[k].a, static_cast<uint8_t>(t));
+        if (pairs[k].b < np) claim(pairs[k].b, static_cast<uint8_t>(t));
+      }
+    shared.clear();
+    for (int p = 0; p < np; ++p)
+      if (owner[p] == kShared) shared.push_back(p);
+    // each shared particle's pairs in list order
+    std::vector<int32_t> at(np, -1);
+    for (size_t e = 0; e < shared.size(); ++e) at[shared[e]] = static_cast<int32_t>(e);
+    shared_start.assign(shared.size() + 1, 0);
+    for (const Pair& p : pairs) {
+      if (at[p.a] >= 0) ++shared_start[at[p.a] + 1];
+      if (p.b < np && at[p.b] >= 0) ++shared_start[at[p.b] + 1];
+    }
+    for (size_t e = 0; e < shared.size(); ++e) shared_start[e + 1] += shared_start[e];
+    shared_pairs.resize(shared_start.back());
+    std::vector<int32_t> fill(shared_start.begin(), shared_start.end() - 1);
     for (size_t k = 0; k < pairs.size(); ++k) {
       const uint32_t e = static_cast<uint32_t>(k) << 1;
-      if (pairs[k].b < np) {
-        by_particle[fill[pairs[k].a]++] = e | 1u;
-        by_particle[fill[pairs[k].b]++] = e;
-      } else {
-        by_particle[fill[pairs[k].a]++] = e;
-      }
+      if (at[pairs[k].a] >= 0) shared_pairs[fill[at[pairs[k].a]]++] = pairs[k].b < np ? e | 1u : e;
+      if (pairs[k].b < np && at[pairs[k].b] >= 0) shared_pairs[fill[at[pairs[k].b]]++] = e;
     }
-    by_particle_stale = false;
+    pair_force.resize(pairs.size());
+    pair_touches.resize(pairs.size());
+    partition_threads = threads;
+    partition_stale = false;
   }
 
-  // The force pass on the team's threads, the same bytes as the serial one: each thread evaluates
-  // a fixed, contiguous range of the list, then each particle adds its touching pairs' forces in
-  // list order, the order the serial pass adds them in. tally(touches) books the touches (per
-  // thread, in list order) on thread 0 while the others gather; thread 0 gathers a half share.
-  template <class Tally>
-  void evaluate_threaded(State& s, double dt, ThreadTeam& team, Tally&& tally) {
-    if (by_particle_stale) index_by_particle();
-    const int n = static_cast<int>(pairs.size()), np = m.np();
-    pair_force.resize(n);
-    pair_touches.resize(n);
-    touches.resize(team.size());
-    for (PerThread<std::vector<Touch>>& list : touches) list.value.clear();
+  // Blocks [first_block, last_block) (list pairs from first_pair on), on thread t: every pair's
+  // law; its forces added into the particles `t` owns (all, on one thread), the others' to
+  // pair_force; the blocks' sums and t's range tally.
+  void evaluate_blocks(State& s, double dt, int first_block, int last_block, int first_pair, RangeTally& tally,
+                       bool threaded, uint8_t t) {
+    const int np = m.np(), n = static_cast<int>(pairs.size());
     const double* rad = m.p_radius.data();
-    team.run([&](int t, int T) {
-      std::vector<Touch>& mine = touches[t].value;
-      int first, last;
-      ThreadTeam::range(n, t, T, first, last);
-      for (int k = first; k < last; ++k) {
+    int k = first_pair;
+    for (int blk = first_block; blk < last_block; ++blk) {
+      const int end_a = std::min(np, (blk + 1) * setup.tally_block);
+      BlockTally bt;
+      for (; k < n && pairs[k].a < end_a; ++k) {
+        Pair& pair = pairs[k];
+        const bool wall = pair.b >= np;
+        const bool own_a = !threaded || owner[pair.a] == t, own_b = wall || !threaded || owner[pair.b] == t;
         Outcome o;
-        pair_touches[k] = evaluate(pairs[k], s, dt, o);
-        if (!pair_touches[k]) continue;
-        pair_force[k] = {o.fx, o.fy, o.ft};
-        mine.push_back({k, o.fresh, o.energy.elastic, o.energy.friction, o.energy.dashpot, o.onset, o.fraction});
-      }
-      team.barrier();
-      if (t == 0) tally(touches);
-      // thread 0 counts as half a thread here (it tallied): shares 1/2, 1, 1, ... of the particles
-      first = t == 0 ? 0 : static_cast<int>(int64_t(np) * (2 * t - 1) / (2 * T - 1));
-      last = static_cast<int>(int64_t(np) * (2 * t + 1) / (2 * T - 1));
-      for (int p = first; p < last; ++p) {
-        const int first_entry = by_particle_start[p], end_entry = by_particle_start[p + 1];
-        if (first_entry == end_entry) continue;
-        double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];
-        const double r = rad[p];
-        for (int e = first_entry; e < end_entry; ++e) {
-          const uint32_t k = by_particle[e] >> 1;
-          if (!pair_touches[k]) continue;
-          const PairForce& f = pair_force[k];
-          if (by_particle[e] & 1u) {
-            fx -= f.fx;
-            fy -= f.fy;
-          } else {
-            fx += f.fx;
-            fy += f.fy;
-          }
-          tau -= r * f.ft;
+        const bool touches = evaluate(pair, s, dt, o);
+        if (!(own_a && own_b)) {
+          pair_touches[k] = touches;
+          if (touches) pair_force[k] = {o.fx, o.fy, o.ft};
         }
-        s.fx[p] = fx;
-        s.fy[p] = fy;
-        s.tau[p] = tau;
+        if (!touches) continue;
+        ++tally.active;
+        bt.elastic += o.energy.elastic, bt.friction += o.energy.friction, bt.dashpot += o.energy.dashpot;
+        if (o.fresh) bt.onset += o.onset;
+        if (o.fraction > tally.max_overlap) tally.max_overlap = o.fraction, tally.max_a = pair.a, tally.max_b = wall ? -1 : pair.b;
+        if (wall) {
+          tally.walls.push_back({k, o.fx, o.fy});
+          if (own_a) {
+            s.fx[pair.a] += o.fx;
+            s.fy[pair.a] += o.fy;
+            s.tau[pair.a] -= rad[pair.a] * o.ft;
+          }
+          continue;
+        }
+        if (own_b) {
+          s.fx[pair.b] += o.fx;
+          s.fy[pair.b] += o.fy;
+        }
+        if (own_a) {
+          s.fx[pair.a] -= o.fx;
+          s.fy[pair.a] -= o.fy;
+          s.tau[pair.a] -= rad[pair.a] * o.ft;
+        }
+        if (own_b) s.tau[pair.b] -= rad[pair.b] * o.ft;
       }
-    });
+      block_tally[blk] = bt;
+    }
+  }
+
+  // Each shared particle's pairs' forces, in list order, on top of what it held.
+  void gather_shared(State& s, int first, int last) const {
+    const double* rad = m.p_radius.data();
+    for (int e = first; e < last; ++e) {
+      const int p = shared[e];
+      double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];
+      const double r = rad[p];
+      for (int q = shared_start[e]; q < shared_start[e + 1]; ++q) {
+        const uint32_t k = shared_pairs[q] >> 1;
+        if (!pair_touches[k]) continue;
+        const PairForce& f = pair_force[k];
+        if (shared_pairs[q] & 1u) {
+          fx -= f.fx;
+          fy -= f.fy;
+        } else {
+          fx += f.fx;
+          fy += f.fy;
+        }
+        tau -= r * f.ft;
+      }
+      s.fx[p] = fx;
+      s.fy[p] = fy;
+      s.tau[p] = tau;
+    }
   }
 
   void set_reference(int p, const State& s) {
@@ -488,7 +544,7 @@ struct ContactWorld::Impl {
       }
     }
     pairs.swap(merged);
-    by_particle_stale = true;
+    partition_stale = true;
   }
   void note_wall_pairs() {
     for (const Pair& p : pairs)
@@ -527,7 +583,7 @@ struct ContactWorld::Impl {
       if (i < pairs.size() && same(pairs[i], n)) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
     }
     pairs.swap(scratch);
-    by_particle_stale = true;
+    partition_stale = true;
     std::fill(wall_reported.begin(), wall_reported.end(), uint8_t(0));
     note_wall_pairs();
     list_stale = false;
@@ -688,49 +744,49 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
   s.side_load[0] = s.side_load[1] = 0;
   s.side_contacts[0] = s.side_contacts[1] = 0;
   stats_.candidate_pairs = static_cast<int>(w.pairs.size());
-  stats_.active_contacts = 0;
-  stats_.max_overlap = 0;
-  stats_.elastic_energy = stats_.friction_dissipated = stats_.dashpot_dissipated = stats_.onset_energy = 0;
-  auto book = [&](const ContactEnergy& e) {
-    stats_.elastic_energy += e.elastic, stats_.friction_dissipated += e.friction, stats_.dashpot_dissipated += e.dashpot;
-  };
-  auto note_overlap = [&](double fraction, int a, int b) {
-    if (fraction > stats_.max_overlap) stats_.max_overlap = fraction, stats_.max_overlap_a = a, stats_.max_overlap_b = b;
-  };
-  // the stats and the walls' loads, in list order (the sums' order)
-  auto tally = [&](const Impl::Pair& pair, const ContactEnergy& e, bool fresh, double onset, double fraction,
-                   double fx, double fy) {
-    ++stats_.active_contacts;
-    book(e);
-    if (fresh) stats_.onset_energy += onset;
-    if (pair.b < np) {
-      note_overlap(fraction, pair.a, pair.b);
-      return;
-    }
-    note_overlap(fraction, pair.a, -1);
-    const int wi = pair.b - np;
-    if (wi == kTop) s.load -= fy;
-    if (wi == kBottom) s.load_bottom += fy;
-    if (wi >= kLeft) {
-      const Plane& pl = w.plane[wi];
-      s.side_load[wi - kLeft] += fx * pl.nx + fy * pl.ny, ++s.side_contacts[wi - kLeft];
-    }
-  };
+  w.block_tally.resize(w.blocks());
   // a short list is not worth the threads' start (the bytes are the same either way)
-  if (team && team->size() > 1 && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs)) {
-    w.evaluate_threaded(s, dt, *team, [&](const std::vector<PerThread<std::vector<Touch>>>& touches) {
-      for (const PerThread<std::vector<Touch>>& list : touches)
-        for (const Touch& t : list.value) {
-          const Impl::PairForce& f = w.pair_force[t.pair];
-          tally(w.pairs[t.pair], {t.elastic, t.friction, t.dashpot}, t.fresh, t.onset, t.fraction, f.fx, f.fy);
-        }
+  const int threads = team && w.pairs.size() >= static_cast<size_t>(w.setup.threaded_min_pairs) ? team->size() : 1;
+  w.range_tally.resize(threads);
+  for (PerThread<RangeTally>& r : w.range_tally) {
+    RangeTally& rt = r.value;  // its wall list keeps its storage
+    rt.active = 0, rt.max_overlap = 0, rt.max_a = rt.max_b = -1;
+    rt.walls.clear();
+  }
+  if (threads > 1) {
+    if (w.partition_stale || w.partition_threads != threads) w.partition(threads);
+    team->run([&](int t, int T) {
+      w.evaluate_blocks(s, dt, w.range_block[t], w.range_block[t + 1], w.range_pair[t], w.range_tally[t].value, true,
+                        static_cast<uint8_t>(t));
+      team->barrier();
+      int first, last;
+      ThreadTeam::range(static_cast<int64_t>(w.shared.size()), t, T, first, last);
+      w.gather_shared(s, first, last);
     });
   } else {
-    for (Impl::Pair& pair : w.pairs) {
-      Outcome o;
-      if (!w.evaluate(pair, s, dt, o)) continue;
-      tally(pair, o.energy, o.fresh, o.onset, o.fraction, o.fx, o.fy);
-      w.apply(pair, o, s);
+    w.evaluate_blocks(s, dt, 0, w.blocks(), 0, w.range_tally[0].value, false, 0);
+  }
+  // the sums: blocks in order, the ranges in list order
+  stats_.elastic_energy = stats_.friction_dissipated = stats_.dashpot_dissipated = stats_.onset_energy = 0;
+  for (const BlockTally& bt : w.block_tally) {
+    stats_.elastic_energy += bt.elastic, stats_.friction_dissipated += bt.friction, stats_.dashpot_dissipated += bt.dashpot;
+    stats_.onset_energy += bt.onset;
+  }
+  stats_.active_contacts = 0;
+  stats_.max_overlap = 0;
+  for (const PerThread<RangeTally>& r : w.range_tally) {
+    const RangeTally& rt = r.value;
+    stats_.active_contacts += rt.active;
+    if (rt.max_overlap > stats_.max_overlap)
+      stats_.max_overlap = rt.max_overlap, stats_.max_overlap_a = rt.max_a, stats_.max_overlap_b = rt.max_b;
+    for (const WallTouch& wt : rt.walls) {
+      const int wi = w.pairs[wt.pair].b - np;
+      if (wi == kTop) s.load -= wt.fy;
+      if (wi == kBottom) s.load_bottom += wt.fy;
+      if (wi >= kLeft) {
+        const Plane& pl = w.plane[wi];
+        s.side_load[wi - kLeft] += wt.fx * pl.nx + wt.fy * pl.ny, ++s.side_contacts[wi - kLeft];
+      }
     }
   }
   if (w.setup.audit_every > 0) {

@@ -33,6 +33,9 @@ struct ContactSetup {
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
   // a shorter list is evaluated on one thread (the threads' start would cost more than they save)
   int threaded_min_pairs = 256;
+  // particles per block of the force pass's energy sums, by the pair's lower particle (as the
+  // integration stage's damping sums, engine/integrator.h): other values, other last bits
+  int tally_block = 1024;
   // The audit, which does not trust Box2D: every step each particle against each wall, every
   // audit_every steps every pair that can touch, in double. An overlap above audit_tolerance (a
   // fraction of the smaller radius) that Box2D did not report touching is a missed contact.

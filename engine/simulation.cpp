@@ -27,7 +27,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.threaded_min_pairs = options.threaded_min_pairs;
-  integration_block_ = std::max(1, options.integration_block);
+  integration_block_ = std::max(1, options.particle_block);
+  setup.tally_block = integration_block_;
   setup.test_drop_pairs = options.test_drop_pairs;
   setup.test_b2_shift_x = options.test_b2_shift_x;
   setup.test_b2_shift_y = options.test_b2_shift_y;

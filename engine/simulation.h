@@ -23,9 +23,10 @@ struct SimulationOptions {
   bool force_dt = false;     // accept a step over the stability limit
   int audit_every = ContactSetup{}.audit_every;  // steps between the contact audit's pair searches; 0: no audit
   int threaded_min_pairs = ContactSetup{}.threaded_min_pairs;  // ContactSetup::threaded_min_pairs
-  // particles per block of the integration stage's damping sums (engine/integrator.h); tests
-  // make it small so that small specimens split between threads (other values, other last bits)
-  int integration_block = kIntegrationBlock;
+  // particles per block of the contact and integration stages' energy sums (engine/integrator.h,
+  // ContactSetup::tally_block); tests make it small so that small specimens split between
+  // threads (other values, other last bits)
+  int particle_block = kIntegrationBlock;
   int test_drop_pairs = 0;   // tests only: ContactSetup::test_drop_pairs
   double test_b2_shift_x = 0, test_b2_shift_y = 0;  // tests only: ContactSetup::test_b2_shift_*
 };

@@ -50,7 +50,7 @@ void expect_lockstep(const CaseSpec& base, bool all_prebroken, int steps, int* b
       for (Prebroken& b : m.b_prebroken) b = Prebroken::bond;
     SimulationOptions o;
     o.threaded_min_pairs = 0;
-    o.integration_block = 8;  // small specimens split their integration between the threads too
+    o.particle_block = 8;  // small specimens split their contact and integration stages too
     sims.push_back(std::make_unique<Simulation>(std::move(m), c, o));
   }
   *breaks_seen = 0;
@@ -115,30 +115,46 @@ TEST(Threads, BiaxialAndTensionInLockstepEqualToTheBit) {
   }
 }
 
-// The integration stage's blocks (engine/integrator.h) change no state, only the grouping of the
-// damping's energy sum: against one block (the particle-order sum of the stage before blocks),
-// every state array is equal to the bit and the damping energy within 1e-13 of itself (a sum
-// of 3 np terms regrouped: relative error bound about 3 np eps = 2.4e-12 at 3600 particles; the
-// measured difference is far under it).
-TEST(Threads, IntegrationBlocksRegroupOnlyTheDampingSum) {
+// The blocks of particles of the integration stage's damping sum (engine/integrator.h) and the
+// contact stage's energy sums (ContactSetup::tally_block) change no state, only the grouping of
+// those sums: against one block (the order of the stages before blocks), every state array is
+// equal to the bit and the energies within 1e-13 of themselves (a sum of n terms regrouped:
+// relative error bound about n eps = 2.4e-12 at 3600 particles; the measured difference is far
+// under it). A loaded block, and the same with every beam broken (contacts everywhere).
+TEST(Threads, ParticleBlocksRegroupOnlyTheEnergySums) {
   CaseSpec c = test::spec_from(R"({"name": "wide", "specimen": {"width": 0.3, "height": 0.3},
                                    "loading": {"velocity": 0.5}, "solver": {"dt": 1e-6}})");
-  std::vector<std::unique_ptr<Simulation>> sims;
-  for (int block : {kIntegrationBlock, 1 << 30}) {
-    SimulationOptions o;
-    o.integration_block = block;
-    sims.push_back(std::make_unique<Simulation>(build_specimen(c), c, o));
+  for (bool broken : {false, true}) {
+    SCOPED_TRACE(broken ? "every beam broken" : "intact");
+    std::vector<std::unique_ptr<Simulation>> sims;
+    for (int block : {kIntegrationBlock, 1 << 30}) {
+      SimulationOptions o;
+      o.particle_block = block;
+      Model m = build_specimen(c);
+      if (broken)
+        for (Prebroken& b : m.b_prebroken) b = Prebroken::bond;
+      sims.push_back(std::make_unique<Simulation>(std::move(m), c, o));
+    }
+    ASSERT_GT(sims[0]->model().np(), 2 * kIntegrationBlock);
+    for (int k = 0; k < 400; ++k)
+      for (auto& sim : sims) sim->step();
+    const State &a = sims[0]->state(), &b = sims[1]->state();
+    EXPECT_TRUE(same_bits(a.ux, b.ux) && same_bits(a.uy, b.uy) && same_bits(a.theta, b.theta));
+    EXPECT_TRUE(same_bits(a.vx, b.vx) && same_bits(a.vy, b.vy) && same_bits(a.omega, b.omega));
+    EXPECT_TRUE(same_bits(a.load, b.load) && same_bits(a.load_bottom, b.load_bottom));
+    const EnergyRow ea = sims[0]->energy(), eb = sims[1]->energy();
+    const ContactStats &ca = sims[0]->contact_stats(), &cb = sims[1]->contact_stats();
+    EXPECT_EQ(ca.active_contacts, cb.active_contacts);
+    EXPECT_TRUE(same_bits(ca.max_overlap, cb.max_overlap));
+    std::printf("  damping %.17g J in blocks, %.17g J in one sum; contacts %d, their energy %.17g against %.17g J\n",
+                ea.damping, eb.damping, ca.active_contacts, ca.elastic_energy, cb.elastic_energy);
+    EXPECT_GT(eb.damping, 0);
+    EXPECT_LE(std::abs(ea.damping - eb.damping), 1e-13 * eb.damping);
+    for (auto [x, y] : {std::pair{ca.elastic_energy, cb.elastic_energy}, {ca.friction_dissipated, cb.friction_dissipated},
+                        {ca.dashpot_dissipated, cb.dashpot_dissipated}, {ca.onset_energy, cb.onset_energy}})
+      EXPECT_LE(std::abs(x - y), 1e-13 * std::abs(y));
+    if (broken) EXPECT_GT(ca.active_contacts, 2000);
   }
-  ASSERT_GT(sims[0]->model().np(), 2 * kIntegrationBlock);
-  for (int k = 0; k < 400; ++k)
-    for (auto& sim : sims) sim->step();
-  const State &a = sims[0]->state(), &b = sims[1]->state();
-  EXPECT_TRUE(same_bits(a.ux, b.ux) && same_bits(a.uy, b.uy) && same_bits(a.theta, b.theta));
-  EXPECT_TRUE(same_bits(a.vx, b.vx) && same_bits(a.vy, b.vy) && same_bits(a.omega, b.omega));
-  const double da = sims[0]->energy().damping, db = sims[1]->energy().damping;
-  std::printf("  damping %.17g J in blocks, %.17g J in one sum: %.2g relative\n", da, db, std::abs(da - db) / db);
-  EXPECT_GT(db, 0);
-  EXPECT_LE(std::abs(da - db), 1e-13 * db);
 }
 
 // the thread count: the one summary field that differs

@@ -50,7 +50,7 @@ struct BeamPass {
   std::vector<PerThread<std::vector<BreakEvent>>> broken;  // per thread: the breaks of its beams, in beam order
   std::vector<PerThread<double>> busy_s;  // per thread: time in its beams since the last balance [s]
   int steps_since_balance = 0;
-  static constexpr int kBalanceEvery = 128;  // steps
+  static constexpr int kBalanceEvery = 32;  // steps
   // ranges in proportion to `share` (per thread, summing to 1), or equal
   void partition(const Model& m, int threads, const std::vector<double>& share = {});
   void balance(const Model& m);  // new shares from busy_s, if the threads are more than 2 % apart

@@ -368,12 +368,13 @@ struct ContactWorld::Impl {
     const int np = m.np(), nblocks = blocks();
     range_block.resize(threads + 1);
     range_pair.resize(threads + 1);
-    for (int t = 0; t <= threads; ++t) {
-      int first, last;
-      ThreadTeam::range(nblocks, std::min(t, threads - 1), threads, first, last);
-      range_block[t] = t == threads ? nblocks : first;
-      range_pair[t] = t == threads ? static_cast<int>(pairs.size()) : first_pair_from(std::min(np, first * setup.tally_block));
+    for (int t = 0; t < threads; ++t) {
+      int last;
+      ThreadTeam::range(nblocks, t, threads, range_block[t], last);
+      range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
     }
+    range_block[threads] = nblocks;
+    range_pair[threads] = static_cast<int>(pairs.size());
     owner.assign(np, kNoPair);
     auto claim = [&](int p, uint8_t t) { owner[p] = owner[p] == kNoPair || owner[p] == t ? t : kShared; };
     for (int t = 0; t < threads; ++t)

@@ -27,8 +27,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.threaded_min_pairs = options.threaded_min_pairs;
-  integration_block_ = std::max(1, options.particle_block);
-  setup.tally_block = integration_block_;
+  particle_block_ = std::max(1, options.particle_block);
+  setup.tally_block = particle_block_;
   setup.test_drop_pairs = options.test_drop_pairs;
   setup.test_b2_shift_x = options.test_b2_shift_x;
   setup.test_b2_shift_y = options.test_b2_shift_y;
@@ -107,7 +107,7 @@ void Simulation::step() {
   const auto t3 = Clock::now();
   // damping and the update, per particle in fixed blocks; the blocks' damping powers are summed
   // in block order, so any number of threads books the same energy
-  const int np = m.np(), block = integration_block_, blocks = (np + block - 1) / block;
+  const int np = m.np(), block = particle_block_, blocks = (np + block - 1) / block;
   block_damping_.resize(blocks);
   const DampingKind kind = spec_.solver.damping_kind;
   const double damping = spec_.solver.damping;

@@ -82,7 +82,7 @@ class Simulation {
   StageTimes times_;
   std::unique_ptr<ThreadTeam> team_;  // solver.threads > 1: the beam, contact and integration stages' threads
   BeamPass beam_pass_;                // the threaded beam stage's scratch
-  int integration_block_ = kIntegrationBlock;
+  int particle_block_ = kIntegrationBlock;
   std::vector<double> block_damping_; // the integration stage's damping power, per block of particles
 };
 

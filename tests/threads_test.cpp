@@ -153,7 +153,9 @@ TEST(Threads, ParticleBlocksRegroupOnlyTheEnergySums) {
     for (auto [x, y] : {std::pair{ca.elastic_energy, cb.elastic_energy}, {ca.friction_dissipated, cb.friction_dissipated},
                         {ca.dashpot_dissipated, cb.dashpot_dissipated}, {ca.onset_energy, cb.onset_energy}})
       EXPECT_LE(std::abs(x - y), 1e-13 * std::abs(y));
-    if (broken) EXPECT_GT(ca.active_contacts, 2000);
+    if (broken) {
+      EXPECT_GT(ca.active_contacts, 2000);
+    }
   }
 }
 

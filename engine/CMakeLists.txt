@@ -60,3 +60,8 @@ set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D
 # the compressed ParaView files (vtk_output.cpp); zlib1g-dev comes with libpng-dev
 find_package(ZLIB REQUIRED)
 target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)
+
+# The beam stage's lanes (engine/beams.cpp, BeamRun): without errno's branch after sqrt and
+# without -frounding-math (CGAL's, for its own files), so that the loops vectorise. The engine
+# never leaves round-to-nearest, and errno is not read: the same bits.
+set_source_files_properties(beams.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")

@@ -9,7 +9,9 @@
 // Eq. 4 at L = l and keeps the element conservative and in exact moment balance when stretched.
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace bp2d {
@@ -36,27 +38,82 @@ inline double wrap_angle(double a) {
   return a;
 }
 
-// du = u_j - u_i (relative displacement from rest), theta_* rotations from rest.
-inline BeamForces beam_forces(const BeamConstants& b, double dux, double duy, double theta_i,
-                              double theta_j) {
-  const double dx = b.dx0 + dux, dy = b.dy0 + duy;
-  const double L = std::sqrt(dx * dx + dy * dy);
+// The chord's rotation psi = atan2(y, x) (y = sin_arg, x = cos_arg below) for a chord that has
+// turned less than 2^-8 rad, as the same double as libm's atan2, without its call, and with no
+// branch, so that it runs in vector lanes. `exact` comes back false where it cannot prove that
+// (a larger angle, a zero or tiny argument, about 0.2 % of the roundings): then the caller asks
+// libm. Why it is the same double: glibc's atan2 (the IBM routine) is correctly rounded (against
+// libquadmath's atan2q on 3e6 samples of this range: every one; worst 0.5 ulp). Here y/x =
+// q + dq to ~2^-100 (q = y (1/x), its remainder exact by Dekker's product), atan(q + dq) =
+// q + [dq (1 - q^2) + q P(q^2)] with the odd series to q^9 (truncation < 2^-83 q), so that
+// r + err = q + lo exactly (Fast2Sum) is within 2^-67 |q| of atan(y/x) (the roundings of the
+// series' few terms). r is then the correctly rounded value unless the sum lies within 2^-10 of
+// the half gap to r's neighbour on err's side (>= 2^-64 |r|, ten times that error): declined.
+inline double chord_rotation_series(double y, double x, bool& exact) {
+  const double inv = 1.0 / x;
+  const double q = y * inv;
+  constexpr double split = 134217729.0;  // 2^27 + 1: Veltkamp's split into 26-bit halves
+  const double qs = split * q, qh = qs - (qs - q), ql = q - qh;
+  const double xs = split * x, xh = xs - (xs - x), xl = x - xh;
+  const double p = q * x;
+  const double pe = ((qh * xh - p) + qh * xl + ql * xh) + ql * xl;  // q x = p + pe, exactly
+  const double dq = ((y - p) - pe) * inv;  // y - p exact (Sterbenz: p is within 2 ulp of y)
+  const double z = q * q;
+  const double c = q * (z * (-1.0 / 3 + z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9)))));
+  const double lo = (dq - dq * z) + c;
+  const double r = q + lo;
+  const double err = (q - r) + lo;  // q + lo = r + err (|q| >= |lo|)
+  const uint64_t bits = std::bit_cast<uint64_t>(r);
+  const double toward = std::bit_cast<double>((err > 0) == (r > 0) ? bits + 1 : bits - 1);  // r's neighbour on err's side
+  const double half_gap = 0.5 * std::abs(toward - r);
+  const double aq = std::abs(q);
+  exact = (x > 0x1p-300) & (x < 0x1p300) & (aq > 0x1p-300) & (aq < 0x1p-8) & (std::abs(err) < half_gap - 0x1p-10 * half_gap);
+  // atan2(+-0, x > 0) is +-0: y itself
+  exact |= (y == 0) & (x > 0);
+  return y == 0 ? y : r;
+}
+
+// The current chord of a beam: its vector, length, the stretch L - l, and atan2's two arguments
+// for the chord's rotation psi from rest. du = u_j - u_i (relative displacement from rest).
+struct BeamChord {
+  double dx, dy;              // x_j - x_i now [m]
+  double L, stretch;          // [m]
+  double sin_arg, cos_arg;    // psi = atan2(sin_arg, cos_arg)
+};
+
+inline BeamChord beam_chord(const BeamConstants& b, double dux, double duy) {
+  BeamChord c;
+  c.dx = b.dx0 + dux, c.dy = b.dy0 + duy;
+  c.L = std::sqrt(c.dx * c.dx + c.dy * c.dy);
   // L - l without cancellation: (L^2 - l^2) / (L + l)
-  const double stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (L + b.l);
-  const double psi = std::atan2(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);  // chord rotation
-  const double ti = wrap_angle(theta_i - psi), tj = wrap_angle(theta_j - psi);
+  c.stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (c.L + b.l);
+  c.sin_arg = b.dx0 * c.dy - b.dy0 * c.dx;
+  c.cos_arg = b.dx0 * c.dx + b.dy0 * c.dy;
+  return c;
+}
+
+// Eq. 3-6 from the chord and the end rotations relative to it (ti = theta_i - psi, wrapped).
+inline void beam_end_forces(const BeamConstants& b, const BeamChord& ch, double ti, double tj, BeamForces& f) {
   const double c = b.s / (1.0 + b.beta);
-  BeamForces f;
-  f.N = b.alpha * stretch;                                   // Eq. 3
+  f.N = b.alpha * ch.stretch;                                // Eq. 3
   f.M_i = c * ((4.0 + b.beta) * ti + (2.0 - b.beta) * tj);   // Eq. 5
   f.M_j = c * ((2.0 - b.beta) * ti + (4.0 + b.beta) * tj);   // Eq. 6
-  f.Q = (f.M_i + f.M_j) / L;                                 // Eq. 4
-  const double ex = dx / L, ey = dy / L;
+  f.Q = (f.M_i + f.M_j) / ch.L;                              // Eq. 4
+  const double ex = ch.dx / ch.L, ey = ch.dy / ch.L;
   // on i: N along the chord towards j, -Q along the chord normal (-ey, ex)
   f.fx = f.N * ex + f.Q * ey;
   f.fy = f.N * ey - f.Q * ex;
   f.tau_i = -f.M_i;
   f.tau_j = -f.M_j;
+}
+
+// theta_* rotations from rest.
+inline BeamForces beam_forces(const BeamConstants& b, double dux, double duy, double theta_i,
+                              double theta_j) {
+  const BeamChord ch = beam_chord(b, dux, duy);
+  const double psi = std::atan2(ch.sin_arg, ch.cos_arg);  // chord rotation
+  BeamForces f;
+  beam_end_forces(b, ch, wrap_angle(theta_i - psi), wrap_angle(theta_j - psi), f);
   return f;
 }
 

@@ -10,21 +10,122 @@
 namespace bp2d {
 namespace {
 
-// Beam b's forces, if it is intact and holds: false if it is broken, or breaks now (then it is
-// reported in `broken`). Inlined into the loops, which then load the Model's array pointers and
-// its loop-invariant flags (depth rule, strength factors) once, not per beam.
-[[gnu::always_inline]] inline bool intact_beam_forces(const Model& m, const State& s, const FailureSpec& failure, int b, BeamForces& f,
-                               std::vector<BreakEvent>& broken) {
-  if (s.beam_status[b] != BeamStatus::intact) return false;
-  const int i = m.b_i[b], j = m.b_j[b];
-  f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
-  FailureCheck c;
-  if (failure.enabled && beam_breaks(failure.criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b),
-                                     m.beam_eta(b), m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b), c)) {
-    broken.push_back({b, c.sigma, c.mode});
-    return false;
+// The beam stage a run of consecutive beams at a time, side by side (structure of arrays), so
+// that the beams' arithmetic runs in vector lanes and the beams overlap: one beam alone is a
+// chain of dependent square root, divisions and atan2 longer than the processor's window. Each
+// lane does what beam_forces and beam_breaks do for one beam, operation for operation (IEEE
+// division and square root round the same in a lane as alone, -ffp-contract=off keeps every
+// product rounded), and the chord's rotation is chord_rotation_series' (libm's double, or libm
+// where it declines): the bits are the serial kernel's. A run's broken beams are computed too
+// (cheaper than leaving lanes out) and dropped; a run with none intact is skipped.
+struct BeamRun {
+  static constexpr int kSize = 64;
+  // gathered from the two ends and the strength records
+  double dx0[kSize], dy0[kSize], dux[kSize], duy[kSize], theta_i[kSize], theta_j[kSize];
+  double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., with failure on
+  bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
+  double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
+  double tension[kSize], compression[kSize];  // Eq. 7 (fibre_stresses), with failure on
+  bool suspect[kSize];                        // beam_breaks' prefilter does not clear it
+  bool holds[kSize];                          // intact, and does not break now
+};
+
+// The per-beam arrays the lanes read.
+struct BeamArrays {
+  const double *__restrict alpha, *__restrict s, *__restrict beta, *__restrict length;
+  double thickness;
+};
+
+// Beam k of the run: forces, and with failure on Eq. 7's stresses. In the lanes (`lanes`) the
+// chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
+// unwrapped; R.redo says where either is not what beam_forces does, and those beams are done
+// again one at a time with libm's atan2 and wrap_angle.
+template <bool failure, FailureCriterion criterion, bool lanes>
+[[gnu::always_inline]] inline void beam_run_beam(const BeamArrays& a, int b0, int k, BeamRun& R) {
+  const int b = b0 + k;
+  const BeamConstants bc{a.alpha[b], a.s[b], a.beta[b], a.length[b], R.dx0[k], R.dy0[k]};
+  const BeamChord c = beam_chord(bc, R.dux[k], R.duy[k]);
+  double ti, tj;
+  if constexpr (lanes) {
+    bool exact;
+    const double psi = chord_rotation_series(c.sin_arg, c.cos_arg, exact);
+    ti = R.theta_i[k] - psi, tj = R.theta_j[k] - psi;
+    constexpr double pi = std::numbers::pi;
+    R.redo[k] = !exact | (ti > pi) | (ti < -pi) | (tj > pi) | (tj < -pi);  // | : no branch
+  } else {
+    const double psi = std::atan2(c.sin_arg, c.cos_arg);
+    ti = wrap_angle(R.theta_i[k] - psi), tj = wrap_angle(R.theta_j[k] - psi);
+  }
+  BeamForces f;
+  beam_end_forces(bc, c, ti, tj, f);
+  R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
+  if constexpr (failure) {
+    const double h = R.depth[k];  // Model::beam_area and beam_modulus from it
+    const FibreStresses st = fibre_stresses(criterion, f.N, f.M_i, f.M_j, a.thickness * h, a.thickness * h * h / 6.0, R.eta[k], R.xi[k]);
+    R.tension[k] = st.tension, R.compression[k] = st.compression;
+    R.suspect[k] = !((st.tension < 0.5 * R.ft[k]) & (st.compression < 0.5 * R.fc[k]));
+  }
+}
+
+template <bool failure, FailureCriterion criterion>
+[[gnu::always_inline]] inline void beam_run_forces_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  for (int k = 0; k < n; ++k) beam_run_beam<failure, criterion, true>(a, b0, k, R);
+  for (int k = 0; k < n; ++k)
+    if (R.redo[k]) beam_run_beam<failure, criterion, false>(a, b0, k, R);
+}
+
+// The lanes' loop, built for AVX2 and for the baseline and picked at load time; the two give
+// the same bits (no FMA: -ffp-contract=off).
+[[gnu::target_clones("avx2", "default")]] void beam_run_forces(const BeamArrays& a, int b0, int n, bool failure,
+                                                               FailureCriterion criterion, BeamRun& R) {
+  // one loop per case, so that no branch is in the lanes
+  if (!failure) beam_run_forces_with<false, FailureCriterion::fibre>(a, b0, n, R);
+  else if (criterion == FailureCriterion::fibre) beam_run_forces_with<true, FailureCriterion::fibre>(a, b0, n, R);
+  else beam_run_forces_with<true, FailureCriterion::axial_sign>(a, b0, n, R);
+}
+
+// Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
+// break now; those that break now are appended to `broken` (beam order). False: none is intact.
+[[gnu::always_inline]] inline bool beam_run(const Model& m, const State& s, const BeamArrays& a,
+                                            const FailureSpec& failure, int b0, int n, BeamRun& R,
+                                            std::vector<BreakEvent>& broken) {
+  const BeamStatus* status = s.beam_status.data() + b0;
+  int intact = 0;
+  for (int k = 0; k < n; ++k) intact += status[k] == BeamStatus::intact;
+  if (intact == 0) return false;
+  const int32_t *bi = m.b_i.data() + b0, *bj = m.b_j.data() + b0;
+  const double *x0 = m.p_x0.data(), *y0 = m.p_y0.data(), *ux = s.ux.data(), *uy = s.uy.data(), *theta = s.theta.data();
+  for (int k = 0; k < n; ++k) {
+    const int i = bi[k], j = bj[k];
+    R.dx0[k] = x0[j] - x0[i], R.dy0[k] = y0[j] - y0[i];  // Model::beam_dx0, beam_dy0
+    R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
+    R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
+  }
+  if (failure.enabled) {  // Model::beam_depth, beam_eta, beam_xi, beam_tensile, beam_compressive
+    const bool radii = m.beam_depth_rule == Model::Depth::radii, scattered = !m.b_strength_factor.empty();
+    for (int k = 0; k < n; ++k) {
+      const int b = b0 + k;
+      R.depth[k] = radii ? 0.618 * (m.p_radius[bi[k]] + m.p_radius[bj[k]]) : 0.618 * m.b_length[b];
+      const Model::Strength& r = m.strengths[m.b_strength[b]];
+      const double factor = scattered ? m.b_strength_factor[b] : 1.0;
+      R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
+    }
+  }
+  beam_run_forces(a, b0, n, failure.enabled, failure.criterion, R);
+  for (int k = 0; k < n; ++k) {
+    R.holds[k] = status[k] == BeamStatus::intact;
+    if (!R.holds[k] || !failure.enabled || !R.suspect[k]) continue;
+    const FailureCheck c = failure_verdict({R.tension[k], R.compression[k]}, R.ft[k], R.fc[k]);
+    if (c.ratio >= 1.0) {
+      broken.push_back({b0 + k, c.sigma, c.mode});
+      R.holds[k] = false;
+    }
   }
   return true;
+}
+
+BeamArrays beam_arrays(const Model& m) {
+  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(), m.thickness};
 }
 
 }  // namespace
@@ -33,16 +134,23 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
                             std::vector<BreakEvent>& broken) {
   broken.clear();
   const int nb = m.nb();
-  for (int b = 0; b < nb; ++b) {
-    BeamForces f;
-    if (!intact_beam_forces(m, s, failure, b, f, broken)) continue;
-    const int i = m.b_i[b], j = m.b_j[b];
-    s.fx[i] += f.fx;
-    s.fy[i] += f.fy;
-    s.fx[j] -= f.fx;
-    s.fy[j] -= f.fy;
-    s.tau[i] += f.tau_i;
-    s.tau[j] += f.tau_j;
+  const BeamArrays a = beam_arrays(m);
+  BeamRun R;
+  const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
+  double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
+  for (int b0 = 0; b0 < nb; b0 += BeamRun::kSize) {
+    const int n = std::min(BeamRun::kSize, nb - b0);
+    if (!beam_run(m, s, a, failure, b0, n, R, broken)) continue;
+    for (int k = 0; k < n; ++k) {
+      if (!R.holds[k]) continue;
+      const int i = bi[b0 + k], j = bj[b0 + k];
+      fx[i] += R.fx[k];
+      fy[i] += R.fy[k];
+      fx[j] -= R.fx[k];
+      fy[j] -= R.fy[k];
+      tau[i] += R.tau_i[k];
+      tau[j] += R.tau_j[k];
+    }
   }
 }
 
@@ -132,26 +240,30 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     std::vector<BreakEvent>& mine = pass.broken[t].value;
     const uint8_t me = static_cast<uint8_t>(t);
     int slot = pass.slot_first[t];
-    for (int b = pass.beam_first[t]; b < pass.beam_first[t + 1]; ++b) {
-      const int i = m.b_i[b], j = m.b_j[b];
-      const bool own_i = pass.owner[i] == me, own_j = pass.owner[j] == me;
-      BeamForces f;
-      const bool adds = intact_beam_forces(m, s, failure, b, f, mine);
-      if (!(own_i && own_j)) {  // the beam's slot, next in beam order
-        pass.slot_adds[slot] = adds;
-        if (adds) pass.slot_forces[slot] = {f.fx, f.fy, f.tau_i, f.tau_j};
-        ++slot;
-      }
-      if (!adds) continue;
-      if (own_i) {
-        s.fx[i] += f.fx;
-        s.fy[i] += f.fy;
-        s.tau[i] += f.tau_i;
-      }
-      if (own_j) {
-        s.fx[j] -= f.fx;
-        s.fy[j] -= f.fy;
-        s.tau[j] += f.tau_j;
+    const BeamArrays a = beam_arrays(m);
+    BeamRun R;
+    for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
+      const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
+      if (!beam_run(m, s, a, failure, b0, n, R, mine)) std::fill(R.holds, R.holds + n, false);
+      for (int k = 0; k < n; ++k) {
+        const int b = b0 + k, i = m.b_i[b], j = m.b_j[b];
+        const bool own_i = pass.owner[i] == me, own_j = pass.owner[j] == me, adds = R.holds[k];
+        if (!(own_i && own_j)) {  // the beam's slot, next in beam order
+          pass.slot_adds[slot] = adds;
+          if (adds) pass.slot_forces[slot] = {R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]};
+          ++slot;
+        }
+        if (!adds) continue;
+        if (own_i) {
+          s.fx[i] += R.fx[k];
+          s.fy[i] += R.fy[k];
+          s.tau[i] += R.tau_i[k];
+        }
+        if (own_j) {
+          s.fx[j] -= R.fx[k];
+          s.fy[j] -= R.fy[k];
+          s.tau[j] += R.tau_j[k];
+        }
       }
     }
     pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

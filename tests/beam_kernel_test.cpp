@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "engine/static_solver.h"
 #include "tests/fixture.h"
@@ -134,6 +136,59 @@ TEST(BeamKernel, ForceIsMinusTheEnergyGradient) {
     const double g = -(energy(up) - energy(um)) / (2 * h);
     EXPECT_NEAR(analytic[c], g, 1e-5 * std::max(std::abs(g), 1e-3 * b.alpha * b.l * 1e-5)) << c;
   }
+}
+
+// chord_rotation_series gives libm's atan2 to the bit wherever it says `exact`, and says it for
+// nearly every chord of a loaded lattice. Samples: chords of the six lattice directions turned by
+// 1e-12 to 1e-2 rad and stretched by up to 1e-3; (y, x) over 200 binades, either sign of x; and the
+// edges (zeros, the range's ends, results at powers of two).
+TEST(BeamKernel, ChordRotationSeriesIsLibmsAtan2ToTheBit) {
+  uint64_t seed = 7;
+  auto uniform = [&seed] {  // [-1, 1), splitmix64
+    uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
+  };
+  long mismatches = 0, declined_small = 0, small = 0, exact_count = 0;
+  auto check = [&](double y, double x) {
+    bool exact;
+    const double r = chord_rotation_series(y, x, exact);
+    if (!exact) return;
+    ++exact_count;
+    if (std::bit_cast<uint64_t>(r) != std::bit_cast<uint64_t>(std::atan2(y, x))) {
+      if (++mismatches < 5) ADD_FAILURE() << std::hexfloat << "y " << y << " x " << x << ": " << r << " against " << std::atan2(y, x);
+    }
+  };
+  const double l = 0.005;
+  for (int n = 0; n < 1000000; ++n) {
+    const double dir = (n % 6) * std::numbers::pi / 3, turn = uniform() * std::pow(10.0, -12 + 10 * (0.5 + 0.5 * uniform()));
+    const double dx0 = l * std::cos(dir), dy0 = l * std::sin(dir), L = l * (1 + 1e-3 * uniform());
+    const double dx = L * std::cos(dir + turn), dy = L * std::sin(dir + turn);
+    const double y = dx0 * dy - dy0 * dx, x = dx0 * dx + dy0 * dy;
+    bool exact;
+    chord_rotation_series(y, x, exact);
+    ++small;
+    declined_small += !exact;
+    check(y, x);
+  }
+  for (int n = 0; n < 1000000; ++n) {
+    const double x = std::ldexp(1 + uniform(), static_cast<int>(100 * uniform())) * (n % 10 == 0 ? -1 : 1);
+    check(x * std::ldexp(1 + uniform(), static_cast<int>(-1 - 40 * (0.5 + 0.5 * uniform()))) * (uniform() > 0 ? 1 : -1), x);
+  }
+  for (double x : {1.0, 2.5e-5, 0x1p-299, 0x1p299, -1.0})
+    for (double t : {0.0, -0.0, 0x1p-8, -0x1p-8, 0x1.fffffffffffffp-9, 0x1p-300, 0x1p-9, 0x1p-20, 0x1.0000000000001p-20, 1e-300})
+      check(t * x, x);
+  // atan2(+-0, x > 0) is +-0 with its sign
+  bool exact;
+  EXPECT_TRUE(std::signbit(chord_rotation_series(-0.0, 1.0, exact)));
+  EXPECT_TRUE(exact);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(exact_count, 1000000);
+  // the lattice's chords: declined only where they turned past 2^-8 (about 1/5 of these
+  // samples, spread over 10 decades up to 1e-2) or the rounding is too close to call (~0.2 %)
+  std::printf("  lattice chords: %.2f %% declined\n", 100.0 * declined_small / small);
+  EXPECT_LT(declined_small, small / 4);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "engine/beams.h"
 #include "engine/simulation.h"
+#include "engine/specimen.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -79,6 +80,77 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
   EXPECT_EQ(s.beam_status[0], BeamStatus::broken_tension);
   EXPECT_EQ(s.intact_beams[0], 0);
   EXPECT_EQ(s.broken_beams, 1);
+}
+
+// The beam stage runs beams side by side in vector lanes with the chord rotation's series
+// (engine/beams.cpp BeamRun): every force, torque and break must be the bits of the one-beam
+// kernel, beam_forces with libm's atan2 and beam_breaks, applied beam by beam. Deformed and
+// partly broken specimens of the shipped cases (scattered strengths on a hexagonal meso
+// lattice; a random packing, whose sections go by the radii), both Eq. 7 criteria, failure off,
+// some particles turned past pi (the wrap) and some chords turned past the series' range (libm).
+TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
+  for (const char* name : {"concrete_meso", "cube_random"}) {
+    nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
+    const CaseSpec spec = parse_case(j);
+    const Model m = build_specimen(spec);
+    State s;
+    s.reset(m);
+    uint64_t seed = 12345;
+    auto uniform = [&seed] {  // [-1, 1), splitmix64
+      uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+      return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
+    };
+    const double d = m.diameter();
+    for (int p = 0; p < m.np(); ++p) {
+      // strains of 1e-6 to 1e-3, rotations to match; every 97th particle turned 7 rad, every
+      // 89th moved a tenth of a diameter (its chords turn past 2^-8)
+      const double scale = d * std::pow(10.0, -6 + 3 * (0.5 + 0.5 * uniform()));
+      s.ux[p] = scale * uniform(), s.uy[p] = scale * uniform(), s.theta[p] = scale / d * uniform();
+      if (p % 97 == 0) s.theta[p] += 7.0;
+      if (p % 89 == 0) s.ux[p] += 0.1 * d;
+    }
+    for (int b = 0; b < m.nb(); b += 7) s.beam_status[b] = BeamStatus::broken_tension;
+    for (int b = 0; b < 64 && b < m.nb(); ++b) s.beam_status[b] = BeamStatus::broken_tension;  // a whole run
+    for (FailureCriterion criterion : {FailureCriterion::fibre, FailureCriterion::axial_sign})
+      for (bool enabled : {true, false}) {
+        FailureSpec failure;
+        failure.enabled = enabled;
+        failure.criterion = criterion;
+        State lanes = s;
+        lanes.fx.assign(m.np(), 0), lanes.fy.assign(m.np(), 0), lanes.tau.assign(m.np(), 0);
+        std::vector<BreakEvent> broken;
+        accumulate_beam_forces(m, lanes, failure, broken);
+        // the reference: one beam at a time
+        std::vector<double> fx(m.np(), 0), fy(m.np(), 0), tau(m.np(), 0);
+        std::vector<BreakEvent> expected;
+        for (int b = 0; b < m.nb(); ++b) {
+          if (s.beam_status[b] != BeamStatus::intact) continue;
+          const int i = m.b_i[b], k = m.b_j[b];
+          const BeamForces f = beam_forces(beam_constants(m, b), s.ux[k] - s.ux[i], s.uy[k] - s.uy[i], s.theta[i], s.theta[k]);
+          FailureCheck c;
+          if (enabled && beam_breaks(criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
+                                     m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b), c)) {
+            expected.push_back({b, c.sigma, c.mode});
+            continue;
+          }
+          fx[i] += f.fx, fy[i] += f.fy, fx[k] -= f.fx, fy[k] -= f.fy, tau[i] += f.tau_i, tau[k] += f.tau_j;
+        }
+        const std::string what = std::string(name) + (enabled ? " failure on, " : " failure off, ") +
+                                 (criterion == FailureCriterion::fibre ? "fibre" : "axial_sign");
+        EXPECT_EQ(lanes.fx, fx) << what;
+        EXPECT_EQ(lanes.fy, fy) << what;
+        EXPECT_EQ(lanes.tau, tau) << what;
+        ASSERT_EQ(broken.size(), expected.size()) << what;
+        for (size_t e = 0; e < broken.size(); ++e) {
+          EXPECT_EQ(broken[e].beam, expected[e].beam) << what;
+          EXPECT_EQ(broken[e].sigma, expected[e].sigma) << what;
+          EXPECT_EQ(broken[e].mode, expected[e].mode) << what;
+        }
+        if (enabled) EXPECT_GT(broken.size(), 10u) << what;  // the verdict was exercised
+      }
+  }
 }
 
 // Two bonded discs pressed into each other by 1% of a diameter.

@@ -65,3 +65,4 @@ target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)
 # without -frounding-math (CGAL's, for its own files), so that the loops vectorise. The engine
 # never leaves round-to-nearest, and errno is not read: the same bits.
 set_source_files_properties(beams.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")
+set_source_files_properties(integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")

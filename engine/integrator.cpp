@@ -1,43 +1,102 @@
 // SPDX-License-Identifier: MIT
 #include "engine/integrator.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace bp2d {
 namespace {
 
 inline double sign(double v) { return (v > 0) - (v < 0); }
 
+// A free degree of freedom's new value, a fixed one's old, by bits: the optimiser keeps a
+// conditional multiply or divide as a branch (it could trap), which stops the lanes; a mask
+// does not. `fixed_mask` is all ones where the degree of freedom is fixed.
+inline double unless_fixed(uint64_t fixed_mask, double free_value, double fixed_value) {
+  return std::bit_cast<double>((std::bit_cast<uint64_t>(fixed_value) & fixed_mask) |
+                               (std::bit_cast<uint64_t>(free_value) & ~fixed_mask));
+}
+
+}  // namespace
+
+namespace {
+
+// A run of particles side by side: the update runs in vector lanes (its seven divisions a
+// particle bound the stage alone), operation for operation the serial stage's (IEEE division
+// rounds the same in a lane; -ffp-contract=off), and each free degree of freedom's damping work
+// is kept so that the sum is taken after it in particle order, as before. A fixed degree of
+// freedom's term is +0, which leaves the sum as it was: the sum is never -0 (it starts at +0).
+struct ParticleRun {
+  static constexpr int kSize = 64;
+  double work_x[kSize], work_y[kSize], work_theta[kSize];
+};
+
+template <DampingKind kind>
+[[gnu::always_inline]] inline void integrate_run(const Model& m, State& s, double damping, double dt, int first, int n,
+                                                 ParticleRun& R) {
+  const double h = 0.5 * dt;
+  const double *__restrict mass = m.p_mass.data() + first, *__restrict inertia = m.p_inertia.data() + first;
+  const uint8_t* __restrict fixed_dof = m.p_fixed.data() + first;
+  double *__restrict fx_ = s.fx.data() + first, *__restrict fy_ = s.fy.data() + first, *__restrict tau_ = s.tau.data() + first;
+  double *__restrict vx = s.vx.data() + first, *__restrict vy = s.vy.data() + first, *__restrict omega = s.omega.data() + first;
+  double *__restrict ux = s.ux.data() + first, *__restrict uy = s.uy.data() + first, *__restrict theta = s.theta.data() + first;
+#pragma GCC ivdep  // the state's arrays are distinct
+  for (int p = 0; p < n; ++p) {
+    const double fx = fx_[p], fy = fy_[p], tau = tau_[p];  // undamped
+    double dfx = fx, dfy = fy, dtau = tau;                 // damped
+    if constexpr (kind == DampingKind::local) {
+      const double im = 1.0 / mass[p], ii = 1.0 / inertia[p];
+      dfx -= damping * std::abs(fx) * sign(vx[p] + h * fx * im);
+      dfy -= damping * std::abs(fy) * sign(vy[p] + h * fy * im);
+      dtau -= damping * std::abs(tau) * sign(omega[p] + h * tau * ii);
+    } else if constexpr (kind == DampingKind::viscous) {
+      dfx -= damping * mass[p] * vx[p];
+      dfy -= damping * mass[p] * vy[p];
+      dtau -= damping * inertia[p] * omega[p];
+    }
+    fx_[p] = dfx, fy_[p] = dfy, tau_[p] = dtau;
+    const uint8_t fixed = fixed_dof[p];
+    const uint64_t fixed_x = 0 - uint64_t((fixed & kFixX) != 0), fixed_y = 0 - uint64_t((fixed & kFixY) != 0);
+    const uint64_t fixed_theta = 0 - uint64_t((fixed & kFixTheta) != 0);
+    // every value computed, then selected: no branch in the lanes
+    const double vx1 = vx[p] + dt * dfx / mass[p], vy1 = vy[p] + dt * dfy / mass[p];
+    const double omega1 = omega[p] + dt * dtau / inertia[p];
+    vx[p] = unless_fixed(fixed_x, vx1, vx[p]), vy[p] = unless_fixed(fixed_y, vy1, vy[p]);
+    omega[p] = unless_fixed(fixed_theta, omega1, omega[p]);
+    ux[p] += dt * vx[p];
+    uy[p] += dt * vy[p];
+    theta[p] += dt * omega[p];
+    const double im = h / mass[p], ii = h / inertia[p];
+    const double wx = (dfx - fx) * (vx[p] - im * dfx), wy = (dfy - fy) * (vy[p] - im * dfy);
+    const double wtheta = (dtau - tau) * (omega[p] - ii * dtau);
+    R.work_x[p] = unless_fixed(fixed_x, wx, 0.0), R.work_y[p] = unless_fixed(fixed_y, wy, 0.0);
+    R.work_theta[p] = unless_fixed(fixed_theta, wtheta, 0.0);
+  }
+}
+
+// Built for AVX2 and for the baseline, picked at load time; the same bits.
+[[gnu::target_clones("avx2", "default")]] void integrate_run_lanes(const Model& m, State& s, DampingKind kind, double damping,
+                                                                   double dt, int first, int n, ParticleRun& R) {
+  if (kind == DampingKind::local) integrate_run<DampingKind::local>(m, s, damping, dt, first, n, R);
+  else if (kind == DampingKind::viscous) integrate_run<DampingKind::viscous>(m, s, damping, dt, first, n, R);
+  else integrate_run<DampingKind::none>(m, s, damping, dt, first, n, R);
+}
+
 }  // namespace
 
 double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last) {
-  const double h = 0.5 * dt;
   double d = 0;
-  for (int p = first; p < last; ++p) {
-    const double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];  // undamped
-    double dfx = fx, dfy = fy, dtau = tau;                    // damped
-    if (kind == DampingKind::local) {
-      const double im = 1.0 / m.p_mass[p], ii = 1.0 / m.p_inertia[p];
-      dfx -= damping * std::abs(fx) * sign(s.vx[p] + h * fx * im);
-      dfy -= damping * std::abs(fy) * sign(s.vy[p] + h * fy * im);
-      dtau -= damping * std::abs(tau) * sign(s.omega[p] + h * tau * ii);
-    } else if (kind == DampingKind::viscous) {
-      dfx -= damping * m.p_mass[p] * s.vx[p];
-      dfy -= damping * m.p_mass[p] * s.vy[p];
-      dtau -= damping * m.p_inertia[p] * s.omega[p];
+  ParticleRun R;
+  for (int p0 = first; p0 < last; p0 += ParticleRun::kSize) {
+    const int n = std::min(ParticleRun::kSize, last - p0);
+    integrate_run_lanes(m, s, kind, damping, dt, p0, n, R);
+    for (int p = 0; p < n; ++p) {
+      d -= R.work_x[p];
+      d -= R.work_y[p];
+      d -= R.work_theta[p];
     }
-    s.fx[p] = dfx, s.fy[p] = dfy, s.tau[p] = dtau;
-    const uint8_t fixed = m.p_fixed[p];
-    if (!(fixed & kFixX)) s.vx[p] += dt * dfx / m.p_mass[p];
-    if (!(fixed & kFixY)) s.vy[p] += dt * dfy / m.p_mass[p];
-    if (!(fixed & kFixTheta)) s.omega[p] += dt * dtau / m.p_inertia[p];
-    s.ux[p] += dt * s.vx[p];
-    s.uy[p] += dt * s.vy[p];
-    s.theta[p] += dt * s.omega[p];
-    const double im = h / m.p_mass[p], ii = h / m.p_inertia[p];
-    if (!(fixed & kFixX)) d -= (dfx - fx) * (s.vx[p] - im * dfx);
-    if (!(fixed & kFixY)) d -= (dfy - fy) * (s.vy[p] - im * dfy);
-    if (!(fixed & kFixTheta)) d -= (dtau - tau) * (s.omega[p] - ii * dtau);
   }
   return d;
 }

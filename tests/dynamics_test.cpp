@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 
 #include "engine/beam_kernel.h"
 #include "engine/beams.h"
 #include "engine/float_mode.h"
+#include "engine/integrator.h"
 #include "engine/rng.h"
 #include "engine/specimen.h"
 #include "tests/fixture.h"
@@ -188,6 +190,81 @@ TEST(Dynamics, StepsWithSubnormalsFlushedAndRestoresTheCallersMode) {
     // the wave has not crossed the block: the far end is still exactly at rest
     EXPECT_GT(zeros_ahead, 10);
     EXPECT_LT(zeros_ahead, sim.model().np() - 10);
+  }
+}
+
+// The integration stage runs particles side by side in vector lanes (engine/integrator.cpp):
+// every state array and the damping work must be the bits of the one-particle update, for each
+// damping kind, with fixed degrees of freedom of every combination, over a range that starts
+// and ends off the lanes' runs of 64.
+TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
+  CaseSpec spec;
+  const Model base = build_specimen(spec);
+  Model m = base;
+  State s0;
+  s0.reset(m);
+  uint64_t seed = 99;
+  auto uniform = [&seed] {  // [-1, 1), splitmix64
+    uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
+  };
+  for (int p = 0; p < m.np(); ++p) {
+    m.p_fixed[p] = static_cast<uint8_t>(p % 11 < 8 ? p % 11 : 0);  // all 8 masks, and free
+    s0.fx[p] = 100 * uniform(), s0.fy[p] = 100 * uniform(), s0.tau[p] = 0.01 * uniform();
+    s0.vx[p] = 0.01 * uniform(), s0.vy[p] = 0.01 * uniform(), s0.omega[p] = uniform();
+    s0.ux[p] = 1e-5 * uniform(), s0.uy[p] = 1e-5 * uniform(), s0.theta[p] = 1e-3 * uniform();
+    if (p % 13 == 0) s0.fx[p] = 0, s0.vx[p] = 0;  // sign(0) and |0|
+  }
+  const double dt = 1e-6, h = 0.5 * dt;
+  const int first = 5, last = m.np() - 7;
+  for (DampingKind kind : {DampingKind::local, DampingKind::viscous, DampingKind::none}) {
+    const double damping = kind == DampingKind::viscous ? 50.0 : 0.7;
+    State lanes = s0;
+    const double work = damp_and_integrate(m, lanes, kind, damping, dt, first, last);
+    // the reference: one particle at a time, as the stage was written before its lanes
+    State s = s0;
+    auto sign = [](double v) -> double { return (v > 0) - (v < 0); };
+    double d = 0;
+    for (int p = first; p < last; ++p) {
+      const double fx = s.fx[p], fy = s.fy[p], tau = s.tau[p];
+      double dfx = fx, dfy = fy, dtau = tau;
+      if (kind == DampingKind::local) {
+        const double im = 1.0 / m.p_mass[p], ii = 1.0 / m.p_inertia[p];
+        dfx -= damping * std::abs(fx) * sign(s.vx[p] + h * fx * im);
+        dfy -= damping * std::abs(fy) * sign(s.vy[p] + h * fy * im);
+        dtau -= damping * std::abs(tau) * sign(s.omega[p] + h * tau * ii);
+      } else if (kind == DampingKind::viscous) {
+        dfx -= damping * m.p_mass[p] * s.vx[p];
+        dfy -= damping * m.p_mass[p] * s.vy[p];
+        dtau -= damping * m.p_inertia[p] * s.omega[p];
+      }
+      s.fx[p] = dfx, s.fy[p] = dfy, s.tau[p] = dtau;
+      const uint8_t fixed = m.p_fixed[p];
+      if (!(fixed & kFixX)) s.vx[p] += dt * dfx / m.p_mass[p];
+      if (!(fixed & kFixY)) s.vy[p] += dt * dfy / m.p_mass[p];
+      if (!(fixed & kFixTheta)) s.omega[p] += dt * dtau / m.p_inertia[p];
+      s.ux[p] += dt * s.vx[p];
+      s.uy[p] += dt * s.vy[p];
+      s.theta[p] += dt * s.omega[p];
+      const double im = h / m.p_mass[p], ii = h / m.p_inertia[p];
+      if (!(fixed & kFixX)) d -= (dfx - fx) * (s.vx[p] - im * dfx);
+      if (!(fixed & kFixY)) d -= (dfy - fy) * (s.vy[p] - im * dfy);
+      if (!(fixed & kFixTheta)) d -= (dtau - tau) * (s.omega[p] - ii * dtau);
+    }
+    const char* what = kind == DampingKind::local ? "local" : kind == DampingKind::viscous ? "viscous" : "none";
+    EXPECT_EQ(lanes.fx, s.fx) << what;
+    EXPECT_EQ(lanes.fy, s.fy) << what;
+    EXPECT_EQ(lanes.tau, s.tau) << what;
+    EXPECT_EQ(lanes.vx, s.vx) << what;
+    EXPECT_EQ(lanes.vy, s.vy) << what;
+    EXPECT_EQ(lanes.omega, s.omega) << what;
+    EXPECT_EQ(lanes.ux, s.ux) << what;
+    EXPECT_EQ(lanes.uy, s.uy) << what;
+    EXPECT_EQ(lanes.theta, s.theta) << what;
+    EXPECT_EQ(std::bit_cast<uint64_t>(work), std::bit_cast<uint64_t>(d)) << what;
+    if (kind != DampingKind::none) EXPECT_NE(work, 0.0) << what;
   }
 }
 

@@ -22,25 +22,32 @@ struct BeamRun {
   static constexpr int kSize = 64;
   // gathered from the two ends and the strength records
   double dx0[kSize], dy0[kSize], dux[kSize], duy[kSize], theta_i[kSize], theta_j[kSize];
-  double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., with failure on
+  double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., Eq7Source::gathered
   bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
   double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
-  double tension[kSize], compression[kSize];  // Eq. 7 (fibre_stresses), with failure on
-  bool suspect[kSize];                        // beam_breaks' prefilter does not clear it
+  double N[kSize], M_i[kSize], M_j[kSize];   // with failure on
+  bool suspect[kSize];                        // Eq. 7 may break it: beam_breaks decides
   bool holds[kSize];                          // intact, and does not break now
 };
 
-// The per-beam arrays the lanes read.
+// The per-beam arrays the lanes read, and the Eq. 7 record when every beam has the same one.
 struct BeamArrays {
   const double *__restrict alpha, *__restrict s, *__restrict beta, *__restrict length;
+  const double* __restrict factor;  // the strength law's, or null
   double thickness;
+  Model::Strength record;           // strengths[0]
 };
 
-// Beam k of the run: forces, and with failure on Eq. 7's stresses. In the lanes (`lanes`) the
+// Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
+// packing's depth from the radii, or several records), or read in the lanes as Model's accessors
+// compute them (0.618 l, the one record, times the strength law's factor).
+enum class Eq7Source { gathered, uniform, uniform_scattered };
+
+// Beam k of the run: forces, and with failure on whether Eq. 7 may break it. In the lanes the
 // chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
 // unwrapped; R.redo says where either is not what beam_forces does, and those beams are done
 // again one at a time with libm's atan2 and wrap_angle.
-template <bool failure, FailureCriterion criterion, bool lanes>
+template <bool failure, Eq7Source source, bool lanes>
 [[gnu::always_inline]] inline void beam_run_beam(const BeamArrays& a, int b0, int k, BeamRun& R) {
   const int b = b0 + k;
   const BeamConstants bc{a.alpha[b], a.s[b], a.beta[b], a.length[b], R.dx0[k], R.dy0[k]};
@@ -60,28 +67,40 @@ template <bool failure, FailureCriterion criterion, bool lanes>
   beam_end_forces(bc, c, ti, tj, f);
   R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
   if constexpr (failure) {
-    const double h = R.depth[k];  // Model::beam_area and beam_modulus from it
-    const FibreStresses st = fibre_stresses(criterion, f.N, f.M_i, f.M_j, a.thickness * h, a.thickness * h * h / 6.0, R.eta[k], R.xi[k]);
-    R.tension[k] = st.tension, R.compression[k] = st.compression;
-    R.suspect[k] = !((st.tension < 0.5 * R.ft[k]) & (st.compression < 0.5 * R.fc[k]));
+    double h, eta, xi, ft, fc;  // Model::beam_depth, beam_eta, beam_xi, beam_tensile, beam_compressive
+    if constexpr (source == Eq7Source::gathered) {
+      h = R.depth[k], eta = R.eta[k], xi = R.xi[k], ft = R.ft[k], fc = R.fc[k];
+    } else {
+      const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
+      h = 0.618 * a.length[b], eta = a.record.eta, xi = a.record.xi;
+      ft = a.record.tensile * factor, fc = a.record.compressive * factor;
+    }
+    // Both fibre stresses are at most eta |N| / A + xi max|M| / W = (eta |N| h + 6 xi max|M|) /
+    // (d h^2) (A = d h, W = d h^2 / 6). Under 0.49 of the lower strength, without the divisions
+    // (their rounding is ulps, the margin 2 %), beam_breaks' own prefilter clears the beam too:
+    // it holds. The rest get beam_breaks itself, after the lanes.
+    const double bending = std::max(std::abs(f.M_i), std::abs(f.M_j));
+    R.suspect[k] = !(eta * std::abs(f.N) * h + 6.0 * xi * bending < 0.49 * std::min(ft, fc) * (a.thickness * h * h));
+    R.N[k] = f.N, R.M_i[k] = f.M_i, R.M_j[k] = f.M_j;
   }
 }
 
-template <bool failure, FailureCriterion criterion>
+template <bool failure, Eq7Source source>
 [[gnu::always_inline]] inline void beam_run_forces_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
-  for (int k = 0; k < n; ++k) beam_run_beam<failure, criterion, true>(a, b0, k, R);
+  for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
   for (int k = 0; k < n; ++k)
-    if (R.redo[k]) beam_run_beam<failure, criterion, false>(a, b0, k, R);
+    if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
 }
 
 // The lanes' loop, built for AVX2 and for the baseline and picked at load time; the two give
 // the same bits (no FMA: -ffp-contract=off).
 [[gnu::target_clones("avx2", "default")]] void beam_run_forces(const BeamArrays& a, int b0, int n, bool failure,
-                                                               FailureCriterion criterion, BeamRun& R) {
+                                                               Eq7Source source, BeamRun& R) {
   // one loop per case, so that no branch is in the lanes
-  if (!failure) beam_run_forces_with<false, FailureCriterion::fibre>(a, b0, n, R);
-  else if (criterion == FailureCriterion::fibre) beam_run_forces_with<true, FailureCriterion::fibre>(a, b0, n, R);
-  else beam_run_forces_with<true, FailureCriterion::axial_sign>(a, b0, n, R);
+  if (!failure) beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
+  else if (source == Eq7Source::gathered) beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
+  else if (source == Eq7Source::uniform) beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
+  else beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
 }
 
 // Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
@@ -101,22 +120,27 @@ template <bool failure, FailureCriterion criterion>
     R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
     R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
   }
-  if (failure.enabled) {  // Model::beam_depth, beam_eta, beam_xi, beam_tensile, beam_compressive
-    const bool radii = m.beam_depth_rule == Model::Depth::radii, scattered = !m.b_strength_factor.empty();
+  const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
+                           : a.factor                                                            ? Eq7Source::uniform_scattered
+                                                                                                 : Eq7Source::uniform;
+  if (failure.enabled && source == Eq7Source::gathered) {  // Model::beam_depth, beam_eta, ... beam_compressive
+    const bool radii = m.beam_depth_rule == Model::Depth::radii;
     for (int k = 0; k < n; ++k) {
       const int b = b0 + k;
       R.depth[k] = radii ? 0.618 * (m.p_radius[bi[k]] + m.p_radius[bj[k]]) : 0.618 * m.b_length[b];
       const Model::Strength& r = m.strengths[m.b_strength[b]];
-      const double factor = scattered ? m.b_strength_factor[b] : 1.0;
+      const double factor = a.factor ? a.factor[b] : 1.0;
       R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
     }
   }
-  beam_run_forces(a, b0, n, failure.enabled, failure.criterion, R);
+  beam_run_forces(a, b0, n, failure.enabled, source, R);
   for (int k = 0; k < n; ++k) {
     R.holds[k] = status[k] == BeamStatus::intact;
     if (!R.holds[k] || !failure.enabled || !R.suspect[k]) continue;
-    const FailureCheck c = failure_verdict({R.tension[k], R.compression[k]}, R.ft[k], R.fc[k]);
-    if (c.ratio >= 1.0) {
+    const int b = b0 + k;
+    FailureCheck c;
+    if (beam_breaks(failure.criterion, R.N[k], R.M_i[k], R.M_j[k], m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
+                    m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b), c)) {
       broken.push_back({b0 + k, c.sigma, c.mode});
       R.holds[k] = false;
     }
@@ -125,7 +149,9 @@ template <bool failure, FailureCriterion criterion>
 }
 
 BeamArrays beam_arrays(const Model& m) {
-  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(), m.thickness};
+  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(),
+          m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data(), m.thickness,
+          m.strengths.empty() ? Model::Strength{} : m.strengths[0]};
 }
 
 }  // namespace

@@ -85,12 +85,14 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
 // The beam stage runs beams side by side in vector lanes with the chord rotation's series
 // (engine/beams.cpp BeamRun): every force, torque and break must be the bits of the one-beam
 // kernel, beam_forces with libm's atan2 and beam_breaks, applied beam by beam. Deformed and
-// partly broken specimens of the shipped cases (scattered strengths on a hexagonal meso
-// lattice; a random packing, whose sections go by the radii), both Eq. 7 criteria, failure off,
-// some particles turned past pi (the wrap) and some chords turned past the series' range (libm).
+// partly broken specimens of the shipped cases (three materials with scattered strengths on a
+// hexagonal lattice; a random packing, whose sections go by the radii; the cube, one material
+// with scatter, and without), both Eq. 7 criteria, failure off, some particles turned past pi
+// (the wrap) and some chords turned past the series' range (libm).
 TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
-  for (const char* name : {"concrete_meso", "cube_random"}) {
-    nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
+  for (const std::string name : {"concrete_meso", "cube_random", "cube", "cube without scatter"}) {
+    nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name.substr(0, name.find(' ')) + ".json");
+    if (name == "cube without scatter") j["materials"]["matrix"].erase("strength_scatter");
     const CaseSpec spec = parse_case(j);
     const Model m = build_specimen(spec);
     State s;
@@ -137,7 +139,7 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
           }
           fx[i] += f.fx, fy[i] += f.fy, fx[k] -= f.fx, fy[k] -= f.fy, tau[i] += f.tau_i, tau[k] += f.tau_j;
         }
-        const std::string what = std::string(name) + (enabled ? " failure on, " : " failure off, ") +
+        const std::string what = name + (enabled ? " failure on, " : " failure off, ") +
                                  (criterion == FailureCriterion::fibre ? "fibre" : "axial_sign");
         EXPECT_EQ(lanes.fx, fx) << what;
         EXPECT_EQ(lanes.fy, fy) << what;

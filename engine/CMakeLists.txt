@@ -23,6 +23,7 @@ add_library(bp2d_engine STATIC
   model.cpp
   beams.cpp
   thread_team.cpp
+  lanes.cpp
   fractal.cpp
   health.cpp
   static_run.cpp
@@ -61,8 +62,7 @@ set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D
 find_package(ZLIB REQUIRED)
 target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)
 
-# The beam stage's lanes (engine/beams.cpp, BeamRun): without errno's branch after sqrt and
-# without -frounding-math (CGAL's, for its own files), so that the loops vectorise. The engine
-# never leaves round-to-nearest, and errno is not read: the same bits.
-set_source_files_properties(beams.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")
-set_source_files_properties(integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")
+# The vector-lane loops of the beam and integration stages (engine/lanes.h): without errno's
+# branch after sqrt and without -frounding-math (CGAL's, for its own files), so that they
+# vectorise. The engine never leaves round-to-nearest and does not read errno: the same bits.
+set_source_files_properties(beams.cpp integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/beam_kernel.h"
+#include "engine/lanes.h"
 
 namespace bp2d {
 namespace {
@@ -92,15 +93,21 @@ template <bool failure, Eq7Source source>
     if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
 }
 
-// The lanes' loop, built for AVX2 and for the baseline and picked at load time; the two give
-// the same bits (no FMA: -ffp-contract=off).
-[[gnu::target_clones("avx2", "default")]] void beam_run_forces(const BeamArrays& a, int b0, int n, bool failure,
-                                                               Eq7Source source, BeamRun& R) {
+// The lanes' loop, built for AVX2 and for the baseline (engine/lanes.h: the same bits).
+[[gnu::always_inline]] inline void beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source,
+                                                       BeamRun& R) {
   // one loop per case, so that no branch is in the lanes
   if (!failure) beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
   else if (source == Eq7Source::gathered) beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
   else if (source == Eq7Source::uniform) beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
   else beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
+}
+[[gnu::target("avx2")]] void beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source,
+                                                   BeamRun& R) {
+  beam_run_forces_any(a, b0, n, failure, source, R);
+}
+void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source, BeamRun& R) {
+  beam_run_forces_any(a, b0, n, failure, source, R);
 }
 
 // Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
@@ -133,7 +140,8 @@ template <bool failure, Eq7Source source>
       R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
     }
   }
-  beam_run_forces(a, b0, n, failure.enabled, source, R);
+  if (lanes_use_avx2()) beam_run_forces_avx2(a, b0, n, failure.enabled, source, R);
+  else beam_run_forces_baseline(a, b0, n, failure.enabled, source, R);
   for (int k = 0; k < n; ++k) {
     R.holds[k] = status[k] == BeamStatus::intact;
     if (!R.holds[k] || !failure.enabled || !R.suspect[k]) continue;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "engine/integrator.h"
+#include "engine/lanes.h"
 
 #include <algorithm>
 #include <bit>
@@ -76,12 +77,20 @@ template <DampingKind kind>
   }
 }
 
-// Built for AVX2 and for the baseline, picked at load time; the same bits.
-[[gnu::target_clones("avx2", "default")]] void integrate_run_lanes(const Model& m, State& s, DampingKind kind, double damping,
-                                                                   double dt, int first, int n, ParticleRun& R) {
+// Built for AVX2 and for the baseline (engine/lanes.h: the same bits).
+[[gnu::always_inline]] inline void integrate_run_any(const Model& m, State& s, DampingKind kind, double damping, double dt,
+                                                     int first, int n, ParticleRun& R) {
   if (kind == DampingKind::local) integrate_run<DampingKind::local>(m, s, damping, dt, first, n, R);
   else if (kind == DampingKind::viscous) integrate_run<DampingKind::viscous>(m, s, damping, dt, first, n, R);
   else integrate_run<DampingKind::none>(m, s, damping, dt, first, n, R);
+}
+[[gnu::target("avx2")]] void integrate_run_avx2(const Model& m, State& s, DampingKind kind, double damping, double dt,
+                                                 int first, int n, ParticleRun& R) {
+  integrate_run_any(m, s, kind, damping, dt, first, n, R);
+}
+void integrate_run_baseline(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int n,
+                            ParticleRun& R) {
+  integrate_run_any(m, s, kind, damping, dt, first, n, R);
 }
 
 }  // namespace
@@ -89,9 +98,11 @@ template <DampingKind kind>
 double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last) {
   double d = 0;
   ParticleRun R;
+  const bool avx2 = lanes_use_avx2();
   for (int p0 = first; p0 < last; p0 += ParticleRun::kSize) {
     const int n = std::min(ParticleRun::kSize, last - p0);
-    integrate_run_lanes(m, s, kind, damping, dt, p0, n, R);
+    if (avx2) integrate_run_avx2(m, s, kind, damping, dt, p0, n, R);
+    else integrate_run_baseline(m, s, kind, damping, dt, p0, n, R);
     for (int p = 0; p < n; ++p) {
       d -= R.work_x[p];
       d -= R.work_y[p];

@@ -13,6 +13,7 @@
 #include "engine/beams.h"
 #include "engine/float_mode.h"
 #include "engine/integrator.h"
+#include "engine/lanes.h"
 #include "engine/rng.h"
 #include "engine/specimen.h"
 #include "tests/fixture.h"
@@ -265,6 +266,35 @@ TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
     EXPECT_EQ(lanes.theta, s.theta) << what;
     EXPECT_EQ(std::bit_cast<uint64_t>(work), std::bit_cast<uint64_t>(d)) << what;
     if (kind != DampingKind::none) EXPECT_NE(work, 0.0) << what;
+  }
+}
+
+// The vector-lane loops are built for AVX2 and for the baseline (engine/lanes.h); a machine
+// without AVX2 runs the baseline. Both must give the same bits: the cube (one material,
+// scattered strengths) and the meso concrete (three materials) stepped past their first breaks
+// with each, every state array and break equal.
+TEST(Dynamics, BaselineLanesGiveTheAvx2Bits) {
+  for (const char* name : {"cube", "concrete_meso"}) {
+    nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
+    j["loading"]["velocity"] = 0.5;  // to the first breaks in a few thousand steps
+    const CaseSpec spec = parse_case(j);
+    auto run = [&](bool baseline) {
+      force_baseline_lanes(baseline);
+      Simulation sim(build_specimen(spec), spec);
+      for (int k = 0; k < 4000; ++k) sim.step();
+      force_baseline_lanes(false);
+      return sim.state();
+    };
+    const State avx2 = run(false), baseline = run(true);
+    EXPECT_GT(avx2.broken_beams, 0) << name;
+    EXPECT_EQ(baseline.broken_beams, avx2.broken_beams) << name;
+    EXPECT_EQ(baseline.beam_status, avx2.beam_status) << name;
+    EXPECT_EQ(baseline.ux, avx2.ux) << name;
+    EXPECT_EQ(baseline.uy, avx2.uy) << name;
+    EXPECT_EQ(baseline.theta, avx2.theta) << name;
+    EXPECT_EQ(baseline.vx, avx2.vx) << name;
+    EXPECT_EQ(baseline.omega, avx2.omega) << name;
+    EXPECT_EQ(baseline.load, avx2.load) << name;
   }
 }
 

@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: MIT
+#include "engine/lanes.h"
+
+#include <atomic>
+
+namespace bp2d {
+namespace {
+
+const bool has_avx2 = __builtin_cpu_supports("avx2");
+std::atomic<bool> baseline_forced{false};
+
+}  // namespace
+
+bool lanes_use_avx2() { return has_avx2 && !baseline_forced.load(std::memory_order_relaxed); }
+void force_baseline_lanes(bool force) { baseline_forced.store(force, std::memory_order_relaxed); }
+
+}  // namespace bp2d

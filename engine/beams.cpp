@@ -14,11 +14,12 @@ namespace {
 // The beam stage a run of consecutive beams at a time, side by side (structure of arrays), so
 // that the beams' arithmetic runs in vector lanes and the beams overlap: one beam alone is a
 // chain of dependent square root, divisions and atan2 longer than the processor's window. Each
-// lane does what beam_forces and beam_breaks do for one beam, operation for operation (IEEE
-// division and square root round the same in a lane as alone, -ffp-contract=off keeps every
-// product rounded), and the chord's rotation is chord_rotation_series' (libm's double, or libm
-// where it declines): the bits are the serial kernel's. A run's broken beams are computed too
-// (cheaper than leaving lanes out) and dropped; a run with none intact is skipped.
+// lane computes what beam_forces does for one beam, operation for operation (IEEE division and
+// square root round the same in a lane as alone, -ffp-contract=off keeps every product rounded),
+// and the chord's rotation is chord_rotation_series' (libm's double, or libm where it declines):
+// the bits are the one-beam kernel's. Eq. 7 is screened in the lanes and decided by beam_breaks
+// itself. A run's broken beams are computed too (cheaper than leaving lanes out) and dropped; a
+// run with none intact is skipped.
 struct BeamRun {
   static constexpr int kSize = 64;
   // gathered from the two ends and the strength records

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "engine/integrator.h"
-#include "engine/lanes.h"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+
+#include "engine/lanes.h"
 
 namespace bp2d {
 namespace {
@@ -20,15 +21,11 @@ inline double unless_fixed(uint64_t fixed_mask, double free_value, double fixed_
                                (std::bit_cast<uint64_t>(free_value) & ~fixed_mask));
 }
 
-}  // namespace
-
-namespace {
-
 // A run of particles side by side: the update runs in vector lanes (its seven divisions a
 // particle bound the stage alone), operation for operation the serial stage's (IEEE division
 // rounds the same in a lane; -ffp-contract=off), and each free degree of freedom's damping work
 // is kept so that the sum is taken after it in particle order, as before. A fixed degree of
-// freedom's term is +0, which leaves the sum as it was: the sum is never -0 (it starts at +0).
+// freedom's term is +0, and subtracting +0 leaves any sum as it was (-0 included).
 struct ParticleRun {
   static constexpr int kSize = 64;
   double work_x[kSize], work_y[kSize], work_theta[kSize];

@@ -264,7 +264,9 @@ void brute_force_search(bool side_walls_moving) {
   }
   EXPECT_GT(pairs_seen, 100 * m.np());  // the search had contacts to find, walls included
   EXPECT_GT(walls_seen, 400);
-  if (side_walls_moving) EXPECT_GT(side_seen, 400);
+  if (side_walls_moving) {
+    EXPECT_GT(side_seen, 400);
+  }
   // the list was rebuilt as particles moved, and kept between rebuilds
   EXPECT_GT(lazy.stats().list_builds, 20);
   std::printf("  %lld list builds in 400 steps, %lld side wall contacts\n", static_cast<long long>(lazy.stats().list_builds),

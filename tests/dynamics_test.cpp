@@ -265,7 +265,9 @@ TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
     EXPECT_EQ(lanes.uy, s.uy) << what;
     EXPECT_EQ(lanes.theta, s.theta) << what;
     EXPECT_EQ(std::bit_cast<uint64_t>(work), std::bit_cast<uint64_t>(d)) << what;
-    if (kind != DampingKind::none) EXPECT_NE(work, 0.0) << what;
+    if (kind != DampingKind::none) {
+      EXPECT_NE(work, 0.0) << what;
+    }
   }
 }
 

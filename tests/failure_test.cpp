@@ -150,7 +150,9 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
           EXPECT_EQ(broken[e].sigma, expected[e].sigma) << what;
           EXPECT_EQ(broken[e].mode, expected[e].mode) << what;
         }
-        if (enabled) EXPECT_GT(broken.size(), 10u) << what;  // the verdict was exercised
+        if (enabled) {
+          EXPECT_GT(broken.size(), 10u) << what;  // the verdict was exercised
+        }
       }
   }
 }

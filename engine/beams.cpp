@@ -275,29 +275,34 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     std::vector<BreakEvent>& mine = pass.broken[t].value;
     const uint8_t me = static_cast<uint8_t>(t);
     int slot = pass.slot_first[t];
+    const int slot_end = pass.slot_first[t + 1];
     const BeamArrays a = beam_arrays(m);
     BeamRun R;
+    const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
+    double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
     for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
       const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
       if (!beam_run(m, s, a, failure, b0, n, R, mine)) std::fill(R.holds, R.holds + n, false);
       for (int k = 0; k < n; ++k) {
-        const int b = b0 + k, i = m.b_i[b], j = m.b_j[b];
-        const bool own_i = pass.owner[i] == me, own_j = pass.owner[j] == me, adds = R.holds[k];
-        if (!(own_i && own_j)) {  // the beam's slot, next in beam order
+        const int b = b0 + k, i = bi[b], j = bj[b];
+        const bool adds = R.holds[k];
+        bool own_i = true, own_j = true;  // a beam not in the slot list has both ends this thread's
+        if (slot < slot_end && pass.slot_beam[slot] == b) {  // the beam's slot, next in beam order
+          own_i = pass.owner[i] == me, own_j = pass.owner[j] == me;
           pass.slot_adds[slot] = adds;
           if (adds) pass.slot_forces[slot] = {R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]};
           ++slot;
         }
         if (!adds) continue;
         if (own_i) {
-          s.fx[i] += R.fx[k];
-          s.fy[i] += R.fy[k];
-          s.tau[i] += R.tau_i[k];
+          fx[i] += R.fx[k];
+          fy[i] += R.fy[k];
+          tau[i] += R.tau_i[k];
         }
         if (own_j) {
-          s.fx[j] -= R.fx[k];
-          s.fy[j] -= R.fy[k];
-          s.tau[j] += R.tau_j[k];
+          fx[j] -= R.fx[k];
+          fy[j] -= R.fy[k];
+          tau[j] += R.tau_j[k];
         }
       }
     }

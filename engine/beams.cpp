@@ -282,7 +282,10 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
     for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
       const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
-      if (!beam_run(m, s, a, failure, b0, n, R, mine)) std::fill(R.holds, R.holds + n, false);
+      if (!beam_run(m, s, a, failure, b0, n, R, mine)) {  // none intact: only the slots to clear
+        for (; slot < slot_end && pass.slot_beam[slot] < b0 + n; ++slot) pass.slot_adds[slot] = false;
+        continue;
+      }
       for (int k = 0; k < n; ++k) {
         const int b = b0 + k, i = bi[b], j = bj[b];
         const bool adds = R.holds[k];

@@ -32,18 +32,20 @@ struct BeamRun {
   bool holds[kSize];                          // intact, and does not break now
 };
 
+// Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
+// packing's depth from the radii, or several records), or read in the lanes as Model's accessors
+// compute them (0.618 l, the one record, times the strength law's factor).
+enum class Eq7Source { gathered, uniform, uniform_scattered };
+
 // The per-beam arrays the lanes read, and the Eq. 7 record when every beam has the same one.
 struct BeamArrays {
   const double *__restrict alpha, *__restrict s, *__restrict beta, *__restrict length;
   const double* __restrict factor;  // the strength law's, or null
   double thickness;
   Model::Strength record;           // strengths[0]
+  Eq7Source source;
 };
 
-// Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
-// packing's depth from the radii, or several records), or read in the lanes as Model's accessors
-// compute them (0.618 l, the one record, times the strength law's factor).
-enum class Eq7Source { gathered, uniform, uniform_scattered };
 
 // Beam k of the run: forces, and with failure on whether Eq. 7 may break it. In the lanes the
 // chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
@@ -95,20 +97,18 @@ template <bool failure, Eq7Source source>
 }
 
 // The lanes' loop, built for AVX2 and for the baseline (engine/lanes.h: the same bits).
-[[gnu::always_inline]] inline void beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source,
-                                                       BeamRun& R) {
+[[gnu::always_inline]] inline void beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
   // one loop per case, so that no branch is in the lanes
   if (!failure) beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
-  else if (source == Eq7Source::gathered) beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
-  else if (source == Eq7Source::uniform) beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
+  else if (a.source == Eq7Source::gathered) beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
+  else if (a.source == Eq7Source::uniform) beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
   else beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
 }
-[[gnu::target("avx2")]] void beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source,
-                                                   BeamRun& R) {
-  beam_run_forces_any(a, b0, n, failure, source, R);
+[[gnu::target("avx2")]] void beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  beam_run_forces_any(a, b0, n, failure, R);
 }
-void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, Eq7Source source, BeamRun& R) {
-  beam_run_forces_any(a, b0, n, failure, source, R);
+void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  beam_run_forces_any(a, b0, n, failure, R);
 }
 
 // Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
@@ -128,10 +128,7 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
     R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
     R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
   }
-  const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
-                           : a.factor                                                            ? Eq7Source::uniform_scattered
-                                                                                                 : Eq7Source::uniform;
-  if (failure.enabled && source == Eq7Source::gathered) {  // Model::beam_depth, beam_eta, ... beam_compressive
+  if (failure.enabled && a.source == Eq7Source::gathered) {  // Model::beam_depth, beam_eta, ... beam_compressive
     const bool radii = m.beam_depth_rule == Model::Depth::radii;
     for (int k = 0; k < n; ++k) {
       const int b = b0 + k;
@@ -141,8 +138,8 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
       R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
     }
   }
-  if (lanes_use_avx2()) beam_run_forces_avx2(a, b0, n, failure.enabled, source, R);
-  else beam_run_forces_baseline(a, b0, n, failure.enabled, source, R);
+  if (lanes_use_avx2()) beam_run_forces_avx2(a, b0, n, failure.enabled, R);
+  else beam_run_forces_baseline(a, b0, n, failure.enabled, R);
   for (int k = 0; k < n; ++k) {
     R.holds[k] = status[k] == BeamStatus::intact;
     if (!R.holds[k] || !failure.enabled || !R.suspect[k]) continue;
@@ -158,9 +155,12 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
 }
 
 BeamArrays beam_arrays(const Model& m) {
-  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(),
-          m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data(), m.thickness,
-          m.strengths.empty() ? Model::Strength{} : m.strengths[0]};
+  const double* factor = m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data();
+  const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
+                           : factor                                                              ? Eq7Source::uniform_scattered
+                                                                                                 : Eq7Source::uniform;
+  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(), factor, m.thickness,
+          m.strengths.empty() ? Model::Strength{} : m.strengths[0], source};
 }
 
 }  // namespace

@@ -6,7 +6,8 @@
 namespace bp2d {
 namespace {
 
-const bool has_avx2 = __builtin_cpu_supports("avx2");
+// __builtin_cpu_init: this initialiser may run before libgcc's own (GCC's manual)
+const bool has_avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
 std::atomic<bool> baseline_forced{false};
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "engine/static_solver.h"
+#include "engine/rng.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -143,13 +144,8 @@ TEST(BeamKernel, ForceIsMinusTheEnergyGradient) {
 // 1e-12 to 1e-2 rad and stretched by up to 1e-3; (y, x) over 200 binades, either sign of x; and the
 // edges (zeros, the range's ends, results at powers of two).
 TEST(BeamKernel, ChordRotationSeriesIsLibmsAtan2ToTheBit) {
-  uint64_t seed = 7;
-  auto uniform = [&seed] {  // [-1, 1), splitmix64
-    uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
-  };
+  Rng rng(7);
+  auto uniform = [&rng] { return rng.uniform(-1.0, 1.0); };
   long mismatches = 0, declined_small = 0, small = 0, exact_count = 0;
   auto check = [&](double y, double x) {
     bool exact;

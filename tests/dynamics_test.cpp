@@ -194,6 +194,19 @@ TEST(Dynamics, StepsWithSubnormalsFlushedAndRestoresTheCallersMode) {
   }
 }
 
+// Every force, velocity and displacement array of a equal to b's.
+void expect_same_motion(const State& a, const State& b, const std::string& what) {
+  EXPECT_EQ(a.fx, b.fx) << what;
+  EXPECT_EQ(a.fy, b.fy) << what;
+  EXPECT_EQ(a.tau, b.tau) << what;
+  EXPECT_EQ(a.vx, b.vx) << what;
+  EXPECT_EQ(a.vy, b.vy) << what;
+  EXPECT_EQ(a.omega, b.omega) << what;
+  EXPECT_EQ(a.ux, b.ux) << what;
+  EXPECT_EQ(a.uy, b.uy) << what;
+  EXPECT_EQ(a.theta, b.theta) << what;
+}
+
 // The integration stage runs particles side by side in vector lanes (engine/integrator.cpp):
 // every state array and the damping work must be the bits of the one-particle update, for each
 // damping kind, with fixed degrees of freedom of every combination, over a range that starts
@@ -204,13 +217,8 @@ TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
   Model m = base;
   State s0;
   s0.reset(m);
-  uint64_t seed = 99;
-  auto uniform = [&seed] {  // [-1, 1), splitmix64
-    uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
-  };
+  Rng rng(99);
+  auto uniform = [&rng] { return rng.uniform(-1.0, 1.0); };
   for (int p = 0; p < m.np(); ++p) {
     m.p_fixed[p] = static_cast<uint8_t>(p % 11 < 8 ? p % 11 : 0);  // all 8 masks, and free
     s0.fx[p] = 100 * uniform(), s0.fy[p] = 100 * uniform(), s0.tau[p] = 0.01 * uniform();
@@ -255,15 +263,7 @@ TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
       if (!(fixed & kFixTheta)) d -= (dtau - tau) * (s.omega[p] - ii * dtau);
     }
     const char* what = kind == DampingKind::local ? "local" : kind == DampingKind::viscous ? "viscous" : "none";
-    EXPECT_EQ(lanes.fx, s.fx) << what;
-    EXPECT_EQ(lanes.fy, s.fy) << what;
-    EXPECT_EQ(lanes.tau, s.tau) << what;
-    EXPECT_EQ(lanes.vx, s.vx) << what;
-    EXPECT_EQ(lanes.vy, s.vy) << what;
-    EXPECT_EQ(lanes.omega, s.omega) << what;
-    EXPECT_EQ(lanes.ux, s.ux) << what;
-    EXPECT_EQ(lanes.uy, s.uy) << what;
-    EXPECT_EQ(lanes.theta, s.theta) << what;
+    expect_same_motion(lanes, s, what);
     EXPECT_EQ(std::bit_cast<uint64_t>(work), std::bit_cast<uint64_t>(d)) << what;
     if (kind != DampingKind::none) {
       EXPECT_NE(work, 0.0) << what;
@@ -291,11 +291,7 @@ TEST(Dynamics, BaselineLanesGiveTheAvx2Bits) {
     EXPECT_GT(avx2.broken_beams, 0) << name;
     EXPECT_EQ(baseline.broken_beams, avx2.broken_beams) << name;
     EXPECT_EQ(baseline.beam_status, avx2.beam_status) << name;
-    EXPECT_EQ(baseline.ux, avx2.ux) << name;
-    EXPECT_EQ(baseline.uy, avx2.uy) << name;
-    EXPECT_EQ(baseline.theta, avx2.theta) << name;
-    EXPECT_EQ(baseline.vx, avx2.vx) << name;
-    EXPECT_EQ(baseline.omega, avx2.omega) << name;
+    expect_same_motion(baseline, avx2, name);
     EXPECT_EQ(baseline.load, avx2.load) << name;
   }
 }

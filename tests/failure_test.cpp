@@ -8,6 +8,7 @@
 #include "engine/beams.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
+#include "engine/rng.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -97,13 +98,8 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
     const Model m = build_specimen(spec);
     State s;
     s.reset(m);
-    uint64_t seed = 12345;
-    auto uniform = [&seed] {  // [-1, 1), splitmix64
-      uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-      return double((z ^ (z >> 31)) >> 11) * 0x1p-52 - 1.0;
-    };
+    Rng rng(12345);
+    auto uniform = [&rng] { return rng.uniform(-1.0, 1.0); };
     const double d = m.diameter();
     for (int p = 0; p < m.np(); ++p) {
       // strains of 1e-6 to 1e-3, rotations to match; every 97th particle turned 7 rad, every

@@ -125,7 +125,18 @@ class DynamicSolver final : public RunSolver {
     if (c_.loading.stop_load_fraction > 0 && r.peak_load_N > 0 && s.step > peak_step_ &&
         s.load < c_.loading.stop_load_fraction * r.peak_load_N && s.platen_displacement > 1.5 * r.displacement_at_peak_m)
       return "load fell below loading.stop_load_fraction of the peak";
-    sim_.step();
+    sim_.step_forces();
+    if (pending_mark_) {
+      // The load of this force pass tells whether the pending peak stands, while the positions
+      // and velocities are still its step's: only then is its energy taken (a pass over every
+      // beam). While the load climbs, each step's peak is passed by the next and costs nothing.
+      if (!(s.load > r.peak_load_N))
+        complete_pending_peak(sim_.energy_before_forces(*pending_mark_));
+      else
+        pending_peak_.reset();  // passed: the new peak replaces it below (a blow-up drops it)
+      pending_mark_.reset();
+    }
+    sim_.step_motion();
     work_in_ += (s.load * s.platen_velocity + s.side_load[0] * s.side_velocity[0] + s.side_load[1] * s.side_velocity[1]) * sim_.dt();
     if (std::string why = check_health(m, s, sim_.contact_stats(), limits_, work_in_); !why.empty()) {
       rec.status = why;
@@ -156,12 +167,14 @@ class DynamicSolver final : public RunSolver {
       r.peak_stress_Pa = s.load / rec.area;
       r.displacement_at_peak_m = s.load_displacement;
       peak_step_ = s.step;
-      pending_peak_ = row_now();
+      pending_peak_ = row_now(/*energy=*/false);  // the energy at the next step, if it stands
+      pending_mark_ = sim_.energy_mark();
     }
     if (s.step % c_.output.curve_every == 0) {
       const CurveRow row = row_now();
       if (pending_peak_ && pending_peak_->step < row.step) rec.write_row(*pending_peak_);
       pending_peak_.reset();
+      pending_mark_.reset();
       rec.write_row(row);
       // the row is written first: the run's last row shows the imbalance that stopped it
       if (std::string why = check_energy_balance(row.energy, limits_, s.step, sim_.dt(), sim_.step_limit().dt,
@@ -250,7 +263,13 @@ class DynamicSolver final : public RunSolver {
     sim_.save(w);
     w.put(work_in_);
     w.put(peak_step_);
-    put_rows(w, pending_peak_ ? std::vector<CurveRow>{*pending_peak_} : std::vector<CurveRow>{});
+    std::vector<CurveRow> pending;
+    if (pending_peak_) {
+      // between steps, the state is still the pending peak's: its energy as the next step would take it
+      pending.push_back(*pending_peak_);
+      if (pending_mark_) with_energy(pending[0], sim_.energy());
+    }
+    put_rows(w, pending);
     w.put(wall_expected_);
     events_.save(w);
   }
@@ -262,21 +281,31 @@ class DynamicSolver final : public RunSolver {
     const std::vector<CurveRow> pending = get_rows(r);
     if (pending.size() > 1) r.fail("two pending peak rows");
     pending_peak_.reset();
+    pending_mark_.reset();
     if (!pending.empty()) pending_peak_ = pending[0];
     wall_expected_ = r.get<double>();
     events_.restore(r);
   }
 
  private:
-  CurveRow row_now() const {
+  // The row of the state now. energy = false leaves out its energies (two passes over the
+  // particles, one over the beams), for with_energy to add while the positions and velocities
+  // are still this step's.
+  CurveRow row_now(bool energy = true) const {
     // load and displacement of the same force pass (the platen has moved on since)
     const State& s = sim_.state();
     const Model& m = sim_.model();
     CurveRow row{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
-                 s.broken_beams, s.kinetic_energy(m), sim_.energy(), m.cmod_left >= 0 ? cmod(m, s) : NAN};
+                 s.broken_beams, 0, {}, m.cmod_left >= 0 ? cmod(m, s) : NAN};
     if (m.lateral_columns) row.lateral_stress_Pa = lateral_stress(m, s), row.lateral_strain = lateral_strain(m, s);
+    if (energy) with_energy(row, sim_.energy());
     return row;
   }
+  void with_energy(CurveRow& row, const EnergyRow& e) const {
+    row.kinetic_energy_J = sim_.state().kinetic_energy(sim_.model());
+    row.energy = e;
+  }
+  void complete_pending_peak(const EnergyRow& e) { with_energy(*pending_peak_, e); }
   bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
@@ -304,6 +333,8 @@ class DynamicSolver final : public RunSolver {
   double work_in_ = 0;                    // by the top platen [J]
   int64_t peak_step_ = 0;
   std::optional<CurveRow> pending_peak_;  // the peak row, if not yet written
+  // while set, pending_peak_'s energies are still to be taken (at the next step's force pass)
+  std::optional<Simulation::EnergyMark> pending_mark_;
   double wall_expected_ = -1;             // from the first hundred steps
   EventClusterer events_{sim_.model().diameter()};  // acoustic emission (events.csv)
   // wall clock only

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "engine/energy.h"
 
+#include <algorithm>
+
 #include "engine/beams.h"
 #include "engine/contact_b2.h"
 
@@ -37,12 +39,21 @@ void EnergyBudget::on_breaks(const Model& m, const State& s, const std::vector<B
   }
 }
 
-EnergyRow EnergyBudget::row(const Model& m, const State& s, double contact_elastic, double dt) const {
+EnergyRow EnergyBudget::row(const Model& m, const State& s, double contact_elastic, double dt,
+                            const std::vector<BreakEvent>& also_intact) const {
   EnergyRow r;
   r.valid = true;
   r.work = work_;
-  for (int b = 0; b < m.nb(); ++b)
-    if (s.beam_status[b] == BeamStatus::intact) r.beam_elastic += beam_energy_mid_step(m, s, b, dt);
+  // in beam order, the broken-since beams in their places: the sum of the step itself, to the bit
+  std::vector<int> since;
+  for (const BreakEvent& e : also_intact) since.push_back(e.beam);
+  std::sort(since.begin(), since.end());
+  size_t next = 0;
+  for (int b = 0; b < m.nb(); ++b) {
+    const bool was_intact = next < since.size() && since[next] == b;
+    if (was_intact) ++next;
+    if (s.beam_status[b] == BeamStatus::intact || was_intact) r.beam_elastic += beam_energy_mid_step(m, s, b, dt);
+  }
   r.contact_elastic = contact_elastic;
   for (int p = 0; p < m.np(); ++p) {
     const uint8_t fixed = m.p_fixed[p];

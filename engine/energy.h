@@ -50,7 +50,10 @@ class EnergyBudget {
   void on_platen(double load, double travel) { work_ += load * travel; }
   // The budget now; contact_elastic from the last contact pass. The beams' energy is taken
   // half a step back (see energy.cpp), with the kinetic energy at the half step.
-  EnergyRow row(const Model& m, const State& s, double contact_elastic, double dt) const;
+  // `also_intact`: beams broken since the state's step, counted as the intact beams they were
+  // then (Simulation::energy_before_forces).
+  EnergyRow row(const Model& m, const State& s, double contact_elastic, double dt,
+                const std::vector<BreakEvent>& also_intact = {}) const;
   void save(ByteWriter& w) const;
   void restore(ByteReader& r);
 

@@ -79,7 +79,7 @@ void Simulation::restore(ByteReader& r) {
     }
 }
 
-void Simulation::step() {
+void Simulation::step_forces() {
   const FlushSubnormals flush;  // engine/float_mode.h
   const Model& m = model_;
   State& s = state_;
@@ -104,6 +104,16 @@ void Simulation::step() {
   energy_.on_contacts(contacts_->stats());                      // friction and dashpots
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
+  const auto t3 = Clock::now();
+  times_.beams += seconds(t0, t1);
+  times_.failure += seconds(t1, t2);
+  times_.contact += seconds(t2, t3);
+}
+
+void Simulation::step_motion() {
+  const FlushSubnormals flush;
+  const Model& m = model_;
+  State& s = state_;
   const auto t3 = Clock::now();
   // damping and the update, per particle in fixed blocks; the blocks' damping powers are summed
   // in block order, so any number of threads books the same energy
@@ -138,11 +148,7 @@ void Simulation::step() {
   }
   ++s.step;
   s.time += dt_;
-  const auto t4 = Clock::now();
-  times_.beams += seconds(t0, t1);
-  times_.failure += seconds(t1, t2);
-  times_.contact += seconds(t2, t3);
-  times_.integration += seconds(t3, t4);
+  times_.integration += seconds(t3, Clock::now());
 }
 
 }  // namespace bp2d

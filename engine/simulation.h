@@ -42,7 +42,13 @@ class Simulation {
   Simulation(Model model, const CaseSpec& spec, const SimulationOptions& options = {});
   ~Simulation();
 
-  void step();
+  void step() { step_forces(), step_motion(); }
+  // A step in its two halves, for a caller that looks at the forces before the motion (a run's
+  // pending peak row, engine/dynamic_run.cpp): step_forces runs the beam, failure and contact
+  // stages on the positions of the last step (the load is then this step's), step_motion the
+  // damping, the update and the platens.
+  void step_forces();
+  void step_motion();
   // Stops the top platen where it is (tests, relaxation studies).
   void hold_platen() { spec_.loading.velocity = 0; }
 
@@ -61,6 +67,18 @@ class Simulation {
   double units_per_metre() const { return contacts_->units_per_metre(); }
   // the energy budget so far (engine/energy.h), at the state after the last step
   EnergyRow energy() const { return energy_.row(model_, state_, contacts_->stats().elastic_energy, dt_); }
+  // energy() after some step, taken later: the budget's sums then (energy_mark() after the step),
+  // and between the next step_forces() and step_motion() energy_before_forces(mark), which is
+  // energy() of that step to the bit: the positions and velocities are still that step's, and
+  // the beams this force pass broke are counted as intact.
+  struct EnergyMark {
+    EnergyBudget budget;
+    double contact_elastic = 0;
+  };
+  EnergyMark energy_mark() const { return {energy_, contacts_->stats().elastic_energy}; }
+  EnergyRow energy_before_forces(const EnergyMark& mark) const {
+    return mark.budget.row(model_, state_, mark.contact_elastic, dt_, broken_);
+  }
   // checkpoints (engine/checkpoint.h): the state, the contact stage's (ContactWorld::save), the
   // stage times; restore throws CheckpointError on a payload that does not fit this model
   void save(ByteWriter& w) const;

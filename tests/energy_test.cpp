@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include <nlohmann/json.hpp>
 
@@ -70,6 +72,31 @@ TEST(Energy, ShippedCasesCloseTheirBudgetUnderOnePerCent) {
                         "released_J,released_into_contacts_J,residual_J\n", 0), 0u);
     EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 100) << name;
   }
+}
+
+// A run's peak row takes its energy a step late (engine/dynamic_run.cpp): between the next
+// step's force pass and its motion, from the budget's mark. That must be energy() of the peak's
+// step to the bit, on steps that break beams too (they count as intact then). The meso concrete
+// through its first breaks, on every step; fails if the beams broken since are left out (or
+// counted twice) or if the budget's sums are taken after the force pass.
+TEST(Energy, EnergyTakenAStepLateIsTheStepsToTheBit) {
+  CaseSpec c = parse_case(read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/concrete_meso.json"));
+  Simulation sim(build_specimen(c), c);
+  int steps_with_breaks = 0;
+  for (int k = 0; k < 6000 && steps_with_breaks < 20; ++k) {
+    const EnergyRow then = sim.energy();
+    const Simulation::EnergyMark mark = sim.energy_mark();
+    sim.step_forces();
+    const EnergyRow late = sim.energy_before_forces(mark);
+    steps_with_breaks += !sim.breaks().empty();
+    for (auto field : {&EnergyRow::work, &EnergyRow::beam_elastic, &EnergyRow::contact_elastic, &EnergyRow::kinetic,
+                       &EnergyRow::damping, &EnergyRow::friction, &EnergyRow::dashpot, &EnergyRow::released,
+                       &EnergyRow::into_contacts})
+      ASSERT_EQ(std::bit_cast<uint64_t>(then.*field), std::bit_cast<uint64_t>(late.*field))
+          << "step " << sim.state().step << ", " << sim.breaks().size() << " breaks";
+    sim.step_motion();
+  }
+  EXPECT_EQ(steps_with_breaks, 20);
 }
 
 }  // namespace

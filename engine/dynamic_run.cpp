@@ -74,6 +74,7 @@ class DynamicSolver final : public RunSolver {
   DynamicSolver(const CaseSpec& c, const RunOptions& o)
       : c_(c), o_(o), sim_(build_specimen(c), c, simulation_options(o)),
         limits_(health_limits(sim_.model(), c.loading.velocity)) {
+    sim_.watch_speed(limits_.max_speed);
     check_platen_travel(c, sim_.dt());
     steps_expected_ = expected_steps(c, sim_.dt());
     tty_ = !o.quiet && isatty(STDERR_FILENO);
@@ -138,7 +139,9 @@ class DynamicSolver final : public RunSolver {
     }
     sim_.step_motion();
     work_in_ += (s.load * s.platen_velocity + s.side_load[0] * s.side_velocity[0] + s.side_load[1] * s.side_velocity[1]) * sim_.dt();
-    if (std::string why = check_health(m, s, sim_.contact_stats(), limits_, work_in_); !why.empty()) {
+    if (std::string why = check_health(m, s, sim_.motion_scan(), sim_.particle_block(), sim_.contact_stats(), limits_,
+                                       work_in_);
+        !why.empty()) {
       rec.status = why;
       if (!o_.quiet) std::fprintf(stderr, "%sbp2d %s: %s\n", tty_ ? "\n" : "", c_.name.c_str(), why.c_str());
       return why;

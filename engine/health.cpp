@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 namespace bp2d {
 
@@ -22,27 +24,35 @@ HealthLimits health_limits(const Model& m, double loading_velocity) {
   return h;
 }
 
-std::string check_health(const Model& m, const State& s, const ContactStats& contacts, const HealthLimits& limits,
-                         double work_in) {
+std::string check_health(const Model& m, const State& s, const std::vector<MotionScan>& scan, int block,
+                         const ContactStats& contacts, const HealthLimits& limits, double work_in) {
   char why[640];
   const long long step = static_cast<long long>(s.step);
-  double ke = 0;
   const double v2max = limits.max_speed * limits.max_speed;
-  for (int p = 0; p < m.np(); ++p) {
-    const double v2 = s.vx[p] * s.vx[p] + s.vy[p] * s.vy[p];
-    if (!std::isfinite(s.ux[p] + s.uy[p] + s.theta[p] + v2 + s.omega[p])) {
-      std::snprintf(why, sizeof why, "failed: non-finite state at step %lld (particle %d); lower solver.dt", step, p);
-      return why;
-    }
-    if (v2 > v2max) {
-      std::snprintf(why, sizeof why,
-                    "failed: particle %d moves at %.3g m/s at step %lld, faster than the lattice's wave speed "
-                    "%.3g m/s (blow-up); lower solver.dt",
-                    p, std::sqrt(v2), step, limits.max_speed);
-      return why;
-    }
-    ke += 0.5 * (m.p_mass[p] * v2 + m.p_inertia[p] * s.omega[p] * s.omega[p]);
+  // the particles to look at one by one, in particle order: the scan's suspect blocks, the grips
+  std::vector<std::pair<int, int>> ranges;
+  double ke = 0;
+  for (size_t k = 0; k < scan.size(); ++k) {
+    ke += scan[k].kinetic;
+    if (scan[k].suspect) ranges.push_back({static_cast<int>(k) * block, std::min(m.np(), static_cast<int>(k + 1) * block)});
   }
+  for (int p : m.grip_top) ranges.push_back({p, p + 1});
+  std::sort(ranges.begin(), ranges.end());
+  for (const auto& [first, last] : ranges)
+    for (int p = first; p < last; ++p) {
+      const double v2 = s.vx[p] * s.vx[p] + s.vy[p] * s.vy[p];
+      if (!std::isfinite(s.ux[p] + s.uy[p] + s.theta[p] + v2 + s.omega[p])) {
+        std::snprintf(why, sizeof why, "failed: non-finite state at step %lld (particle %d); lower solver.dt", step, p);
+        return why;
+      }
+      if (v2 > v2max) {
+        std::snprintf(why, sizeof why,
+                      "failed: particle %d moves at %.3g m/s at step %lld, faster than the lattice's wave speed "
+                      "%.3g m/s (blow-up); lower solver.dt",
+                      p, std::sqrt(v2), step, limits.max_speed);
+        return why;
+      }
+    }
   if (contacts.missed) {
     // the audit's brute-force search in double found an overlap Box2D did not report: its force is
     // missing from this step, so nothing after it can be trusted

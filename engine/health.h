@@ -10,6 +10,7 @@
 
 #include "engine/contact_b2.h"
 #include "engine/energy.h"
+#include "engine/integrator.h"
 #include "engine/model.h"
 #include "engine/state.h"
 
@@ -29,9 +30,12 @@ struct HealthLimits {
 // from the loading velocity.
 HealthLimits health_limits(const Model& m, double loading_velocity);
 
-// Empty if healthy, else one line naming the cause, the step and the particle.
-std::string check_health(const Model& m, const State& s, const ContactStats& contacts, const HealthLimits& limits,
-                         double work_in);
+// Empty if healthy, else one line naming the cause, the step and the particle. `scan`: the
+// integration stage's look at the particles, per block of `block` (Simulation::motion_scan,
+// watching limits.max_speed); only its suspect blocks and the grips, which move after it, are
+// looked at again one by one. The kinetic energy is the scan's (the grips' before they moved).
+std::string check_health(const Model& m, const State& s, const std::vector<MotionScan>& scan, int block,
+                         const ContactStats& contacts, const HealthLimits& limits, double work_in);
 
 // At each curve row: the energy budget must close. An explicit-scheme instability that does not
 // make kinetic energy (the contact dashpots of a confined crushed packing over its step limit

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "engine/lanes.h"
 
@@ -29,12 +30,15 @@ inline double unless_fixed(uint64_t fixed_mask, double free_value, double fixed_
 struct ParticleRun {
   static constexpr int kSize = 64;
   double work_x[kSize], work_y[kSize], work_theta[kSize];
+  double kinetic[kSize];  // each particle's kinetic energy after the update (MotionScan)
+  uint64_t suspect;       // non-zero if one is non-finite or over the speed (MotionScan)
 };
 
 template <DampingKind kind>
 [[gnu::always_inline]] inline void integrate_run(const Model& m, State& s, double damping, double dt, int first, int n,
-                                                 ParticleRun& R) {
+                                                 double max_speed2, ParticleRun& R) {
   const double h = 0.5 * dt;
+  uint64_t suspect = 0;
   const double *__restrict mass = m.p_mass.data() + first, *__restrict inertia = m.p_inertia.data() + first;
   const uint8_t* __restrict fixed_dof = m.p_fixed.data() + first;
   double *__restrict fx_ = s.fx.data() + first, *__restrict fy_ = s.fy.data() + first, *__restrict tau_ = s.tau.data() + first;
@@ -71,41 +75,54 @@ template <DampingKind kind>
     const double wtheta = (dtau - tau) * (omega[p] - ii * dtau);
     R.work_x[p] = unless_fixed(fixed_x, wx, 0.0), R.work_y[p] = unless_fixed(fixed_y, wy, 0.0);
     R.work_theta[p] = unless_fixed(fixed_theta, wtheta, 0.0);
+    // the health check's tests, as engine/health.cpp words them
+    const double v2 = vx[p] * vx[p] + vy[p] * vy[p];
+    const double all = ux[p] + uy[p] + theta[p] + v2 + omega[p];
+    suspect |= static_cast<uint64_t>(!(std::abs(all) <= std::numeric_limits<double>::max())) |
+               static_cast<uint64_t>(v2 > max_speed2);
+    R.kinetic[p] = 0.5 * (mass[p] * v2 + inertia[p] * omega[p] * omega[p]);
   }
+  R.suspect = suspect;
 }
 
 // Built for AVX2 and for the baseline (engine/lanes.h: the same bits).
 [[gnu::always_inline]] inline void integrate_run_any(const Model& m, State& s, DampingKind kind, double damping, double dt,
-                                                     int first, int n, ParticleRun& R) {
-  if (kind == DampingKind::local) integrate_run<DampingKind::local>(m, s, damping, dt, first, n, R);
-  else if (kind == DampingKind::viscous) integrate_run<DampingKind::viscous>(m, s, damping, dt, first, n, R);
-  else integrate_run<DampingKind::none>(m, s, damping, dt, first, n, R);
+                                                     int first, int n, double max_speed2, ParticleRun& R) {
+  if (kind == DampingKind::local) integrate_run<DampingKind::local>(m, s, damping, dt, first, n, max_speed2, R);
+  else if (kind == DampingKind::viscous) integrate_run<DampingKind::viscous>(m, s, damping, dt, first, n, max_speed2, R);
+  else integrate_run<DampingKind::none>(m, s, damping, dt, first, n, max_speed2, R);
 }
 [[gnu::target("avx2")]] void integrate_run_avx2(const Model& m, State& s, DampingKind kind, double damping, double dt,
-                                                 int first, int n, ParticleRun& R) {
-  integrate_run_any(m, s, kind, damping, dt, first, n, R);
+                                                 int first, int n, double max_speed2, ParticleRun& R) {
+  integrate_run_any(m, s, kind, damping, dt, first, n, max_speed2, R);
 }
 void integrate_run_baseline(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int n,
-                            ParticleRun& R) {
-  integrate_run_any(m, s, kind, damping, dt, first, n, R);
+                            double max_speed2, ParticleRun& R) {
+  integrate_run_any(m, s, kind, damping, dt, first, n, max_speed2, R);
 }
 
 }  // namespace
 
-double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last) {
-  double d = 0;
+double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last,
+                          MotionScan* scan, double max_speed2) {
+  double d = 0, kinetic = 0;
+  uint64_t suspect = 0;
   ParticleRun R;
   const bool avx2 = lanes_use_avx2();
   for (int p0 = first; p0 < last; p0 += ParticleRun::kSize) {
     const int n = std::min(ParticleRun::kSize, last - p0);
-    if (avx2) integrate_run_avx2(m, s, kind, damping, dt, p0, n, R);
-    else integrate_run_baseline(m, s, kind, damping, dt, p0, n, R);
+    if (avx2) integrate_run_avx2(m, s, kind, damping, dt, p0, n, max_speed2, R);
+    else integrate_run_baseline(m, s, kind, damping, dt, p0, n, max_speed2, R);
+    // the kinetic energy's sum runs beside the damping's, which is longer
     for (int p = 0; p < n; ++p) {
       d -= R.work_x[p];
       d -= R.work_y[p];
       d -= R.work_theta[p];
+      kinetic += R.kinetic[p];
     }
+    suspect |= R.suspect;
   }
+  if (scan) scan->suspect = suspect != 0, scan->kinetic = kinetic;
   return d;
 }
 

@@ -3,6 +3,8 @@
 // v(t + h/2) = v(t - h/2) + h F/m, x(t + h) = x(t) + h v(t + h/2), for x, y and theta.
 #pragma once
 
+#include <cmath>
+
 #include "engine/case.h"
 #include "engine/model.h"
 #include "engine/state.h"
@@ -23,9 +25,20 @@ namespace bp2d {
 // the sum is the particle-order sum of the serial stage before blocks.)
 inline constexpr int kIntegrationBlock = 1024;
 
+// What the health check (engine/health.h) needs of the particles a call moved, taken while
+// they are in cache, instead of another pass over the state: whether one of them is non-finite
+// or faster than the speed asked about (the check then looks at them one by one), and their
+// kinetic energy, translation and rotation, fixed degrees of freedom included.
+struct MotionScan {
+  bool suspect = false;
+  double kinetic = 0;  // [J]
+};
+
 // Particles [first, last): damping, then the update. Returns the damping's power over them [W]:
 // the damping force (what damping added) times the mid-step velocity v(n+1/2) - dt/2 F/m of each
 // free degree of freedom, F the damped force the update used (the energy budget's `damping`).
-double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last);
+// With `scan`, also that of the particles moved, against the speed sqrt(max_speed2).
+double damp_and_integrate(const Model& m, State& s, DampingKind kind, double damping, double dt, int first, int last,
+                          MotionScan* scan = nullptr, double max_speed2 = INFINITY);
 
 }  // namespace bp2d

@@ -119,11 +119,13 @@ void Simulation::step_motion() {
   // in block order, so any number of threads books the same energy
   const int np = m.np(), block = particle_block_, blocks = (np + block - 1) / block;
   block_damping_.resize(blocks);
+  block_scan_.resize(blocks);
   const DampingKind kind = spec_.solver.damping_kind;
   const double damping = spec_.solver.damping;
   auto run_blocks = [&](int first, int last) {
     for (int k = first; k < last; ++k)
-      block_damping_[k] = damp_and_integrate(m, s, kind, damping, dt_, k * block, std::min(np, (k + 1) * block));
+      block_damping_[k] = damp_and_integrate(m, s, kind, damping, dt_, k * block, std::min(np, (k + 1) * block),
+                                             &block_scan_[k], max_speed2_);
   };
   if (team_) {
     team_->run([&](int t, int T) {

@@ -63,6 +63,12 @@ class Simulation {
   const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
   const StageTimes& times() const { return times_; }
+  // The integration stage's look at the particles it moved, per block of particle_block()
+  // particles (engine/integrator.h): what check_health reads instead of another pass over them.
+  const std::vector<MotionScan>& motion_scan() const { return block_scan_; }
+  int particle_block() const { return particle_block_; }
+  // the speed over which the scan flags a particle (HealthLimits::max_speed) [m/s]
+  void watch_speed(double max_speed) { max_speed2_ = max_speed * max_speed; }
   ThreadTeam* team() { return team_.get(); }  // solver.threads > 1; tools/bench profiles it
   double units_per_metre() const { return contacts_->units_per_metre(); }
   // the energy budget so far (engine/energy.h), at the state after the last step
@@ -102,6 +108,8 @@ class Simulation {
   BeamPass beam_pass_;                // the threaded beam stage's scratch
   int particle_block_ = kIntegrationBlock;
   std::vector<double> block_damping_; // the integration stage's damping power, per block of particles
+  std::vector<MotionScan> block_scan_;  // and its look at them
+  double max_speed2_ = INFINITY;
 };
 
 }  // namespace bp2d

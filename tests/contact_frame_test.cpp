@@ -77,6 +77,7 @@ Outcome run_sim(const std::string& file, int max_steps, SimulationOptions o,
   Simulation sim(build_specimen(c), c, o);
   State& s = sim.state();
   const HealthLimits limits = health_limits(sim.model(), c.loading.velocity);
+  sim.watch_speed(limits.max_speed);
   Outcome r;
   double work = 0;
   while (s.step < max_steps && s.platen_displacement < c.loading.max_displacement) {
@@ -84,7 +85,7 @@ Outcome run_sim(const std::string& file, int max_steps, SimulationOptions o,
     work += s.load * s.platen_velocity * sim.dt();
     r.loads.push_back(s.load);
     r.max_load = std::max(r.max_load, s.load);
-    r.why = check_health(sim.model(), s, sim.contact_stats(), limits, work);
+    r.why = check_health(sim.model(), s, sim.motion_scan(), sim.particle_block(), sim.contact_stats(), limits, work);
     if (!r.why.empty()) break;
   }
   r.steps = s.step;

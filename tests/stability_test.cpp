@@ -8,8 +8,12 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "engine/beams.h"
@@ -177,6 +181,70 @@ TEST(Stability, EnergyBalanceCheckTolerance) {
   e.friction = 10 + 0.11 * (10 + 1e-3);  // too much booked as dissipated: the same
   EXPECT_FALSE(check_energy_balance(e, h, 5, 2e-6, 1e-6, 9e-7).empty());
   EXPECT_NE(check_energy_balance(e, h, 5, 2e-6, 1e-6, 9e-7).find("over the stability limit"), std::string::npos);
+}
+
+// check_health reads the integration stage's scan (a suspect flag per block) instead of a pass
+// over every particle. It must name the same particle, with the same words, as that pass: the
+// first one, in particle order, that is non-finite or faster than the wave speed. On the cube
+// and the tension case (blocks of 16, so many), one or two particles are spoiled, across and
+// within blocks, the last block's last particle and a grip among them. Fails if a suspect
+// block is skipped, if the blocks are not taken in order, or if a grip is not looked at.
+std::string first_unhealthy(const Model& m, const State& s, const HealthLimits& limits) {
+  for (int p = 0; p < m.np(); ++p) {
+    const double v2 = s.vx[p] * s.vx[p] + s.vy[p] * s.vy[p];
+    if (!std::isfinite(s.ux[p] + s.uy[p] + s.theta[p] + v2 + s.omega[p])) return "non-finite " + std::to_string(p);
+    if (v2 > limits.max_speed * limits.max_speed) return "fast " + std::to_string(p);
+  }
+  return {};
+}
+
+TEST(Stability, HealthCheckFromTheScanNamesTheFirstBadParticle) {
+  for (const char* name : {"cube", "tension"}) {
+    const CaseSpec c = parse_case(read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json"));
+    SimulationOptions o;
+    o.particle_block = 16;
+    const Model m0 = build_specimen(c);
+    const int np = m0.np();
+    const int grip = m0.grip_top.empty() ? -1 : m0.grip_top[m0.grip_top.size() / 2];
+    auto is_grip = [&](int p) { return std::find(m0.grip_top.begin(), m0.grip_top.end(), p) != m0.grip_top.end(); };
+    struct Spoil {
+      int p, q;  // particles spoiled: p fast, q non-finite (-1: none)
+    };
+    std::vector<Spoil> spoils = {{-1, -1}, {5, -1}, {-1, 7}, {40, 3}, {3, 40}, {np - 1, -1}, {17, 18}, {18, 17}};
+    if (grip >= 0) spoils.push_back({-1, grip}), spoils.push_back({grip, -1});
+    for (const Spoil& sp : spoils) {
+      Simulation sim(m0, c, o);
+      const HealthLimits limits = health_limits(sim.model(), c.loading.velocity);
+      sim.watch_speed(limits.max_speed);
+      State& s = sim.state();
+      for (int k = 0; k < 50; ++k) sim.step();
+      // a grip is spoiled after move_grips has placed it, as a grip gone wrong; the rest before the
+      // update, which carries the spoil into the scan
+      auto spoil = [&](bool after_motion) {
+        auto now = [&](int p) { return p >= 0 && is_grip(p) == after_motion; };
+        if (now(sp.p)) s.vx[sp.p] = 3 * limits.max_speed;
+        if (now(sp.q)) s.ux[sp.q] = NAN;
+      };
+      sim.step_forces();
+      spoil(false);
+      sim.step_motion();
+      spoil(true);
+      const std::string why = check_health(sim.model(), s, sim.motion_scan(), sim.particle_block(),
+                                           sim.contact_stats(), limits, 1.0);
+      const std::string want = first_unhealthy(sim.model(), s, limits);
+      const std::string label = std::string(name) + " spoiled " + std::to_string(sp.p) + "," + std::to_string(sp.q);
+      if (want.empty()) {
+        EXPECT_EQ(why, "") << label;
+        continue;
+      }
+      const int p = std::stoi(want.substr(want.find(' ') + 1));
+      if (want.rfind("fast", 0) == 0)
+        EXPECT_EQ(why.rfind("failed: particle " + std::to_string(p) + " moves at", 0), 0u) << label << ": " << why;
+      else
+        EXPECT_NE(why.find("non-finite state at step 51 (particle " + std::to_string(p) + ")"), std::string::npos)
+            << label << ": " << why;
+    }
+  }
 }
 
 }  // namespace

@@ -150,6 +150,9 @@ struct ContactWorld::Impl {
   // tree query scratch
   std::vector<int> found;
   b2AABB query_box;
+  // the list build's queries on the team's threads: each thread's candidates and new pairs
+  std::vector<PerThread<std::vector<int>>> build_found;
+  std::vector<PerThread<std::vector<Pair>>> build_pairs;
   // The force pass goes by blocks of particles (setup.tally_block, by the pair's lower particle
   // a): each block's energy sums are summed in list order, the blocks' in block order, so the
   // grouping depends on neither the thread count nor which untouching pairs the list holds (a
@@ -265,6 +268,31 @@ struct ContactWorld::Impl {
   bool QueryCallback(int32 id) {
     found.push_back(static_cast<int>(reinterpret_cast<uintptr_t>(tree.GetUserData(id))) - 1);
     return true;
+  }
+  // b2DynamicTree::Query only reads the tree, so threads may query it side by side, each
+  // collecting into its own vector
+  struct Collector {
+    const b2DynamicTree* tree;
+    std::vector<int>* found;
+    bool QueryCallback(int32 id) {
+      found->push_back(static_cast<int>(reinterpret_cast<uintptr_t>(tree->GetUserData(id))) - 1);
+      return true;
+    }
+  };
+  // The new list's pairs (p, q > p) of particles p in [first, last), in key order, from the
+  // tree at the reference poses.
+  void list_pairs(int first, int last, const State& s, std::vector<int>& candidates, std::vector<Pair>& out) const {
+    Collector collect{&tree, &candidates};
+    for (int p = first; p < last; ++p) {
+      if (proxy[p] < 0) continue;
+      candidates.clear();
+      const float r = skin_radius(p);
+      tree.Query(&collect, box_around(ref_b2[p], r, r));
+      std::sort(candidates.begin(), candidates.end());
+      for (int q : candidates)
+        if (q > p && listed_kind(q) && skin_overlap(p, q) && (q >= m.np() || !bonded(p, q, s)))
+          out.push_back(new_pair(p, q));
+    }
   }
   // candidates of p from the tree: other particles and walls whose boxes overlap p's skin circle
   void query(int p) {
@@ -552,8 +580,11 @@ struct ContactWorld::Impl {
       if (p.b >= m.np()) wall_reported[p.a] |= uint8_t(1u << (p.b - m.np()));
   }
 
-  // The whole list anew from the current poses; springs carried over by key.
-  void build(const State& s) {
+  // The whole list anew from the current poses; springs carried over by key. With a team, the
+  // queries (the build's cost: the tree's nodes miss the cache) are split between its threads
+  // by particle, equal numbers of proxies each, and their pairs joined in thread order: the list
+  // of one thread.
+  void build(const State& s, ThreadTeam* team) {
     for (int p : active) {
       set_reference(p, s);
       const float r = skin_radius(p);
@@ -569,13 +600,22 @@ struct ContactWorld::Impl {
         tree.MoveProxy(wall_proxy[w], wall_box(w), b2Vec2(0.0f, 0.0f));
       }
     scratch.clear();
-    for (int p = 0; p < m.np(); ++p) {
-      if (proxy[p] < 0) continue;
-      query(p);
-      std::sort(found.begin(), found.end());
-      for (int q : found)
-        if (q > p && listed_kind(q) && skin_overlap(p, q) && (q >= m.np() || !bonded(p, q, s)))
-          scratch.push_back(new_pair(p, q));
+    const int threads = team && active.size() >= static_cast<size_t>(setup.threaded_min_bodies) ? team->size() : 1;
+    if (threads == 1) {
+      list_pairs(0, m.np(), s, found, scratch);
+    } else {
+      std::vector<int> split(threads + 1, m.np());
+      split[0] = 0;
+      for (int p = 0, seen = 0, t = 1; p < m.np() && t < threads; ++p)
+        if (proxy[p] >= 0 && ++seen > static_cast<int64_t>(active.size()) * t / threads) split[t++] = p;
+      build_found.resize(threads);
+      build_pairs.resize(threads);
+      team->run([&](int t, int) {
+        build_pairs[t].value.clear();
+        list_pairs(split[t], split[t + 1], s, build_found[t].value, build_pairs[t].value);
+      });
+      for (const PerThread<std::vector<Pair>>& part : build_pairs)
+        scratch.insert(scratch.end(), part.value.begin(), part.value.end());
     }
     // springs: both lists in key order; every pair that touched is listed again
     size_t i = 0;
@@ -737,7 +777,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
   const int np = m.np();
 
   // 1. the neighbour list from Box2D's tree, when the reference poses have gone stale
-  if (w.list_stale || w.moved_too_far(s)) w.build(s), ++stats_.list_builds;
+  if (w.list_stale || w.moved_too_far(s)) w.build(s, team), ++stats_.list_builds;
   w.last_step = s.step;
 
   // 2. forces from the double state, over the listed pairs in key order

@@ -33,6 +33,8 @@ struct ContactSetup {
   bool lazy_bodies = true;      // only particles that can touch something are Box2D bodies
   // a shorter list is evaluated on one thread (the threads' start would cost more than they save)
   int threaded_min_pairs = 256;
+  // and a list of fewer bodies is built on one thread
+  int threaded_min_bodies = 4096;
   // particles per block of the force pass's energy sums, by the pair's lower particle (as the
   // integration stage's damping sums, engine/integrator.h): other values, other last bits
   int tally_block = 1024;

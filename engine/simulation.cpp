@@ -27,6 +27,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.threaded_min_pairs = options.threaded_min_pairs;
+  setup.threaded_min_bodies = options.threaded_min_bodies;
   particle_block_ = std::max(1, options.particle_block);
   setup.tally_block = particle_block_;
   setup.test_drop_pairs = options.test_drop_pairs;

@@ -23,6 +23,7 @@ struct SimulationOptions {
   bool force_dt = false;     // accept a step over the stability limit
   int audit_every = ContactSetup{}.audit_every;  // steps between the contact audit's pair searches; 0: no audit
   int threaded_min_pairs = ContactSetup{}.threaded_min_pairs;  // ContactSetup::threaded_min_pairs
+  int threaded_min_bodies = ContactSetup{}.threaded_min_bodies;  // ContactSetup::threaded_min_bodies
   // particles per block of the contact and integration stages' energy sums (engine/integrator.h,
   // ContactSetup::tally_block); tests make it small so that small specimens split between
   // threads (other values, other last bits)

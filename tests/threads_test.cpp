@@ -39,7 +39,7 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 
 // Simulations of one case on 1 and 2 threads stepped side by side: every state array, the
 // breaks, the loads and the contact stage's stats equal to the bit after every step.
-// threaded_min_pairs 0: the contact stage runs threaded from its first pair.
+// threaded_min_pairs and _bodies 0: the contact stage runs threaded from its first pair.
 void expect_lockstep(const CaseSpec& base, bool all_prebroken, int steps, int* breaks_seen, int* most_contacts) {
   std::vector<std::unique_ptr<Simulation>> sims;
   for (int threads : {1, 2}) {
@@ -50,6 +50,7 @@ void expect_lockstep(const CaseSpec& base, bool all_prebroken, int steps, int* b
       for (Prebroken& b : m.b_prebroken) b = Prebroken::bond;
     SimulationOptions o;
     o.threaded_min_pairs = 0;
+    o.threaded_min_bodies = 0;  // and its list is built on both
     o.particle_block = 8;  // small specimens split their contact and integration stages too
     sims.push_back(std::make_unique<Simulation>(std::move(m), c, o));
   }

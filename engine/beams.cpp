@@ -154,28 +154,6 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   return true;
 }
 
-// A run's i-end sums, kept in registers over the beams of one i end: beams are built in i order,
-// so each particle's beams as i end follow one another, and none of them has that particle as
-// its j end (j > i). The additions are the ones to memory, in the same order: the same bits,
-// without a store and a load between each two. Correct in any beam order: another i end
-// writes the sums back first.
-struct IEndSums {
-  int p = -1;
-  double fx = 0, fy = 0, tau = 0;
-  IEndSums& at(int i, double* fx_, double* fy_, double* tau_) {
-    if (i != p) {
-      flush(fx_, fy_, tau_);
-      p = i, fx = fx_[i], fy = fy_[i], tau = tau_[i];
-    }
-    return *this;
-  }
-  void add(double dfx, double dfy, double dtau) { fx += dfx, fy += dfy, tau += dtau; }
-  void flush(double* fx_, double* fy_, double* tau_) {
-    if (p >= 0) fx_[p] = fx, fy_[p] = fy, tau_[p] = tau;
-    p = -1;
-  }
-};
-
 BeamArrays beam_arrays(const Model& m) {
   const double* factor = m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data();
   const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
@@ -198,16 +176,16 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   for (int b0 = 0; b0 < nb; b0 += BeamRun::kSize) {
     const int n = std::min(BeamRun::kSize, nb - b0);
     if (!beam_run(m, s, a, failure, b0, n, R, broken)) continue;
-    IEndSums sums;
     for (int k = 0; k < n; ++k) {
       if (!R.holds[k]) continue;
       const int i = bi[b0 + k], j = bj[b0 + k];
-      sums.at(i, fx, fy, tau).add(R.fx[k], R.fy[k], R.tau_i[k]);
+      fx[i] += R.fx[k];
+      fy[i] += R.fy[k];
       fx[j] -= R.fx[k];
       fy[j] -= R.fy[k];
+      tau[i] += R.tau_i[k];
       tau[j] += R.tau_j[k];
     }
-    sums.flush(fx, fy, tau);
   }
 }
 
@@ -308,7 +286,6 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
         for (; slot < slot_end && pass.slot_beam[slot] < b0 + n; ++slot) pass.slot_adds[slot] = false;
         continue;
       }
-      IEndSums sums;
       for (int k = 0; k < n; ++k) {
         const int b = b0 + k, i = bi[b], j = bj[b];
         const bool adds = R.holds[k];
@@ -320,15 +297,17 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
           ++slot;
         }
         if (!adds) continue;
-        if (own_i) sums.at(i, fx, fy, tau).add(R.fx[k], R.fy[k], R.tau_i[k]);
+        if (own_i) {
+          fx[i] += R.fx[k];
+          fy[i] += R.fy[k];
+          tau[i] += R.tau_i[k];
+        }
         if (own_j) {
-          if (j == sums.p) sums.flush(fx, fy, tau);  // beams out of i order (a shared i end passed over)
           fx[j] -= R.fx[k];
           fy[j] -= R.fy[k];
           tau[j] += R.tau_j[k];
         }
       }
-      sums.flush(fx, fy, tau);
     }
     pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     team.barrier();

@@ -581,9 +581,8 @@ struct ContactWorld::Impl {
   }
 
   // The whole list anew from the current poses; springs carried over by key. With a team, the
-  // queries (the build's cost: the tree's nodes miss the cache) are split between its threads
-  // by particle, equal numbers of proxies each, and their pairs joined in thread order: the list
-  // of one thread.
+  // queries (the build's cost: the tree's nodes miss the cache) are shared between its threads
+  // by chunks of particles, and their pairs joined in particle order: the list of one thread.
   void build(const State& s, ThreadTeam* team) {
     for (int p : active) {
       set_reference(p, s);
@@ -604,18 +603,28 @@ struct ContactWorld::Impl {
     if (threads == 1) {
       list_pairs(0, m.np(), s, found, scratch);
     } else {
-      std::vector<int> split(threads + 1, m.np());
-      split[0] = 0;
-      for (int p = 0, seen = 0, t = 1; p < m.np() && t < threads; ++p)
-        if (proxy[p] >= 0 && ++seen > static_cast<int64_t>(active.size()) * t / threads) split[t++] = p;
+      // chunks of kBuildChunk bodies, one a thread per round, their pairs joined in chunk order
+      // after each round: a thread holds only one chunk's pairs aside (the list's memory)
+      constexpr int kBuildChunk = 2048;
+      std::vector<int> bounds = {0};
+      for (int p = 0, seen = 0; p < m.np(); ++p)
+        if (proxy[p] >= 0 && ++seen % kBuildChunk == 0) bounds.push_back(p + 1);
+      if (bounds.back() != m.np()) bounds.push_back(m.np());
+      const int chunks = static_cast<int>(bounds.size()) - 1;
       build_found.resize(threads);
       build_pairs.resize(threads);
-      team->run([&](int t, int) {
-        build_pairs[t].value.clear();
-        list_pairs(split[t], split[t + 1], s, build_found[t].value, build_pairs[t].value);
+      team->run([&](int t, int T) {
+        for (int round = 0; round < chunks; round += T) {
+          const int c = round + t;
+          build_pairs[t].value.clear();
+          if (c < chunks) list_pairs(bounds[c], bounds[c + 1], s, build_found[t].value, build_pairs[t].value);
+          team->barrier();
+          if (t == 0)
+            for (const PerThread<std::vector<Pair>>& part : build_pairs)
+              scratch.insert(scratch.end(), part.value.begin(), part.value.end());
+          team->barrier();
+        }
       });
-      for (const PerThread<std::vector<Pair>>& part : build_pairs)
-        scratch.insert(scratch.end(), part.value.begin(), part.value.end());
     }
     // springs: both lists in key order; every pair that touched is listed again
     size_t i = 0;

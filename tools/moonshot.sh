@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Issue 12's moonshot, end to end: a million particles in compression for 1e5 steps, as a user
+# runs it (bp2d with its outputs, checkpoints and health checks; no pictures). The cube's case
+# (Table 1, dt = 1 us) on a 5 m x 4.33 m block of 5 mm rods: 998,501 particles, 2,991,506 beams.
+# The platen moves 0.153 m/s for 0.1 s (15.3 mm, 3.5e-3 of the height; the 60 mm cube peaks at
+# 2.5e-3). Measured (docs/performance.md, "The moonshot end to end"): the load was still rising
+# at 9.05 mm, step 59,136, after 50.5 min on two threads; Ctrl-C stops it with every output kept
+# and bp2d --resume OUT_DIR continues it.
+#   tools/moonshot.sh [BUILD_DIR] [THREADS] [OUT_DIR]
+# Prints the run's last lines and GNU time's wall clock and peak RSS; the curve is OUT_DIR/curve.csv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build}"
+threads="${2:-2}"
+out="${3:-out/moonshot}"
+/usr/bin/time -f "wall %e s, peak RSS %M kB" "$build/bp2d" cases/cube.json --out "$out" --overwrite --threads "$threads" \
+  --set name=moonshot --set specimen.width=5.0 --set specimen.height=4.33 \
+  --set loading.velocity=0.153 --set loading.max_displacement=0.0153 \
+  --set output.frames=0 --set output.snapshots=4 --set output.curve_every=100

@@ -149,7 +149,6 @@ struct ContactWorld::Impl {
   std::vector<double> ax, ay;
   // tree query scratch
   std::vector<int> found;
-  b2AABB query_box;
   // the list build's queries on the team's threads: each thread's candidates and new pairs
   std::vector<PerThread<std::vector<int>>> build_found;
   std::vector<PerThread<std::vector<Pair>>> build_pairs;
@@ -264,11 +263,6 @@ struct ContactWorld::Impl {
     const float r = skin_radius(p) + skin_radius(q);
     return d.x * d.x + d.y * d.y < r * r;
   }
-  // b2DynamicTree::Query's callback: collects every proxy whose fat box overlaps query_box
-  bool QueryCallback(int32 id) {
-    found.push_back(static_cast<int>(reinterpret_cast<uintptr_t>(tree.GetUserData(id))) - 1);
-    return true;
-  }
   // b2DynamicTree::Query only reads the tree, so threads may query it side by side, each
   // collecting into its own vector
   struct Collector {
@@ -282,24 +276,22 @@ struct ContactWorld::Impl {
   // The new list's pairs (p, q > p) of particles p in [first, last), in key order, from the
   // tree at the reference poses.
   void list_pairs(int first, int last, const State& s, std::vector<int>& candidates, std::vector<Pair>& out) const {
-    Collector collect{&tree, &candidates};
     for (int p = first; p < last; ++p) {
       if (proxy[p] < 0) continue;
-      candidates.clear();
-      const float r = skin_radius(p);
-      tree.Query(&collect, box_around(ref_b2[p], r, r));
+      query(p, candidates);
       std::sort(candidates.begin(), candidates.end());
       for (int q : candidates)
         if (q > p && listed_kind(q) && skin_overlap(p, q) && (q >= m.np() || !bonded(p, q, s)))
           out.push_back(new_pair(p, q));
     }
   }
-  // candidates of p from the tree: other particles and walls whose boxes overlap p's skin circle
-  void query(int p) {
-    found.clear();
+  // candidates of p from the tree, into `into`: other particles and walls whose boxes overlap
+  // p's skin circle
+  void query(int p, std::vector<int>& into) const {
+    into.clear();
+    Collector collect{&tree, &into};
     const float r = skin_radius(p);
-    query_box = box_around(ref_b2[p], r, r);
-    tree.Query(this, query_box);
+    tree.Query(&collect, box_around(ref_b2[p], r, r));
   }
   // the law of a pair (a wall's: its friction, its stiffness), as the force loop applies it
   ContactLaw law_of(int b) const {
@@ -644,7 +636,7 @@ struct ContactWorld::Impl {
   void add_to_list(const State& s, const std::vector<int>& newcomers, const std::vector<BreakEvent>& events) {
     scratch.clear();
     for (int p : newcomers) {
-      query(p);
+      query(p, found);
       for (int q : found) {
         if (q == p || !listed_kind(q) || !skin_overlap(p, q)) continue;
         if (q < m.np() && bonded(p, q, s)) continue;

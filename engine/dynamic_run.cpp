@@ -132,7 +132,7 @@ class DynamicSolver final : public RunSolver {
       // and velocities are still its step's: only then is its energy taken (a pass over every
       // beam). While the load climbs, each step's peak is passed by the next and costs nothing.
       if (!(s.load > r.peak_load_N))
-        complete_pending_peak(sim_.energy_before_forces(*pending_mark_));
+        with_energy(*pending_peak_, sim_.energy_before_forces(*pending_mark_));
       else
         pending_peak_.reset();  // passed: the new peak replaces it below (a blow-up drops it)
       pending_mark_.reset();
@@ -308,7 +308,6 @@ class DynamicSolver final : public RunSolver {
     row.kinetic_energy_J = sim_.state().kinetic_energy(sim_.model());
     row.energy = e;
   }
-  void complete_pending_peak(const EnergyRow& e) { with_energy(*pending_peak_, e); }
   bool snap_due(const RunRecord& rec) const { return rec.snapshot_due(loading_progress(c_.loading, sim_.state()), 1e-15); }
   double watch_now() const { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 

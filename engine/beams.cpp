@@ -239,24 +239,14 @@ void BeamPass::partition(const Model& m, int team_size, const std::vector<double
 }
 
 void BeamPass::balance(const Model& m) {
-  // each thread's cost per beam over its range; new ranges in proportion to the inverse, half
-  // way from the old ones (the cost varies along the beams, so a full step would overshoot)
-  double slowest = 0, fastest = INFINITY;
-  for (const PerThread<double>& b : busy_s) slowest = std::max(slowest, b.value), fastest = std::min(fastest, b.value);
-  if (!(slowest > 1.02 * fastest)) {
+  std::vector<double> busy(threads), beams(threads);
+  for (int t = 0; t < threads; ++t) busy[t] = busy_s[t].value, beams[t] = beam_first[t + 1] - beam_first[t];
+  const std::vector<double> share = balanced_shares(busy, beams);
+  if (share.empty()) {
     busy_s.assign(threads, {0.0});
     steps_since_balance = 0;
     return;
   }
-  std::vector<double> share(threads);
-  double sum = 0;
-  for (int t = 0; t < threads; ++t) {
-    const double beams = beam_first[t + 1] - beam_first[t];
-    share[t] = beams / std::max(busy_s[t].value, 1e-12);  // beams per second
-    sum += share[t];
-  }
-  for (int t = 0; t < threads; ++t)
-    share[t] = 0.5 * share[t] / sum + 0.5 * double(beam_first[t + 1] - beam_first[t]) / m.nb();
   partition(m, threads, share);
 }
 

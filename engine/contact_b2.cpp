@@ -169,6 +169,12 @@ struct ContactWorld::Impl {
   static constexpr uint8_t kShared = 0xff, kNoPair = 0xfe;
   int partition_threads = 0;               // the team size the partition below was made for
   bool partition_stale = true;             // the list changed since it was made
+  // the runs' shares of the list (empty: equal), moved at each build by the threads' measured
+  // times, as the beam stage's are (balanced_shares; no sum depends on where a run ends)
+  std::vector<double> range_share;
+  std::vector<PerThread<double>> range_busy_s;  // per thread: time in its blocks since the last balance [s]
+  int lists_since_balance = 0;
+  static constexpr int kBalanceLists = 8;  // list changes (a build, or pairs added) between balances
   std::vector<int> range_block;            // per thread, and the end: its first block
   std::vector<int> range_pair;             // per thread, and the end: its first pair
   std::vector<uint8_t> owner;              // per particle: its thread, kShared, or kNoPair
@@ -383,16 +389,22 @@ struct ContactWorld::Impl {
     return static_cast<int>(std::lower_bound(pairs.begin(), pairs.end(), probe, before) - pairs.begin());
   }
 
-  // The threads' runs of blocks, and who owns which particle, anew for the list.
+  // The threads' runs of blocks, and who owns which particle, anew for the list: runs of about
+  // equal pair counts (or range_share's), cut where a block begins.
   void partition(int threads) {
-    const int np = m.np(), nblocks = blocks();
+    const int np = m.np(), nblocks = blocks(), n = static_cast<int>(pairs.size());
+    if (range_share.size() != static_cast<size_t>(threads)) range_share.assign(threads, 1.0 / threads);
     range_block.resize(threads + 1);
     range_pair.resize(threads + 1);
-    for (int t = 0; t < threads; ++t) {
-      int last;
-      ThreadTeam::range(nblocks, t, threads, range_block[t], last);
-      range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
+    range_block[0] = 0;
+    double upto = 0;
+    for (int t = 1; t < threads; ++t) {
+      upto += range_share[t - 1];
+      const int k = std::clamp(static_cast<int>(std::lround(upto * n)), 0, n);
+      const int blk = k < n ? pairs[k].a / setup.tally_block : nblocks;
+      range_block[t] = std::clamp(blk, range_block[t - 1], nblocks);
     }
+    for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
     range_block[threads] = nblocks;
     range_pair[threads] = static_cast<int>(pairs.size());
     owner.assign(np, kNoPair);
@@ -425,6 +437,17 @@ struct ContactWorld::Impl {
     pair_touches.resize(pairs.size());
     partition_threads = threads;
     partition_stale = false;
+  }
+
+  // at a new list, new shares from the threads' times over the last one's (a partition costs
+  // some passes over the list, too much to redo between builds), if they were more than 2 % apart
+  void balance(int threads) {
+    std::vector<double> busy(threads), listed(threads);
+    for (int t = 0; t < threads; ++t) busy[t] = range_busy_s[t].value, listed[t] = range_pair[t + 1] - range_pair[t];
+    std::vector<double> share = balanced_shares(busy, listed);
+    if (!share.empty()) range_share = std::move(share);
+    range_busy_s.assign(threads, {0.0});
+    lists_since_balance = 0;
   }
 
   // Blocks [first_block, last_block) (list pairs from first_pair on), on thread t: every pair's
@@ -535,20 +558,37 @@ struct ContactWorld::Impl {
   }
 
   // Some particle or the platen has moved `trigger` since the reference poses.
-  bool moved_too_far(const State& s) const {
+  // with a team, the bodies' check on its threads (a serial pass over every body each step was
+  // a twentieth of the post-peak step on two threads)
+  bool moved_too_far(const State& s, ThreadTeam* team) {
     const double t2 = trigger * trigger;
     if (wall_proxy[kTop] >= 0 && std::abs(s.platen_displacement - ref_platen) > trigger) return true;
     // a moving side wall as a particle (its travel alone against the trigger, as the platen's)
     for (int w = kLeft; w <= kRight; ++w)
       if (wall_proxy[w] >= 0 && plane[w].moves && std::abs(s.side_advance[w - kLeft] - ref_side[w - kLeft]) > trigger)
         return true;
-    bool far = false;
-    for (int p : active) {
-      const double dx = s.ux[p] - ref_ux[p], dy = s.uy[p] - ref_uy[p];
-      far |= dx * dx + dy * dy > t2;
-    }
-    return far;
+    auto far_in = [&](int first, int last) {
+      bool far = false;
+      for (int e = first; e < last; ++e) {
+        const int p = active[e];
+        const double dx = s.ux[p] - ref_ux[p], dy = s.uy[p] - ref_uy[p];
+        far |= dx * dx + dy * dy > t2;
+      }
+      return far;
+    };
+    const int n = static_cast<int>(active.size());
+    if (!team || n < setup.threaded_min_bodies) return far_in(0, n);
+    moved.resize(team->size());
+    team->run([&](int t, int T) {
+      int first, last;
+      ThreadTeam::range(n, t, T, first, last);
+      moved[t].value = far_in(first, last);
+    });
+    for (const PerThread<bool>& f : moved)
+      if (f.value) return true;
+    return false;
   }
+  std::vector<PerThread<bool>> moved;  // per thread: a body of its range moved too far
 
   // new pair entries from `scratch` (sorted, unique keys) into the list, keeping listed ones
   void merge_new_pairs() {
@@ -778,7 +818,7 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
   const int np = m.np();
 
   // 1. the neighbour list from Box2D's tree, when the reference poses have gone stale
-  if (w.list_stale || w.moved_too_far(s)) w.build(s, team), ++stats_.list_builds;
+  if (w.list_stale || w.moved_too_far(s, team)) w.build(s, team), ++stats_.list_builds;
   w.last_step = s.step;
 
   // 2. forces from the double state, over the listed pairs in key order
@@ -796,10 +836,14 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
     rt.walls.clear();
   }
   if (threads > 1) {
+    if (w.partition_threads != threads) w.range_share.clear(), w.range_busy_s.assign(threads, {0.0}), w.lists_since_balance = 0;
+    else if (w.partition_stale && ++w.lists_since_balance >= Impl::kBalanceLists) w.balance(threads);
     if (w.partition_stale || w.partition_threads != threads) w.partition(threads);
     team->run([&](int t, int T) {
+      const auto start = std::chrono::steady_clock::now();
       w.evaluate_blocks(s, dt, w.range_block[t], w.range_block[t + 1], w.range_pair[t], w.range_tally[t].value, true,
                         static_cast<uint8_t>(t));
+      w.range_busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       team->barrier();
       int first, last;
       ThreadTeam::range(static_cast<int64_t>(w.shared.size()), t, T, first, last);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "engine/float_mode.h"
 
@@ -135,6 +136,18 @@ void ThreadTeam::worker(int t) {
     (*job_)(t, size_);
     barrier();
   }
+}
+
+std::vector<double> balanced_shares(const std::vector<double>& busy_s, const std::vector<double>& items) {
+  double slowest = 0, fastest = INFINITY, total = 0;
+  for (double b : busy_s) slowest = std::max(slowest, b), fastest = std::min(fastest, b);
+  for (double n : items) total += n;
+  if (!(slowest > 1.02 * fastest) || !(total > 0)) return {};
+  std::vector<double> share(items.size());
+  double rates = 0;
+  for (size_t t = 0; t < items.size(); ++t) rates += share[t] = items[t] / std::max(busy_s[t], 1e-12);
+  for (size_t t = 0; t < items.size(); ++t) share[t] = 0.5 * share[t] / rates + 0.5 * items[t] / total;
+  return share;
 }
 
 }  // namespace bp2d

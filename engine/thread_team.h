@@ -73,4 +73,11 @@ class ThreadTeam {
   double critical_cpu_s_ = 0, lead_cpu_s_ = 0;
 };
 
+// New shares of a pass's items for the team (per thread, summing to 1), from each thread's busy
+// time over the items it had: each thread's items per second, taken half way from the current
+// split (the cost varies along the items, so a full step would overshoot). Empty when the
+// slowest thread is within 2 % of the fastest: keep the split. The passes that use it sum in an
+// order their ranges do not change, so the split moves time, never a bit.
+std::vector<double> balanced_shares(const std::vector<double>& busy_s, const std::vector<double>& items);
+
 }  // namespace bp2d

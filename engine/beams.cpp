@@ -28,7 +28,8 @@ struct BeamRun {
   bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
   double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
   double N[kSize], M_i[kSize], M_j[kSize];   // with failure on
-  bool suspect[kSize];                        // Eq. 7 may break it: beam_breaks decides
+  bool suspect[kSize];                        // Eq. 7 may break it by the one bound
+  bool fibre_suspect[kSize];                  // and by each fibre's own: beam_breaks decides
   bool holds[kSize];                          // intact, and does not break now
 };
 
@@ -44,8 +45,24 @@ struct BeamArrays {
   double thickness;
   Model::Strength record;           // strengths[0]
   Eq7Source source;
+  bool axial_sign;                  // FailureCriterion::axial_sign: N's sign picks the fibre
 };
 
+
+// Beam k's section depth and Eq. 7 values: Model::beam_depth, beam_eta, beam_xi, beam_tensile,
+// beam_compressive.
+template <Eq7Source source>
+[[gnu::always_inline]] inline void eq7_values(const BeamArrays& a, int b0, int k, const BeamRun& R, double& h, double& eta,
+                                              double& xi, double& ft, double& fc) {
+  if constexpr (source == Eq7Source::gathered) {
+    h = R.depth[k], eta = R.eta[k], xi = R.xi[k], ft = R.ft[k], fc = R.fc[k];
+  } else {
+    const int b = b0 + k;
+    const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
+    h = 0.618 * a.length[b], eta = a.record.eta, xi = a.record.xi;
+    ft = a.record.tensile * factor, fc = a.record.compressive * factor;
+  }
+}
 
 // Beam k of the run: forces, and with failure on whether Eq. 7 may break it. In the lanes the
 // chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
@@ -71,22 +88,36 @@ template <bool failure, Eq7Source source, bool lanes>
   beam_end_forces(bc, c, ti, tj, f);
   R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
   if constexpr (failure) {
-    double h, eta, xi, ft, fc;  // Model::beam_depth, beam_eta, beam_xi, beam_tensile, beam_compressive
-    if constexpr (source == Eq7Source::gathered) {
-      h = R.depth[k], eta = R.eta[k], xi = R.xi[k], ft = R.ft[k], fc = R.fc[k];
-    } else {
-      const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
-      h = 0.618 * a.length[b], eta = a.record.eta, xi = a.record.xi;
-      ft = a.record.tensile * factor, fc = a.record.compressive * factor;
-    }
+    double h, eta, xi, ft, fc;
+    eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
     // Both fibre stresses are at most eta |N| / A + xi max|M| / W = (eta |N| h + 6 xi max|M|) /
     // (d h^2) (A = d h, W = d h^2 / 6). Under 0.49 of the lower strength, without the divisions
     // (their rounding is ulps, the margin 2 %), beam_breaks' own prefilter clears the beam too:
-    // it holds. The rest get beam_breaks itself, after the lanes.
+    // it holds. The rest are screened again fibre by fibre (fibre_screen), and what remains gets
+    // beam_breaks itself, after the lanes.
     const double bending = std::max(std::abs(f.M_i), std::abs(f.M_j));
     R.suspect[k] = !(eta * std::abs(f.N) * h + 6.0 * xi * bending < 0.49 * std::min(ft, fc) * (a.thickness * h * h));
     R.N[k] = f.N, R.M_i[k] = f.M_i, R.M_j[k] = f.M_j;
   }
+}
+
+// A suspect of the one bound again, each fibre against its own strength: Eq. 7's fibre stresses
+// times d h^2 are eta N h + 6 xi max|M| in tension and -eta N h + 6 xi max|M| in compression,
+// each under 0.49 of its strength times d h^2 (the same margin), and the beam holds. In a loaded
+// specimen the one bound passes most beams on (71.5 % at the moonshot's checkpoint), each then
+// costing beam_breaks' divisions and a mispredicted branch; a second pass, over runs with a
+// suspect only, keeps a specimen at rest as cheap as before. A fibre the criterion does not
+// check is -inf to beam_breaks, under any strength (> 0). | and &: no branch.
+template <Eq7Source source>
+[[gnu::always_inline]] inline bool fibre_screen(const BeamArrays& a, int b0, int k, const BeamRun& R) {
+  double h, eta, xi, ft, fc;
+  eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
+  const double N = R.N[k];
+  const double axial = eta * N * h, bending = 6.0 * xi * std::max(std::abs(R.M_i[k]), std::abs(R.M_j[k]));
+  const double section = a.thickness * h * h;
+  const bool tension_under = (axial + bending < 0.49 * ft * section) | (a.axial_sign & (N < 0));
+  const bool compression_under = (bending - axial < 0.49 * fc * section) | (a.axial_sign & (N >= 0));
+  return !(tension_under & compression_under);
 }
 
 template <bool failure, Eq7Source source>
@@ -94,6 +125,14 @@ template <bool failure, Eq7Source source>
   for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
   for (int k = 0; k < n; ++k)
     if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
+  if constexpr (failure) {
+    bool any = false;
+    for (int k = 0; k < n; ++k) any |= R.suspect[k];
+    if (any)
+      for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
+    else
+      std::fill(R.fibre_suspect, R.fibre_suspect + n, false);
+  }
 }
 
 // The lanes' loop, built for AVX2 and for the baseline (engine/lanes.h: the same bits).
@@ -142,7 +181,8 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   else beam_run_forces_baseline(a, b0, n, failure.enabled, R);
   for (int k = 0; k < n; ++k) {
     R.holds[k] = status[k] == BeamStatus::intact;
-    if (!R.holds[k] || !failure.enabled || !R.suspect[k]) continue;
+    // one branch, taken for the few that may break (each of these alone would mispredict)
+    if (!(R.holds[k] & failure.enabled & R.suspect[k] & R.fibre_suspect[k])) continue;
     const int b = b0 + k;
     FailureCheck c;
     if (beam_breaks(failure.criterion, R.N[k], R.M_i[k], R.M_j[k], m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
@@ -154,13 +194,14 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   return true;
 }
 
-BeamArrays beam_arrays(const Model& m) {
+BeamArrays beam_arrays(const Model& m, const FailureSpec& failure) {
   const double* factor = m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data();
   const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
                            : factor                                                              ? Eq7Source::uniform_scattered
                                                                                                  : Eq7Source::uniform;
   return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(), factor, m.thickness,
-          m.strengths.empty() ? Model::Strength{} : m.strengths[0], source};
+          m.strengths.empty() ? Model::Strength{} : m.strengths[0], source,
+          failure.criterion == FailureCriterion::axial_sign};
 }
 
 }  // namespace
@@ -169,7 +210,7 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
                             std::vector<BreakEvent>& broken) {
   broken.clear();
   const int nb = m.nb();
-  const BeamArrays a = beam_arrays(m);
+  const BeamArrays a = beam_arrays(m, failure);
   BeamRun R;
   const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
   double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
@@ -266,7 +307,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     const uint8_t me = static_cast<uint8_t>(t);
     int slot = pass.slot_first[t];
     const int slot_end = pass.slot_first[t + 1];
-    const BeamArrays a = beam_arrays(m);
+    const BeamArrays a = beam_arrays(m, failure);
     BeamRun R;
     const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
     double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();

@@ -89,11 +89,14 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
 // partly broken specimens of the shipped cases (three materials with scattered strengths on a
 // hexagonal lattice; a random packing, whose sections go by the radii; the cube, one material
 // with scatter, and without), both Eq. 7 criteria, failure off, some particles turned past pi
-// (the wrap) and some chords turned past the series' range (libm).
+// (the wrap) and some chords turned past the series' range (libm); the cube also weak in
+// compression, so that the lanes' screen of each fibre is tested against beam_breaks in both.
 TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
-  for (const std::string name : {"concrete_meso", "cube_random", "cube", "cube without scatter"}) {
+  for (const std::string name :
+       {"concrete_meso", "cube_random", "cube", "cube without scatter", "cube weak in compression"}) {
     nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name.substr(0, name.find(' ')) + ".json");
     if (name == "cube without scatter") j["materials"]["matrix"].erase("strength_scatter");
+    if (name == "cube weak in compression") j["materials"]["matrix"]["compressive_strength"] = 40e6;
     const CaseSpec spec = parse_case(j);
     const Model m = build_specimen(spec);
     State s;
@@ -148,6 +151,11 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
         }
         if (enabled) {
           EXPECT_GT(broken.size(), 10u) << what;  // the verdict was exercised
+          if (name == "cube weak in compression")
+            EXPECT_GT(std::count_if(broken.begin(), broken.end(),
+                                    [](const BreakEvent& e) { return e.mode == BeamStatus::broken_compression; }),
+                      10)
+                << what;
         }
       }
   }

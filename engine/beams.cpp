@@ -120,34 +120,36 @@ template <Eq7Source source>
   return !(tension_under & compression_under);
 }
 
+// True: some beam of the run is a suspect of the one bound (only with failure on); then
+// fibre_suspect holds the second screen's verdicts.
 template <bool failure, Eq7Source source>
-[[gnu::always_inline]] inline void beam_run_forces_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
+[[gnu::always_inline]] inline bool beam_run_forces_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
   for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
   for (int k = 0; k < n; ++k)
     if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
   if constexpr (failure) {
     bool any = false;
     for (int k = 0; k < n; ++k) any |= R.suspect[k];
-    if (any)
-      for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
-    else
-      std::fill(R.fibre_suspect, R.fibre_suspect + n, false);
+    if (!any) return false;
+    for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
+    return true;
   }
+  return false;
 }
 
 // The lanes' loop, built for AVX2 and for the baseline (engine/lanes.h: the same bits).
-[[gnu::always_inline]] inline void beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+[[gnu::always_inline]] inline bool beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
   // one loop per case, so that no branch is in the lanes
-  if (!failure) beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
-  else if (a.source == Eq7Source::gathered) beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
-  else if (a.source == Eq7Source::uniform) beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
-  else beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
+  if (!failure) return beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
+  if (a.source == Eq7Source::gathered) return beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
+  if (a.source == Eq7Source::uniform) return beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
+  return beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
 }
-[[gnu::target("avx2")]] void beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
-  beam_run_forces_any(a, b0, n, failure, R);
+[[gnu::target("avx2")]] bool beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  return beam_run_forces_any(a, b0, n, failure, R);
 }
-void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
-  beam_run_forces_any(a, b0, n, failure, R);
+bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  return beam_run_forces_any(a, b0, n, failure, R);
 }
 
 // Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
@@ -177,12 +179,13 @@ void beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
       R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
     }
   }
-  if (lanes_use_avx2()) beam_run_forces_avx2(a, b0, n, failure.enabled, R);
-  else beam_run_forces_baseline(a, b0, n, failure.enabled, R);
+  const bool suspects = lanes_use_avx2() ? beam_run_forces_avx2(a, b0, n, failure.enabled, R)
+                                         : beam_run_forces_baseline(a, b0, n, failure.enabled, R);
+  for (int k = 0; k < n; ++k) R.holds[k] = status[k] == BeamStatus::intact;
+  if (!suspects) return true;
   for (int k = 0; k < n; ++k) {
-    R.holds[k] = status[k] == BeamStatus::intact;
     // one branch, taken for the few that may break (each of these alone would mispredict)
-    if (!(R.holds[k] & failure.enabled & R.suspect[k] & R.fibre_suspect[k])) continue;
+    if (!(R.holds[k] & R.suspect[k] & R.fibre_suspect[k])) continue;
     const int b = b0 + k;
     FailureCheck c;
     if (beam_breaks(failure.criterion, R.N[k], R.M_i[k], R.M_j[k], m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),

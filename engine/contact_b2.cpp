@@ -169,8 +169,9 @@ struct ContactWorld::Impl {
   static constexpr uint8_t kShared = 0xff, kNoPair = 0xfe;
   int partition_threads = 0;               // the team size the partition below was made for
   bool partition_stale = true;             // the list changed since it was made
-  // the runs' shares of the list (empty: equal), moved at each build by the threads' measured
-  // times, as the beam stage's are (balanced_shares; no sum depends on where a run ends)
+  // the runs' shares of the list (empty: equal), moved by the threads' measured times at every
+  // kBalanceLists-th list change, as the beam stage's are (balanced_shares; no sum depends on
+  // where a run ends)
   std::vector<double> range_share;
   std::vector<PerThread<double>> range_busy_s;  // per thread: time in its blocks since the last balance [s]
   int lists_since_balance = 0;
@@ -439,8 +440,8 @@ struct ContactWorld::Impl {
     partition_stale = false;
   }
 
-  // at a new list, new shares from the threads' times over the last one's (a partition costs
-  // some passes over the list, too much to redo between builds), if they were more than 2 % apart
+  // at a list change, new shares from the threads' times since the last balance, if they were
+  // more than 2 % apart (a partition costs some passes over the list: not redone between changes)
   void balance(int threads) {
     std::vector<double> busy(threads), listed(threads);
     for (int t = 0; t < threads; ++t) busy[t] = range_busy_s[t].value, listed[t] = range_pair[t + 1] - range_pair[t];
@@ -558,8 +559,8 @@ struct ContactWorld::Impl {
   }
 
   // Some particle or the platen has moved `trigger` since the reference poses.
-  // with a team, the bodies' check on its threads (a serial pass over every body each step was
-  // a twentieth of the post-peak step on two threads)
+  // With a team, the bodies' check on its threads: serial, it was about 3 % of the post-peak
+  // 1e5 step on two threads.
   bool moved_too_far(const State& s, ThreadTeam* team) {
     const double t2 = trigger * trigger;
     if (wall_proxy[kTop] >= 0 && std::abs(s.platen_displacement - ref_platen) > trigger) return true;

@@ -59,7 +59,7 @@ struct ContactSpec {
   double normal_stiffness = 2.6e8;   // kn [N/m] (Table 1: 260 kN/mm)
   double shear_stiffness = 2.6e8;    // kt [N/m]
   double damping_ratio = 1.0;        // normal dashpot, fraction of critical (1: no rebound) [-]
-  double skin = 0.05;                // detection margin of Box2D circles, fraction of radius [-]
+  double skin = 0.5;                 // the neighbour list's margin, fraction of the radius [-] (README "Box2D coupling")
 };
 
 enum class VoidMode { remove, break_beams };

@@ -26,7 +26,7 @@ struct ContactSetup {
   double platen_mu = 0.2;       // platen Coulomb coefficient [-]
   double restraint_mu = 0.0;    // side wall Coulomb coefficient [-]
   double restraint_stiffness = 1.0;  // side wall stiffness, fraction of the particle law's [-]
-  double skin = 0.05;           // detection margin, fraction of the radius [-]
+  double skin = 0.5;            // the neighbour list's margin, fraction of the radius [-]
   bool platens = true;          // top (moving) and bottom (fixed) platens
   bool lateral_restraint = false;
   bool side_walls_move = false; // biaxial: the side walls follow State::side_advance (their servo)

@@ -124,21 +124,30 @@ TEST(ContactFrame, AuditCatchesAMissedParticleContact) {
 }
 
 // Box2D's frame shifted 1e4 m, as main's world coordinates were: float32 there resolves a
-// millimetre, a fifth of a particle. Without the audit the health check sees nothing wrong while
-// the platen never touches (main's "completed" at zero load); with it the run stops at once.
+// millimetre, a fifth of a particle. With a skin of 5 % (0.125 mm, the default until the Dec 23
+// round) the platen's box and the top row's skin circles round apart: without the audit the
+// health check sees nothing wrong while the platen never touches (main's "completed" at zero
+// load); with it the run stops at once. (At the default 50 % the millimetre falls within the
+// skin and nothing is missed, at 1e4 m and at 1e5 m.)
 TEST(ContactFrame, AuditCatchesBox2DFarFromItsOrigin) {
+  const std::vector<std::string> thin_skin = {"contact.skin=0.05"};
   SimulationOptions blind;
   blind.test_b2_shift_y = 1e4;
   blind.audit_every = 0;
-  const Outcome silent = run_sim(kCube, 2000, blind);
+  const Outcome silent = run_sim(kCube, 2000, blind, thin_skin);
   EXPECT_EQ(silent.why, "");
   EXPECT_EQ(silent.max_load, 0.0);  // 2000 steps, 0.1 mm of platen travel, and no load
   SimulationOptions audited = blind;
   audited.audit_every = SimulationOptions{}.audit_every;
-  const Outcome caught = run_sim(kCube, 2000, audited);
+  const Outcome caught = run_sim(kCube, 2000, audited, thin_skin);
   expect_missed_contact(caught, "particle ");
   EXPECT_LT(caught.steps, 100);
   std::printf("  %s\n", caught.why.c_str());
+  SimulationOptions shifted;
+  shifted.test_b2_shift_y = 1e4;
+  const Outcome wide = run_sim(kCube, 2000, shifted);
+  EXPECT_EQ(wide.why, "");
+  EXPECT_EQ(wide.loads, run_sim(kCube, 2000, SimulationOptions{}).loads);
 }
 
 // The audit only reads: with it and without it the same loads to the last bit, through the peak

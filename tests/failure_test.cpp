@@ -151,11 +151,12 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
         }
         if (enabled) {
           EXPECT_GT(broken.size(), 10u) << what;  // the verdict was exercised
-          if (name == "cube weak in compression")
+          if (name == "cube weak in compression") {
             EXPECT_GT(std::count_if(broken.begin(), broken.end(),
                                     [](const BreakEvent& e) { return e.mode == BeamStatus::broken_compression; }),
                       10)
                 << what;
+          }
         }
       }
   }

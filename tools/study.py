@@ -654,13 +654,14 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     w("")
 
     w("## What is not a knob in bp2d\n")
-    w("- **Box2D iterations.** bp2d steps Box2D's world with `dt = 0` and zero velocity and position iterations "
-      "(`engine/contact_b2.cpp`, README \"Box2D coupling\"): Box2D only finds the touching pairs; its solver and "
-      "integrator never run and every force is computed by bp2d. There is no iteration count to trade for time. "
-      "The one Box2D-side setting is `contact.skin` (detection margin), which only decides which pairs are looked "
-      "at; in the elastic runs no particle pair is in contact at all (bonded neighbours are filtered out).")
+    w("- **Box2D iterations.** bp2d keeps no Box2D world, only its AABB tree (`b2DynamicTree`), queried when the "
+      "neighbour list is rebuilt (`engine/contact_b2.cpp`, README \"Box2D coupling\"): no Box2D solver or "
+      "integrator runs and every force is computed by bp2d. There is no iteration count to trade for time. "
+      "The one Box2D-side setting is `contact.skin` (the list's margin), which decides only how often the list is "
+      "rebuilt and which untouching pairs it holds, never a number of the results (README \"Box2D coupling\"); "
+      "in the elastic runs no particle pair is in contact at all (bonded neighbours are not listed).")
     w("- **Float-only state.** bp2d's state and forces are double throughout; there is no float build to compare. "
-      "Box2D's float positions are read only for pair detection (README \"Box2D coupling\" gives the float errors "
+      "Box2D's tree gets float32 boxes, for pair detection only (README \"Box2D coupling\" gives the float errors "
       "that decided this, measured with `build/box2d_precision`).")
     w("")
     text = "\n".join(lines) + "\n"

@@ -42,13 +42,16 @@ inline double wrap_angle(double a) {
 // turned less than 2^-8 rad, as the same double as libm's atan2, without its call, and with no
 // branch, so that it runs in vector lanes. `exact` comes back false where it cannot prove that
 // (a larger angle, a zero or tiny argument, about 0.2 % of the roundings): then the caller asks
-// libm. Why it is the same double: glibc's atan2 (the IBM routine) is correctly rounded (against
-// libquadmath's atan2q on 3e6 samples of this range: every one; worst 0.5 ulp). Here y/x =
-// q + dq to ~2^-100 (q = y (1/x), its remainder exact by Dekker's product), atan(q + dq) =
-// q + [dq (1 - q^2) + q P(q^2)] with the odd series to q^9 (truncation < 2^-83 q), so that
-// r + err = q + lo exactly (Fast2Sum) is within 2^-67 |q| of atan(y/x) (the roundings of the
-// series' few terms). r is then the correctly rounded value unless the sum lies within 2^-10 of
-// the half gap to r's neighbour on err's side (>= 2^-64 |r|, ten times that error): declined.
+// libm. Why it is the same double: y/x = q + dq to ~2^-100 (q = y (1/x), its remainder exact by
+// Dekker's product), atan(q + dq) = q + [dq (1 - q^2) + q P(q^2)] with the odd series to q^9
+// (truncation < 2^-83 q), so that r + err = q + lo exactly (Fast2Sum) is within 2^-67 |q| of
+// atan(y/x) (the roundings of the series' few terms). r is then the nearest double, and more
+// than 2^-11 ulp nearer than the midpoint to its neighbour, unless the sum lies within 2^-10 of
+// the half gap to that neighbour (>= 2^-64 |r|, ten times that error): declined. glibc's atan2
+// is not always the nearest double, but here it is within 0.50001 ulp (build/atan2_rounding,
+// against libquadmath's atan2q: of 1e7 chords turned 2^-20 to 2^-8, 5 not the nearest, the
+// worst 0.500004 ulp), so it returns r wherever r is accepted. (Turned 2^-9 to 2^-6 it strays to
+// 0.500239 ulp on 2e-5 of them: a series over that range would need a margin past that.)
 inline double chord_rotation_series(double y, double x, bool& exact) {
   const double inv = 1.0 / x;
   const double q = y * inv;

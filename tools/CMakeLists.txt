@@ -28,3 +28,9 @@ add_executable(bench bench.cpp)
 target_link_libraries(bench PRIVATE bp2d_engine)
 target_compile_definitions(bench PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+
+# how far libm's atan2 strays from the nearest double on a chord, against libquadmath (GCC's
+# own, with the compiler): the margin behind chord_rotation_series (docs/performance.md)
+add_executable(atan2_rounding atan2_rounding.cpp)
+target_link_libraries(atan2_rounding PRIVATE bp2d_engine quadmath)
+set_target_properties(atan2_rounding PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -168,7 +168,9 @@ struct ContactWorld::Impl {
   std::vector<PerThread<RangeTally>> range_tally;
   static constexpr uint8_t kShared = 0xff, kNoPair = 0xfe;
   int partition_threads = 0;               // the team size the partition below was made for
-  bool partition_stale = true;             // the list changed since it was made
+  bool partition_stale = true;             // the list changed since it was made, and it was not carried over
+  bool list_changed = true;                // a build or new pairs since the last force pass
+  std::vector<int> inserted_before;        // the last merge's new pairs: the old index each went before
   // the runs' shares of the list (empty: equal), moved by the threads' measured times at every
   // kBalanceLists-th list change, as the beam stage's are (balanced_shares; no sum depends on
   // where a run ends)
@@ -391,7 +393,9 @@ struct ContactWorld::Impl {
   }
 
   // The threads' runs of blocks, and who owns which particle, anew for the list: runs of about
-  // equal pair counts (or range_share's), cut where a block begins.
+  // equal pair counts (or range_share's), cut at the block boundary nearest the share's end (not
+  // the start of the block it falls in: while the list holds only the platens' pairs, the bottom
+  // row's block can hold half the list, and a run would be left empty).
   void partition(int threads) {
     const int np = m.np(), nblocks = blocks(), n = static_cast<int>(pairs.size());
     if (range_share.size() != static_cast<size_t>(threads)) range_share.assign(threads, 1.0 / threads);
@@ -402,7 +406,13 @@ struct ContactWorld::Impl {
     for (int t = 1; t < threads; ++t) {
       upto += range_share[t - 1];
       const int k = std::clamp(static_cast<int>(std::lround(upto * n)), 0, n);
-      const int blk = k < n ? pairs[k].a / setup.tally_block : nblocks;
+      int blk = nblocks;
+      if (k < n) {
+        blk = pairs[k].a / setup.tally_block;
+        const int from = first_pair_from(std::min(np, blk * setup.tally_block));
+        const int to = first_pair_from(std::min(np, (blk + 1) * setup.tally_block));
+        if (to - k < k - from) ++blk;
+      }
       range_block[t] = std::clamp(blk, range_block[t - 1], nblocks);
     }
     for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
@@ -596,17 +606,53 @@ struct ContactWorld::Impl {
     if (scratch.empty()) return;
     std::vector<Pair> merged;
     merged.reserve(pairs.size() + scratch.size());
+    inserted_before.clear();
     size_t i = 0, k = 0;
     while (i < pairs.size() || k < scratch.size()) {
       if (k == scratch.size() || (i < pairs.size() && !before(scratch[k], pairs[i]))) {
         if (k < scratch.size() && same(pairs[i], scratch[k])) ++k;
         merged.push_back(pairs[i++]);
       } else {
+        inserted_before.push_back(static_cast<int>(i));
         merged.push_back(scratch[k++]);
       }
     }
     pairs.swap(merged);
-    partition_stale = true;
+    list_changed = true;
+    if (!partition_stale) partition_stale = !carry_partition_over();
+  }
+
+  // After a merge: the partition of the list before it, carried over to the new pairs, if that
+  // is the partition of the same runs a fresh one would make: each new pair's ends owned by no
+  // thread or by the thread of its own run (a fracturing specimen adds pairs nearly every step,
+  // and a fresh partition passes over every pair and particle). False where an end would become
+  // shared: partition anew. No sum depends on the partition; only the threads' runs do.
+  bool carry_partition_over() {
+    const int threads = partition_threads, np = m.np();
+    if (threads < 2 || static_cast<int>(range_block.size()) != threads + 1) return false;
+    for (size_t j = 0; j < inserted_before.size(); ++j) {
+      const Pair& p = pairs[static_cast<size_t>(inserted_before[j]) + j];
+      const int blk = p.a / setup.tally_block;
+      const uint8_t t = static_cast<uint8_t>(std::upper_bound(range_block.begin(), range_block.end() - 1, blk) -
+                                             range_block.begin() - 1);
+      for (const int end : {p.a, p.b < np ? p.b : -1}) {
+        if (end < 0) continue;
+        if (owner[end] == kNoPair) owner[end] = t;
+        else if (owner[end] != t) return false;
+      }
+    }
+    for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
+    range_pair[threads] = static_cast<int>(pairs.size());
+    // the shared particles' pairs, old indices to new: after every new pair inserted at or before them
+    for (uint32_t& e : shared_pairs) {
+      const uint32_t k = e >> 1;
+      const auto shift = std::upper_bound(inserted_before.begin(), inserted_before.end(), static_cast<int>(k)) -
+                         inserted_before.begin();
+      e = ((k + static_cast<uint32_t>(shift)) << 1) | (e & 1u);
+    }
+    pair_force.resize(pairs.size());
+    pair_touches.resize(pairs.size());
+    return true;
   }
   void note_wall_pairs() {
     for (const Pair& p : pairs)
@@ -666,7 +712,7 @@ struct ContactWorld::Impl {
       if (i < pairs.size() && same(pairs[i], n)) n.xi = pairs[i].xi, n.seen = pairs[i].seen;
     }
     pairs.swap(scratch);
-    partition_stale = true;
+    partition_stale = list_changed = true;
     std::fill(wall_reported.begin(), wall_reported.end(), uint8_t(0));
     note_wall_pairs();
     list_stale = false;
@@ -837,9 +883,15 @@ void ContactWorld::accumulate_contact_forces(State& s, double dt, ThreadTeam* te
     rt.walls.clear();
   }
   if (threads > 1) {
-    if (w.partition_threads != threads) w.range_share.clear(), w.range_busy_s.assign(threads, {0.0}), w.lists_since_balance = 0;
-    else if (w.partition_stale && ++w.lists_since_balance >= Impl::kBalanceLists) w.balance(threads);
-    if (w.partition_stale || w.partition_threads != threads) w.partition(threads);
+    if (w.partition_threads != threads) {
+      w.range_share.clear(), w.range_busy_s.assign(threads, {0.0}), w.lists_since_balance = 0;
+      w.partition_stale = true;
+    } else if (w.list_changed && ++w.lists_since_balance >= Impl::kBalanceLists) {
+      w.balance(threads);
+      w.partition_stale = true;  // the new shares take effect
+    }
+    w.list_changed = false;
+    if (w.partition_stale) w.partition(threads);
     team->run([&](int t, int T) {
       const auto start = std::chrono::steady_clock::now();
       w.evaluate_blocks(s, dt, w.range_block[t], w.range_block[t + 1], w.range_pair[t], w.range_tally[t].value, true,

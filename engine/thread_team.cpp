@@ -143,10 +143,17 @@ std::vector<double> balanced_shares(const std::vector<double>& busy_s, const std
   for (double b : busy_s) slowest = std::max(slowest, b), fastest = std::min(fastest, b);
   for (double n : items) total += n;
   if (!(slowest > 1.02 * fastest) || !(total > 0)) return {};
+  // each thread's rate, items per second; a thread that had none is given the others' mean, and
+  // the split goes the whole way (its own rate would be 0, and its share would stay 0 for good)
   std::vector<double> share(items.size());
-  double rates = 0;
-  for (size_t t = 0; t < items.size(); ++t) rates += share[t] = items[t] / std::max(busy_s[t], 1e-12);
-  for (size_t t = 0; t < items.size(); ++t) share[t] = 0.5 * share[t] / rates + 0.5 * items[t] / total;
+  double rates = 0, measured = 0;
+  int with_items = 0;
+  for (size_t t = 0; t < items.size(); ++t)
+    if (items[t] > 0) share[t] = items[t] / std::max(busy_s[t], 1e-12), measured += share[t], ++with_items;
+  const bool any_empty = with_items < static_cast<int>(items.size());
+  for (size_t t = 0; t < items.size(); ++t) rates += share[t] = items[t] > 0 ? share[t] : measured / with_items;
+  for (size_t t = 0; t < items.size(); ++t)
+    share[t] = any_empty ? share[t] / rates : 0.5 * share[t] / rates + 0.5 * items[t] / total;
   return share;
 }
 

@@ -22,6 +22,7 @@
 #include "engine/run.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
+#include "engine/thread_team.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/run_outputs.h"
@@ -244,6 +245,23 @@ TEST_F(ThreadsRun, CheckpointResumedOnAnotherThreadCountWritesTheSameFiles) {
   ASSERT_EQ(run("one_then_two", {"--test-signal", kill + "4321"}), 128 + SIGKILL);
   ASSERT_EQ(resume("one_then_two", {"--threads", "2"}), 0);
   expect_same_outputs(path("ref"), path("one_then_two"), "1 thread, resumed on 2");
+}
+
+// The split between the threads follows their measured rates, and a thread whose run came out
+// empty (while the list held only the platens' pairs, say) gets work again: before, its rate was
+// 0 and its share stayed 0 for good, one thread doing the whole contact stage.
+TEST(Threads, BalancedSharesGiveAnEmptyRunWorkAgain) {
+  const std::vector<double> even = balanced_shares({1.0, 1.01}, {500, 500});
+  EXPECT_TRUE(even.empty());  // within 2 %: keep the split
+  const std::vector<double> slow = balanced_shares({2.0, 1.0}, {500, 500});
+  ASSERT_EQ(slow.size(), 2u);
+  EXPECT_LT(slow[0], 0.5);  // the slower thread gives up items, half way to equal times
+  EXPECT_NEAR(slow[0], 0.5 * (1.0 / 3) + 0.5 * 0.5, 1e-12);
+  EXPECT_NEAR(slow[0] + slow[1], 1.0, 1e-12);
+  const std::vector<double> empty = balanced_shares({1e-7, 1.0}, {0, 1000});
+  ASSERT_EQ(empty.size(), 2u);
+  EXPECT_NEAR(empty[0], 0.5, 1e-12);  // the other's rate, the whole way: half
+  EXPECT_NEAR(empty[0] + empty[1], 1.0, 1e-12);
 }
 
 TEST(ThreadsInput, BadThreadCountExitsTwoNamingTheKey) {

@@ -6,7 +6,9 @@
 # The platen moves 0.153 m/s for 0.1 s (15.3 mm, 3.5e-3 of the height; the 60 mm cube peaks at
 # 2.5e-3). Measured (docs/performance.md, "The moonshot end to end"): the load was still rising
 # at 9.05 mm, step 59,136, after 50.5 min on two threads; Ctrl-C stops it with every output kept
-# and bp2d --resume OUT_DIR continues it.
+# and bp2d --resume OUT_DIR continues it. The load rises past the cube's 29.9 MPa because the
+# platen is fast, not because the block is big: a 1.6 m block at this speed is as strong, and at
+# this strain rate (0.048 m/s) it peaks at 31 MPa (docs/performance.md, Dec 23 second session).
 #   tools/moonshot.sh [BUILD_DIR] [THREADS] [OUT_DIR]
 # Prints the run's last lines and GNU time's wall clock and peak RSS; the curve is OUT_DIR/curve.csv.
 set -euo pipefail

@@ -393,9 +393,9 @@ struct ContactWorld::Impl {
   }
 
   // The threads' runs of blocks, and who owns which particle, anew for the list: runs of about
-  // equal pair counts (or range_share's), cut at the block boundary nearest the share's end (not
-  // the start of the block it falls in: while the list holds only the platens' pairs, the bottom
-  // row's block can hold half the list, and a run would be left empty).
+  // equal pair counts (or range_share's), cut at the block boundary nearest the share's end, or at
+  // the other one where the nearest would leave a run empty (while the list holds only the
+  // platens' pairs, the bottom row's block can hold half the list).
   void partition(int threads) {
     const int np = m.np(), nblocks = blocks(), n = static_cast<int>(pairs.size());
     if (range_share.size() != static_cast<size_t>(threads)) range_share.assign(threads, 1.0 / threads);
@@ -411,7 +411,7 @@ struct ContactWorld::Impl {
         blk = pairs[k].a / setup.tally_block;
         const int from = first_pair_from(std::min(np, blk * setup.tally_block));
         const int to = first_pair_from(std::min(np, (blk + 1) * setup.tally_block));
-        if (to - k < k - from) ++blk;
+        if ((to - k < k - from && blk + 1 < nblocks) || blk <= range_block[t - 1]) ++blk;
       }
       range_block[t] = std::clamp(blk, range_block[t - 1], nblocks);
     }

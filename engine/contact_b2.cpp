@@ -392,6 +392,12 @@ struct ContactWorld::Impl {
     return static_cast<int>(std::lower_bound(pairs.begin(), pairs.end(), probe, before) - pairs.begin());
   }
 
+  // each run's first pair in the list, from its first block, and the list's end
+  void set_range_pairs(int threads) {
+    for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(m.np(), range_block[t] * setup.tally_block));
+    range_pair[threads] = static_cast<int>(pairs.size());
+  }
+
   // The threads' runs of blocks, and who owns which particle, anew for the list: runs of about
   // equal pair counts (or range_share's), cut at the block boundary nearest the share's end, or at
   // the other one where the nearest would leave a run empty (while the list holds only the
@@ -415,9 +421,8 @@ struct ContactWorld::Impl {
       }
       range_block[t] = std::clamp(blk, range_block[t - 1], nblocks);
     }
-    for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
     range_block[threads] = nblocks;
-    range_pair[threads] = static_cast<int>(pairs.size());
+    set_range_pairs(threads);
     owner.assign(np, kNoPair);
     auto claim = [&](int p, uint8_t t) { owner[p] = owner[p] == kNoPair || owner[p] == t ? t : kShared; };
     for (int t = 0; t < threads; ++t)
@@ -629,7 +634,7 @@ struct ContactWorld::Impl {
   // shared: partition anew. No sum depends on the partition; only the threads' runs do.
   bool carry_partition_over() {
     const int threads = partition_threads, np = m.np();
-    if (threads < 2 || static_cast<int>(range_block.size()) != threads + 1) return false;
+    if (threads < 2) return false;  // never partitioned
     for (size_t j = 0; j < inserted_before.size(); ++j) {
       const Pair& p = pairs[static_cast<size_t>(inserted_before[j]) + j];
       const int blk = p.a / setup.tally_block;
@@ -641,8 +646,7 @@ struct ContactWorld::Impl {
         else if (owner[end] != t) return false;
       }
     }
-    for (int t = 0; t < threads; ++t) range_pair[t] = first_pair_from(std::min(np, range_block[t] * setup.tally_block));
-    range_pair[threads] = static_cast<int>(pairs.size());
+    set_range_pairs(threads);
     // the shared particles' pairs, old indices to new: after every new pair inserted at or before them
     for (uint32_t& e : shared_pairs) {
       const uint32_t k = e >> 1;

@@ -75,7 +75,8 @@ class ThreadTeam {
 
 // New shares of a pass's items for the team (per thread, summing to 1), from each thread's busy
 // time over the items it had: each thread's items per second, taken half way from the current
-// split (the cost varies along the items, so a full step would overshoot). Empty when the
+// split (the cost varies along the items, so a full step would overshoot); a thread that had no
+// items is given the others' mean rate and the split goes the whole way. Empty when the
 // slowest thread is within 2 % of the fastest: keep the split. The passes that use it sum in an
 // order their ranges do not change, so the split moves time, never a bit.
 std::vector<double> balanced_shares(const std::vector<double>& busy_s, const std::vector<double>& items);

@@ -22,8 +22,9 @@ namespace {
 // run with none intact is skipped.
 struct BeamRun {
   static constexpr int kSize = 64;
-  // gathered from the two ends and the strength records
+  // gathered from the two ends, the sections and the strength records
   double dx0[kSize], dy0[kSize], dux[kSize], duy[kSize], theta_i[kSize], theta_j[kSize];
+  double length[kSize], alpha[kSize], s[kSize], beta[kSize];  // Model::beam_section
   double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., Eq7Source::gathered
   bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
   double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
@@ -40,7 +41,6 @@ enum class Eq7Source { gathered, uniform, uniform_scattered };
 
 // The per-beam arrays the lanes read, and the Eq. 7 record when every beam has the same one.
 struct BeamArrays {
-  const double *__restrict alpha, *__restrict s, *__restrict beta, *__restrict length;
   const double* __restrict factor;  // the strength law's, or null
   double thickness;
   Model::Strength record;           // strengths[0]
@@ -59,7 +59,7 @@ template <Eq7Source source>
   } else {
     const int b = b0 + k;
     const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
-    h = 0.618 * a.length[b], eta = a.record.eta, xi = a.record.xi;
+    h = 0.618 * R.length[k], eta = a.record.eta, xi = a.record.xi;
     ft = a.record.tensile * factor, fc = a.record.compressive * factor;
   }
 }
@@ -70,8 +70,7 @@ template <Eq7Source source>
 // again one at a time with libm's atan2 and wrap_angle.
 template <bool failure, Eq7Source source, bool lanes>
 [[gnu::always_inline]] inline void beam_run_beam(const BeamArrays& a, int b0, int k, BeamRun& R) {
-  const int b = b0 + k;
-  const BeamConstants bc{a.alpha[b], a.s[b], a.beta[b], a.length[b], R.dx0[k], R.dy0[k]};
+  const BeamConstants bc{R.alpha[k], R.s[k], R.beta[k], R.length[k], R.dx0[k], R.dy0[k]};
   const BeamChord c = beam_chord(bc, R.dux[k], R.duy[k]);
   double ti, tj;
   if constexpr (lanes) {
@@ -169,11 +168,14 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
     R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
     R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
   }
+  for (int k = 0; k < n; ++k) {
+    const Model::Section& c = m.beam_section(b0 + k);
+    R.length[k] = c.length, R.alpha[k] = c.alpha, R.s[k] = c.s, R.beta[k] = c.beta;
+  }
   if (failure.enabled && a.source == Eq7Source::gathered) {  // Model::beam_depth, beam_eta, ... beam_compressive
-    const bool radii = m.beam_depth_rule == Model::Depth::radii;
     for (int k = 0; k < n; ++k) {
       const int b = b0 + k;
-      R.depth[k] = radii ? 0.618 * (m.p_radius[bi[k]] + m.p_radius[bj[k]]) : 0.618 * m.b_length[b];
+      R.depth[k] = m.section_depth(bi[k], bj[k], R.length[k]);
       const Model::Strength& r = m.strengths[m.b_strength[b]];
       const double factor = a.factor ? a.factor[b] : 1.0;
       R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
@@ -202,7 +204,7 @@ BeamArrays beam_arrays(const Model& m, const FailureSpec& failure) {
   const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
                            : factor                                                              ? Eq7Source::uniform_scattered
                                                                                                  : Eq7Source::uniform;
-  return {m.b_alpha.data(), m.b_s.data(), m.b_beta.data(), m.b_length.data(), factor, m.thickness,
+  return {factor, m.thickness,
           m.strengths.empty() ? Model::Strength{} : m.strengths[0], source,
           failure.criterion == FailureCriterion::axial_sign};
 }

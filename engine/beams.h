@@ -14,7 +14,7 @@
 namespace bp2d {
 
 inline BeamConstants beam_constants(const Model& m, int b) {
-  return {m.b_alpha[b], m.b_s[b], m.b_beta[b], m.b_length[b], m.beam_dx0(b), m.beam_dy0(b)};
+  return {m.beam_alpha(b), m.beam_s(b), m.beam_beta(b), m.beam_length(b), m.beam_dx0(b), m.beam_dy0(b)};
 }
 
 // Adds beam forces into s.fx, s.fy, s.tau. With failure on, a beam at or past its strength is

@@ -73,10 +73,10 @@ uint64_t model_hash(const Model& m) {
   auto beams = [&](Value value) { h = hash_beam_values(m, h, [&](int b) { return (m.*value)(b); }); };
   beams(&Model::beam_dx0);
   beams(&Model::beam_dy0);
-  h = hash_vector(m.b_length, h);
+  beams(&Model::beam_length);
   beams(&Model::beam_area);
   beams(&Model::beam_modulus);
-  for (const auto* v : {&m.b_alpha, &m.b_s, &m.b_beta}) h = hash_vector(*v, h);
+  for (Value value : {&Model::beam_alpha, &Model::beam_s, &Model::beam_beta}) beams(value);
   for (Value value : {&Model::beam_tensile, &Model::beam_compressive, &Model::beam_eta, &Model::beam_xi}) beams(value);
   h = hash_vector(m.b_i, h);
   h = hash_vector(m.b_j, h);

@@ -15,7 +15,7 @@ HealthLimits health_limits(const Model& m, double loading_velocity) {
   double c2 = 0;
   for (int b = 0; b < m.nb(); ++b) {
     const double mass = std::min(m.p_mass[m.b_i[b]], m.p_mass[m.b_j[b]]);
-    c2 = std::max(c2, m.b_alpha[b] * m.b_length[b] * m.b_length[b] / mass);
+    c2 = std::max(c2, m.beam_alpha(b) * m.beam_length(b) * m.beam_length(b) / mass);
   }
   h.max_speed = c2 > 0 ? std::sqrt(c2) : INFINITY;
   double mass = 0;

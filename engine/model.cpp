@@ -49,19 +49,52 @@ int Model::add_beam(int i, int j, BeamType type, const Material& m) {
   b_j.push_back(j);
   const int b = nb() - 1;
   const double l = std::hypot(beam_dx0(b), beam_dy0(b));
-  b_length.push_back(l);
   // section of the paper: h = 0.618 l, A = d h, I = d h^3 / 12, W = d h^2 / 6
-  const double h = beam_depth(b);
+  const double h = section_depth(i, j, l);
   const double A = thickness * h;
   const double I = thickness * h * h * h / 12.0;
   b_type.push_back(type);
-  b_alpha.push_back(m.E * A / l);                              // Eq. 2
-  b_s.push_back(m.E * I / l);                                  // Eq. 2
-  b_beta.push_back(14.4 * m.E * I / (m.G * A * l * l));        // Eq. 2
+  add_section({l, m.E * A / l, m.E * I / l, 14.4 * m.E * I / (m.G * A * l * l)});  // Eq. 2
   b_strength.push_back(strength_record({m.eta, m.xi, m.tensile_strength, m.compressive_strength}));
   if (!b_strength_factor.empty()) b_strength_factor.push_back(1.0);
   b_prebroken.push_back(Prebroken::no);
   return b;
+}
+
+size_t Model::SectionHash::operator()(const SectionBits& k) const {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (uint64_t v : k.v) h = (h ^ v) * 0x100000001b3ull;
+  return static_cast<size_t>(h ^ (h >> 29));
+}
+
+void Model::add_section(const Section& s) {
+  if (!b_section.empty() || sections.empty()) {  // still shared (or the first)
+    SectionBits key;
+    static_assert(sizeof key.v == sizeof s);
+    std::memcpy(key.v, &s, sizeof s);  // the same bits, not ==: a section is a value the engine computes with
+    if (const auto it = section_lookup_.find(key); it != section_lookup_.end()) {
+      b_section.push_back(it->second);
+      return;
+    }
+    if (sections.size() < kMaxSharedSections) {
+      const uint16_t index = static_cast<uint16_t>(sections.size());
+      section_lookup_.emplace(key, index);
+      sections.push_back(s);
+      b_section.push_back(index);
+      return;
+    }
+    unshare_sections();  // too many to share: one per beam from here on
+  }
+  sections.push_back(s);
+}
+
+void Model::unshare_sections() {
+  section_lookup_ = {};
+  if (b_section.empty()) return;
+  std::vector<Section> per_beam(b_section.size());
+  for (size_t b = 0; b < b_section.size(); ++b) per_beam[b] = sections[b_section[b]];
+  sections = std::move(per_beam);
+  b_section = {};
 }
 
 uint8_t Model::strength_record(const Strength& r) {
@@ -87,6 +120,7 @@ void Model::set_strength_factor(int b, double f) {
 }
 
 void Model::finish() {
+  section_lookup_ = {};
   const int n = np();
   adj_start.assign(n + 1, 0);
   for (int b = 0; b < nb(); ++b) {

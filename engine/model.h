@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace bp2d {
@@ -75,10 +76,21 @@ struct Model {
   // which compute them with add_beam's own expressions (the same bits as storing them).
   std::vector<int32_t> b_i, b_j;
   std::vector<BeamType> b_type;
-  std::vector<double> b_length;        // rest length l [m]
-  std::vector<double> b_alpha;         // EA/l [N/m]            (Eq. 2)
-  std::vector<double> b_s;             // EI/l [N m]            (Eq. 2)
-  std::vector<double> b_beta;          // 14.4 EI/(G A l^2) [-] (Eq. 2)
+  // A beam's rest length and Eq. 2 constants, its Section. In a regular lattice the beams of a
+  // material share a few of them (the hexagonal block of 1e6 particles: 112 distinct by their
+  // bits), so each distinct one is kept once in `sections` and a beam holds its index: 2 B for
+  // the 32 the beam stage read a beam every step. More distinct ones than the index can name (a
+  // large random packing's, a stiffness scatter's): then sections holds one per beam, in beam
+  // order, and b_section is empty.
+  struct Section {
+    double length;  // rest length l [m]
+    double alpha;   // EA/l [N/m]            (Eq. 2)
+    double s;       // EI/l [N m]            (Eq. 2)
+    double beta;    // 14.4 EI/(G A l^2) [-] (Eq. 2)
+  };
+  static constexpr size_t kMaxSharedSections = 65536;  // uint16_t's indices
+  std::vector<Section> sections;
+  std::vector<uint16_t> b_section;     // per beam, into sections; empty: beam b's is sections[b]
   std::vector<uint8_t> b_strength;     // index into strengths: the beam's Eq. 7 record
   // strength law factor of each beam, scaling both strengths (engine/strength_law.h); empty
   // while no beam is scattered (then every factor is 1)
@@ -139,15 +151,25 @@ struct Model {
   uint8_t strength_record(const Strength& r);
   // Sets beam b's strength law factor (once): its strengths become the record's times f.
   void set_strength_factor(int b, double f);
-  // Rebuilds the adjacency lists; call after the last add_beam.
+  // One section per beam, in beam order, and no index (what too many distinct sections give).
+  void unshare_sections();
+  // Rebuilds the adjacency lists and lets go of the sections' lookup; call after the last add_beam.
   void finish();
 
+  int section_of(int b) const { return b_section.empty() ? b : b_section[b]; }
+  const Section& beam_section(int b) const { return sections[section_of(b)]; }
+  double beam_length(int b) const { return beam_section(b).length; }
+  double beam_alpha(int b) const { return beam_section(b).alpha; }
+  double beam_s(int b) const { return beam_section(b).s; }
+  double beam_beta(int b) const { return beam_section(b).beta; }
   // Beam b's values, computed as add_beam computed them when they were stored per beam.
   double beam_dx0(int b) const { return p_x0[b_j[b]] - p_x0[b_i[b]]; }  // rest vector x_j - x_i [m]
   double beam_dy0(int b) const { return p_y0[b_j[b]] - p_y0[b_i[b]]; }
-  double beam_depth(int b) const {  // section depth h [m]
-    return beam_depth_rule == Depth::radii ? 0.618 * (p_radius[b_i[b]] + p_radius[b_j[b]]) : 0.618 * b_length[b];
+  // section depth h [m] of a beam i-j of rest length l, by beam_depth_rule
+  double section_depth(int i, int j, double l) const {
+    return beam_depth_rule == Depth::radii ? 0.618 * (p_radius[i] + p_radius[j]) : 0.618 * l;
   }
+  double beam_depth(int b) const { return section_depth(b_i[b], b_j[b], beam_length(b)); }
   double beam_area(int b) const { return thickness * beam_depth(b); }  // A = d h [m^2]
   double beam_modulus(int b) const {  // section modulus W = d h^2 / 6 [m^3]
     const double h = beam_depth(b);
@@ -164,6 +186,18 @@ struct Model {
     const int b = adj_beam[k];
     return b_i[b] == p ? b_j[b] : b_i[b];
   }
+
+ private:
+  // add_beam's: the section's bits -> its index in sections, while they are shared
+  struct SectionBits {
+    uint64_t v[4];
+    bool operator==(const SectionBits&) const = default;
+  };
+  struct SectionHash {
+    size_t operator()(const SectionBits& k) const;
+  };
+  std::unordered_map<SectionBits, uint16_t, SectionHash> section_lookup_;
+  void add_section(const Section& s);
 };
 
 }  // namespace bp2d

@@ -8,8 +8,8 @@
 namespace bp2d {
 
 Eigen::Matrix<double, 6, 6> beam_element_stiffness(const Model& m, int b) {
-  const double l = m.b_length[b], a = m.b_alpha[b], beta = m.b_beta[b];
-  const double c = m.b_s[b] / (1.0 + beta);
+  const double l = m.beam_length(b), a = m.beam_alpha(b), beta = m.beam_beta(b);
+  const double c = m.beam_s(b) / (1.0 + beta);
   const double k1 = 12.0 * c / (l * l), k2 = 6.0 * c / l, k3 = (4.0 + beta) * c, k4 = (2.0 - beta) * c;
   Eigen::Matrix<double, 6, 6> k;  // local frame: x along the beam (Eq. 3-6)
   k << a, 0, 0, -a, 0, 0,

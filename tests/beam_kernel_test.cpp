@@ -8,6 +8,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <set>
 
 #include "engine/static_solver.h"
 #include "engine/rng.h"
@@ -23,7 +24,7 @@ Model one_beam(double angle) {
 }
 
 BeamConstants constants(const Model& m) {
-  return {m.b_alpha[0], m.b_s[0], m.b_beta[0], m.b_length[0], m.beam_dx0(0), m.beam_dy0(0)};
+  return {m.beam_alpha(0), m.beam_s(0), m.beam_beta(0), m.beam_length(0), m.beam_dx0(0), m.beam_dy0(0)};
 }
 
 TEST(BeamKernel, SectionAndConstantsFollowEq2) {
@@ -31,11 +32,58 @@ TEST(BeamKernel, SectionAndConstantsFollowEq2) {
   const double l = 0.005, d = 0.05, h = 0.618 * l, A = d * h, I = d * h * h * h / 12;
   EXPECT_NEAR(m.beam_area(0), A, 1e-18);
   EXPECT_NEAR(m.beam_modulus(0), d * h * h / 6, 1e-20);
-  EXPECT_NEAR(m.b_alpha[0], 28e9 * A / l, 1e-3);
-  EXPECT_NEAR(m.b_s[0], 28e9 * I / l, 1e-9);
-  EXPECT_NEAR(m.b_beta[0], 14.4 * 28e9 * I / (13e9 * A * l * l), 1e-12);
+  EXPECT_NEAR(m.beam_alpha(0), 28e9 * A / l, 1e-3);
+  EXPECT_NEAR(m.beam_s(0), 28e9 * I / l, 1e-9);
+  EXPECT_NEAR(m.beam_beta(0), 14.4 * 28e9 * I / (13e9 * A * l * l), 1e-12);
   // the figure: EA/l ~ 865 kN/mm
-  EXPECT_NEAR(m.b_alpha[0] / 1e6, 865.2, 0.1);
+  EXPECT_NEAR(m.beam_alpha(0) / 1e6, 865.2, 0.1);
+}
+
+// Beams share a Section while they have the same bits, one index each; past kMaxSharedSections
+// distinct ones the model keeps one per beam. Either way a beam's section is add_beam's values.
+TEST(BeamKernel, BeamsShareSectionsByTheirBitsUntilTooManyDiffer) {
+  Material mat;
+  auto expect_add_beams_values = [&](const Model& m) {
+    for (int b = 0; b < m.nb(); ++b) {
+      const double l = std::hypot(m.beam_dx0(b), m.beam_dy0(b)), h = 0.618 * l, A = m.thickness * h;
+      const double I = m.thickness * h * h * h / 12.0;
+      ASSERT_EQ(std::bit_cast<uint64_t>(m.beam_length(b)), std::bit_cast<uint64_t>(l)) << b;
+      ASSERT_EQ(std::bit_cast<uint64_t>(m.beam_alpha(b)), std::bit_cast<uint64_t>(mat.E * A / l)) << b;
+      ASSERT_EQ(std::bit_cast<uint64_t>(m.beam_s(b)), std::bit_cast<uint64_t>(mat.E * I / l)) << b;
+      ASSERT_EQ(std::bit_cast<uint64_t>(m.beam_beta(b)), std::bit_cast<uint64_t>(14.4 * mat.E * I / (mat.G * A * l * l))) << b;
+    }
+  };
+  // a chain of equal beams: as many sections as their lengths (rounded from the positions) have bits
+  const Model even = test::chain(50, 0.005, 0.3, mat);
+  std::set<uint64_t> lengths;
+  for (int b = 0; b < even.nb(); ++b) lengths.insert(std::bit_cast<uint64_t>(std::hypot(even.beam_dx0(b), even.beam_dy0(b))));
+  EXPECT_EQ(even.sections.size(), lengths.size());
+  EXPECT_LT(even.sections.size(), static_cast<size_t>(even.nb()));
+  EXPECT_EQ(even.b_section.size(), static_cast<size_t>(even.nb()));
+  expect_add_beams_values(even);
+  // beams of 2000 lengths, each used 3 times: shared
+  Model few;
+  for (int p = 0; p < 2 * 6000; ++p) few.add_particle(p % 2 ? 0.004 + 1e-7 * (p / 2 % 2000) : 0.0, 0.01 * (p / 2), 0.002, 7845, ParticleType::matrix);
+  for (int b = 0; b < 6000; ++b) few.add_beam(2 * b, 2 * b + 1, BeamType::matrix, mat);
+  few.finish();
+  EXPECT_EQ(few.sections.size(), 2000u);
+  EXPECT_EQ(few.b_section.size(), 6000u);
+  expect_add_beams_values(few);
+  // every beam its own length, more than an index holds: one section per beam
+  Model many;
+  const int n = static_cast<int>(Model::kMaxSharedSections) + 100;
+  for (int p = 0; p < 2 * n; ++p) many.add_particle(p % 2 ? 0.004 + 1e-9 * (p / 2) : 0.0, 0.01 * (p / 2), 0.002, 7845, ParticleType::matrix);
+  for (int b = 0; b < n; ++b) many.add_beam(2 * b, 2 * b + 1, BeamType::matrix, mat);
+  many.finish();
+  EXPECT_TRUE(many.b_section.empty());
+  EXPECT_EQ(many.sections.size(), static_cast<size_t>(n));
+  expect_add_beams_values(many);
+  // unsharing keeps every beam's values
+  Model unshared = few;
+  unshared.unshare_sections();
+  EXPECT_TRUE(unshared.b_section.empty());
+  EXPECT_EQ(unshared.sections.size(), 6000u);
+  expect_add_beams_values(unshared);
 }
 
 TEST(BeamKernel, HorizontalBeamMatchesEq3To6) {

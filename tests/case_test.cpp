@@ -60,7 +60,7 @@ TEST(Specimen, HexagonalPackingOfTheCube) {
   EXPECT_EQ(m.nb(), 7 * 11 + 6 * 10 + 12 * 22);
   for (int b = 0; b < m.nb(); ++b) {
     EXPECT_LT(m.b_i[b], m.b_j[b]);
-    EXPECT_NEAR(m.b_length[b], 0.005, 1e-12);
+    EXPECT_NEAR(m.beam_length(b), 0.005, 1e-12);
   }
   EXPECT_NEAR(m.right - m.left, 0.06, 1e-12);
   EXPECT_LE(m.top - m.bottom, 0.06);

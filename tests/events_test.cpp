@@ -80,7 +80,7 @@ TEST(Events, BreakMomentOfAKnownForce) {
     const Model m = test::chain(2, l, angle, Material{});
     const double ex = std::cos(angle), ey = std::sin(angle);
     const MomentTensor t = beam_break_moment(m, 0, stretch * ex, stretch * ey, 0, 0);
-    const double N = m.b_alpha[0] * stretch, L = l + stretch;
+    const double N = m.beam_alpha(0) * stretch, L = l + stretch;
     EXPECT_NEAR(t.xx, N * L * ex * ex, 1e-9 * N * L);
     EXPECT_NEAR(t.xy, N * L * ex * ey, 1e-9 * N * L);
     EXPECT_NEAR(t.yy, N * L * ey * ey, 1e-9 * N * L);

@@ -60,7 +60,7 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
   const double N_break = mat.tensile_strength * m.beam_area(0);
   std::vector<BreakEvent> broken;
   for (double f : {0.999, 1.001}) {
-    const double stretch = f * N_break / m.b_alpha[0];
+    const double stretch = f * N_break / m.beam_alpha(0);
     s.ux[1] = stretch * std::cos(0.3);
     s.uy[1] = stretch * std::sin(0.3);
     s.fx.assign(2, 0);
@@ -90,15 +90,18 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
 // hexagonal lattice; a random packing, whose sections go by the radii; the cube, one material
 // with scatter, and without), both Eq. 7 criteria, failure off, some particles turned past pi
 // (the wrap) and some chords turned past the series' range (libm); the cube also weak in
-// compression, so that the lanes' screen of each fibre is tested against beam_breaks in both.
+// compression, so that the lanes' screen of each fibre is tested against beam_breaks in both; the
+// cube and the random packing also with a section per beam (Model::unshare_sections).
 TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
   for (const std::string name :
-       {"concrete_meso", "cube_random", "cube", "cube without scatter", "cube weak in compression"}) {
+       {"concrete_meso", "cube_random", "cube", "cube without scatter", "cube weak in compression",
+        "cube a section per beam", "cube_random a section per beam"}) {
     nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name.substr(0, name.find(' ')) + ".json");
     if (name == "cube without scatter") j["materials"]["matrix"].erase("strength_scatter");
     if (name == "cube weak in compression") j["materials"]["matrix"]["compressive_strength"] = 40e6;
     const CaseSpec spec = parse_case(j);
-    const Model m = build_specimen(spec);
+    Model m = build_specimen(spec);
+    if (name.ends_with("a section per beam")) m.unshare_sections();  // what too many distinct sections give
     State s;
     s.reset(m);
     Rng rng(12345);

@@ -59,7 +59,7 @@ TEST(LabTests, DirectTensionModulusIsTheLatticeClosedForm) {
   load_and_settle(sim, 2e-5);
   const State& s = sim.state();
   const double d = s.platen_displacement;
-  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  const double kn = m.beam_alpha(0), kt = 12 * m.beam_s(0) / ((1 + m.beam_beta(0)) * m.beam_length(0) * m.beam_length(0));
   const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness);
   const double measured = s.load / (m.nominal_width * m.thickness) / (d / m.nominal_height);
   std::printf("  tension: E = %.3f GPa, closed form %.3f GPa (%+.2f %%); grips %.1f N and %.1f N\n", measured / 1e9,
@@ -166,7 +166,7 @@ TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
   for (int p = 0; p < m.np(); ++p)
     if (std::hypot(m.p_x0[p] - cx, m.p_y0[p] - cy) < std::hypot(m.p_x0[centre] - cx, m.p_y0[centre] - cy)) centre = p;
   const double w = -s.uy[centre];
-  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  const double kn = m.beam_alpha(0), kt = 12 * m.beam_s(0) / ((1 + m.beam_beta(0)) * m.beam_length(0) * m.beam_length(0));
   const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness), nu = (kn - kt) / (3 * kn + kt);
   const double L = m.p_x0[m.grip_bottom[1]] - m.p_x0[m.grip_bottom[0]];
   const double rows = std::round((m.top - m.bottom - c.specimen.particle_diameter) / (0.5 * std::sqrt(3.0) * c.specimen.particle_diameter)) + 1;
@@ -212,7 +212,7 @@ struct LatticeElastic {
   double E, nu;
 };
 LatticeElastic lattice_elastic(const Model& m) {
-  const double kn = m.b_alpha[0], kt = 12 * m.b_s[0] / ((1 + m.b_beta[0]) * m.b_length[0] * m.b_length[0]);
+  const double kn = m.beam_alpha(0), kt = 12 * m.beam_s(0) / ((1 + m.beam_beta(0)) * m.beam_length(0) * m.beam_length(0));
   return {2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness), (kn - kt) / (3 * kn + kt)};
 }
 

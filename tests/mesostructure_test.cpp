@@ -170,9 +170,9 @@ TEST(Aggregates, BeamValuesAreThoseOnceStoredPerBeam) {
       const double f = m.b_strength_factor[b];
       EXPECT_TRUE(m.beam_eta(b) == mat.eta && m.beam_xi(b) == mat.xi) << b;
       EXPECT_TRUE(m.beam_tensile(b) == mat.tensile_strength * f && m.beam_compressive(b) == mat.compressive_strength * f) << b;
-      const double h = random ? 0.618 * (m.p_radius[m.b_i[b]] + m.p_radius[m.b_j[b]]) : 0.618 * m.b_length[b];
+      const double h = random ? 0.618 * (m.p_radius[m.b_i[b]] + m.p_radius[m.b_j[b]]) : 0.618 * m.beam_length(b);
       EXPECT_TRUE(m.beam_area(b) == m.thickness * h && m.beam_modulus(b) == m.thickness * h * h / 6.0) << b;
-      EXPECT_EQ(m.b_length[b], std::hypot(m.beam_dx0(b), m.beam_dy0(b))) << b;
+      EXPECT_EQ(m.beam_length(b), std::hypot(m.beam_dx0(b), m.beam_dy0(b))) << b;
     }
     // the adjacency's other end, from the beam's two ends
     for (int p = 0; p < m.np(); ++p)
@@ -192,7 +192,8 @@ TEST(Aggregates, SameSeedSameMesostructureByteForByte) {
   const Model a = build_specimen(parse_case(j)), b = build_specimen(parse_case(j));
   EXPECT_TRUE(same_bytes(a.agg_x, b.agg_x) && same_bytes(a.agg_y, b.agg_y) && same_bytes(a.agg_r, b.agg_r));
   EXPECT_TRUE(same_bytes(a.p_type, b.p_type) && same_bytes(a.b_type, b.b_type));
-  EXPECT_TRUE(same_bytes(a.b_strength_factor, b.b_strength_factor) && same_bytes(a.b_alpha, b.b_alpha));
+  EXPECT_TRUE(same_bytes(a.b_strength_factor, b.b_strength_factor) && same_bytes(a.sections, b.sections) &&
+              same_bytes(a.b_section, b.b_section));
   EXPECT_TRUE(same_bytes(a.b_prebroken, b.b_prebroken) && same_bytes(a.void_r, b.void_r));
   j["seed"] = 5;
   const Model c = build_specimen(parse_case(j));

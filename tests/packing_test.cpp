@@ -141,7 +141,7 @@ std::pair<double, double> moduli(const Model& m) {
 TEST(Packing, ModulusApproachesTheClosedFormWithSize) {
   Material mat;
   Model one = test::chain(2, 0.005, 0, mat);
-  const double kn1 = one.b_alpha[0], kt1 = 12 * one.b_s[0] / ((1 + one.b_beta[0]) * 0.005 * 0.005);
+  const double kn1 = one.beam_alpha(0), kt1 = 12 * one.beam_s(0) / ((1 + one.beam_beta(0)) * 0.005 * 0.005);
   const double E_hex = 2 * std::sqrt(3.0) * kn1 * (kn1 + kt1) / ((3 * kn1 + kt1) * one.thickness);
   const double nu = (kn1 - kt1) / (3 * kn1 + kt1);
   std::vector<double> errors;
@@ -153,7 +153,7 @@ TEST(Packing, ModulusApproachesTheClosedFormWithSize) {
       auto [e, n] = moduli(m);
       double affine = 0;
       for (int b = 0; b < m.nb(); ++b) {
-        const double l = m.b_length[b], kn = m.b_alpha[b], kt = 12 * m.b_s[b] / ((1 + m.b_beta[b]) * l * l);
+        const double l = m.beam_length(b), kn = m.beam_alpha(b), kt = 12 * m.beam_s(b) / ((1 + m.beam_beta(b)) * l * l);
         affine += l * l * kn * (kn + kt) / (3 * kn + kt);
       }
       // over the area the beams span: centre to centre of the outermost discs

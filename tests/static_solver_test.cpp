@@ -88,8 +88,8 @@ TEST(StaticSolver, LatticeModuliApproachTheHomogenisation) {
   Material mat;
   CaseSpec c;
   Model one = test::chain(2, 0.005, 0, mat);
-  const double kn = one.b_alpha[0];
-  const double kt = 12 * one.b_s[0] / ((1 + one.b_beta[0]) * 0.005 * 0.005);
+  const double kn = one.beam_alpha(0);
+  const double kt = 12 * one.beam_s(0) / ((1 + one.beam_beta(0)) * 0.005 * 0.005);
   const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * one.thickness);
   const double nu = (kn - kt) / (3 * kn + kt);
   EXPECT_NEAR(E / 1e9, 22.4, 0.05);  // the figures for Table 1

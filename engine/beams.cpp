@@ -199,6 +199,35 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   return true;
 }
 
+// Adds beam k's forces into its ends as `fx[i] += fx_k; fx[j] -= fx_k; ...` would, beam after
+// beam: the i end's sums stay in registers while consecutive beams share it (a lattice's beams
+// go by their lower end, about three a particle), so each particle gets the same sums in the same
+// order without the chain of a store and a load per beam. A j end that is the held particle (a
+// beam order not by the lower end, or the threaded stage's beam whose i is another thread's) is
+// added to the held sums, in its turn as well.
+struct ScatterToEnds {
+  double *fx, *fy, *tau;
+  int held = -1;
+  double hx = 0, hy = 0, ht = 0;
+  [[gnu::always_inline]] void add_i(int i, const BeamRun& R, int k) {
+    if (i != held) {
+      flush();
+      held = i, hx = fx[i], hy = fy[i], ht = tau[i];
+    }
+    hx += R.fx[k], hy += R.fy[k], ht += R.tau_i[k];
+  }
+  [[gnu::always_inline]] void add_j(int j, const BeamRun& R, int k) {
+    if (j == held)
+      hx -= R.fx[k], hy -= R.fy[k], ht += R.tau_j[k];
+    else
+      fx[j] -= R.fx[k], fy[j] -= R.fy[k], tau[j] += R.tau_j[k];
+  }
+  void flush() {
+    if (held >= 0) fx[held] = hx, fy[held] = hy, tau[held] = ht;
+    held = -1;
+  }
+};
+
 BeamArrays beam_arrays(const Model& m, const FailureSpec& failure) {
   const double* factor = m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data();
   const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
@@ -218,21 +247,17 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   const BeamArrays a = beam_arrays(m, failure);
   BeamRun R;
   const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
-  double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
+  ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
   for (int b0 = 0; b0 < nb; b0 += BeamRun::kSize) {
     const int n = std::min(BeamRun::kSize, nb - b0);
     if (!beam_run(m, s, a, failure, b0, n, R, broken)) continue;
     for (int k = 0; k < n; ++k) {
       if (!R.holds[k]) continue;
-      const int i = bi[b0 + k], j = bj[b0 + k];
-      fx[i] += R.fx[k];
-      fy[i] += R.fy[k];
-      fx[j] -= R.fx[k];
-      fy[j] -= R.fy[k];
-      tau[i] += R.tau_i[k];
-      tau[j] += R.tau_j[k];
+      ends.add_i(bi[b0 + k], R, k);
+      ends.add_j(bj[b0 + k], R, k);
     }
   }
+  ends.flush();
 }
 
 void BeamPass::partition(const Model& m, int team_size, const std::vector<double>& share) {
@@ -315,7 +340,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     const BeamArrays a = beam_arrays(m, failure);
     BeamRun R;
     const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
-    double *fx = s.fx.data(), *fy = s.fy.data(), *tau = s.tau.data();
+    ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
     for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
       const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
       if (!beam_run(m, s, a, failure, b0, n, R, mine)) {  // none intact: only the slots to clear
@@ -333,18 +358,11 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
           ++slot;
         }
         if (!adds) continue;
-        if (own_i) {
-          fx[i] += R.fx[k];
-          fy[i] += R.fy[k];
-          tau[i] += R.tau_i[k];
-        }
-        if (own_j) {
-          fx[j] -= R.fx[k];
-          fy[j] -= R.fy[k];
-          tau[j] += R.tau_j[k];
-        }
+        if (own_i) ends.add_i(i, R, k);
+        if (own_j) ends.add_j(j, R, k);
       }
     }
+    ends.flush();
     pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     team.barrier();
     // the shared particles: ext_f plus their beams in increasing beam index; i < j, so p is a

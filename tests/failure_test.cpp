@@ -8,6 +8,7 @@
 #include "engine/beams.h"
 #include "engine/simulation.h"
 #include "engine/specimen.h"
+#include "engine/thread_team.h"
 #include "engine/rng.h"
 #include "tests/fixture.h"
 
@@ -163,6 +164,55 @@ TEST(Failure, BeamStageInLanesIsTheOneBeamKernelBitForBit) {
         }
       }
   }
+}
+
+// The beam stage adds each particle's beams in beam order whatever that order is: the lattices
+// bp2d builds go by the lower end, but a Model built through its API need not, and the threaded
+// stage's running sums of a beam's lower end (ScatterToEnds) must then take a later beam whose
+// upper end is the particle they hold. The shipped cube with its beams added in a shuffled
+// order, deformed: every force and torque of the serial and the two-thread stage equal to the
+// bit, and to the one-beam kernel's, summed per particle in beam order.
+TEST(Failure, BeamStageSumsInBeamOrderWhateverTheOrder) {
+  const CaseSpec spec = parse_case(read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/cube.json"));
+  const Model built = build_specimen(spec);
+  std::vector<int> order(built.nb());
+  for (int b = 0; b < built.nb(); ++b) order[b] = b;
+  Rng rng(7);
+  for (int b = built.nb() - 1; b > 0; --b) std::swap(order[b], order[static_cast<int>(rng.uniform() * (b + 1)) % (b + 1)]);
+  Model m = built;
+  m.b_i.clear(), m.b_j.clear(), m.b_type.clear(), m.b_strength.clear(), m.b_prebroken.clear(), m.b_section.clear();
+  m.sections.clear(), m.b_strength_factor.clear();
+  for (int b : order) m.add_beam(built.b_i[b], built.b_j[b], built.b_type[b], spec.materials[0]);
+  m.finish();
+  State s;
+  s.reset(m);
+  const double d = m.diameter();
+  for (int p = 0; p < m.np(); ++p) {
+    const double scale = 1e-5 * d;
+    s.ux[p] = scale * rng.uniform(-1.0, 1.0), s.uy[p] = scale * rng.uniform(-1.0, 1.0), s.theta[p] = 1e-5 * rng.uniform(-1.0, 1.0);
+  }
+  FailureSpec failure;
+  failure.enabled = false;
+  State serial = s;
+  serial.fx.assign(m.np(), 0), serial.fy.assign(m.np(), 0), serial.tau.assign(m.np(), 0);
+  std::vector<BreakEvent> broken;
+  accumulate_beam_forces(m, serial, failure, broken);
+  State threaded = s;  // the threaded stage starts each particle from its external load: 0
+  ThreadTeam team(2);
+  BeamPass pass;
+  accumulate_beam_forces_threaded(m, threaded, failure, broken, pass, team);
+  std::vector<double> fx(m.np(), 0), fy(m.np(), 0), tau(m.np(), 0);
+  for (int b = 0; b < m.nb(); ++b) {
+    const int i = m.b_i[b], k = m.b_j[b];
+    const BeamForces f = beam_forces(beam_constants(m, b), s.ux[k] - s.ux[i], s.uy[k] - s.uy[i], s.theta[i], s.theta[k]);
+    fx[i] += f.fx, fy[i] += f.fy, fx[k] -= f.fx, fy[k] -= f.fy, tau[i] += f.tau_i, tau[k] += f.tau_j;
+  }
+  EXPECT_EQ(serial.fx, fx);
+  EXPECT_EQ(serial.fy, fy);
+  EXPECT_EQ(serial.tau, tau);
+  EXPECT_EQ(threaded.fx, fx);
+  EXPECT_EQ(threaded.fy, fy);
+  EXPECT_EQ(threaded.tau, tau);
 }
 
 // Two bonded discs pressed into each other by 1% of a diameter.

@@ -72,3 +72,9 @@ if(bp2d_vtk_rc EQUAL 0)
 else()
   message(STATUS "python3-vtk9 not found: vtk_readback_test left out (tools/bootstrap.sh installs it)")
 endif()
+
+# tools/bench --vs-lammps without its peer script: one line naming --peer, exit 2, before any run
+add_test(NAME bench_vs_lammps_needs_its_peer
+         COMMAND sh -c "$<TARGET_FILE:bench> --vs-lammps --peer /nonexistent/run_lammps.sh --sizes 1e3 2>&1; echo \"exit $?\"")
+set_tests_properties(bench_vs_lammps_needs_its_peer PROPERTIES TIMEOUT 30
+                     PASS_REGULAR_EXPRESSION "^bench: --vs-lammps: no peer script at /nonexistent/run_lammps.sh; give its path with --peer PATH[^\n]*\nexit 2\n$")

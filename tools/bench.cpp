@@ -203,15 +203,19 @@ bool run_lammps(const Options& o, const std::string& regime, double n, int steps
   std::ostringstream cmd;
   cmd << (regime == "post" ? "BONDS=0 " : "") << "bash " << o.peer << " " << nx << "x" << ny << " " << steps
       << " 2>/dev/null | tail -n 1";
+  auto failed = [&](const std::string& why) {  // the row says "(peer failed)"; this says why
+    std::fprintf(stderr, "bench: the peer failed (%s): %s\n", cmd.str().c_str(), why.c_str());
+    return false;
+  };
   FILE* p = popen(cmd.str().c_str(), "r");
-  if (!p) return false;
+  if (!p) return failed("cannot start a shell");
   char line[1024] = {};
   const bool ok = std::fgets(line, sizeof line, p) != nullptr;
-  pclose(p);
-  if (!ok) return false;
+  const int status = pclose(p);
+  if (!ok) return failed("no output, exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1));
   const char* ps = std::strstr(line, "particle_steps_per_s=");
   const char* np = std::strstr(line, "particles=");
-  if (!ps || !np) return false;
+  if (!ps || !np) return failed("its last line has no particle_steps_per_s= and particles=");
   rate = std::atof(ps + std::strlen("particle_steps_per_s="));
   particles = std::atoi(np + std::strlen("particles="));
   return true;
@@ -305,6 +309,11 @@ int main(int argc, char** argv) {
   }
   for (const std::string& g : o.regimes)
     if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
+  if (o.vs_lammps && access(o.peer.c_str(), R_OK) != 0) {
+    std::fprintf(stderr, "bench: --vs-lammps: no peer script at %s; give its path with --peer PATH (the shared "
+                         "peers/run_lammps.sh)\n", o.peer.c_str());
+    return 2;
+  }
 
   const bool several = o.threads.size() > 1;
   const double load_before = load_average();

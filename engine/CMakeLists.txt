@@ -28,6 +28,7 @@ add_library(bp2d_engine STATIC
   health.cpp
   static_run.cpp
   run_folder.cpp
+  manifest.cpp
   run_control.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +16,7 @@
 #include <system_error>
 
 #include "engine/case.h"
+#include "engine/outputs.h"
 
 namespace bp2d {
 namespace {
@@ -52,17 +54,71 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   return false;
 }
 
+// The journal's lines after the marker's first: "+ rel" a file, "+ rel/" a folder.
+std::set<std::string> read_journal(const fs::path& dir) {
+  std::set<std::string> out;
+  const int fd = ::open((dir / kRunMarker).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+  if (fd < 0) return out;
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > (64 << 20)) {
+    ::close(fd);
+    return out;
+  }
+  std::string text(static_cast<size_t>(st.st_size), '\0');
+  const ssize_t got = ::pread(fd, text.data(), text.size(), 0);
+  ::close(fd);
+  text.resize(got > 0 ? static_cast<size_t>(got) : 0);
+  size_t at = text.find('\n');
+  while (at != std::string::npos && at + 1 < text.size()) {
+    const size_t end = text.find('\n', at + 1);
+    if (end == std::string::npos) break;  // a line cut by a kill names nothing created yet
+    if (text.compare(at + 1, 2, "+ ") == 0) out.insert(text.substr(at + 3, end - at - 3));
+    at = end;
+  }
+  return out;
+}
+
+// Whether the journal (or, for a folder of a bp2d older than the journal, the pattern rule)
+// says bp2d wrote `rel`: a file named in it or the temporary of one, a folder named in it.
+bool journaled(const std::set<std::string>& j, const fs::path& rel, bool is_dir) {
+  if (j.empty()) return written_by_bp2d(rel, is_dir);
+  const std::string r = rel.generic_string();
+  if (r == kRunMarker) return !is_dir;
+  if (is_dir) return j.count(r + "/") > 0;
+  return j.count(r) > 0 || (ends_with(r, ".tmp") && j.count(r.substr(0, r.size() - 4)) > 0);
+}
+
 // The first entry of an earlier run's folder that bp2d did not write, if any.
 std::optional<std::string> foreign_entry(const fs::path& dir) {
+  const std::set<std::string> j = read_journal(dir);
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     const fs::path rel = fs::relative(it->path(), dir);
-    const bool is_dir = it->is_directory() && !it->is_symlink();
-    if (!written_by_bp2d(rel, is_dir)) return rel.string();
     if (it->is_symlink()) return rel.string();  // never follow a link out of the folder
+    const bool is_dir = it->is_directory();
+    if (!is_dir && !it->is_regular_file()) return rel.string();
+    if (!journaled(j, rel, is_dir)) return rel.string();
   }
   if (ec) return std::string("(unreadable: ") + ec.message() + ")";
+  return std::nullopt;
+}
+
+// The first entry a write could pass through to outside the folder: a symbolic link, a file
+// with other hard links, a FIFO (a reader would block), a device, a socket.
+std::optional<std::string> unsafe_entry(const fs::path& dir) {
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string rel = fs::relative(it->path(), dir).string();
+    struct stat st {};
+    if (::lstat(it->path().c_str(), &st) != 0) return rel + " (cannot be read: " + std::strerror(errno) + ")";
+    if (S_ISLNK(st.st_mode)) return rel + ", a symbolic link";
+    if (S_ISDIR(st.st_mode)) continue;
+    if (!S_ISREG(st.st_mode)) return rel + ", which is not a regular file";
+    if (st.st_nlink > 1) return rel + ", a file with " + std::to_string(st.st_nlink) + " hard links";
+  }
+  if (ec) return std::string("an unreadable entry (") + ec.message() + ")";
   return std::nullopt;
 }
 
@@ -150,38 +206,73 @@ RunFolder::RunFolder(const std::string& dir, bool overwrite, const std::string& 
         refuse(flag, dir, "holds an earlier bp2d run; pass --overwrite to replace it, or choose another folder");
       }
   }
-  // the earlier run, whole: none of its files may pass for this run's (its images included)
-  for (auto it = fs::directory_iterator(p, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-    if (it->path().filename() == kRunMarker) continue;
-    if (written_by_bp2d(it->path().filename(), it->is_directory() && !it->is_symlink())) fs::remove_all(it->path(), ec);
+  // the earlier run, whole: none of its files may pass for this run's (its images included),
+  // and nothing else goes (foreign_entry refused the folder otherwise)
+  const std::set<std::string> j = read_journal(p);
+  std::vector<fs::path> files, dirs;
+  for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::path rel = fs::relative(it->path(), p);
+    if (rel == kRunMarker || it->is_symlink()) continue;
+    const bool is_dir = it->is_directory();
+    if (!journaled(j, rel, is_dir)) continue;
+    (is_dir ? dirs : files).push_back(it->path());
   }
+  for (const fs::path& f : files) fs::remove(f, ec);
+  std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) { return a.string().size() > b.string().size(); });
+  for (const fs::path& d : dirs) fs::remove(d, ec);  // only when empty: a foreign file keeps its folder
   const std::string text = "bp2d run folder (written by bp2d " BP2D_VERSION "); bp2d --overwrite replaces it\n";
   if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size()))
     refuse(flag, dir, std::string("cannot be written (") + std::strerror(errno) + "); choose another folder");
 }
 
-void check_resume_folder(const std::string& dir) {
+void RunFolder::journal(const std::string& line) {
+  const std::string text = "+ " + line + "\n";
+  if (::lseek(lock_fd_, 0, SEEK_END) < 0 || ::write(lock_fd_, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+    throw OutputError(dir_ + "/" + kRunMarker, errno ? errno : ENOSPC);
+}
+
+void RunFolder::will_write(const std::string& rel) {
+  if (rel.empty() || rel[0] == '/' || rel.find("..") != std::string::npos || rel.back() == '/')
+    throw OutputError(dir_ + "/" + rel, EINVAL);
+  for (size_t k = rel.find('/'); k != std::string::npos; k = rel.find('/', k + 1)) {
+    const std::string folder = rel.substr(0, k + 1);
+    if (journaled_.insert(folder).second) journal(folder);
+  }
+  if (journaled_.insert(rel).second) journal(rel);
+}
+
+std::vector<std::string> journal_entries(const std::string& dir) {
+  const std::set<std::string> j = read_journal(dir);
+  return {j.begin(), j.end()};
+}
+
+void check_resume_folder(const std::string& dir, const std::string& flag) {
   const fs::path p(dir);
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(p, ec);
-  if (!fs::exists(st)) refuse("--resume", dir, "does not exist; name the output folder of the run to continue");
-  if (!fs::is_directory(st)) refuse("--resume", dir, "is not a folder; name the output folder of the run to continue");
+  if (!fs::exists(st)) refuse(flag, dir, "does not exist; name the output folder of a run");
+  if (fs::is_symlink(st)) refuse(flag, dir, "is a symbolic link; give the folder it points to");
+  if (!fs::is_directory(st)) refuse(flag, dir, "is not a folder; name the output folder of a run");
   if (!fs::is_regular_file(fs::symlink_status(p / kRunMarker, ec)))
-    refuse("--resume", dir, "holds no bp2d run (no " + std::string(kRunMarker) + "); name the output folder of the run to continue");
+    refuse(flag, dir, "holds no bp2d run (no " + std::string(kRunMarker) + "); name the output folder of a run");
   if (locked_by_another_run(p / kRunMarker))
-    refuse("--resume", dir, "another bp2d run is writing into it right now; wait for it to stop");
+    refuse(flag, dir, "another bp2d run is writing into it right now; wait for it to stop");
+  if (auto bad = unsafe_entry(p))
+    refuse(flag, dir, "holds " + *bad + "; bp2d writes only its own files inside the folder: put the file itself back (or start again with --overwrite)");
 }
 
-RunFolder::RunFolder(const std::string& dir, Resume) : dir_(dir) {
-  check_resume_folder(dir);
+RunFolder::RunFolder(const std::string& dir, Resume how) : dir_(dir) {
+  check_resume_folder(dir, how.flag);
   const fs::path marker = fs::path(dir) / kRunMarker;
-  lock_fd_ = ::open(marker.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW);
-  if (lock_fd_ < 0) refuse("--resume", dir, std::string("cannot be written (") + std::strerror(errno) + ")");
+  lock_fd_ = ::open(marker.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+  if (lock_fd_ < 0) refuse(how.flag, dir, std::string("cannot be written (") + std::strerror(errno) + ")");
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(lock_fd_);
     lock_fd_ = -1;
-    refuse("--resume", dir, "another bp2d run is writing into it right now; wait for it to stop");
+    refuse(how.flag, dir, "another bp2d run is writing into it right now; wait for it to stop");
   }
+  const std::set<std::string> j = read_journal(dir);
+  journaled_.insert(j.begin(), j.end());
 }
 
 RunFolder::~RunFolder() {

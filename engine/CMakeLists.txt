@@ -29,6 +29,7 @@ add_library(bp2d_engine STATIC
   static_run.cpp
   run_folder.cpp
   manifest.cpp
+  hashed_file.cpp
   run_control.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -555,6 +555,9 @@ CaseSpec parse_case(const json& j) {
 }
 
 json parse_json_text(const std::string& text, const std::string& source) {
+  // the parser would stop at a NUL and take the text before it for the whole file
+  if (const size_t nul = text.find('\0'); nul != std::string::npos)
+    throw CaseError(source + ": a NUL byte at " + line_column(text, nul) + "; a case file is text: remove it");
   CheckedJsonBuilder b;
   try {
     if (json::sax_parse(text, &b, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/true)) return std::move(b.root);

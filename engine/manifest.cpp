@@ -28,7 +28,8 @@ std::string hex(uint64_t h) {
 }
 
 bool listed(const std::string& rel) {
-  if (rel.empty() || rel.back() == '/' || rel == kManifestFile) return false;
+  // the summary changes after the manifest (the render time, the status); the rest does not
+  if (rel.empty() || rel.back() == '/' || rel == kManifestFile || rel == "summary.json") return false;
   if (rel.rfind("checkpoint.", 0) == 0) return false;  // removed once the run completes
   return rel.size() < 4 || rel.compare(rel.size() - 4, 4, ".tmp") != 0;
 }

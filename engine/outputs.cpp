@@ -13,39 +13,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/manifest.h"
+#include "engine/run_folder.h"
+
 namespace bp2d {
 namespace {
 
 const char* mode_name(BeamStatus s) { return s == BeamStatus::broken_compression ? "compression" : "tension"; }
 
 template <class T>
-void put(std::ofstream& o, const T& v) {
+void put(std::ostream& o, const T& v) {
   o.write(reinterpret_cast<const char*>(&v), sizeof(T));
 }
 template <class T>
-void put_array(std::ofstream& o, const std::vector<T>& v) {
+void put_array(std::ostream& o, const std::vector<T>& v) {
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-
-std::ofstream open(const std::string& path, std::ios::openmode mode = std::ios::out) {
-  errno = 0;
-  std::ofstream o(path, mode);
-  if (!o) throw OutputError(path, errno);
-  o.precision(17);
-  return o;
-}
-
-// flush and check at once, while errno still holds the failed write's reason
-void flush_checked(std::ofstream& o, const std::string& path) {
-  errno = 0;
-  o.flush();
-  if (!o) throw OutputError(path, errno);
-}
-
-void close_checked(std::ofstream& o, const std::string& path) {
-  errno = 0;
-  o.close();
-  if (!o) throw OutputError(path, errno);
 }
 
 }  // namespace
@@ -53,37 +35,51 @@ void close_checked(std::ofstream& o, const std::string& path) {
 OutputError::OutputError(const std::string& file, int err)
     : std::runtime_error(file + ": " + (err ? std::strerror(err) : "write failed")) {}
 
-OutputWriter::OutputWriter(const std::string& dir, const Model& m) : dir_(dir) {
+OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder), dir_(folder.dir()) {
+  const std::string& dir = dir_;
+  folder_.will_write("snapshots/index.csv");
   std::error_code ec;
   std::filesystem::create_directories(dir + "/snapshots", ec);
   if (ec) throw OutputError(dir + "/snapshots", ec.value());
-  curve_ = open(dir + "/curve.csv");
+  auto open = [&](HashedFile& f, const char* name) {
+    folder_.will_write(name);
+    f.create(dir + "/" + name);
+  };
+  open(curve_, "curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J" << (m.cmod_left >= 0 ? ",cmod_m" : "")
          << (m.lateral_columns ? ",lateral_stress_Pa,lateral_strain" : "") << '\n';
-  flush_checked(curve_, dir + "/curve.csv");
-  energy_ = open(dir + "/energy.csv");
+  curve_.flush_checked();
+  open(energy_, "energy.csv");
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
              "released_J,released_into_contacts_J,residual_J\n";
-  flush_checked(energy_, dir + "/energy.csv");
-  events_ = open(dir + "/events.csv");
+  energy_.flush_checked();
+  open(events_, "events.csv");
   events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude\n";
-  flush_checked(events_, dir + "/events.csv");
-  cracks_ = open(dir + "/cracks.csv");
+  events_.flush_checked();
+  open(cracks_, "cracks.csv");
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
-  flush_checked(cracks_, dir + "/cracks.csv");
-  fractal_ = open(dir + "/fractal.csv");
+  cracks_.flush_checked();
+  open(fractal_, "fractal.csv");
   fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
-  flush_checked(fractal_, dir + "/fractal.csv");
-  fractal_boxes_ = open(dir + "/fractal_boxes.csv");
+  fractal_.flush_checked();
+  open(fractal_boxes_, "fractal_boxes.csv");
   fractal_boxes_ << "stage,displacement_m,eps_m,boxes\n";
-  flush_checked(fractal_boxes_, dir + "/fractal_boxes.csv");
-  index_ = open(dir + "/snapshots/index.csv");
+  fractal_boxes_.flush_checked();
+  open(index_, "snapshots/index.csv");
   index_ << "index,step,time_s,displacement_m,load_N,broken_beams,file\n";
-  flush_checked(index_, dir + "/snapshots/index.csv");
-  write_model_file(dir + "/model.bin", m);
+  index_.flush_checked();
+  folder_.will_write("model.bin");
+  model_hash_ = write_model_file(dir + "/model.bin", m);
 }
 
 namespace {
+
+// snap_NNNN.bin (a path built from a folder of any length: no fixed buffer)
+std::string snapshot_name(int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snap_%04d.bin", k);
+  return name;
+}
 
 struct StreamedFile {
   const char* name;
@@ -100,7 +96,8 @@ constexpr StreamedFile kStreamed[] = {{"curve.csv", &OutputOffsets::curve},
 }  // namespace
 
 std::string OutputWriter::resume_problem(const std::string& dir, const OutputOffsets& at) {
-  for (const StreamedFile& f : kStreamed) {
+  for (size_t k = 0; k < std::size(kStreamed); ++k) {
+    const StreamedFile& f = kStreamed[k];
     const std::string path = dir + "/" + f.name;
     std::error_code ec;
     const auto now = std::filesystem::file_size(path, ec);
@@ -108,40 +105,55 @@ std::string OutputWriter::resume_problem(const std::string& dir, const OutputOff
     if (now < at.*f.size)
       return path + " has " + std::to_string(now) + " bytes, fewer than the " + std::to_string(at.*f.size) +
              " the checkpoint has written: changed since";
+    unsigned long long h = 0;
+    if (!hash_file(path, h, static_cast<long long>(at.*f.size)) || h != at.hash[k])
+      return path + ": its first " + std::to_string(at.*f.size) + " bytes are not the ones the run wrote: changed since";
+  }
+  if (at.snapshot_hash.size() != static_cast<size_t>(at.snapshots)) return dir + ": the checkpoint's snapshot list is cut";
+  for (int k = 0; k < at.snapshots; ++k) {
+    const std::string name = dir + "/snapshots/" + snapshot_name(k);
+    unsigned long long h = 0;
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(name, ec))) return name + " is missing";
+    if (!hash_file(name, h) || h != at.snapshot_hash[k]) return name + " is not the snapshot the run wrote: changed since";
   }
   return {};
 }
 
-OutputWriter::OutputWriter(const std::string& dir, const OutputOffsets& at) : dir_(dir), snapshots_(at.snapshots) {
-  std::ofstream* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
-  for (size_t k = 0; k < std::size(kStreamed); ++k) {
-    const std::string path = dir + "/" + kStreamed[k].name;
-    std::error_code ec;
-    std::filesystem::resize_file(path, at.*kStreamed[k].size, ec);
-    if (ec) throw OutputError(path, ec.value());
-    *streams[k] = open(path, std::ios::in | std::ios::out);
-    streams[k]->seekp(0, std::ios::end);
-    if (!*streams[k]) throw OutputError(path, errno);
-  }
+OutputWriter::OutputWriter(RunFolder& folder, const OutputOffsets& at, const Model& m)
+    : folder_(folder), dir_(folder.dir()), snapshots_(at.snapshots), snapshot_hash_(at.snapshot_hash), model_hash_(at.model_hash) {
+  const std::string& dir = dir_;
+  HashedFile* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
+  for (size_t k = 0; k < std::size(kStreamed); ++k) streams[k]->reopen(dir + "/" + kStreamed[k].name, at.*kStreamed[k].size, at.hash[k]);
   // snapshots past the checkpoint's are written again
   std::error_code ec;
   for (int k = at.snapshots;; ++k) {
-    char name[64];
-    std::snprintf(name, sizeof name, "%s/snapshots/snap_%04d.bin", dir.c_str(), k);
+    const std::string name = dir + "/snapshots/" + snapshot_name(k);
     if (!std::filesystem::remove(name, ec)) break;
   }
+  // model.bin is made from the model: a missing or changed one is written again, the same bytes
+  unsigned long long h = 0;
+  if (!hash_file(dir + "/model.bin", h) || h != at.model_hash) {
+    folder_.will_write("model.bin");
+    if (write_model_file(dir + "/model.bin", m) != at.model_hash)
+      throw OutputError(dir + "/model.bin", EINVAL);  // the model is not the run's: model_hash said otherwise
+    rewrote_model = true;
+  }
+}
+
+void OutputWriter::close_checked() {
+  for (HashedFile* f : {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_}) f->close_checked();
 }
 
 OutputOffsets OutputWriter::offsets() {
   OutputOffsets at;
-  at.curve = static_cast<uint64_t>(curve_.tellp());
-  at.cracks = static_cast<uint64_t>(cracks_.tellp());
-  at.fractal = static_cast<uint64_t>(fractal_.tellp());
-  at.fractal_boxes = static_cast<uint64_t>(fractal_boxes_.tellp());
-  at.index = static_cast<uint64_t>(index_.tellp());
-  at.energy = static_cast<uint64_t>(energy_.tellp());
-  at.events = static_cast<uint64_t>(events_.tellp());
+  const HashedFile* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
+  for (size_t k = 0; k < std::size(kStreamed); ++k) at.*kStreamed[k].size = streams[k]->bytes();
+  HashedFile* hashed[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
+  for (size_t k = 0; k < std::size(kStreamed); ++k) at.hash[k] = hashed[k]->hash();
   at.snapshots = snapshots_;
+  at.snapshot_hash = snapshot_hash_;
+  at.model_hash = model_hash_;
   return at;
 }
 
@@ -151,20 +163,20 @@ void OutputWriter::curve(const CurveRow& r) {
   if (!std::isnan(r.cmod_m)) curve_ << ',' << r.cmod_m;
   if (!std::isnan(r.lateral_stress_Pa)) curve_ << ',' << r.lateral_stress_Pa << ',' << r.lateral_strain;
   curve_ << '\n';
-  flush_checked(curve_, dir_ + "/curve.csv");
+  curve_.flush_checked();
   if (!r.energy.valid) return;
   const EnergyRow& e = r.energy;
   energy_ << r.step << ',' << r.time_s << ',' << e.work << ',' << e.beam_elastic << ',' << e.contact_elastic << ','
           << e.kinetic << ',' << e.damping << ',' << e.friction << ',' << e.dashpot << ',' << e.released << ','
           << e.into_contacts << ',' << e.residual() << '\n';
-  flush_checked(energy_, dir_ + "/energy.csv");
+  energy_.flush_checked();
 }
 
 void OutputWriter::event(const AeEvent& e) {
   events_ << e.id << ',' << e.first_step << ',' << e.last_step << ',' << e.time_s << ',' << e.x() << ',' << e.y() << ','
           << e.breaks << ',' << e.energy << ',' << e.magnitude() << ',' << e.mode() << ',' << e.moment() << ','
           << e.moment_mag() << '\n';
-  flush_checked(events_, dir_ + "/events.csv");
+  events_.flush_checked();
 }
 
 void OutputWriter::cracks(const Model& m, const State& s, const std::vector<BreakEvent>& events) {
@@ -176,14 +188,15 @@ void OutputWriter::cracks(const Model& m, const State& s, const std::vector<Brea
             << x << ',' << y << ',' << to_string(m.b_type[e.beam]) << ',' << mode_name(e.mode) << ',' << e.sigma
             << '\n';
   }
-  if (!events.empty()) flush_checked(cracks_, dir_ + "/cracks.csv");
+  if (!events.empty()) cracks_.flush_checked();
 }
 
 void OutputWriter::snapshot(const Model& m, const State& s) {
-  char name[64];
-  std::snprintf(name, sizeof name, "snap_%04d.bin", snapshots_);
+  const std::string name = snapshot_name(snapshots_);
   const std::string path = dir_ + "/snapshots/" + name;
-  std::ofstream o = open(path, std::ios::binary);
+  folder_.will_write(std::string("snapshots/") + name);
+  HashedFile o;
+  o.create(path);
   o.write("BP2DSNP1", 8);
   put(o, static_cast<int64_t>(s.step));
   put(o, s.time);
@@ -199,27 +212,29 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
   put_array(o, s.omega);
   static_assert(sizeof(BeamStatus) == 1);
   put_array(o, s.beam_status);
-  close_checked(o, path);
+  o.close_checked();
+  snapshot_hash_.push_back(o.hash());
   // listed only once whole: the index never names a cut snapshot
   index_ << snapshots_ << ',' << s.step << ',' << s.time << ',' << s.platen_displacement << ',' << s.load << ','
          << s.broken_beams << ",snapshots/" << name << '\n';
-  flush_checked(index_, dir_ + "/snapshots/index.csv");
+  index_.flush_checked();
   ++snapshots_;
 }
 
 void OutputWriter::fractal(double displacement, double load, const std::string& stage, const FractalDimension& f) {
   fractal_ << displacement << ',' << load << ',' << stage << ',' << f.D << ',' << f.r2 << ',' << f.n_boxes_min << ','
            << f.n_boxes_max << '\n';
-  flush_checked(fractal_, dir_ + "/fractal.csv");
+  fractal_.flush_checked();
   for (const BoxCount& c : f.counts) fractal_boxes_ << stage << ',' << displacement << ',' << c.eps << ',' << c.boxes << '\n';
-  flush_checked(fractal_boxes_, dir_ + "/fractal_boxes.csv");
+  fractal_boxes_.flush_checked();
 }
 
 void write_json_atomic(const std::string& path, const nlohmann::json& j) {
   const std::string tmp = path + ".tmp";
-  std::ofstream o = open(tmp);
+  HashedFile o;  // O_NOFOLLOW: never through a link planted under the temporary's name
+  o.create(tmp);
   o << j.dump(2) << '\n';
-  close_checked(o, tmp);
+  o.close_checked();
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw OutputError(path, ec.value());
@@ -232,7 +247,7 @@ void write_summary(const std::string& path, const nlohmann::json& j) {
     std::error_code ec;
     std::filesystem::remove(path + ".tmp", ec);
     const std::string text = j.dump(2) + '\n';
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOFOLLOW);
     if (fd < 0) throw first;
     const bool ok = ::pwrite(fd, text.data(), text.size(), 0) == static_cast<ssize_t>(text.size()) &&
                     ::ftruncate(fd, static_cast<off_t>(text.size())) == 0;
@@ -245,8 +260,9 @@ void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) 
 
 void OutputWriter::summary(const nlohmann::json& j) { write_summary(dir_ + "/summary.json", j); }
 
-void write_model_file(const std::string& path, const Model& m) {
-  std::ofstream o = open(path, std::ios::binary);
+uint64_t write_model_file(const std::string& path, const Model& m) {
+  HashedFile o;
+  o.create(path);
   o.write("BP2DMOD1", 8);
   put(o, static_cast<uint32_t>(m.np()));
   put(o, static_cast<uint32_t>(m.nb()));
@@ -269,7 +285,8 @@ void write_model_file(const std::string& path, const Model& m) {
   put_array(o, shifted(m.void_x, ox));
   put_array(o, shifted(m.void_y, oy));
   put_array(o, m.void_r);
-  close_checked(o, path);
+  o.close_checked();
+  return o.hash();
 }
 
 }  // namespace bp2d

@@ -5,6 +5,7 @@
 // files: docs/outputs.md.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "engine/events.h"
 #include "engine/failure.h"
 #include "engine/fractal.h"
+#include "engine/hashed_file.h"
 #include "engine/model.h"
 #include "engine/state.h"
 
@@ -39,23 +41,33 @@ struct OutputError : std::runtime_error {
   OutputError(const std::string& file, int err);
 };
 
+class RunFolder;
+
 // Where each streamed file ends: a checkpoint keeps these, and a resumed run cuts each file
-// back to them (what a killed run wrote after its checkpoint is written again, the same).
+// back to them (what a killed run wrote after its checkpoint is written again, the same). The
+// hashes tell a resume that the bytes before each offset, the snapshots and model.bin are still
+// the ones the run wrote.
 struct OutputOffsets {
   uint64_t curve = 0, cracks = 0, fractal = 0, fractal_boxes = 0, index = 0, energy = 0, events = 0;
   int32_t snapshots = 0;
+  std::array<uint64_t, 7> hash{};      // FNV-1a of each streamed file up to its offset, in the order above
+  std::vector<uint64_t> snapshot_hash;  // of each whole snapshot file
+  uint64_t model_hash = 0;              // of model.bin
 };
 
 class OutputWriter {
  public:
-  // Creates dir/snapshots in the run folder `dir` (made by RunFolder) and opens curve.csv,
-  // energy.csv, events.csv, cracks.csv, fractal.csv, fractal_boxes.csv, snapshots/index.csv; writes model.bin.
-  OutputWriter(const std::string& dir, const Model& m);
-  // Reopens a run's files cut back to `at`, and removes the snapshots from `at.snapshots` on.
-  // Check resume_problem first: this cuts the files.
-  OutputWriter(const std::string& dir, const OutputOffsets& at);
-  // Why the files of `dir` cannot be cut back to `at` (one missing, or shorter: changed since),
-  // or empty if they can; touches nothing.
+  // Creates snapshots/ in the run folder (made by RunFolder, which journals every file this
+  // writer creates) and opens curve.csv, energy.csv, events.csv, cracks.csv, fractal.csv,
+  // fractal_boxes.csv, snapshots/index.csv; writes model.bin.
+  OutputWriter(RunFolder& folder, const Model& m);
+  // Reopens a run's files cut back to `at`, removes the snapshots from `at.snapshots` on, and
+  // writes model.bin again when it is missing or not the run's (it is made from `m`, the same
+  // bytes). Check resume_problem first: this cuts the files.
+  OutputWriter(RunFolder& folder, const OutputOffsets& at, const Model& m);
+  // Why the files of `dir` cannot be cut back to `at` (one missing, shorter, or with other bytes
+  // before its offset; a snapshot missing or changed: changed since), or empty if they can;
+  // touches nothing.
   static std::string resume_problem(const std::string& dir, const OutputOffsets& at);
   OutputOffsets offsets();
   // a curve.csv row, and its energy.csv row if it has one
@@ -72,14 +84,21 @@ class OutputWriter {
   void write_json(const std::string& name, const nlohmann::json& j);
   const std::string& dir() const { return dir_; }
   int snapshots_written() const { return snapshots_; }
+  // flushes and closes every streamed file, checked (the run's end: the manifest hashes them next)
+  void close_checked();
+  bool rewrote_model = false;  // a resume found model.bin missing or changed and wrote it again
 
  private:
+  RunFolder& folder_;
   std::string dir_;
-  std::ofstream curve_, cracks_, index_, fractal_, fractal_boxes_, energy_, events_;
+  HashedFile curve_, cracks_, index_, fractal_, fractal_boxes_, energy_, events_;
   int snapshots_ = 0;
+  std::vector<uint64_t> snapshot_hash_;
+  uint64_t model_hash_ = 0;
 };
 
-void write_model_file(const std::string& path, const Model& m);
+// model.bin; returns its FNV-1a
+uint64_t write_model_file(const std::string& path, const Model& m);
 // Written whole to path.tmp, checked, then renamed over path: a reader sees the old or the new.
 void write_json_atomic(const std::string& path, const nlohmann::json& j);
 // summary.json: atomically where it can; on a full disk rewritten in place, since the blocks of

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -8,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/manifest.h"
 #include "engine/mesostructure.h"
 #include "engine/run_control.h"
 #include "engine/run_folder.h"
@@ -144,18 +146,28 @@ void RunRecord::restore(ByteReader& in) {
 
 namespace {
 
-// One run, fresh or resumed, of either solver: the folder, the loop, checkpoints, the summary.
+// a signal before the output folder was touched: nothing to keep, exit 3
+struct InterruptedBeforeOutputs {};
+
+// One run, fresh or resumed, of either solver: the folder, the loop, checkpoints, the images,
+// the summary.
 class Run {
  public:
   Run(const CaseSpec& c, const RunOptions& o) : c_(c), o_(o), dir_(output_dir(c, o)) {
     // everything that can refuse the case happens before the output folder is touched
     if (o.resume) {
       check_resume_folder(dir_);
+      const nlohmann::json before = summary_on_disk();
+      if (before.value("status", "") == "completed")
+        throw CaseError("--resume " + dir_ + ": the run completed (summary.json), so it has no checkpoint left; nothing to resume");
+      if (before.value("stage", "") == "images") {
+        // the simulation's outputs are whole (manifest.json says how they were): only the images are left
+        resume_images(before);
+        return;
+      }
       try {
         checkpoint_ = read_checkpoint(dir_);
       } catch (const CheckpointError& e) {
-        if (completed())
-          throw CaseError("--resume " + dir_ + ": the run completed (summary.json), so it has no checkpoint left; nothing to resume");
         throw CaseError(std::string("--resume ") + e.what());
       }
       if (checkpoint_->header.case_hash != case_hash(c))
@@ -165,6 +177,7 @@ class Run {
       check_run_folder(dir_, o.overwrite, output_flag(o));  // before the build: a bad folder fails fast
     }
     solver_ = c.solver.type == SolverType::static_lattice ? make_static_solver(c, o) : make_dynamic_solver(c, o);
+    if (StopSignals::requested()) throw InterruptedBeforeOutputs{};  // Ctrl-C during the build
     if (o.resume) {
       if (checkpoint_->header.model_hash != model_hash(solver_->model()) || checkpoint_->header.solver != solver_->kind())
         throw CaseError("--resume " + checkpoint_->file + ": the specimen built from the case now is not the run's "
@@ -173,10 +186,13 @@ class Run {
     } else {
       check_free_space(dir_, output_bytes(), "output.snapshots");
       folder_.emplace(dir_, o.overwrite, output_flag(o));
+      for (const char* f : {"case.json", "summary.json", kCheckpointFiles[0], kCheckpointFiles[1], kManifestFile})
+        folder_->will_write(f);
     }
   }
 
   RunResult go() {
+    if (images_only_) return go_images();
     const Model& m = solver_->model();
     RunRecord rec(c_, m);
     rec.refresh_summary = [&] { summary(rec, "running"); };
@@ -190,6 +206,9 @@ class Run {
         at.fractal_boxes = in.get<uint64_t>(), at.index = in.get<uint64_t>(), at.energy = in.get<uint64_t>();
         at.events = in.get<uint64_t>();
         at.snapshots = in.get<int32_t>();
+        for (uint64_t& h : at.hash) h = in.get<uint64_t>();
+        at.snapshot_hash = in.get_vector<uint64_t>(at.snapshots);
+        at.model_hash = in.get<uint64_t>();
         wall_before_ = in.get<double>();
         rec.restore(in);
         solver_->restore(in);
@@ -209,21 +228,23 @@ class Run {
       std::fprintf(stderr, "bp2d %s: resuming at %lld from %s\n", c_.name.c_str(),
                    static_cast<long long>(solver_->counter()), checkpoint_->file.c_str());
 
-    const StopSignals signals;
     RunResult& r = rec.r;
+    bool outputs_whole = false;  // every output but the images written: the image stage may begin
     try {
       std::optional<OutputWriter> out;
       std::optional<VtkWriter> vtk;
       if (checkpoint_) {
-        out.emplace(dir_, at);
+        out.emplace(*folder_, at, m);
+        if (out->rewrote_model && !o_.quiet)
+          std::fprintf(stderr, "bp2d %s: %s/model.bin was missing or changed; written again from the model\n", c_.name.c_str(), dir_.c_str());
         rec.out = &*out;
-        if (c_.output.vtk) rec.vtk = &vtk.emplace(dir_, c_, m, rec.vtk_times);
+        if (c_.output.vtk) rec.vtk = &vtk.emplace(*folder_, c_, m, rec.vtk_times);
         checkpoint_.reset();  // its payload is in memory twice otherwise
         summary(rec, "running");
       } else {
-        out.emplace(dir_, m);
+        out.emplace(*folder_, m);
         rec.out = &*out;
-        if (c_.output.vtk) rec.vtk = &vtk.emplace(dir_, c_, m);
+        if (c_.output.vtk) rec.vtk = &vtk.emplace(*folder_, c_, m);
         out->write_json("case.json", to_json(c_));
         summary(rec, "running");
         solver_->start(rec);
@@ -255,8 +276,14 @@ class Run {
         if (o_.test_signal != 0 && solver_->counter() == o_.test_signal_at) std::raise(o_.test_signal);
       }
       solver_->finish(rec);
-      summary(rec, rec.status);
-      if (rec.status == "completed") remove_checkpoints(dir_);  // a completed run has nothing to resume
+      out->close_checked();
+      if (rec.status == "completed") {
+        // the simulation's outputs are whole: the manifest records them before any image is drawn
+        write_manifest(dir_);
+        outputs_whole = true;
+      } else {
+        summary(rec, rec.status);
+      }
     } catch (const OutputError& e) {
       // a write failed (a full disk, a size limit): the run stops and says so wherever it still can
       rec.status = std::string("failed: ") + e.what();
@@ -272,32 +299,152 @@ class Run {
     r.beams = m.nb();
     r.steps = solver_->counter();
     r.broken_beams = solver_->state().broken_beams;
-    r.status = rec.status;
     r.wall_s = wall_before_ + watch_.elapsed();
+    if (outputs_whole) {
+      rec.status = finish_stage(summary_json(rec, "completed"), r);
+    } else if (o_.draw_images && !StopSignals::requested()) {
+      // a failed run, or one stopped by solver.max_wall_s: its images show how far it got (a
+      // Ctrl-C asked to stop now; bp2d --resume, or bp2d render, draws them later)
+      draw_after_stop(summary_json(rec, rec.status), r);
+    }
+    r.status = rec.status;
     solver_->report_end(rec, r.wall_s);
     if (!o_.quiet) std::fprintf(stderr, "bp2d %s: outputs in %s\n", c_.name.c_str(), dir_.c_str());
     return r;
   }
 
  private:
-  // what the run will write: the solver's outputs, two checkpoints, the ParaView files
+  // what the run will write: the solver's outputs, two checkpoints, the ParaView files, the images
   double output_bytes() const {
     const Model& m = solver_->model();
     const double checkpoint = 200.0 * m.np() + 12.0 * m.nb() + 40.0 * c_.output.snapshots + 1e4;
     const double vtk = c_.output.vtk ? (c_.output.snapshots + 2) * (120.0 * m.np() + 60.0 * m.nb()) : 0.0;
-    return solver_->output_bytes() + 2 * checkpoint + vtk;
+    // an RGB PNG is at most its raw pixels (a few hundred bytes of framing aside): a crack and a
+    // velocity frame a stage, the sheet, three plots; a video about a frame's raw size in all
+    double images = 0;
+    if (o_.draw_images) {
+      const double w = c_.output.image_width, aspect = m.nominal_width > 0 ? m.nominal_height / m.nominal_width : 1.0;
+      const double frame = 3.0 * w * w * std::max(aspect, 0.1) + 1e4;
+      images = (2.0 * c_.output.frames + 2) * frame + 3 * (3.0 * std::max(w, 480.0) * std::max(w, 480.0) * 0.75 + 1e4) +
+               (c_.output.video ? frame : 0.0);
+    }
+    return solver_->output_bytes() + 2 * checkpoint + vtk + images;
   }
 
-  // a completed run removes its checkpoints
-  bool completed() const {
+  nlohmann::json summary_on_disk() const {
     try {
-      return read_json_file(dir_ + "/summary.json").value("status", "") == "completed";
+      return read_json_file(dir_ + "/summary.json");
     } catch (const std::exception&) {
-      return false;
+      return nlohmann::json::object();
     }
   }
 
-  void summary(const RunRecord& rec, const std::string& status) {
+  // --resume of a run killed while its images were drawn: check what it wrote, then draw them
+  void resume_images(const nlohmann::json& before) {
+    const std::string case_file = dir_ + "/case.json";
+    try {
+      if (case_hash(parse_case(read_json_file(case_file))) != case_hash(c_))
+        throw CaseError("--resume " + dir_ + ": the case is not the one the run started with (" + case_file +
+                        "); resume with that case unchanged, or start again with --overwrite");
+    } catch (const CaseError& e) {
+      if (std::string(e.what()).rfind("--resume", 0) == 0) throw;
+      throw CaseError("--resume " + case_file + ": " + e.what());
+    }
+    nlohmann::json manifest;
+    try {
+      manifest = read_json_file(dir_ + "/" + kManifestFile);
+    } catch (const CaseError&) {
+      throw CaseError("--resume " + dir_ + "/" + kManifestFile + ": missing or damaged, so the outputs cannot be checked; start again with --overwrite");
+    }
+    if (manifest.contains("files") && manifest["files"].is_object())
+      for (const auto& [rel, v] : manifest["files"].items())
+        if (const std::string why = manifest_problem(dir_, rel); !why.empty())
+          throw CaseError("--resume " + why + "; start again with --overwrite");
+    folder_.emplace(dir_, RunFolder::Resume{});
+    images_only_ = true;
+    finished_summary_ = before;
+  }
+
+  RunResult go_images() {
+    RunResult r;
+    nlohmann::json j = finished_summary_;
+    if (!o_.quiet) std::fprintf(stderr, "bp2d %s: the simulation is whole; drawing its images\n", c_.name.c_str());
+    j["provenance"]["images_resumed"] = provenance(o_.command_line)["started_utc"];
+    r.status = finish_stage(j, r);
+    r.steps = j.value("steps", int64_t{0});
+    r.particles = j.value("particles", 0), r.beams = j.value("beams", 0), r.broken_beams = j.value("broken_beams", 0);
+    r.peak_load_N = j.value("peak_load_N", 0.0), r.peak_stress_Pa = j.value("peak_stress_Pa", 0.0);
+    r.wall_s = j.value("wall_s", 0.0);
+    if (!o_.quiet) std::fprintf(stderr, "bp2d %s: outputs in %s\n", c_.name.c_str(), dir_.c_str());
+    return r;
+  }
+
+  // Draws the images (when asked for) under the status `rendering`, then makes the run
+  // `completed`: manifest, checkpoints removed, summary, in that order, so that a kill at any
+  // point leaves a run that --resume finishes. Returns the final status.
+  std::string finish_stage(nlohmann::json j, RunResult& r) {
+    try {
+      if (o_.draw_images) {
+        j["status"] = "rendering";
+        j["stage"] = "images";
+        write_summary(dir_ + "/summary.json", j);
+        if (o_.test_signal != 0 && o_.test_signal_at == -2) std::raise(o_.test_signal);
+        std::string error;
+        const auto t0 = std::chrono::steady_clock::now();
+        const int rc = o_.draw_images(*folder_, error);
+        r.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        j["stage_wall_s"]["render"] = r.render_s;
+        if (rc == kExitInterrupted) {
+          j["status"] = "interrupted";
+          j["stop_reason"] = "a signal while the images were drawn; bp2d --resume " + dir_ + " draws them";
+        } else if (rc != 0) {
+          j["status"] = "failed: " + (error.empty() ? std::string("the images could not be drawn") : error);
+          j["stop_reason"] = j["status"];
+        }
+        if (rc != 0) {
+          r.stop_reason = j["stop_reason"];
+          if (!o_.quiet || rc != kExitInterrupted)
+            std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), j["stop_reason"].get<std::string>().c_str());
+          write_summary(dir_ + "/summary.json", j);
+          return j["status"];
+        }
+        write_manifest(dir_);  // now with the images
+      }
+      remove_checkpoints(dir_);  // a completed run has nothing to resume
+      j["status"] = "completed";
+      j["stage"] = "done";
+      write_summary(dir_ + "/summary.json", j);
+      return "completed";
+    } catch (const OutputError& e) {
+      const std::string status = std::string("failed: ") + e.what();
+      std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), status.c_str());
+      r.stop_reason = status;
+      j["status"] = status;
+      j["stop_reason"] = status;
+      try {
+        write_summary(dir_ + "/summary.json", j);
+      } catch (const OutputError&) {
+      }
+      return status;
+    }
+  }
+
+  // the images of a run that did not complete; its status stays
+  void draw_after_stop(nlohmann::json j, RunResult& r) {
+    std::string error;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = o_.draw_images(*folder_, error);
+    r.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (rc != 0 && rc != kExitInterrupted && !error.empty()) std::fprintf(stderr, "bp2d %s: the images: %s\n", c_.name.c_str(), error.c_str());
+    j["stage_wall_s"]["render"] = r.render_s;
+    try {
+      write_summary(dir_ + "/summary.json", j);
+    } catch (const OutputError& e) {
+      std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), e.what());
+    }
+  }
+
+  nlohmann::json summary_json(const RunRecord& rec, const std::string& status) {
     const Model& m = solver_->model();
     const State& s = solver_->state();
     nlohmann::json j = {
@@ -307,6 +454,7 @@ class Run {
         {"peak_stress_Pa", rec.r.peak_stress_Pa}, {"displacement_at_peak_m", rec.r.displacement_at_peak_m},
         {"broken_beams", s.broken_beams}, {"young_modulus_Pa", rec.r.young_modulus_Pa},
         {"final_displacement_m", s.platen_displacement}, {"stop_reason", rec.r.stop_reason}, {"status", status},
+        {"stage", "simulation"},
         {"fractal_dimension_at_peak", rec.fractal_at_peak.D}, {"fractal_r2_at_peak", rec.fractal_at_peak.r2},
         {"fractal_dimension_final", rec.fractal_final.D}, {"fractal_r2_final", rec.fractal_final.r2},
         {"provenance", who_},
@@ -315,8 +463,10 @@ class Run {
     j["stage_wall_s"]["checkpoint"] = checkpoint_s_;
     if (rec.vtk) j["stage_wall_s"]["vtk"] = rec.vtk_s;
     if (!j.contains("particles_by_type")) j.update(mesostructure_summary(m, s));
-    write_summary(dir_ + "/summary.json", j);
+    return j;
   }
+
+  void summary(const RunRecord& rec, const std::string& status) { write_summary(dir_ + "/summary.json", summary_json(rec, status)); }
 
   // at the top of the loop, between steps: everything the next step and every later output need
   void checkpoint(RunRecord& rec) {
@@ -326,6 +476,9 @@ class Run {
     const OutputOffsets at = rec.out->offsets();
     for (uint64_t v : {at.curve, at.cracks, at.fractal, at.fractal_boxes, at.index, at.energy, at.events}) w.put(v);
     w.put(at.snapshots);
+    for (uint64_t h : at.hash) w.put(h);
+    w.put_vector(at.snapshot_hash);
+    w.put(at.model_hash);
     w.put(wall_before_ + watch_.elapsed());
     rec.save(w);
     solver_->save(w);
@@ -349,6 +502,8 @@ class Run {
   std::optional<LoadedCheckpoint> checkpoint_;  // --resume: the one to continue from
   std::unique_ptr<RunSolver> solver_;
   std::optional<RunFolder> folder_;
+  bool images_only_ = false;          // --resume of a run whose images were being drawn
+  nlohmann::json finished_summary_;   // its summary
   nlohmann::json who_;
   double wall_before_ = 0;            // wall time of the run before this process [s]
   uint64_t sequence_ = 0;             // of the next checkpoint
@@ -364,8 +519,19 @@ std::string output_dir(const CaseSpec& c, const RunOptions& o) { return o.out_di
 std::string output_flag(const RunOptions& o) { return o.out_dir.empty() ? "the default folder (name)" : "--out"; }
 
 RunResult run_case(const CaseSpec& c, const RunOptions& o) {
-  Run run(c, o);
-  return run.go();
+  // Ctrl-C and SIGTERM are a clean stop from the first moment: during the build, the steps and
+  // the images alike
+  const StopSignals signals;
+  try {
+    Run run(c, o);
+    return run.go();
+  } catch (const InterruptedBeforeOutputs&) {
+    if (!o.quiet) std::fprintf(stderr, "bp2d %s: interrupted while the specimen was built; nothing written\n", c.name.c_str());
+    RunResult r;
+    r.status = "interrupted";
+    r.stop_reason = "a signal while the specimen was built";
+    return r;
+  }
 }
 
 }  // namespace bp2d

@@ -3,11 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "engine/case.h"
 
 namespace bp2d {
+
+class RunFolder;
 
 struct RunOptions {
   std::string out_dir;       // empty: out/<case name>
@@ -19,13 +22,19 @@ struct RunOptions {
   // continue the run in out_dir from its newest checkpoint (engine/checkpoint.h); the case must
   // be the one it started with
   bool resume = false;
-  // tests only: raise this signal once the run has reached test_signal_at steps (beam removals)
+  // tests only: raise this signal once the run has reached test_signal_at steps (beam removals),
+  // or, with test_signal_at == -2, when the images begin
   int test_signal = 0;
   int64_t test_signal_at = -1;
+  // The images the case asks for (frames, video, plots), drawn by the run once its other outputs
+  // are whole, while it holds the folder's lock: returns 0, 3 when a signal stopped it, or 1
+  // with `error` set ("<file>: <reason>"). Empty: the case asks for none (or no renderer).
+  std::function<int(RunFolder& folder, std::string& error)> draw_images;
 };
 
 struct RunResult {
   std::string status;        // completed | interrupted | failed: why (exit_code() in run_control.h)
+  double render_s = 0;       // wall time of the images [s]
   std::string stop_reason;
   int64_t steps = 0;
   double wall_s = 0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "engine/specimen.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -73,6 +74,20 @@ double physical_memory_bytes() {
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
+double usable_memory_bytes(bool* by_limit) {
+  double bytes = physical_memory_bytes();
+  struct rlimit as {};
+  if (by_limit) *by_limit = false;
+  if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
+    const double limit = static_cast<double>(as.rlim_cur);
+    if (bytes <= 0 || limit < bytes) {
+      bytes = limit;
+      if (by_limit) *by_limit = true;
+    }
+  }
+  return bytes;
+}
+
 SpecimenEstimate estimate_specimen(const CaseSpec& c) {
   SpecimenEstimate e;
   if (c.specimen.packing == PackingType::random) {
@@ -124,14 +139,16 @@ void check_specimen(const CaseSpec& c) {
   }
 
   const SpecimenEstimate e = estimate_specimen(c);
-  const double memory = physical_memory_bytes();
+  bool by_limit = false;
+  const double memory = usable_memory_bytes(&by_limit);
   const bool too_many = !(e.particles <= kMaxParticles);
   if (too_many || (memory > 0 && !(e.bytes <= memory)))
     throw CaseError("specimen.particle_diameter / width / height: " + fmt(d) + " m discs in " + fmt(s.width) + " x " +
                     fmt(s.height) + " m make about " + fmt(e.particles) + " particles and " + fmt(e.beams) +
                     " beams, about " + fmt_bytes(e.bytes) + " at " + fmt(e.bytes_per_particle) + " bytes each, over " +
                     (too_many ? "the cap of " + fmt(kMaxParticles) + " particles"
-                              : "this machine's " + fmt_bytes(memory) + " of memory") +
+                              : by_limit ? "the process's address-space limit of " + fmt_bytes(memory) + " (ulimit -v)"
+                                         : "this machine's " + fmt_bytes(memory) + " of memory") +
                     "; use larger particles or a smaller specimen");
 
   // a mass or beam stiffness that over- or underflows would only show up as NaN mid-run

@@ -27,6 +27,9 @@ inline constexpr double kMaxParticles = 5e7;
 SpecimenEstimate estimate_specimen(const CaseSpec& c);
 // Physical memory of this machine [bytes] (sysconf), 0 if unknown.
 double physical_memory_bytes();
+// What this process may allocate [bytes]: the physical memory, or the address-space limit
+// (RLIMIT_AS, `ulimit -v`) when that is lower (*by_limit then true); 0 if unknown.
+double usable_memory_bytes(bool* by_limit = nullptr);
 
 // Refuses (CaseError), at once and before anything is allocated, a specimen that cannot be built
 // or would not fit: no two rows, more particles than kMaxParticles or memory than this machine

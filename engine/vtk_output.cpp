@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "engine/vtk_output.h"
 
+#include "engine/hashed_file.h"
+#include "engine/run_folder.h"
+
 #include <zlib.h>
 
 #include <cerrno>
@@ -67,20 +70,24 @@ std::string number(double v) {
 
 }  // namespace
 
-VtkWriter::VtkWriter(const std::string& dir, const CaseSpec& c, const Model& m) : dir_(dir), c_(c), m_(m) {
+VtkWriter::VtkWriter(RunFolder& folder, const CaseSpec& c, const Model& m)
+    : folder_(folder), dir_(folder.dir()), c_(c), m_(m) {
+  const std::string& dir = dir_;
+  folder_.will_write("vtk/states.pvd");
   std::error_code ec;
   std::filesystem::create_directories(dir + "/vtk", ec);
   if (ec) throw OutputError(dir + "/vtk", ec.value());
 }
 
-VtkWriter::VtkWriter(const std::string& dir, const CaseSpec& c, const Model& m, std::vector<double> stage_times)
-    : VtkWriter(dir, c, m) {
+VtkWriter::VtkWriter(RunFolder& folder, const CaseSpec& c, const Model& m, std::vector<double> stage_times)
+    : VtkWriter(folder, c, m) {
+  const std::string& dir = dir_;
   times_ = std::move(stage_times);
   std::error_code ec;
   for (size_t k = times_.size();; ++k) {
-    char name[64];
-    std::snprintf(name, sizeof name, "%s/vtk/state_%04zu.vtp", dir.c_str(), k);
-    if (!std::filesystem::remove(name, ec)) break;
+    char name[32];
+    std::snprintf(name, sizeof name, "state_%04zu.vtp", k);
+    if (!std::filesystem::remove(dir + "/vtk/" + name, ec)) break;
   }
   write_collection();
 }
@@ -91,6 +98,7 @@ void VtkWriter::stage(const State& s) {
   char name[64];
   std::snprintf(name, sizeof name, "state_%04zu.vtp", times_.size());
   const std::string path = dir_ + "/vtk/" + name;
+  folder_.will_write(std::string("vtk/") + name);
 
   // points: the particles, then two per crack, then four per wall
   std::vector<double> pts;
@@ -213,21 +221,20 @@ void VtkWriter::stage(const State& s) {
   x << "    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _";
   const std::string head = x.str(), tail = "\n  </AppendedData>\n</VTKFile>\n";
 
-  errno = 0;
-  std::ofstream o(path, std::ios::binary);
+  HashedFile o;  // O_NOFOLLOW, every write checked
+  o.create(path);
   o.write(head.data(), static_cast<std::streamsize>(head.size()));
   o.write(reinterpret_cast<const char*>(appended.data()), static_cast<std::streamsize>(appended.size()));
   o.write(tail.data(), static_cast<std::streamsize>(tail.size()));
-  o.close();
-  if (!o) throw OutputError(path, errno);
+  o.close_checked();
   times_.push_back(c_.solver.type == SolverType::static_lattice ? s.platen_displacement : s.time);
   write_collection();  // lists the stage only once it is whole
 }
 
 void VtkWriter::write_collection() const {
   const std::string path = dir_ + "/vtk/states.pvd", tmp = path + ".tmp";
-  errno = 0;
-  std::ofstream o(tmp);
+  HashedFile o;
+  o.create(tmp);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
   for (size_t k = 0; k < times_.size(); ++k) {
     char name[64];
@@ -235,8 +242,7 @@ void VtkWriter::write_collection() const {
     o << "    <DataSet timestep=\"" << number(times_[k]) << "\" group=\"\" part=\"0\" file=\"" << name << "\"/>\n";
   }
   o << "  </Collection>\n</VTKFile>\n";
-  o.close();
-  if (!o) throw OutputError(tmp, errno);
+  o.close_checked();
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw OutputError(path, ec.value());

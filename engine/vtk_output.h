@@ -24,19 +24,23 @@
 
 namespace bp2d {
 
+class RunFolder;
+
 class VtkWriter {
  public:
   // Creates dir/vtk. `time_of_stage`: the stage's time in the collection: the time [s] for
   // the dynamic solver, the platen displacement [m] for the static one (whose stages have no time).
-  VtkWriter(const std::string& dir, const CaseSpec& c, const Model& m);
+  // Every file is journaled in `folder` (engine/run_folder.h) before it is created.
+  VtkWriter(RunFolder& folder, const CaseSpec& c, const Model& m);
   // A resumed run: the stages written before the checkpoint (their times); later files removed.
-  VtkWriter(const std::string& dir, const CaseSpec& c, const Model& m, std::vector<double> stage_times);
+  VtkWriter(RunFolder& folder, const CaseSpec& c, const Model& m, std::vector<double> stage_times);
   // Writes the next stage. Throws OutputError naming the file on a failed write.
   void stage(const State& s);
   const std::vector<double>& stage_times() const { return times_; }
 
  private:
   void write_collection() const;
+  RunFolder& folder_;
   std::string dir_;
   const CaseSpec& c_;
   const Model& m_;

@@ -114,6 +114,7 @@ TEST_F(Checkpoint, DynamicRunResumedAfterKillTermAndIntEqualsOneNeverStopped) {
   {
     auto p = outputs_of(path("plain")), r = outputs_of(path("ref"));
     p.erase("case.json"), r.erase("case.json");
+    p.erase("manifest.json"), r.erase("manifest.json");  // it hashes case.json
     EXPECT_TRUE(p == r);
     EXPECT_EQ(summary_results(path("plain")), summary_results(path("ref")));
   }

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -96,7 +97,7 @@ int cli_main(int argc, const char* const* argv) {
       return 0;
     } else if (arg == "--out") {
       const char* v = value("--out");
-      if (!v) return bad_input("--out needs a folder, e.g. --out out/run1");
+      if (!v || !*v) return bad_input("--out needs a folder, e.g. --out out/run1 (\"\" names none)");
       opts.out_dir = v;
     } else if (arg == "--set") {
       const char* v = value("--set");
@@ -162,33 +163,35 @@ int cli_main(int argc, const char* const* argv) {
     for (const std::string& s : sets) apply_override(j, s);
     CaseSpec spec = parse_case(j);
     if (threads > 0) spec.solver.threads = threads;  // not part of the case: a resume may change it
-    const RunResult r = run_case(spec, opts);
-    int code = exit_code(r.status);
+    // more threads than cores only take turns (64 on 2 cores ran 140x slower): the same bytes on fewer
+    if (const int cores = static_cast<int>(std::thread::hardware_concurrency()); cores > 0 && spec.solver.threads > cores) {
+      std::fprintf(stderr, "bp2d: warning: %d threads asked for, this machine has %d cores; running on %d (the same outputs)\n",
+                   spec.solver.threads, cores, cores);
+      spec.solver.threads = cores;
+    }
     if (spec.output.frames > 0 || spec.output.video) {
 #ifdef BP2D_HAVE_RENDER
-      // drawn from the snapshots the run wrote, also after a failed or interrupted run
-      RenderOptions ro;
-      ro.frames = spec.output.frames;
-      ro.video = spec.output.video;
-      ro.width = spec.output.image_width;
-      ro.magnification = spec.output.magnification;
-      ro.crack_colour = spec.output.crack_colour;
-      ro.events = spec.output.events_on_frames;
-      ro.quiet = opts.quiet;
-      const std::string dir = output_dir(spec, opts);
-      const auto t0 = std::chrono::steady_clock::now();
-      const int rc = render_outputs(dir, ro);
-      const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (rc != 0 && code == 0) code = rc;
-      // the rendering stage joins the run's timing breakdown
-      nlohmann::json summary = read_json_file(dir + "/summary.json");
-      summary["stage_wall_s"]["render"] = render_s;
-      write_json_atomic(dir + "/summary.json", summary);
-      if (!opts.quiet) std::fprintf(stderr, "bp2d %s: stages: render %.2f s\n", spec.name.c_str(), render_s);
+      // drawn by the run from the snapshots it wrote, under its lock and its signal handlers
+      opts.draw_images = [&spec, quiet = opts.quiet](RunFolder& folder, std::string& error) {
+        RenderOptions ro;
+        ro.frames = spec.output.frames;
+        ro.video = spec.output.video;
+        ro.width = spec.output.image_width;
+        ro.magnification = spec.output.magnification;
+        ro.crack_colour = spec.output.crack_colour;
+        ro.events = spec.output.events_on_frames;
+        ro.quiet = quiet;
+        (void)error;
+        (void)folder;
+        return render_outputs(folder.dir(), ro);
+      };
 #else
       std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
 #endif
     }
+    const RunResult r = run_case(spec, opts);
+    const int code = exit_code(r.status);
+    if (r.render_s > 0 && !opts.quiet) std::fprintf(stderr, "bp2d %s: stages: render %.2f s\n", spec.name.c_str(), r.render_s);
     return code;
   } catch (const CaseError& e) {
     return bad_input(e.what());

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -263,6 +264,8 @@ TEST(SweepExpansion, BadInputNamesTheKeyAndTheFix) {
   EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "vary": {"specimen.width": [0.02, -1]}})"),
               HasSubstr("member 0001 (specimen.width=-1): specimen.width: must be > 0"));
   EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "vary": {"specimen.typo": [1]}})"), HasSubstr("specimen.typo"));
+  EXPECT_CONTAINS(refusal(dir, R"({"base": "small.json", "vary": {"a": {"from": 1, "to": 2, "count": 2, "scale": 5}}})"),
+                  HasSubstr("vary.a.scale: \"linear\" or \"log\""));
 
   // on the command line: exit 2, one line
   write_text(dir.path() / "bad.json", R"({"base": "small.json", "vary": {"specimen.width": [0.02, -1]}})");
@@ -272,6 +275,28 @@ TEST(SweepExpansion, BadInputNamesTheKeyAndTheFix) {
   EXPECT_FALSE(fs::exists(dir.path() / "o"));
   EXPECT_EQ(cli({"sweep", (dir.path() / "bad.json").string(), "-j", "0"}).code, 2);
   EXPECT_EQ(cli({"sweep", "--collect", dir.str()}).code, 2);  // not a sweep's folder
+}
+
+// A range whose values a double cannot hold is the range's fault, not a member's: refused
+// naming the axis, before any member is made.
+TEST(SweepExpansion, ARangePastADoublesRangeIsRefusedNamingTheAxis) {
+  TestDir dir("sweep");
+  for (const char* vary : {R"({"loading.velocity": {"from": 1e-300, "to": 1e300, "count": 3, "scale": "log"}})",
+                           R"({"loading.velocity": {"from": -1e308, "to": 1e308, "count": 3}})",
+                           R"({"loading.velocity": {"uniform": [-1e308, 1e308], "count": 3}})",
+                           R"({"loading.velocity": {"lhs": [-1e308, 1e308], "count": 3}})",
+                           R"({"loading.velocity": {"from": 1e-320, "to": 1e-310, "count": 3, "scale": "log"}})"}) {
+    const std::string why = refusal(dir, std::string(R"({"base": "small.json", "vary": )") + vary + "}");
+    EXPECT_CONTAINS(why, HasSubstr("vary.loading.velocity"));
+    EXPECT_CONTAINS(why, HasSubstr("narrow the range"));
+    EXPECT_EQ(why.find("member"), std::string::npos) << why;
+  }
+  write_text(dir.path() / "far.json",
+             R"({"base": "small.json", "vary": {"loading.velocity": {"from": 1e-300, "to": 1e300, "count": 3, "scale": "log"}}})");
+  const auto r = cli({"sweep", (dir.path() / "far.json").string(), "--out", (dir.path() / "o").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "o"));
 }
 
 // ---- the local pool ----
@@ -349,6 +374,82 @@ TEST(SweepLocal, AFailedMemberIsReportedAndTheOthersRun) {
   EXPECT_EQ(rows[1].at("peak_load_N"), "");
 }
 
+// A member's folder counts as done only when it holds the member's own case.
+TEST(SweepLocal, AMemberFolderHoldingAnotherCaseIsNotTakenForTheMember) {
+  TestDir dir("sweep");
+  write_base(dir);
+  const fs::path sweep = dir.path() / "tiny.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "small.json", "set": {"output.snapshots": 2}, "seeds": 3})");
+  ASSERT_EQ(cli(sweep_args(sweep, out, {"-j", "2"})).code, 0);
+  // member 2's folder replaced by another run (a run folder of bp2d's, completed)
+  write_text(dir.path() / "tension.json", R"({"name": "tension", "specimen": {"width": 0.02, "height": 0.02},
+      "loading": {"max_displacement": 2e-5, "platen_friction": 0.3}, "solver": {"dt": 1e-6}})");
+  fs::remove_all(out / "0002");
+  ASSERT_EQ(cli({(dir.path() / "tension.json").string(), "--out", (out / "0002").string(), "--quiet"}).code, 0);
+
+  ASSERT_EQ(cli({"sweep", "--collect", out.string(), "--quiet"}).code, 0);
+  auto rows = read_csv(out / "sweep.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].at("status"), "completed");
+  EXPECT_EQ(rows[2].at("status").rfind("failed: ", 0), 0u) << rows[2].at("status");
+  EXPECT_CONTAINS(rows[2].at("status"), HasSubstr((out / "0002").string() + " holds another case"));
+  EXPECT_EQ(rows[2].at("case"), "");  // not the other run's numbers
+  EXPECT_EQ(rows[2].at("peak_load_N"), "");
+
+  // a rerun runs it again, and says so
+  const auto r = cli(sweep_args(sweep, out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_CONTAINS(r.err, HasSubstr("member 0002"));
+  EXPECT_CONTAINS(r.err, HasSubstr("holds another case"));
+  rows = read_csv(out / "sweep.csv");
+  EXPECT_EQ(rows[2].at("status"), "completed");
+  EXPECT_EQ(rows[2].at("case"), "tiny_0002");
+  EXPECT_EQ(nlohmann::json::parse(read_text(out / "0002" / "case.json")),
+            to_json(parse_case(nlohmann::json::parse(read_text(out / "cases" / "0002.json")))));
+}
+
+// A folder lock still held by a member of an earlier sweep (killed, its members finishing):
+// the rerun waits for it, and the logs keep every attempt.
+TEST(SweepLocal, ARerunWaitsForAMemberFolderStillBeingWritten) {
+  TestDir dir("sweep");
+  write_base(dir);
+  const fs::path sweep = dir.path() / "tiny.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "small.json", "set": {"output.snapshots": 2}, "seeds": 2})");
+  ASSERT_EQ(cli(sweep_args(sweep, out, {"-j", "2"})).code, 0);
+  fs::remove(out / "0001" / "summary.json");  // not completed: the rerun runs it
+  const int fd = ::open((out / "0001" / ".bp2d-run").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  std::thread release([fd] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    ::close(fd);
+  });
+  const auto r = cli({"sweep", sweep.string(), "--out", out.string(), "--bp2d", BP2D_EXE});
+  release.join();
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_CONTAINS(r.err, HasSubstr("waiting"));
+  EXPECT_GE(r.seconds, 1.4);
+  EXPECT_EQ(read_csv(out / "sweep.csv")[1].at("status"), "completed");
+  const std::string log = read_text(out / "logs" / "0001.log");
+  size_t attempts = 0;
+  for (size_t at = log.find("---- bp2d sweep"); at != std::string::npos; at = log.find("---- bp2d sweep", at + 1)) ++attempts;
+  EXPECT_EQ(attempts, 2u) << log;
+}
+
+// The processes (under /proc) whose command line names a file in `folder`: the members running there.
+std::vector<pid_t> processes_in(const fs::path& folder) {
+  std::vector<pid_t> pids;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    std::string cmd = read_text(e.path() / "cmdline");
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find(folder.string() + "/") != std::string::npos && std::stoi(name) != getpid()) pids.push_back(std::stoi(name));
+  }
+  return pids;
+}
+
+
 pid_t spawn(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   std::vector<std::string> copy = args;
@@ -415,6 +516,127 @@ TEST(SweepLocal, ResumesAfterAnInterruptionWithoutRedoingFinishedMembers) {
   const auto rows = read_csv(out / "sweep.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (const auto& row : rows) EXPECT_EQ(row.at("status"), "completed");
+}
+
+// A sweep killed outright (SIGKILL) takes its members with it: each stops as on Ctrl-C, with
+// a checkpoint, and the rerun continues them from it.
+TEST(SweepLocal, AKilledSweepTakesItsMembersWithItAndTheRerunResumesThem) {
+  TestDir dir("sweep");
+  // members of several seconds each (3e5 steps), two at once
+  write_text(dir.path() / "slow.json", R"({"name": "slow", "specimen": {"width": 0.04, "height": 0.04},
+      "loading": {"max_displacement": 3e-3, "velocity": 0.01}, "solver": {"dt": 1e-6}, "output": {"snapshots": 2}})");
+  const fs::path sweep = dir.path() / "killed.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "slow.json", "seeds": 2})");
+  const pid_t pid = spawn({BP2D_EXE, "sweep", sweep.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((status_of(out / "0000") != "running" || status_of(out / "0001") != "running") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(status_of(out / "0001"), "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGKILL);
+  int wstatus = 0;
+  ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);
+  // the members go within a few seconds
+  const auto gone_by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!processes_in(out).empty() && std::chrono::steady_clock::now() < gone_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const std::vector<pid_t> left = processes_in(out);
+  for (pid_t p : left) kill(p, SIGKILL);  // ours: the members of the sweep this test started
+  ASSERT_TRUE(left.empty()) << left.size() << " members still running 10 s after the sweep was killed";
+  EXPECT_EQ(status_of(out / "0000"), "interrupted");
+  EXPECT_EQ(status_of(out / "0001"), "interrupted");
+
+  const auto r = cli({"sweep", sweep.string(), "--out", out.string(), "--bp2d", BP2D_EXE, "-j", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"0000", "0001"}) {
+    const nlohmann::json s = nlohmann::json::parse(read_text(out / f / "summary.json"));
+    EXPECT_EQ(s["status"], "completed") << f;
+    EXPECT_TRUE(s["provenance"].contains("resumed_at")) << f;
+    size_t attempts = 0;
+    const std::string log = read_text(out / "logs" / (std::string(f) + ".log"));
+    for (size_t at = log.find("---- bp2d sweep"); at != std::string::npos; at = log.find("---- bp2d sweep", at + 1)) ++attempts;
+    EXPECT_EQ(attempts, 2u) << log;
+  }
+}
+
+// An interrupted member is continued from its checkpoint (bp2d --resume), to the same curve as
+// a run never stopped; one whose checkpoint is unusable runs again from the start.
+TEST(SweepLocal, AnInterruptedMemberIsResumedToTheSameCurve) {
+  TestDir dir("sweep");
+  write_text(dir.path() / "slow.json", R"({"name": "slow", "specimen": {"width": 0.04, "height": 0.04},
+      "loading": {"max_displacement": 2e-3, "velocity": 0.01}, "solver": {"dt": 1e-6}, "output": {"snapshots": 2}})");
+  const fs::path sweep = dir.path() / "stopped.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "slow.json", "seeds": 2})");
+  const pid_t pid = spawn({BP2D_EXE, "sweep", sweep.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((status_of(out / "0000") != "running" || status_of(out / "0001") != "running") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(status_of(out / "0001"), "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  int wstatus = 0;
+  ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);
+  ASSERT_TRUE(WIFEXITED(wstatus));
+  EXPECT_EQ(WEXITSTATUS(wstatus), 3);
+  ASSERT_EQ(status_of(out / "0000"), "interrupted") << "member 0000 finished before the interruption; make it slower";
+  ASSERT_EQ(status_of(out / "0001"), "interrupted");
+  for (const char* c : {"checkpoint.0.bin", "checkpoint.1.bin"})  // member 1's checkpoints damaged
+    if (fs::exists(out / "0001" / c)) write_text(out / "0001" / c, "not a checkpoint");
+
+  const auto r = cli({"sweep", sweep.string(), "--out", out.string(), "--bp2d", BP2D_EXE, "-j", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"0000", "0001"}) {
+    const fs::path ref = dir.path() / (std::string("ref") + f);
+    ASSERT_EQ(cli({(out / "cases" / (std::string(f) + ".json")).string(), "--out", ref.string(), "--quiet"}).code, 0);
+    EXPECT_EQ(read_text(out / f / "curve.csv"), read_text(ref / "curve.csv")) << f;
+    const nlohmann::json s = nlohmann::json::parse(read_text(out / f / "summary.json"));
+    EXPECT_EQ(s["status"], "completed");
+    EXPECT_EQ(s["provenance"].contains("resumed_at"), std::string(f) == "0000") << f;
+  }
+  EXPECT_CONTAINS(read_text(out / "logs" / "0001.log"), HasSubstr("resume was refused"));
+}
+
+// ---- collect ----
+
+TEST(SweepCollect, ADamagedSweepFileGetsAdviceTheRerunFollows) {
+  TestDir dir("sweep");
+  write_base(dir);
+  const fs::path sweep = dir.path() / "tiny.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "small.json", "set": {"output.snapshots": 2}, "seeds": 2})");
+  ASSERT_EQ(cli(sweep_args(sweep, out)).code, 0);
+  write_text(out / "sweep.json", "{\"name\": \"tiny\", \"columns\": [");
+  const auto c = cli({"sweep", "--collect", out.string()});
+  EXPECT_EQ(c.code, 2);
+  EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+  EXPECT_CONTAINS(c.err, HasSubstr((out / "sweep.json").string() + " is damaged"));
+  EXPECT_CONTAINS(c.err, HasSubstr("another --out"));
+  const auto r = cli(sweep_args(sweep, out));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, c.err);  // the same advice, whichever command met it
+  // the advice works: another --out runs the sweep
+  EXPECT_EQ(cli(sweep_args(sweep, dir.path() / "other")).code, 0);
+}
+
+// A write that fails (here a file-size limit; a full disk alike) is a failure, exit 1, naming
+// the file, not bad input; sweep.csv stays whole.
+TEST(SweepCollect, AFailedWriteExitsOneAndNamesTheFile) {
+  TestDir dir("sweep");
+  write_base(dir);
+  const fs::path sweep = dir.path() / "tiny.json", out = dir.path() / "out";
+  write_text(sweep, R"({"base": "small.json", "set": {"output.snapshots": 2}, "seeds": 3})");
+  ASSERT_EQ(cli(sweep_args(sweep, out)).code, 0);
+  const std::string csv = read_text(out / "sweep.csv");
+  ASSERT_GT(csv.size(), 1024u);
+  const fs::path err = dir.path() / "err.txt";
+  const pid_t pid = test::spawn_bp2d({"sweep", "--collect", out.string(), "--quiet"}, err.string(), 1024);
+  EXPECT_EQ(test::wait_exit(pid), 1);
+  const std::string msg = read_text(err);
+  EXPECT_CONTAINS(msg, HasSubstr((out / "sweep.csv").string() + ": File too large"));
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
+  EXPECT_EQ(read_text(out / "sweep.csv"), csv);
+  EXPECT_FALSE(fs::exists(out / "sweep.csv.tmp"));
 }
 
 // ---- Slurm ----

@@ -3,13 +3,14 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +26,9 @@
 #include <vector>
 
 #include "engine/case.h"
+#include "engine/checkpoint.h"
 #include "engine/rng.h"
+#include "engine/run_folder.h"
 #include "engine/run_control.h"
 
 extern char** environ;
@@ -41,6 +44,8 @@ constexpr size_t kMaxMembers = 100000;
 constexpr double kMaxExactInt = 9007199254740992.0;  // 2^53: integers a double holds exactly
 constexpr const char* kSweepFile = "sweep.json";  // the expanded sweep, in the sweep's folder
 constexpr const char* kSweepLock = ".bp2d-sweep";
+constexpr double kLockWaitS = 60;  // how long a rerun waits for a member's run still finishing
+constexpr const char* kAttemptMark = "---- bp2d sweep";  // opens each attempt's part of a member's log
 
 const char* kSweepUsage =
     "usage: bp2d sweep SWEEP.json [--out DIR] [-j N] [--quiet] [--dry-run]\n"
@@ -61,10 +66,16 @@ const char* kSweepUsage =
     "  --wait             wait for the array to finish (sbatch --wait), then collect\n"
     "  --collect DIR      write DIR/sweep.csv (and the plots) from the members finished so far\n"
     "  --bp2d EXE         the bp2d the members run (default this one)\n"
+    "  --member DIR/NNNN  run one member as the local pool does (the Slurm array tasks' command)\n"
     "Exit codes: 0 every member completed (or submitted, or collected), 1 a member failed,\n"
     "            2 bad input, 3 interrupted (Ctrl-C: the running members stop and keep their outputs).\n";
 
 [[noreturn]] void refuse(const std::string& what) { throw CaseError(what); }
+
+// a write that failed (a full disk, a size limit): the sweep failed (exit 1), its input was fine
+struct WriteError : std::runtime_error {
+  WriteError(const std::string& file, int err) : std::runtime_error(file + ": " + std::strerror(err)) {}
+};
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -73,18 +84,26 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-// whole or not at all: a sweep folder never holds a cut file
+// whole or not at all: a sweep folder never holds a cut file. POSIX calls, so that errno is
+// the failed write's own (ENOSPC, EFBIG) when it is reported.
 void write_atomic(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) refuse("cannot write " + tmp.string() + ": " + std::strerror(errno) + "; free space or pick another --out");
+  const std::string tmp = p.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(p.string(), errno);
+  size_t done = 0;
+  int err = 0;
+  while (done < text.size() && err == 0) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n > 0) done += static_cast<size_t>(n);
+    else if (n < 0 && errno != EINTR) err = errno;
   }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);
-  if (ec) refuse("cannot write " + p.string() + ": " + ec.message() + "; pick another --out");
+  if (err == 0 && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err == 0 && ::rename(tmp.c_str(), p.c_str()) != 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    throw WriteError(p.string(), err);
+  }
 }
 
 // values of ranges and draws kept to 12 significant digits: what the case file shows is what ran
@@ -138,8 +157,8 @@ void only_keys(const ojson& spec, std::initializer_list<const char*> allowed, co
   }
 }
 
-// One varied key's values. lhs: true for a Latin hypercube key (they form one joint design).
-std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t draw_seed, bool& lhs) {
+// One varied key's values, as drawn. lhs: true for a Latin hypercube key (they form one joint design).
+std::vector<ojson> draw_values(const std::string& key, const ojson& spec, uint64_t draw_seed, bool& lhs) {
   const std::string where = "vary." + clip(key);
   std::vector<ojson> out;
   lhs = false;
@@ -159,6 +178,8 @@ std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t
   if (spec.contains("from") || spec.contains("to")) {
     only_keys(spec, {"from", "to", "count", "step", "scale"}, where);
     const double from = number_at(spec, "from", where), to = number_at(spec, "to", where);
+    if (spec.contains("scale") && !spec["scale"].is_string())
+      refuse(where + ".scale: \"linear\" or \"log\", got " + clip(spec["scale"].dump()));
     const std::string scale = spec.value("scale", std::string("linear"));
     if (scale != "linear" && scale != "log") refuse(where + ".scale: \"linear\" or \"log\", got " + clip(scale));
     if (scale == "log" && (from <= 0 || to <= 0)) refuse(where + ": a log range needs from and to > 0");
@@ -217,6 +238,22 @@ std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t
   }
   refuse(where + ": needs a list of values, {\"from\", \"to\", \"count\"}, {\"uniform\": [lo, hi], \"count\"}, "
                  "{\"integers\": [lo, hi], \"count\"} or {\"lhs\": [lo, hi], \"count\"}");
+}
+
+// One varied key's values, each one a case can hold: a range whose arithmetic leaves a double's
+// range (to/from of 1e-300..1e300 overflows) or its normal numbers is the range's fault, said of
+// the range before any member is made.
+std::vector<ojson> values_of(const std::string& key, const ojson& spec, uint64_t draw_seed, bool& lhs) {
+  std::vector<ojson> values = draw_values(key, spec, draw_seed, lhs);
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!values[i].is_number_float()) continue;
+    const double v = values[i].get<double>();
+    if (std::isfinite(v) && (v == 0 || std::isnormal(v))) continue;
+    const std::string got = std::isnan(v) ? "NaN" : std::isinf(v) ? "infinite" : "subnormal (" + clip(values[i].dump()) + ")";
+    refuse("vary." + clip(key) + ": value " + std::to_string(i + 1) + " of " + std::to_string(values.size()) +
+           " comes out " + got + ", past what a double holds; narrow the range (" + clip(spec.dump(), 120) + ")");
+  }
+  return values;
 }
 
 void set_value(json& j, const std::string& key, const ojson& value, const std::string& where) {
@@ -406,17 +443,26 @@ Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std
   return out;
 }
 
-Sweep expand_sweep(const std::string& sweep_path) {
-  if (!fs::is_regular_file(sweep_path)) refuse("sweep file " + clip(sweep_path, 200) + " is not a file; give SWEEP.json");
-  (void)read_json_file(sweep_path);  // the case files' checks: size, depth, duplicate keys, position of an error
+Sweep parse_sweep_text(const std::string& text, const std::string& source, const std::string& sweep_dir,
+                       const std::string& name) {
+  if (text.size() > kMaxCaseFileBytes)
+    refuse("sweep file " + clip(source, 200) + ": over the " + std::to_string(kMaxCaseFileBytes >> 20) +
+           " MiB a sweep file may have; give a sweep file");
+  (void)parse_json_text(text, source);  // the case files' checks: depth, duplicate keys, position of an error
   ojson sw;
   try {
-    sw = ojson::parse(read_text(sweep_path), nullptr, true, /*ignore_comments=*/true);
+    sw = ojson::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const ojson::exception& e) {
-    refuse("sweep file " + clip(sweep_path, 200) + ": " + e.what());
+    refuse("sweep file " + clip(source, 200) + ": " + e.what());
   }
+  return expand_sweep_json(sw, sweep_dir, name);
+}
+
+Sweep expand_sweep(const std::string& sweep_path) {
+  if (!fs::is_regular_file(sweep_path)) refuse("sweep file " + clip(sweep_path, 200) + " is not a file; give SWEEP.json");
+  (void)read_json_file(sweep_path);  // its size checked before it is read whole
   const fs::path p(sweep_path);
-  return expand_sweep_json(sw, p.parent_path().string(), p.stem().string());
+  return parse_sweep_text(read_text(sweep_path), sweep_path, p.parent_path().string(), p.stem().string());
 }
 
 namespace {
@@ -441,6 +487,13 @@ struct Recorded {
   ojson plots;
 };
 
+// The one advice for a damaged record, whichever command meets it (--collect, a rerun): one
+// that works, since a rerun into the folder needs the record to know the folder is its sweep's.
+[[noreturn]] void damaged_record(const fs::path& p, const std::string& why) {
+  refuse(clip(p.string(), 200) + " is damaged (" + clip(why, 120) + "); restore it (bp2d sweep SWEEP.json --dry-run --out " +
+         "NEW writes the same file into NEW) or run the sweep into another --out");
+}
+
 Recorded read_record(const fs::path& dir) {
   const fs::path p = dir / kSweepFile;
   if (!fs::is_regular_file(p)) refuse("--collect " + clip(dir.string(), 200) + ": no " + kSweepFile + "; give the --out folder of a bp2d sweep");
@@ -454,7 +507,7 @@ Recorded read_record(const fs::path& dir) {
     r.plots = rec.value("plots", ojson::array());
     return r;
   } catch (const ojson::exception& e) {
-    refuse(clip(p.string(), 200) + " is damaged (" + e.what() + "); rerun bp2d sweep SWEEP.json --out " + clip(dir.string(), 200));
+    damaged_record(p, e.what());
   }
 }
 
@@ -467,6 +520,7 @@ void prepare_folder(const Sweep& s, const fs::path& dir) {
     if (!fs::is_regular_file(dir / kSweepFile))
       refuse("--out " + clip(dir.string(), 200) + " holds files but no " + kSweepFile + "; give a new folder for the sweep");
     // the same members with the same case files: a rerun of this sweep (its plots may change)
+    (void)read_record(dir);  // a damaged record is said so, with what to do
     bool same = false;
     try {
       same = ojson::parse(read_text(dir / kSweepFile)).at("members") == sweep_record(s)["members"];
@@ -509,24 +563,86 @@ class SweepLock {
   int fd_ = -1;
 };
 
-std::string last_line(const fs::path& p);
+std::string last_attempt_line(const fs::path& log);
 
-// "completed", "failed: ...", "interrupted", "running", or "missing" (not run yet). A member
-// refused before its run began has no summary.json: its log says why.
-std::string member_status(const fs::path& dir, const std::string& folder) {
-  const fs::path p = dir / folder / "summary.json";
-  if (!fs::is_regular_file(p)) {
-    const fs::path log = dir / "logs" / (folder + ".log");
-    std::error_code ec;
-    if (fs::is_regular_file(log) && fs::file_size(log, ec) > 0) return "failed: " + last_line(log);
-    return "missing";
+// "" when the run in DIR/FOLDER is the member's case (DIR/cases/FOLDER.json as the engine reads
+// it: the effective case, defaults filled in), else what it holds instead
+std::string other_case(const fs::path& dir, const std::string& folder) {
+  json ran;
+  try {
+    ran = read_json_file((dir / folder / "case.json").string());
+  } catch (const CaseError&) {
+    return "no readable case.json";
   }
   try {
-    const json s = json::parse(read_text(p));
-    return s.value("status", std::string("missing"));
-  } catch (const json::exception&) {
-    return "missing";
+    const CaseSpec want = parse_case(read_json_file((dir / "cases" / (folder + ".json")).string()));
+    if (ran == to_json(want) || case_hash(parse_case(ran)) == case_hash(want)) return "";
+  } catch (const CaseError&) {
   }
+  const std::string name = ran.is_object() && ran.contains("name") && ran["name"].is_string() ? ran["name"].get<std::string>() : "?";
+  return "case " + clip(name) + ", not cases/" + folder + ".json";
+}
+
+struct MemberState {
+  std::string status;      // "completed", "failed: ...", "interrupted", "running", or "missing" (not run yet)
+  bool own = true;         // the folder holds no run, or a run of this member's case
+  bool resumable = false;  // a stopped run of its case with a checkpoint: bp2d --resume continues it
+};
+
+// A member refused before its run began has no summary.json: its log's last attempt says why.
+MemberState member_state(const fs::path& dir, const std::string& folder) {
+  const fs::path p = dir / folder / "summary.json";
+  if (!fs::is_regular_file(p)) {
+    const std::string why = last_attempt_line(dir / "logs" / (folder + ".log"));
+    return {why.empty() ? "missing" : "failed: " + why};
+  }
+  MemberState st;
+  try {
+    st.status = json::parse(read_text(p)).value("status", std::string("missing"));
+  } catch (const json::exception&) {
+    st.status = "missing";
+  }
+  if (const std::string other = other_case(dir, folder); !other.empty())
+    return {"failed: " + (dir / folder).string() + " holds another case (" + other + "); a rerun of the sweep runs the member again",
+            false};
+  // "running" with no run holding the folder: one killed outright, resumable from a periodic checkpoint
+  st.resumable = (st.status == "interrupted" || st.status == "running") &&
+                 (fs::exists(dir / folder / "checkpoint.0.bin") || fs::exists(dir / folder / "checkpoint.1.bin"));
+  return st;
+}
+
+std::string member_status(const fs::path& dir, const std::string& folder) { return member_state(dir, folder).status; }
+
+// true while a run holds the lock of its folder's marker (engine/run_folder.h)
+bool run_locked(const fs::path& run) {
+  const int fd = ::open((run / kRunMarker).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return false;
+  const bool busy = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return busy;
+}
+
+// Waits (at most kLockWaitS) for the runs still writing into these members' folders: those of a
+// sweep killed a moment ago, stopping. Returns the folders still locked after it.
+std::set<std::string> wait_for_runs(const fs::path& dir, const std::vector<std::string>& folders, const std::string& name) {
+  std::set<std::string> busy;
+  for (const std::string& f : folders)
+    if (run_locked(dir / f)) busy.insert(f);
+  if (busy.empty()) return busy;
+  std::fprintf(stderr, "bp2d sweep %s: %zu member folders (%s%s) are still being written by their runs (an earlier sweep "
+               "stopping?); waiting up to %.0f s for them\n",
+               name.c_str(), busy.size(), busy.begin()->c_str(), busy.size() > 1 ? ", ..." : "", kLockWaitS);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kLockWaitS);
+  while (!busy.empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    for (auto it = busy.begin(); it != busy.end();) it = run_locked(dir / *it) ? std::next(it) : busy.erase(it);
+  }
+  return busy;
+}
+
+std::string still_locked(const fs::path& dir, const std::string& folder) {
+  return "member " + folder + ": " + (dir / folder).string() + " is still being written by another bp2d run after " +
+         std::to_string(static_cast<int>(kLockWaitS)) + " s; let it finish or stop it, then rerun";
 }
 
 std::string csv_field(const std::string& s) {
@@ -576,8 +692,9 @@ Counts write_sweep_csv(const fs::path& dir, const Recorded& r) {
   std::set<std::string> summary_keys;
   for (const auto& [folder, params] : r.members) {
     std::map<std::string, json> row;
-    status.push_back(member_status(dir, folder));
-    if (status.back() != "missing") {
+    const MemberState st = member_state(dir, folder);
+    status.push_back(st.status);
+    if (st.own && st.status != "missing") {
       try {
         flatten(json::parse(read_text(dir / folder / "summary.json")), "", row);
       } catch (const json::exception&) {
@@ -674,50 +791,136 @@ std::string format_duration(double s) {
   return buf;
 }
 
-std::string last_line(const fs::path& p) {
-  std::string text = read_text(p), line;
+// The last line a member's latest attempt wrote to its log (logs are appended to, one part per
+// attempt, each opened by a kAttemptMark line); "" when it wrote none.
+std::string last_attempt_line(const fs::path& log) {
+  std::string text = read_text(log);
+  const size_t mark = text.rfind(kAttemptMark);
+  if (mark != std::string::npos) {
+    const size_t nl = text.find('\n', mark);
+    text = nl == std::string::npos ? std::string() : text.substr(nl + 1);
+  }
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
   const size_t nl = text.find_last_of("\n\r");
   return clip(nl == std::string::npos ? text : text.substr(nl + 1), 200);
 }
 
-pid_t spawn_member(const std::string& exe, const fs::path& dir, const std::string& folder) {
-  const std::string case_file = (dir / "cases" / (folder + ".json")).string(), out = (dir / folder).string();
-  const std::string log = (dir / "logs" / (folder + ".log")).string();
-  std::vector<std::string> args = {exe, case_file, "--out", out, "--overwrite", "--quiet"};
+void append_line(const fs::path& log, const std::string& line) {
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(log.string(), errno);
+  const std::string text = line + "\n";
+  const ssize_t n = ::write(fd, text.data(), text.size());
+  const int err = n == static_cast<ssize_t>(text.size()) ? 0 : n < 0 ? errno : ENOSPC;
+  ::close(fd);
+  if (err) throw WriteError(log.string(), err);
+}
+
+// One run of a member: a stopped run of its case is continued from its checkpoint, anything else
+// run from the start (--overwrite replaces only a bp2d run, and only whole).
+struct Attempt {
+  std::vector<std::string> args;
+  bool resume = false;
+};
+
+Attempt attempt_for(const std::string& exe, const fs::path& dir, const std::string& folder, const MemberState& st, bool fresh) {
+  if (!fresh && st.own && st.resumable) return {{exe, "--resume", (dir / folder).string(), "--quiet"}, true};
+  return {{exe, (dir / "cases" / (folder + ".json")).string(), "--out", (dir / folder).string(), "--overwrite", "--quiet"}, false};
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return buf;
+}
+
+// Starts a member's run, its output appended to its log after a line naming the attempt. The run
+// dies with the sweep: a SIGKILL of the sweep sends it SIGTERM (PR_SET_PDEATHSIG), on which it
+// writes a checkpoint and stops (exit 3), so that nothing runs on into a folder a rerun needs.
+pid_t spawn_member(const Attempt& a, const fs::path& log, const std::string& sweep_name) {
+  std::string cmd;
+  for (const std::string& x : a.args) cmd += (cmd.empty() ? "" : " ") + x;
+  append_line(log, std::string(kAttemptMark) + " " + sweep_name + ", " + utc_now() + ": " + cmd + " ----");
+  const int out = ::open(log.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (out < 0 || in < 0) throw WriteError(log.string(), errno);
+  std::vector<std::string> args = a.args;
   std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
+  for (std::string& x : args) argv.push_back(x.data());
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) refuse("--bp2d " + clip(exe, 200) + ": cannot start it (" + std::strerror(rc) + "); give the bp2d executable");
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // only async-signal-safe calls from here to exec
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(kExitInterrupted);  // the sweep died before the line above
+    ::dup2(in, STDIN_FILENO);
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(out, STDERR_FILENO);
+    ::execv(argv[0], argv.data());
+    const char msg[] = "bp2d sweep: cannot start the member's bp2d (exec failed)\n";
+    (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(127);
+  }
+  const int err = errno;
+  ::close(out);
+  ::close(in);
+  if (pid < 0) refuse("cannot start a member's run (fork: " + std::string(std::strerror(err)) + "); free some processes and rerun");
   return pid;
 }
 
+// what the log says when a resume is refused (exit 2: no usable checkpoint) and the member starts again
+constexpr const char* kResumeRefused =
+    "bp2d sweep: the resume was refused (the line above: no usable checkpoint); the member runs again from the start (--overwrite)";
+
 int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int jobs, bool quiet) {
-  std::vector<std::string> todo;
+  const bool tty = isatty(STDERR_FILENO);
+  auto say = [&](const std::string& line) {
+    if (tty && !quiet) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  std::vector<std::string> candidates;
   size_t skipped = 0;
   for (const SweepMember& m : s.members) {
     if (member_status(dir, m.folder) == "completed") ++skipped;
-    else todo.push_back(m.folder);
+    else candidates.push_back(m.folder);
   }
-  const bool tty = isatty(STDERR_FILENO);
+  const std::set<std::string> locked = wait_for_runs(dir, candidates, s.name);
+  std::vector<std::string> todo, failures;
+  std::map<std::string, MemberState> states;
+  for (const std::string& f : candidates) {
+    if (locked.count(f)) {
+      failures.push_back(f);
+      say("bp2d sweep " + s.name + ": " + still_locked(dir, f));
+      continue;
+    }
+    const MemberState st = member_state(dir, f);
+    if (st.status == "completed") {  // finished while we waited
+      ++skipped;
+      continue;
+    }
+    if (!st.own) say("bp2d sweep " + s.name + ": member " + f + ": " + st.status.substr(std::strlen("failed: ")) + "; running it again");
+    else if (st.resumable && !quiet) say("bp2d sweep " + s.name + ": member " + f + ": continuing its " + st.status + " run (bp2d --resume)");
+    states[f] = st;
+    todo.push_back(f);
+  }
   struct Running {
     pid_t pid;
     std::string folder;
     std::chrono::steady_clock::time_point start;
+    bool resume;
   };
   std::vector<Running> running;
   size_t next = 0, done = 0, failed = 0, interrupted = 0;
+  const size_t stuck = failures.size();  // still locked: failed, never started
   double member_seconds = 0;
-  std::vector<std::string> failures;
   std::string shown;
+  auto start = [&](const std::string& folder, bool fresh) {
+    const Attempt a = attempt_for(exe, dir, folder, states[folder], fresh);
+    running.push_back({spawn_member(a, dir / "logs" / (folder + ".log"), s.name), folder, std::chrono::steady_clock::now(), a.resume});
+  };
   auto progress = [&](bool force) {
     if (quiet) return;
     const double mean = done + failed ? member_seconds / static_cast<double>(done + failed) : -1;
@@ -725,25 +928,18 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
     const double eta = mean < 0 ? -1 : mean * static_cast<double>(left) / std::max(1, jobs);
     char buf[256];
     std::snprintf(buf, sizeof buf, "bp2d sweep %s: %zu/%zu done (%zu skipped), %zu running, %zu failed, %s left",
-                  s.name.c_str(), skipped + done, s.members.size(), skipped, running.size(), failed,
+                  s.name.c_str(), skipped + done, s.members.size(), skipped, running.size(), failed + stuck,
                   left == 0 ? "0s" : format_duration(eta).c_str());
     if ((!force || !tty) && buf == shown) return;
     shown = buf;
     if (tty) std::fprintf(stderr, "\r%s\033[K", buf);
     else if (force) std::fprintf(stderr, "%s\n", buf);
   };
-  auto say = [&](const std::string& line) {
-    if (tty && !quiet) std::fprintf(stderr, "\r\033[K");
-    std::fprintf(stderr, "%s\n", line.c_str());
-  };
   {
     SignalGuard signals;
     bool forwarded = false, reaped = true;
     while ((next < todo.size() && !g_sweep_stop.load()) || !running.empty()) {
-      while (!g_sweep_stop.load() && running.size() < static_cast<size_t>(jobs) && next < todo.size()) {
-        running.push_back({spawn_member(exe, dir, todo[next]), todo[next], std::chrono::steady_clock::now()});
-        ++next;
-      }
+      while (!g_sweep_stop.load() && running.size() < static_cast<size_t>(jobs) && next < todo.size()) start(todo[next++], false);
       progress(reaped);  // a line per finished member (after its successor started), else on a terminal only
       reaped = false;
       if (g_sweep_stop.load() && !forwarded) {
@@ -759,10 +955,17 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
           continue;
         }
         const std::string folder = running[i].folder;
+        const bool resumed = running[i].resume;
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - running[i].start).count();
         running.erase(running.begin() + static_cast<long>(i));
         const std::string st = member_status(dir, folder);
         const int code = w > 0 && WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+        if (resumed && code == kExitBadInput && !g_sweep_stop.load()) {
+          append_line(dir / "logs" / (folder + ".log"), kResumeRefused);
+          start(folder, /*fresh=*/true);
+          reaped = true;
+          continue;
+        }
         if (st == "completed" && code == 0) {
           ++done;
           member_seconds += secs;
@@ -773,7 +976,7 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
           member_seconds += secs;
           failures.push_back(folder);
           say("bp2d sweep " + s.name + ": member " + folder + " failed (exit " + std::to_string(code) + "): " +
-              last_line(dir / "logs" / (folder + ".log")) + " (log: " + (dir / "logs" / (folder + ".log")).string() + ")");
+              last_attempt_line(dir / "logs" / (folder + ".log")) + " (log: " + (dir / "logs" / (folder + ".log")).string() + ")");
         }
         reaped = true;
       }
@@ -792,14 +995,60 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
                  s.name.c_str(), todo.size() - done - failed);
     return kExitInterrupted;
   }
-  if (failed) {
+  if (failed + stuck) {
     std::string list;
     for (const std::string& f : failures) list += (list.empty() ? "" : " ") + f;
-    std::fprintf(stderr, "bp2d sweep %s: %zu members failed (%s); their logs are in %s\n", s.name.c_str(), failed,
+    std::fprintf(stderr, "bp2d sweep %s: %zu members failed (%s); their logs are in %s\n", s.name.c_str(), failed + stuck,
                  list.c_str(), (dir / "logs").c_str());
     return kExitFailed;
   }
   return kExitCompleted;
+}
+
+// `bp2d sweep --member DIR/NNNN`: one member run as the local pool runs it (resumed when it can
+// be, again from the start when the resume is refused), for a Slurm array task. Its exit code is
+// the run's; a SIGTERM (scancel) or SIGINT reaches the run, which stops with a checkpoint.
+int run_member(fs::path member, const std::string& exe) {
+  if (member.filename().empty()) member = member.parent_path();  // DIR/NNNN/
+  const fs::path dir = member.parent_path().empty() ? fs::path(".") : member.parent_path();
+  const std::string folder = member.filename().string();
+  const Recorded r = read_record(dir);
+  if (std::none_of(r.members.begin(), r.members.end(), [&](const auto& m) { return m.first == folder; }))
+    refuse("--member " + clip(member.string(), 200) + ": not a member of the sweep in " + clip(dir.string(), 200) +
+           "; give DIR/NNNN of one of its members");
+  if (!wait_for_runs(dir, {folder}, r.name).empty()) {
+    std::fprintf(stderr, "bp2d sweep %s: %s\n", r.name.c_str(), still_locked(dir, folder).c_str());
+    return kExitFailed;
+  }
+  const MemberState st = member_state(dir, folder);
+  if (st.status == "completed") {
+    std::fprintf(stderr, "bp2d sweep %s: member %s already completed\n", r.name.c_str(), folder.c_str());
+    return kExitCompleted;
+  }
+  if (!st.own) std::fprintf(stderr, "bp2d sweep %s: member %s: %s; running it again\n", r.name.c_str(), folder.c_str(), st.status.c_str());
+  const fs::path log = dir / "logs" / (folder + ".log");
+  SignalGuard signals;
+  for (bool fresh = false;; fresh = true) {
+    const Attempt a = attempt_for(exe, dir, folder, st, fresh);
+    if (a.resume) std::fprintf(stderr, "bp2d sweep %s: member %s: continuing its %s run (bp2d --resume)\n", r.name.c_str(), folder.c_str(), st.status.c_str());
+    const pid_t pid = spawn_member(a, log, r.name);
+    int wstatus = 0;
+    bool forwarded = false;
+    while (::waitpid(pid, &wstatus, 0) < 0) {
+      if (errno != EINTR) return kExitFailed;
+      if (g_sweep_stop.load() && !forwarded) {
+        ::kill(pid, SIGTERM);
+        forwarded = true;
+      }
+    }
+    const int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : kExitFailed;
+    if (!(a.resume && code == kExitBadInput && !g_sweep_stop.load())) {
+      std::fprintf(stderr, "bp2d sweep %s: member %s: exit %d (log: %s)\n", r.name.c_str(), folder.c_str(), code, log.c_str());
+      return code;
+    }
+    append_line(log, kResumeRefused);
+    std::fprintf(stderr, "%s\n", kResumeRefused);
+  }
 }
 
 // ---- Slurm ----
@@ -870,6 +1119,10 @@ int submit_slurm(const Sweep& s, const fs::path& dir, const std::string& exe, Sl
   std::vector<std::string> todo;
   for (const SweepMember& m : s.members)
     if (member_status(dir, m.folder) != "completed" && !queued.count(m.folder)) todo.push_back(m.folder);
+  const std::set<std::string> locked = wait_for_runs(dir, todo, s.name);  // runs of no array task, stopping
+  for (const std::string& f : locked) std::fprintf(stderr, "bp2d sweep %s: %s\n", s.name.c_str(), still_locked(dir, f).c_str());
+  todo.erase(std::remove_if(todo.begin(), todo.end(), [&](const std::string& f) { return locked.count(f) || member_status(dir, f) == "completed"; }),
+             todo.end());
   if (todo.empty()) {
     if (!quiet)
       std::fprintf(stderr, "bp2d sweep %s: nothing to submit (%zu completed, %zu queued or running)\n", s.name.c_str(),
@@ -884,13 +1137,14 @@ int submit_slurm(const Sweep& s, const fs::path& dir, const std::string& exe, Sl
   std::string lines;
   for (const std::string& f : todo) lines += f + "\n";
   write_atomic(list, lines);
-  // each array task runs one member with the same binary and arguments as the local pool
+  // each array task runs one member as the local pool does (bp2d sweep --member: resumed when it
+  // can be, its output appended to logs/NNNN.log)
   const std::string body =
       "#!/bin/sh\n"
       "# bp2d sweep " + s.name + ", " + tag + ": array task i runs the member on line i+1 of " + tag + ".txt\n"
       "folder=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + shell_quote(list.string()) + ")\n"
-      "exec " + shell_quote(fs::absolute(exe).string()) + " " + shell_quote((adir / "cases").string() + "/") +
-      "\"$folder.json\" --out " + shell_quote(adir.string() + "/") + "\"$folder\" --overwrite --quiet\n";
+      "exec " + shell_quote(fs::absolute(exe).string()) + " sweep --member " + shell_quote(adir.string() + "/") +
+      "\"$folder\" --bp2d " + shell_quote(fs::absolute(exe).string()) + "\n";
   write_atomic(script, body);
   fs::permissions(script, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
   std::string array = "0-" + std::to_string(todo.size() - 1);
@@ -924,7 +1178,7 @@ int submit_slurm(const Sweep& s, const fs::path& dir, const std::string& exe, Sl
   collect(dir, quiet);
   for (const std::string& f : todo)
     if (member_status(dir, f) != "completed") return kExitFailed;
-  return kExitCompleted;
+  return locked.empty() ? kExitCompleted : kExitFailed;
 }
 
 std::string self_exe() {
@@ -941,7 +1195,7 @@ int bad_input(const std::string& msg) {
 }  // namespace
 
 int sweep_main(int argc, const char* const* argv) {
-  std::string sweep_path, out, collect_dir, exe = self_exe();
+  std::string sweep_path, out, collect_dir, member, exe = self_exe();
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false, dry_run = false, slurm = false;
   SlurmOptions so;
@@ -970,6 +1224,8 @@ int sweep_main(int argc, const char* const* argv) {
         return 0;
       } else if (flag == "--out") {
         out = value("a folder, e.g. --out out/my_sweep");
+      } else if (flag == "--member") {
+        member = value("a member's folder, e.g. --member out/my_sweep/0003");
       } else if (flag == "--collect") {
         collect_dir = value("the sweep's folder, e.g. --collect out/my_sweep");
       } else if (flag == "-j" || flag == "--jobs") {
@@ -1014,6 +1270,10 @@ int sweep_main(int argc, const char* const* argv) {
     }
   }
   try {
+    if (!member.empty()) {
+      if (!sweep_path.empty() || !collect_dir.empty()) return bad_input("--member runs one member; give it alone (with --bp2d)");
+      return run_member(fs::path(member), exe);
+    }
     if (!collect_dir.empty()) {
       if (!sweep_path.empty()) return bad_input("--collect takes the sweep's folder, not a sweep file; drop " + clip(sweep_path));
       const fs::path dir(collect_dir);

@@ -31,6 +31,10 @@ struct Sweep {
 // Same file, same members, byte for byte.
 Sweep expand_sweep(const std::string& sweep_path);
 Sweep expand_sweep_json(const nlohmann::ordered_json& sweep, const std::string& sweep_dir, const std::string& name);
+// The same from a sweep file's text (`source` names it in messages, `sweep_dir` is where its base
+// paths start): reads and validates only, runs and writes nothing (tests/fuzz/fuzz_sweep.cpp).
+Sweep parse_sweep_text(const std::string& text, const std::string& source, const std::string& sweep_dir,
+                       const std::string& name);
 
 // `bp2d sweep ...`: argv[1] is "sweep". Returns the exit code: 0 every member completed (or
 // submitted, or collected), 1 a member failed, 2 bad input, 3 interrupted.

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -167,25 +168,50 @@ LoadedCheckpoint read_one(const std::string& path) {
   auto refuse = [&](const std::string& what) -> CheckpointError {
     return CheckpointError(path + ": " + what + "; remove it to resume from the other checkpoint, or start the run again with --overwrite");
   };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  // O_NONBLOCK: a FIFO planted under the name must not hang the open
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
   if (fd < 0) throw refuse(std::string("cannot be read (") + std::strerror(errno) + ")");
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
     throw refuse("is not a regular file");
   }
-  std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
-  size_t got = 0;
-  while (got < bytes.size()) {
-    const ssize_t k = ::read(fd, bytes.data() + got, bytes.size() - got);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) break;
-    got += static_cast<size_t>(k);
+  // the header first: a file that is not a checkpoint, or whose length is not the one its header
+  // gives (a sparse or padded file of gigabytes), is refused before the rest is read
+  auto read_at = [&](uint8_t* to, size_t n, off_t at) {
+    size_t got = 0;
+    while (got < n) {
+      const ssize_t k = ::pread(fd, to + got, n - got, at + static_cast<off_t>(got));
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) break;
+      got += static_cast<size_t>(k);
+    }
+    return got == n;
+  };
+  const size_t size = static_cast<size_t>(st.st_size);
+  std::vector<uint8_t> bytes(std::min(size, kHeaderBytes));
+  const bool head_ok = read_at(bytes.data(), bytes.size(), 0);
+  auto close_and_refuse = [&](const std::string& what) {
+    ::close(fd);
+    return refuse(what);
+  };
+  if (!head_ok) throw close_and_refuse("cannot be read whole");
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) throw close_and_refuse("is not a bp2d checkpoint");
+  if (size < kHeaderBytes + 8) throw close_and_refuse("is truncated (" + std::to_string(size) + " bytes)");
+  {
+    uint32_t version = 0;
+    uint64_t payload_bytes = 0;
+    std::memcpy(&version, bytes.data() + 8, 4);
+    std::memcpy(&payload_bytes, bytes.data() + kHeaderBytes - 8, 8);
+    if (version != kCheckpointVersion)
+      throw close_and_refuse("has format version " + std::to_string(version) + ", this bp2d reads version " + std::to_string(kCheckpointVersion));
+    if (payload_bytes != size - kHeaderBytes - 8)
+      throw close_and_refuse(size - kHeaderBytes - 8 < payload_bytes ? "is truncated" : "has bytes past its end");
   }
+  bytes.resize(size);
+  const bool all_ok = read_at(bytes.data() + kHeaderBytes, size - kHeaderBytes, static_cast<off_t>(kHeaderBytes));
   ::close(fd);
-  if (got != bytes.size()) throw refuse("cannot be read whole");
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) throw refuse("is not a bp2d checkpoint");
-  if (bytes.size() < kHeaderBytes + 8) throw refuse("is truncated (" + std::to_string(bytes.size()) + " bytes)");
+  if (!all_ok) throw refuse("cannot be read whole");
   LoadedCheckpoint c;
   c.file = path;
   const uint8_t* p = bytes.data() + 8;

@@ -177,6 +177,7 @@ class Run {
       check_run_folder(dir_, o.overwrite, output_flag(o));  // before the build: a bad folder fails fast
     }
     solver_ = c.solver.type == SolverType::static_lattice ? make_static_solver(c, o) : make_dynamic_solver(c, o);
+    if (o.test_signal != 0 && o.test_signal_at == -3) std::raise(o.test_signal);  // tests only
     if (StopSignals::requested()) throw InterruptedBeforeOutputs{};  // Ctrl-C during the build
     if (o.resume) {
       if (checkpoint_->header.model_hash != model_hash(solver_->model()) || checkpoint_->header.solver != solver_->kind())

@@ -23,7 +23,7 @@ struct RunOptions {
   // be the one it started with
   bool resume = false;
   // tests only: raise this signal once the run has reached test_signal_at steps (beam removals),
-  // or, with test_signal_at == -2, when the images begin
+  // or, with test_signal_at == -2, when the images begin, -3 once the specimen is built
   int test_signal = 0;
   int64_t test_signal_at = -1;
   // The images the case asks for (frames, video, plots), drawn by the run once its other outputs

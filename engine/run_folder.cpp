@@ -54,6 +54,10 @@ bool written_by_bp2d(const fs::path& rel, bool is_dir) {
   return false;
 }
 
+// `dir` without a trailing '/', so that the entries found under it are relative to it lexically
+// (fs::relative would follow a planted link and name its target)
+fs::path root_of(const fs::path& dir) { return dir.filename().empty() && dir.has_parent_path() ? dir.parent_path() : dir; }
+
 // The journal's lines after the marker's first: "+ rel" a file, "+ rel/" a folder.
 std::set<std::string> read_journal(const fs::path& dir) {
   std::set<std::string> out;
@@ -89,12 +93,13 @@ bool journaled(const std::set<std::string>& j, const fs::path& rel, bool is_dir)
 }
 
 // The first entry of an earlier run's folder that bp2d did not write, if any.
-std::optional<std::string> foreign_entry(const fs::path& dir) {
+std::optional<std::string> foreign_entry(const fs::path& folder) {
+  const fs::path dir = root_of(folder);
   const std::set<std::string> j = read_journal(dir);
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
-    const fs::path rel = fs::relative(it->path(), dir);
+    const fs::path rel = it->path().lexically_relative(dir);
     if (it->is_symlink()) return rel.string();  // never follow a link out of the folder
     const bool is_dir = it->is_directory();
     if (!is_dir && !it->is_regular_file()) return rel.string();
@@ -106,11 +111,12 @@ std::optional<std::string> foreign_entry(const fs::path& dir) {
 
 // The first entry a write could pass through to outside the folder: a symbolic link, a file
 // with other hard links, a FIFO (a reader would block), a device, a socket.
-std::optional<std::string> unsafe_entry(const fs::path& dir) {
+std::optional<std::string> unsafe_entry(const fs::path& folder) {
+  const fs::path dir = root_of(folder);
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
-    const std::string rel = fs::relative(it->path(), dir).string();
+    const std::string rel = it->path().lexically_relative(dir).string();
     struct stat st {};
     if (::lstat(it->path().c_str(), &st) != 0) return rel + " (cannot be read: " + std::strerror(errno) + ")";
     if (S_ISLNK(st.st_mode)) return rel + ", a symbolic link";
@@ -208,10 +214,11 @@ RunFolder::RunFolder(const std::string& dir, bool overwrite, const std::string& 
   }
   // the earlier run, whole: none of its files may pass for this run's (its images included),
   // and nothing else goes (foreign_entry refused the folder otherwise)
-  const std::set<std::string> j = read_journal(p);
+  const fs::path root = root_of(p);
+  const std::set<std::string> j = read_journal(root);
   std::vector<fs::path> files, dirs;
-  for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    const fs::path rel = fs::relative(it->path(), p);
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::path rel = it->path().lexically_relative(root);
     if (rel == kRunMarker || it->is_symlink()) continue;
     const bool is_dir = it->is_directory();
     if (!journaled(j, rel, is_dir)) continue;

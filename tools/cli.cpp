@@ -125,11 +125,16 @@ int cli_main(int argc, const char* const* argv) {
       if (!v) return bad_input("--resume needs the output folder of the run to continue, e.g. --resume out/run1");
       resume_dir = v;
     } else if (arg == "--test-signal") {
-      // tests only: --test-signal SIGNAL@STEPS raises SIGNAL (a number) once the run reaches STEPS
+      // tests only: --test-signal SIGNAL@STEPS raises SIGNAL (a number) once the run reaches STEPS;
+      // SIGNAL@build once the specimen is built, SIGNAL@images when the images begin
       const char* v = value("--test-signal");
       long long sig = 0, at = -1;
-      if (!v || std::sscanf(v, "%lld@%lld", &sig, &at) != 2 || sig <= 0 || at < 0)
-        return bad_input("--test-signal needs SIGNAL@STEPS, e.g. --test-signal 9@120");
+      char where[16] = {};
+      if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "images") at = -2;
+      else if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "build") at = -3;
+      else if (!v || std::sscanf(v, "%lld@%lld", &sig, &at) != 2) at = -1;
+      if (sig <= 0 || at == -1 || at < -3)
+        return bad_input("--test-signal needs SIGNAL@STEPS, SIGNAL@build or SIGNAL@images, e.g. --test-signal 9@120");
       opts.test_signal = static_cast<int>(sig);
       opts.test_signal_at = at;
     } else if (arg == "--frames") {

@@ -4,7 +4,7 @@
 # AddressSanitizer and UBSan in build-fuzz/, runs each <target>_fuzz for SECONDS (default 600),
 # one at a time, on a scratch copy of tests/fuzz/corpus/<target>/, and copies every crash-*,
 # timeout-* and oom-* input it finds into tests/fuzz/corpus/<target>/ (where <target>_replay
-# replays it as a ctest). Exit 1 if anything was found.
+# replays it as a ctest). Exit 1 if anything was found. BP2D_FUZZ_JOBS=2 runs two targets at once.
 set -eu
 
 seconds=${1:-600}
@@ -30,8 +30,11 @@ fi
 # shellcheck disable=SC2086
 cmake --build "$build" --target $targets
 
+# BP2D_FUZZ_JOBS=N runs N targets at once (each on one core), their findings gathered after
+jobs=${BP2D_FUZZ_JOBS:-1}
 found=0
-for t in $targets; do
+fuzz_one() {
+  t=$1
   name=${t%_fuzz}
   corpus="$root/tests/fuzz/corpus/$name"
   work=$(mktemp -d "${TMPDIR:-/tmp}/bp2d_fuzz_$name.XXXXXX")
@@ -52,5 +55,18 @@ for t in $targets; do
     od -c "$a" | head -20
     grep -E 'ERROR|SUMMARY|fuzz_[a-z]+:|runtime error' "$work/log" | head -5 || true
   done
+  return $found
+}
+pids=""
+for t in $targets; do
+  fuzz_one "$t" &
+  pids="$pids $!"
+  while :; do
+    running=0
+    for p in $pids; do kill -0 "$p" 2>/dev/null && running=$((running + 1)); done
+    [ "$running" -lt "$jobs" ] && break
+    sleep 1
+  done
 done
+for p in $pids; do wait "$p" || found=1; done
 exit $found

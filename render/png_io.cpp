@@ -14,6 +14,8 @@
 
 #include <png.h>
 
+#include "engine/outputs.h"
+
 namespace bp2d::render {
 namespace {
 
@@ -31,31 +33,60 @@ void on_error(png_structp png, png_const_charp msg) {
 }
 void on_warning(png_structp, png_const_charp) {}
 
+// where the PNG bytes go, and the errno of the first write that failed
+struct Sink {
+  FILE* f = nullptr;
+  int err = 0;
+};
+void on_write(png_structp png, png_bytep data, size_t n) {
+  auto* s = static_cast<Sink*>(png_get_io_ptr(png));
+  errno = 0;
+  if (std::fwrite(data, 1, n, s->f) != n) {
+    s->err = errno ? errno : EIO;
+    png_error(png, "write");
+  }
+}
+void on_flush(png_structp png) {
+  auto* s = static_cast<Sink*>(png_get_io_ptr(png));
+  errno = 0;
+  if (std::fflush(s->f) != 0) {
+    s->err = errno ? errno : EIO;
+    png_error(png, "flush");
+  }
+}
+
 }  // namespace
 
 void write_png(const std::string& path, const Image& im) {
-  // a fresh file: an image name that is a symbolic link (in a run folder someone else made) must
-  // not have the image written, or a file truncated, where it points
-  if (::unlink(path.c_str()) != 0 && errno != ENOENT)
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-  if (fd < 0) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-  File file{::fdopen(fd, "wb")};
-  if (!file.f) {
+  // written whole to path.tmp, then renamed: a kill or a full disk never leaves a cut image
+  // under its name, and a symbolic link at either name is replaced, never written through
+  const std::string tmp = path + ".tmp";
+  if (::unlink(tmp.c_str()) != 0 && errno != ENOENT) throw OutputError(tmp, errno);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0) throw OutputError(path, errno);
+  Sink sink{::fdopen(fd, "wb")};
+  if (!sink.f) {
+    const int err = errno;
     ::close(fd);
-    throw std::runtime_error("cannot write " + path);
+    ::unlink(tmp.c_str());
+    throw OutputError(path, err);
   }
+  auto fail = [&](int err) {
+    std::fclose(sink.f);
+    ::unlink(tmp.c_str());
+    throw OutputError(path, err ? err : EIO);
+  };
   std::string what;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &what, on_error, on_warning);
-  if (!png) throw std::runtime_error("libpng: out of memory writing " + path);
+  if (!png) fail(ENOMEM);
   png_infop info = png_create_info_struct(png);
   std::vector<png_bytep> rows(static_cast<size_t>(im.h));
   for (int j = 0; j < im.h; ++j) rows[j] = const_cast<png_bytep>(&im.px[static_cast<size_t>(j) * im.w * 3]);
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("cannot write " + path + ": " + what);
+    fail(sink.err);  // the errno of the write; libpng's message ("Write Error") has lost it
   }
-  png_init_io(png, file.f);
+  png_set_write_fn(png, &sink, on_write, on_flush);
   // zlib level 2 and no row filter: bp2d's pictures are flat colours, which deflate finds as
   // runs without a filter; level 6 with every filter tried per row cost 1.7x the encoding time
   // of a render for 2 % smaller files (docs/performance.md). Lossless either way: same pixels.
@@ -66,7 +97,21 @@ void write_png(const std::string& path, const Image& im) {
   png_set_rows(png, info, rows.data());
   png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(file.f) != 0 || std::ferror(file.f)) throw std::runtime_error("cannot write " + path);
+  errno = 0;
+  if (std::fflush(sink.f) != 0 || std::ferror(sink.f)) fail(errno);
+  FILE* f = sink.f;
+  sink.f = nullptr;
+  errno = 0;
+  if (std::fclose(f) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw OutputError(path, err ? err : EIO);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw OutputError(path, err);
+  }
 }
 
 Image read_png(const std::string& path, PngInfo* out) {

@@ -9,7 +9,8 @@
 
 namespace bp2d::render {
 
-// throws std::runtime_error naming the file when it cannot be written
+// Written to path.tmp, every write checked, then renamed over path. Throws OutputError
+// ("<path>: <strerror>") when it cannot be written, and leaves neither file then.
 void write_png(const std::string& path, const Image& im);
 
 struct PngInfo {

@@ -612,23 +612,37 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
   return im;
 }
 
+namespace {
+// a displacement far beyond any run, e.g. --at 1e21: "1e+21 mm", not 22 digits
+std::string far_mm(double metres) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.4g mm", metres * 1e3);
+  return s;
+}
+}  // namespace
+
 std::vector<size_t> choose_stages(const std::vector<SnapshotEntry>& index, int frames, const std::vector<double>& at,
                                   std::vector<std::string>* notes) {
   std::vector<size_t> out;
   if (index.empty()) return out;
-  double dmax = 0;
-  for (const SnapshotEntry& e : index) dmax = std::max(dmax, e.displacement);
+  double dmax = 0, dmin = INFINITY;
+  for (const SnapshotEntry& e : index) dmax = std::max(dmax, e.displacement), dmin = std::min(dmin, e.displacement);
   std::vector<double> targets = at;
   if (targets.empty())
     for (int k = 1; k <= frames; ++k) targets.push_back(dmax * k / frames);
   const int dec = mm_decimals(dmax);
   for (double d : targets) {
+    // beyond the run's range the nearest snapshot is the one at its end; clamped first, since
+    // far beyond (1e18 m) every distance rounds to the same double and the first would win
+    const double c = std::clamp(d, std::min(dmin, dmax), dmax);
     size_t best = 0;
     for (size_t k = 1; k < index.size(); ++k)
-      if (std::abs(index[k].displacement - d) < std::abs(index[best].displacement - d)) best = k;
+      if (std::abs(index[k].displacement - c) < std::abs(index[best].displacement - c)) best = k;
     if (!at.empty() && notes && d > dmax * 1.001 + 1e-15)
-      notes->push_back("--at " + mm(d, dec) + " is beyond the run's last snapshot (" + mm(dmax, dec) +
-                       "); using snapshot " + std::to_string(index[best].index));
+      notes->push_back("--at " + (d * 1e3 < 1e9 ? mm(d, dec) : far_mm(d)) +
+                       " is beyond the run's last snapshot (" + mm(dmax, dec) + "); drawing the nearest, " +
+                       (best + 1 == index.size() ? "the last snapshot, " : "snapshot ") +
+                       std::to_string(index[best].index) + " at " + mm(index[best].displacement, dec));
     out.push_back(best);
   }
   std::sort(out.begin(), out.end());

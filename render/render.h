@@ -4,10 +4,13 @@
 // render/README.md for what each image shows.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace bp2d {
+
+class RunFolder;
 
 struct RenderOptions {
   // Stages drawn as frames/crack_NNNN.png (+ velocity_NNNN.png) and as the panels of
@@ -33,14 +36,24 @@ struct RenderOptions {
   // video) as circles scaled by their moment magnitude, each from the step of its first break
   bool events = false;
   bool quiet = false;         // no report on stdout (warnings and errors still go to stderr)
+  // The run folder's lock and journal, when the caller (the engine's run loop) holds them; null:
+  // render_outputs takes the lock itself for the whole render, and refuses a folder another
+  // bp2d process is writing into. Every file is journaled before it is created.
+  RunFolder* folder = nullptr;
+  // polled between images and between video frames: true stops the render (exit 3), keeping
+  // every image finished and no partial one
+  std::function<bool()> stop_requested;
 };
 
 // Writes into out_dir (a run's output folder): frames/crack_NNNN.png and frames/velocity_NNNN.png
 // (NNNN = the snapshot's index), crack_history.png, curve.png, fractal.png (when there are
 // cracks), magnitude_frequency.png (when there is an events.csv), and video.mp4 when asked.
+// Each file is written to "<file>.tmp" and renamed over its name only when whole.
 // Returns 0 on success (also when the video was asked for but ffmpeg is not on PATH: a warning),
-// 2 when out_dir is not a bp2d run or an option is out of range, 1 when a file cannot be read or
-// written; errors are reported on stderr as one line "bp2d: error: ...".
-int render_outputs(const std::string& out_dir, const RenderOptions& options);
+// 2 when out_dir is not a bp2d run, another run is writing into it, an option is out of range or
+// the images would not fit in memory, 1 when a file cannot be read or written or has changed
+// since the run wrote it (manifest.json), 3 when stop_requested said stop. The error is one line:
+// on stderr as "bp2d: error: ...", or, when `error` is given, stored there without the prefix.
+int render_outputs(const std::string& out_dir, const RenderOptions& options, std::string* error = nullptr);
 
 }  // namespace bp2d

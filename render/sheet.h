@@ -9,6 +9,13 @@
 
 namespace bp2d::render {
 
+// the sheet's layout for n panels, computed without drawing (render sizes it before it draws)
+struct SheetLayout {
+  int w = 0, h = 0, gap = 0, title_h = 0;
+  FrameSpec panel, legend;
+};
+SheetLayout layout_sheet(const RunData& run, size_t n, const Box& world, int panel_width, const FrameStyle& st);
+
 // snaps[k] is run.snapshots[stages[k]]; panel_width: of each panel
 Image draw_sheet(GlContext& gl, const RunData& run, const std::vector<size_t>& stages,
                  const std::vector<const RunSnapshot*>& snaps, const Box& world, int panel_width,

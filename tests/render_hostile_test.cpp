@@ -8,6 +8,8 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,13 +23,20 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
+#include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "engine/manifest.h"
+#include "engine/run_folder.h"
 #include "render/frame.h"
 #include "render/image.h"
 #include "render/plot.h"
+#include "render/png_io.h"
+#include "render/render.h"
 #include "render/render_cli.h"
 #include "render/run_files.h"
 #include "render/video.h"
@@ -69,6 +78,8 @@ void patch(const fs::path& p, long offset, T v) {
 
 void write_run(const fs::path& dir) {
   fs::create_directories(dir / "snapshots");
+  // the run marker, as bp2d's run folder (engine/run_folder.h) writes it: render takes its lock
+  std::ofstream(dir / ".bp2d-run") << "bp2d run folder (written by bp2d 0.1.0); bp2d --overwrite replaces it\n";
   std::vector<int32_t> bi, bj;
   for (int k = 0; k < kNp; ++k) {
     if (k % 3 < 2) bi.push_back(k), bj.push_back(k + 1);
@@ -429,14 +440,15 @@ TEST(Hostile, SymlinksOutOfTheFolderAreRefused) {
     write_run(r);
     fs::remove(r / name);
     fs::create_symlink(std::string(name) == "model.bin" ? "/dev/zero" : (outside / name).string(), r / name);
-    expect_refused(render(r), name, "symbolic link out of the run folder");
+    // render refuses any link in the folder before it reads a file (check_resume_folder)
+    expect_refused(render(r), "render", "a symbolic link");
   }
   // snapshots/ itself as a link out of the folder
   const fs::path r = tmp.path() / "r_dir";
   write_run(r);
   fs::remove_all(r / "snapshots");
   fs::create_directory_symlink(outside / "snapshots", r / "snapshots");
-  expect_refused(render(r), "index.csv", "symbolic link out of the run folder");
+  expect_refused(render(r), "render", "a symbolic link");
 }
 
 TEST(Hostile, FifosAndDevicesNeverBlock) {
@@ -666,26 +678,33 @@ TEST(Hostile, ImagesAreNotWrittenThroughSymlinks) {
   const fs::path run = tmp.path() / "run", victim = tmp.path() / "victim.txt", vdir = tmp.path() / "photos";
   write_run(run);
   write_text(victim, "keep me\n");
+  // an image name that is a link: the folder is refused before anything is written
   fs::create_symlink(victim, run / "curve.png");
-  fs::create_symlink(victim, run / "magnitude_frequency.png");
-  expect_fine(render(run));
+  expect_refused(render(run), "render", "a symbolic link");
   EXPECT_EQ(read_text(victim), "keep me\n");
-  EXPECT_FALSE(fs::is_symlink(run / "curve.png"));
+  fs::remove(run / "curve.png");
+  // write_png itself replaces a link at the image's name (or its temporary), never writes through it
+  fs::create_symlink(victim, run / "magnitude_frequency.png");
+  fs::create_symlink(victim, run / "fractal.png.tmp");
+  write_png((run / "magnitude_frequency.png").string(), Image(64, 64));
+  write_png((run / "fractal.png").string(), Image(64, 64));
+  EXPECT_EQ(read_text(victim), "keep me\n");
   EXPECT_FALSE(fs::is_symlink(run / "magnitude_frequency.png"));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(run / "fractal.png.tmp")));
+  EXPECT_EQ(read_png((run / "fractal.png").string()).w, 64);
   // frames/ linked elsewhere: its crack_*.png there would be deleted and overwritten
   fs::create_directories(vdir);
   write_text(vdir / "crack_0001.png", "a photo\n");
   fs::remove_all(run / "frames");
   fs::create_directory_symlink(vdir, run / "frames");
-  expect_refused(render(run), "frames", "symbolic link");
+  expect_refused(render(run), "render", "a symbolic link");
   EXPECT_EQ(read_text(vdir / "crack_0001.png"), "a photo\n");
   // ffmpeg -y would write video.mp4 through a link
   if (!find_on_path("ffmpeg").empty()) {
     fs::remove(run / "frames");
     fs::create_symlink(victim, run / "video.mp4");
-    expect_fine(render(run, {"--frames", "0", "--video", "--width", "64"}));
+    expect_refused(render(run, {"--frames", "0", "--video", "--width", "64"}), "render", "a symbolic link");
     EXPECT_EQ(read_text(victim), "keep me\n");
-    EXPECT_FALSE(fs::is_symlink(run / "video.mp4"));
   }
 }
 
@@ -703,4 +722,245 @@ TEST(Hostile, OptionExtremes) {
   expect_fine(render(run, {"--frames", "3", "--magnify", "1e9", "--width", "64", "--crack-colour", "stage"}));
   expect_fine(render(run, {"--frames", "1000", "--width", "64", "--no-velocity"}));
   expect_fine(render(run, {"--frames", "3", "--width", "64", "--crack-colour", "type"}));
+}
+
+// ---- the run folder: its lock, its journal, whole files, stopping, sizes, the manifest ----------
+
+namespace {
+
+// every file under `dir` with its bytes (the marker included): what "nothing changed" compares
+std::map<std::string, std::string> contents(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_text(e.path());
+  return out;
+}
+
+// true when the file is a PNG that ends with its IEND chunk (not cut)
+bool whole_png(const fs::path& p) {
+  const std::string s = read_text(p);
+  static const std::string iend("IEND\xae\x42\x60\x82", 8);
+  return s.size() > 8 + iend.size() && s.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+         s.compare(s.size() - iend.size(), iend.size(), iend) == 0;
+}
+
+// every *.png under dir whole, and no temporary left
+void expect_whole_images(const fs::path& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_FALSE(name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) << e.path();
+    if (e.path().extension() == ".png") EXPECT_TRUE(whole_png(e.path())) << "cut: " << e.path();
+  }
+}
+
+Outcome render_with(const fs::path& dir, const std::function<void(bp2d::RenderOptions&)>& set, std::string* line = nullptr) {
+  return guarded([=] {
+    bp2d::RenderOptions o;
+    o.frames = 2, o.width = 200, o.quiet = true;
+    set(o);
+    std::string err;
+    const int rc = bp2d::render_outputs(dir.string(), o, line ? &err : nullptr);
+    if (line) std::fprintf(stderr, "stored: %s\n", err.c_str());
+    return rc;
+  });
+}
+
+}  // namespace
+
+TEST(RenderSafety, ARunWritingIntoTheFolderIsRefusedAndNothingChanges) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  write_run(run);
+  const auto before = contents(run);
+  // the lock a running bp2d holds on the marker
+  const int fd = open((run / ".bp2d-run").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
+  const Outcome o = render(run);
+  EXPECT_EQ(o.rc, 2) << o.err;
+  EXPECT_EQ(o.err, "bp2d: error: render " + run.string() + ": another bp2d run is writing into it right now; wait for it to stop\n");
+  EXPECT_EQ(contents(run), before);
+  close(fd);
+  expect_fine(render(run));
+}
+
+TEST(RenderSafety, EveryFileIsJournaledAndTheCallersLockIsUsed) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  write_run(run);
+  const auto before = contents(run);
+  const Outcome o = guarded([&] {
+    // the engine's run loop holds the folder: a second lock by render would be refused
+    bp2d::RunFolder folder(run.string(), bp2d::RunFolder::Resume{"render"});
+    bp2d::RenderOptions ro;
+    ro.frames = 2, ro.width = 200, ro.quiet = true, ro.folder = &folder;
+    return bp2d::render_outputs(run.string(), ro);
+  });
+  expect_fine(o);
+  const std::vector<std::string> j = bp2d::journal_entries(run.string());
+  const std::set<std::string> journal(j.begin(), j.end());
+  int written = 0;
+  for (const auto& [rel, text] : contents(run))
+    if (!before.count(rel)) {
+      ++written;
+      EXPECT_TRUE(journal.count(rel)) << rel << " written but not journaled";
+    }
+  EXPECT_GE(written, 7);  // curve, fractal, magnitude, 2 + 2 frames, crack_history
+  EXPECT_TRUE(journal.count("frames/"));
+  // a user's image in frames/ is not the render's to remove
+  write_text(run / "frames" / "crack_0099.png", "a photo\n");
+  expect_fine(render(run));
+  EXPECT_EQ(read_text(run / "frames" / "crack_0099.png"), "a photo\n");
+  EXPECT_TRUE(fs::exists(run / "frames" / "crack_0001.png"));
+}
+
+TEST(RenderSafety, StopKeepsWholeImagesAndExits3) {
+  TempDir tmp;
+  for (int after : {0, 2, 5}) {
+    const fs::path run = tmp.path() / ("run" + std::to_string(after));
+    write_run(run);
+    const Outcome o = render_with(run, [after](bp2d::RenderOptions& ro) {
+      auto polls = std::make_shared<int>(0);
+      ro.stop_requested = [polls, after] { return (*polls)++ >= after; };
+    });
+    EXPECT_EQ(o.rc, 3) << o.err;
+    EXPECT_EQ(o.err, "");
+    expect_whole_images(run);
+    int pngs = 0;
+    for (const auto& e : fs::recursive_directory_iterator(run)) pngs += e.path().extension() == ".png";
+    EXPECT_EQ(pngs, after) << "one image between polls";
+  }
+  if (!find_on_path("ffmpeg").empty()) {
+    const fs::path run = tmp.path() / "video";
+    write_run(run);
+    const Outcome o = render_with(run, [](bp2d::RenderOptions& ro) {
+      auto polls = std::make_shared<int>(0);
+      ro.frames = 0, ro.curve = false, ro.video = true, ro.width = 64;
+      ro.stop_requested = [polls] { return (*polls)++ >= 2; };  // after two video frames
+    });
+    EXPECT_EQ(o.rc, 3) << o.err;
+    EXPECT_FALSE(fs::exists(run / "video.mp4"));
+    EXPECT_FALSE(fs::exists(run / "video.mp4.tmp"));
+  }
+}
+
+TEST(RenderSafety, AFailedWriteNamesTheFileAndLeavesNoCutImage) {
+  TempDir tmp;
+  // a full disk without a mount: a file size limit, with SIGXFSZ ignored the write fails EFBIG
+  for (long limit : {2000L, 40000L}) {
+    const fs::path run = tmp.path() / ("run" + std::to_string(limit));
+    write_run(run);
+    const Outcome o = guarded([run, limit] {
+      signal(SIGXFSZ, SIG_IGN);
+      struct rlimit rl {static_cast<rlim_t>(limit), static_cast<rlim_t>(limit)};
+      setrlimit(RLIMIT_FSIZE, &rl);
+      std::vector<const char*> argv = {"bp2d", "render", run.c_str(), "--frames", "2", "--width", "600", "--quiet"};
+      return bp2d::render_main(static_cast<int>(argv.size()), argv.data());
+    });
+    EXPECT_EQ(o.rc, 1) << o.err;
+    EXPECT_NE(o.err.find(".png: File too large"), std::string::npos) << o.err;
+    EXPECT_EQ(o.err.find("Write Error"), std::string::npos) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    expect_whole_images(run);
+  }
+  // the one line stored for the caller instead of printed
+  const fs::path run = tmp.path() / "stored";
+  write_run(run);
+  const Outcome o = guarded([run] {
+    signal(SIGXFSZ, SIG_IGN);
+    struct rlimit rl {2000, 2000};
+    setrlimit(RLIMIT_FSIZE, &rl);
+    bp2d::RenderOptions ro;
+    ro.frames = 2, ro.width = 600, ro.quiet = true;
+    std::string err;
+    const int rc = bp2d::render_outputs(run.string(), ro, &err);
+    std::fprintf(stderr, "stored: %s\n", err.c_str());
+    return rc;
+  });
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_EQ(o.err, "stored: " + (run / "curve.png").string() + ": File too large\n");
+}
+
+TEST(RenderSafety, ImagesTooLargeAreRefusedBeforeAnythingIsWritten) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  write_run(run);
+  const auto before = contents(run);
+  Outcome o = render(run, {"--frames", "2", "--width", "16384"});
+  expect_refused(o, "--width 16384", "give --width ");
+  EXPECT_EQ(o.rc, 2);
+  o = render(run, {"--frames", "2", "--height", "16384"});
+  expect_refused(o, "--height 16384", "give --height 16000 or less");
+  EXPECT_EQ(o.rc, 2);
+  EXPECT_EQ(contents(run), before);
+  // under ulimit -v: refused by the address space left, not a crash or bad_alloc
+  o = guarded([run] {
+    unsigned long pages = 0;
+    FILE* f = std::fopen("/proc/self/statm", "r");
+    if (!f || std::fscanf(f, "%lu", &pages) != 1) return 9;
+    std::fclose(f);
+    const double used = static_cast<double>(pages) * static_cast<double>(sysconf(_SC_PAGESIZE));
+    // the renderer's reserve and 150 MB: a 3000-px frame (about 270 MB) does not fit
+    const double limit = used + 320e6 + 72e6 * static_cast<double>(sysconf(_SC_NPROCESSORS_ONLN)) + 150e6;
+    struct rlimit rl {static_cast<rlim_t>(limit), static_cast<rlim_t>(limit)};
+    setrlimit(RLIMIT_AS, &rl);
+    std::vector<const char*> argv = {"bp2d", "render", run.c_str(), "--frames", "2", "--width", "3000", "--quiet"};
+    return bp2d::render_main(static_cast<int>(argv.size()), argv.data());
+  });
+  expect_refused(o, "--width 3000", "address-space limit (ulimit -v)");
+  EXPECT_EQ(o.rc, 2);
+  EXPECT_NE(o.err.find("give --width "), std::string::npos) << o.err;
+  EXPECT_EQ(contents(run), before);
+}
+
+TEST(RenderSafety, AtFarBeyondTheRunDrawsTheLastSnapshot) {
+  std::vector<SnapshotEntry> idx(3);
+  for (int k = 0; k < 3; ++k) idx[k].index = k, idx[k].displacement = 1e-5 * k;
+  std::vector<std::string> notes;
+  EXPECT_EQ(choose_stages(idx, 0, {1e18}, &notes), (std::vector<size_t>{2}));
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("drawing the nearest, the last snapshot, 2"), std::string::npos) << notes[0];
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  write_run(run);
+  const Outcome o = render(run, {"--at", "1e21", "--width", "200"});
+  expect_fine(o);
+  EXPECT_TRUE(fs::exists(run / "frames" / "crack_0002.png"));
+  EXPECT_FALSE(fs::exists(run / "frames" / "crack_0000.png"));
+  EXPECT_NE(o.err.find("--at 1e+21 mm is beyond the run's last snapshot"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("drawing the nearest, the last snapshot, 2 at 0.0200 mm"), std::string::npos) << o.err;
+}
+
+TEST(RenderSafety, AFileChangedSinceTheManifestIsRefused) {
+  TempDir tmp;
+  const fs::path run = tmp.path() / "run";
+  write_run(run);
+  {
+    // as a run does: every file journaled, then manifest.json over them
+    bp2d::RunFolder folder(run.string(), bp2d::RunFolder::Resume{"render"});
+    for (const auto& [rel, text] : contents(run))
+      if (rel != ".bp2d-run") folder.will_write(rel);
+    bp2d::write_manifest(run.string());
+  }
+  expect_fine(render(run));
+  // a snapshot no image reads (--frames 2 draws 1 and 2) may differ; one drawn may not
+  patch<uint8_t>(run / "snapshots" / "snap_0000.bin", kSnapUx, 0x55);
+  expect_fine(render(run));
+  const std::string snap = read_text(run / "snapshots" / "snap_0001.bin");
+  patch<uint8_t>(run / "snapshots" / "snap_0001.bin", kSnapUx, 0x55);
+  const auto before = contents(run);
+  Outcome o = render(run);
+  expect_refused(o, "snapshots/snap_0001.bin", "changed since the run wrote it");
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_EQ(contents(run), before);
+  write_text(run / "snapshots" / "snap_0001.bin", snap);
+  for (const char* rel : {"model.bin", "snapshots/index.csv", "curve.csv", "cracks.csv", "events.csv", "fractal_boxes.csv"}) {
+    const std::string keep = read_text(run / rel);
+    write_text(run / rel, keep + "x");
+    o = render(run);
+    expect_refused(o, rel, "changed since the run wrote it");
+    EXPECT_EQ(o.rc, 1) << rel;
+    write_text(run / rel, keep);
+  }
+  expect_fine(render(run));
 }

@@ -38,7 +38,8 @@ const char* kUsage =
     "  --events              draw the acoustic-emission events on the crack images, circles by Mw\n"
     "  --quiet               no report line\n"
     "  --help\n"
-    "Exit codes: 0 done, 1 a file could not be read or written, 2 bad arguments or not a run folder.\n";
+    "Exit codes: 0 done, 1 a file could not be read or written or changed since the run (manifest.json),\n"
+    "2 bad arguments, not a run folder, a run writing into it, or images too large for the memory.\n";
 
 int bad(const std::string& msg) {
   std::fprintf(stderr, "bp2d: error: %s\n", msg.c_str());

@@ -384,6 +384,8 @@ class Run {
   // `completed`: manifest, checkpoints removed, summary, in that order, so that a kill at any
   // point leaves a run that --resume finishes. Returns the final status.
   std::string finish_stage(nlohmann::json j, RunResult& r) {
+    // the simulation's own stop reason, kept aside while the image stage may say another
+    if (!j.contains("simulation_stop_reason")) j["simulation_stop_reason"] = j.value("stop_reason", "");
     try {
       if (o_.draw_images) {
         j["status"] = "rendering";
@@ -414,6 +416,8 @@ class Run {
       remove_checkpoints(dir_);  // a completed run has nothing to resume
       j["status"] = "completed";
       j["stage"] = "done";
+      j["stop_reason"] = j["simulation_stop_reason"];
+      j.erase("simulation_stop_reason");
       write_summary(dir_ + "/summary.json", j);
       return "completed";
     } catch (const OutputError& e) {

@@ -126,6 +126,7 @@ TEST(RenderEvents, CirclesOnlyWhenAskedAndOnlyUpToTheFrame) {
   const std::string bare = (dir.path() / "bare").string();
   fs::copy(out, bare, fs::copy_options::recursive);
   fs::remove(fs::path(bare) / "events.csv");
+  fs::remove(fs::path(bare) / "manifest.json");  // a run of a bp2d before events.csv had no manifest either
   // snapshot 1 (0.05 mm, step 1000) is before the first break; 0.6 mm is after the last event
   for (const std::string& d : {out, bare}) ASSERT_EQ(render_cli({d, "--at", "0.05,0.6", "--no-velocity", "--quiet"}), 0);
   for (const char* f : {"frames/crack_0001.png", "frames/crack_0012.png", "crack_history.png"})

@@ -440,15 +440,15 @@ TEST(Hostile, SymlinksOutOfTheFolderAreRefused) {
     write_run(r);
     fs::remove(r / name);
     fs::create_symlink(std::string(name) == "model.bin" ? "/dev/zero" : (outside / name).string(), r / name);
-    // render refuses any link in the folder before it reads a file (check_resume_folder)
-    expect_refused(render(r), "render", "a symbolic link");
+    // render refuses any link in the folder before it reads a file (check_resume_folder), by its name
+    expect_refused(render(r), std::string("holds ") + name + ", a symbolic link", "render");
   }
   // snapshots/ itself as a link out of the folder
   const fs::path r = tmp.path() / "r_dir";
   write_run(r);
   fs::remove_all(r / "snapshots");
   fs::create_directory_symlink(outside / "snapshots", r / "snapshots");
-  expect_refused(render(r), "render", "a symbolic link");
+  expect_refused(render(r), "holds snapshots, a symbolic link", "render");
 }
 
 TEST(Hostile, FifosAndDevicesNeverBlock) {
@@ -680,7 +680,7 @@ TEST(Hostile, ImagesAreNotWrittenThroughSymlinks) {
   write_text(victim, "keep me\n");
   // an image name that is a link: the folder is refused before anything is written
   fs::create_symlink(victim, run / "curve.png");
-  expect_refused(render(run), "render", "a symbolic link");
+  expect_refused(render(run), "holds curve.png, a symbolic link", "render");
   EXPECT_EQ(read_text(victim), "keep me\n");
   fs::remove(run / "curve.png");
   // write_png itself replaces a link at the image's name (or its temporary), never writes through it
@@ -697,13 +697,13 @@ TEST(Hostile, ImagesAreNotWrittenThroughSymlinks) {
   write_text(vdir / "crack_0001.png", "a photo\n");
   fs::remove_all(run / "frames");
   fs::create_directory_symlink(vdir, run / "frames");
-  expect_refused(render(run), "render", "a symbolic link");
+  expect_refused(render(run), "holds frames, a symbolic link", "render");
   EXPECT_EQ(read_text(vdir / "crack_0001.png"), "a photo\n");
   // ffmpeg -y would write video.mp4 through a link
   if (!find_on_path("ffmpeg").empty()) {
     fs::remove(run / "frames");
     fs::create_symlink(victim, run / "video.mp4");
-    expect_refused(render(run, {"--frames", "0", "--video", "--width", "64"}), "render", "a symbolic link");
+    expect_refused(render(run, {"--frames", "0", "--video", "--width", "64"}), "holds video.mp4, a symbolic link", "render");
     EXPECT_EQ(read_text(victim), "keep me\n");
   }
 }

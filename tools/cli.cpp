@@ -186,9 +186,9 @@ int cli_main(int argc, const char* const* argv) {
         ro.crack_colour = spec.output.crack_colour;
         ro.events = spec.output.events_on_frames;
         ro.quiet = quiet;
-        (void)error;
-        (void)folder;
-        return render_outputs(folder.dir(), ro);
+        ro.folder = &folder;
+        ro.stop_requested = [] { return StopSignals::requested(); };
+        return render_outputs(folder.dir(), ro, &error);
       };
 #else
       std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");

@@ -185,7 +185,12 @@ class Run {
                         "(another bp2d version?); resume with the bp2d that started the run, or start again with --overwrite");
       folder_.emplace(dir_, RunFolder::Resume{});
     } else {
-      check_free_space(dir_, output_bytes(), "output.snapshots");
+      const double images = image_bytes(), all = output_bytes();
+      if (images > 0.5 * all)
+        check_free_space(dir_, all, "output.frames / output.image_width",
+                         "draw fewer or smaller images (or none, and bp2d render later), or choose another --out");
+      else
+        check_free_space(dir_, all, "output.snapshots", "lower output.snapshots (or raise output.curve_every), or choose another --out");
       folder_.emplace(dir_, o.overwrite, output_flag(o));
       for (const char* f : {"case.json", "summary.json", kCheckpointFiles[0], kCheckpointFiles[1], kManifestFile})
         folder_->will_write(f);
@@ -320,16 +325,18 @@ class Run {
     const Model& m = solver_->model();
     const double checkpoint = 200.0 * m.np() + 12.0 * m.nb() + 40.0 * c_.output.snapshots + 1e4;
     const double vtk = c_.output.vtk ? (c_.output.snapshots + 2) * (120.0 * m.np() + 60.0 * m.nb()) : 0.0;
-    // an RGB PNG is at most its raw pixels (a few hundred bytes of framing aside): a crack and a
-    // velocity frame a stage, the sheet, three plots; a video about a frame's raw size in all
-    double images = 0;
-    if (o_.draw_images) {
-      const double w = c_.output.image_width, aspect = m.nominal_width > 0 ? m.nominal_height / m.nominal_width : 1.0;
-      const double frame = 3.0 * w * w * std::max(aspect, 0.1) + 1e4;
-      images = (2.0 * c_.output.frames + 2) * frame + 3 * (3.0 * std::max(w, 480.0) * std::max(w, 480.0) * 0.75 + 1e4) +
-               (c_.output.video ? frame : 0.0);
-    }
-    return solver_->output_bytes() + 2 * checkpoint + vtk + images;
+    return solver_->output_bytes() + 2 * checkpoint + vtk + image_bytes();
+  }
+
+  // An RGB PNG is at most its raw pixels (a few hundred bytes of framing aside): a crack and a
+  // velocity frame a stage, the sheet, three plots; a video about a frame's raw size in all.
+  double image_bytes() const {
+    if (!o_.draw_images) return 0;
+    const Model& m = solver_->model();
+    const double w = c_.output.image_width, aspect = m.nominal_width > 0 ? m.nominal_height / m.nominal_width : 1.0;
+    const double frame = 3.0 * w * w * std::max(aspect, 0.1) + 1e4;
+    return (2.0 * c_.output.frames + 2) * frame + 3 * (3.0 * std::max(w, 480.0) * std::max(w, 480.0) * 0.75 + 1e4) +
+           (c_.output.video ? frame : 0.0);
   }
 
   nlohmann::json summary_on_disk() const {

@@ -175,7 +175,7 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
     refuse(flag, dir, "cannot be created in " + up.string() + " (" + std::strerror(errno) + "); choose another folder");
 }
 
-void check_free_space(const std::string& dir, double bytes_needed, const std::string& key) {
+void check_free_space(const std::string& dir, double bytes_needed, const std::string& key, const std::string& fix) {
   std::error_code ec;
   fs::path up(dir);
   while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
@@ -187,7 +187,7 @@ void check_free_space(const std::string& dir, double bytes_needed, const std::st
   char msg[160];
   std::snprintf(msg, sizeof msg, "the outputs need about %.3g MB and the file system has %.3g MB free; ",
                 bytes_needed * 1e-6, free_bytes * 1e-6);
-  throw CaseError(key + ": " + msg + "lower output.snapshots (or raise output.curve_every), or choose another --out");
+  throw CaseError(key + ": " + msg + fix);
 }
 
 RunFolder::RunFolder(const std::string& dir, bool overwrite, const std::string& flag) : dir_(dir) {

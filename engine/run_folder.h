@@ -24,7 +24,8 @@ void check_run_folder(const std::string& dir, bool overwrite, const std::string&
 
 // Refuses (CaseError naming `key`) a run whose outputs would need more than the free space of
 // the file system `dir` is on (or would be created on): better told now than failed hours in.
-void check_free_space(const std::string& dir, double bytes_needed, const std::string& key);
+// `fix` says what to lower.
+void check_free_space(const std::string& dir, double bytes_needed, const std::string& key, const std::string& fix);
 
 // Whether `dir` holds a bp2d run that `bp2d --resume` (flag "--resume") or `bp2d render`
 // (flag "render") may write into: a folder with the marker, no other run writing into it, and

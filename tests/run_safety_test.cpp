@@ -6,6 +6,7 @@
 // they are drawn leaves a run that --resume finishes; --overwrite removes only what the journal
 // names.
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -255,6 +256,26 @@ TEST_F(RunSafety, ARunIsCompletedOnlyOnceItsImagesExistAndAResumeDrawsThemAfterA
     test::expect_same_files(path("plain"), path(name), name);
     EXPECT_EQ(resume(name).code, 2) << "a completed run has nothing to resume";
   }
+}
+
+// the images count in the free-space check made before the run: a disk the simulation's outputs
+// fit on but its images do not refuses the case, naming the image keys, and writes nothing
+TEST_F(RunSafety, TheFreeSpaceCheckCountsTheImages) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const std::string mnt = path("mnt");
+  fs::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=3m") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  struct Unmount {
+    std::string p;
+    ~Unmount() { umount(p.c_str()); }
+  } unmount{mnt};
+  ASSERT_EQ(exe({path("c.json"), "--out", mnt + "/sim", "--quiet"}).code, 0);  // the simulation fits
+  fs::remove_all(mnt + "/sim");
+  const Exe r = exe({path("c.json"), "--out", mnt + "/img", "--quiet", "--set", "output.frames=4", "--set",
+                     "output.image_width=3000"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("output.frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(mnt + "/img"));
 }
 
 TEST_F(RunSafety, AFailedWriteWhileTheImagesAreDrawnIsAFailedRunNotACompletedOne) {

@@ -518,6 +518,17 @@ TEST(SweepLocal, ResumesAfterAnInterruptionWithoutRedoingFinishedMembers) {
   for (const auto& row : rows) EXPECT_EQ(row.at("status"), "completed");
 }
 
+// A sweep of two slow members started in the background, once both run and have stepped a little.
+pid_t start_two_members(const fs::path& sweep, const fs::path& out) {
+  const pid_t pid = spawn({BP2D_EXE, "sweep", sweep.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((status_of(out / "0000") != "running" || status_of(out / "0001") != "running") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  return pid;
+}
+
 // A sweep killed outright (SIGKILL) takes its members with it: each stops as on Ctrl-C, with
 // a checkpoint, and the rerun continues them from it.
 TEST(SweepLocal, AKilledSweepTakesItsMembersWithItAndTheRerunResumesThem) {
@@ -527,13 +538,8 @@ TEST(SweepLocal, AKilledSweepTakesItsMembersWithItAndTheRerunResumesThem) {
       "loading": {"max_displacement": 3e-3, "velocity": 0.01}, "solver": {"dt": 1e-6}, "output": {"snapshots": 2}})");
   const fs::path sweep = dir.path() / "killed.json", out = dir.path() / "out";
   write_text(sweep, R"({"base": "slow.json", "seeds": 2})");
-  const pid_t pid = spawn({BP2D_EXE, "sweep", sweep.string(), "--out", out.string(), "-j", "2", "--quiet"});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while ((status_of(out / "0000") != "running" || status_of(out / "0001") != "running") &&
-         std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const pid_t pid = start_two_members(sweep, out);
   ASSERT_EQ(status_of(out / "0001"), "running");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGKILL);
   int wstatus = 0;
   ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);
@@ -568,13 +574,8 @@ TEST(SweepLocal, AnInterruptedMemberIsResumedToTheSameCurve) {
       "loading": {"max_displacement": 2e-3, "velocity": 0.01}, "solver": {"dt": 1e-6}, "output": {"snapshots": 2}})");
   const fs::path sweep = dir.path() / "stopped.json", out = dir.path() / "out";
   write_text(sweep, R"({"base": "slow.json", "seeds": 2})");
-  const pid_t pid = spawn({BP2D_EXE, "sweep", sweep.string(), "--out", out.string(), "-j", "2", "--quiet"});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while ((status_of(out / "0000") != "running" || status_of(out / "0001") != "running") &&
-         std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const pid_t pid = start_two_members(sweep, out);
   ASSERT_EQ(status_of(out / "0001"), "running");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);
   int wstatus = 0;
   ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);

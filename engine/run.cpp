@@ -236,6 +236,7 @@ class Run {
 
     RunResult& r = rec.r;
     bool outputs_whole = false;  // every output but the images written: the image stage may begin
+    bool write_failed = false;   // a full disk: no image is tried after it
     try {
       std::optional<OutputWriter> out;
       std::optional<VtkWriter> vtk;
@@ -294,6 +295,7 @@ class Run {
       // a write failed (a full disk, a size limit): the run stops and says so wherever it still can
       rec.status = std::string("failed: ") + e.what();
       r.stop_reason = rec.status;
+      write_failed = true;
       std::fprintf(stderr, "\nbp2d %s: %s; the run stopped at %lld\n", c_.name.c_str(), rec.status.c_str(),
                    static_cast<long long>(solver_->counter()));
       try {
@@ -308,7 +310,7 @@ class Run {
     r.wall_s = wall_before_ + watch_.elapsed();
     if (outputs_whole) {
       rec.status = finish_stage(summary_json(rec, "completed"), r);
-    } else if (o_.draw_images && !StopSignals::requested()) {
+    } else if (o_.draw_images && !StopSignals::requested() && !write_failed) {
       // a failed run, or one stopped by solver.max_wall_s: its images show how far it got (a
       // Ctrl-C asked to stop now; bp2d --resume, or bp2d render, draws them later)
       draw_after_stop(summary_json(rec, rec.status), r);

@@ -597,8 +597,11 @@ MemberState member_state(const fs::path& dir, const std::string& folder) {
     return {why.empty() ? "missing" : "failed: " + why};
   }
   MemberState st;
+  std::string stage;
   try {
-    st.status = json::parse(read_text(p)).value("status", std::string("missing"));
+    const json j = json::parse(read_text(p));
+    st.status = j.value("status", std::string("missing"));
+    stage = j.value("stage", std::string());
   } catch (const json::exception&) {
     st.status = "missing";
   }
@@ -606,8 +609,10 @@ MemberState member_state(const fs::path& dir, const std::string& folder) {
     return {"failed: " + (dir / folder).string() + " holds another case (" + other + "); a rerun of the sweep runs the member again",
             false};
   // "running" with no run holding the folder: one killed outright, resumable from a periodic checkpoint
-  st.resumable = (st.status == "interrupted" || st.status == "running") &&
-                 (fs::exists(dir / folder / "checkpoint.0.bin") || fs::exists(dir / folder / "checkpoint.1.bin"));
+  // one stopped in its image stage (rendering, interrupted or failed there): the resume draws them
+  st.resumable = (stage == "images" && st.status != "completed") ||
+                 ((st.status == "interrupted" || st.status == "running") &&
+                  (fs::exists(dir / folder / "checkpoint.0.bin") || fs::exists(dir / folder / "checkpoint.1.bin")));
   return st;
 }
 
@@ -678,7 +683,7 @@ Counts count_status(const std::vector<std::string>& status) {
     if (s == "completed") ++c.completed;
     else if (s == "interrupted") ++c.interrupted;
     else if (s == "missing") ++c.missing;
-    else if (s == "running") ++c.running;
+    else if (s == "running" || s == "rendering") ++c.running;  // rendering: its images are being drawn
     else ++c.failed;
   }
   return c;

@@ -554,6 +554,50 @@ CaseSpec parse_case(const json& j) {
   return c;
 }
 
+namespace {
+// a number as messages write it: 28, 28000, 2.8e+10, 0.5
+std::string unit_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+}  // namespace
+
+std::string unit_slip(const CaseSpec& c) {
+  const std::string tail = " (case files are in SI units; --force runs it as given)";
+  // "28 GPa = 28e9": the value as if typed in a unit `scale` times the SI one
+  auto as_unit = [](double v, double scale, const char* unit) {
+    return unit_number(v) + " " + unit + " = " + unit_number(v) + "e" + std::to_string(std::lround(std::log10(scale)));
+  };
+  for (int t = 0; t < kBeamTypes; ++t) {
+    const Material& m = c.materials[t];
+    const std::string path = std::string("materials.") + to_string(static_cast<BeamType>(t)) + ".";
+    for (auto [k, v] : {std::pair<const char*, double>{"E", m.E}, {"G", m.G}})
+      if (v < 1e6)
+        return path + k + ": " + unit_number(v) + " Pa is a modulus under 1 MPa, softer than any solid bp2d models; did you mean " +
+               (v < 1e3 ? as_unit(v, 1e9, "GPa") : as_unit(v, 1e6, "MPa")) + "?" + tail;
+    for (auto [k, v] : {std::pair<const char*, double>{"tensile_strength", m.tensile_strength},
+                        {"compressive_strength", m.compressive_strength}})
+      if (v >= m.E)
+        return path + k + ": " + unit_number(v) + " Pa is at or above the modulus E (" + unit_number(m.E) +
+               " Pa), so no beam would break before a 100 % strain (a strength is about 1e-4 to 1e-2 of E); did you mean " +
+               as_unit(v * 1e-9, 1e6, "MPa") + " (GPa where MPa was meant)?" + tail;
+  }
+  const double rho = c.specimen.density;
+  if (rho < 1)
+    return "specimen.density: " + unit_number(rho) + " kg/m^3 is under 1 kg/m^3 (lighter than air); did you mean " +
+           unit_number(rho * 1e3) + " kg/m^3 (t/m^3 typed as kg/m^3)?" + tail;
+  if (rho > 30000)
+    return "specimen.density: " + unit_number(rho) + " kg/m^3 is over 30,000 kg/m^3 (denser than osmium); did you mean " +
+           unit_number(rho * 1e-3) + " kg/m^3 (g/m^3 typed as kg/m^3)?" + tail;
+  for (auto [k, v] : {std::pair<const char*, double>{"normal_stiffness", c.contact.normal_stiffness},
+                      {"shear_stiffness", c.contact.shear_stiffness}})
+    if (v > 0 && v < 1e3)
+      return std::string("contact.") + k + ": " + unit_number(v) + " N/m is under 1 kN/m, far softer than any beam; did you mean " +
+             as_unit(v, 1e6, "kN/mm") + "?" + tail;
+  return {};
+}
+
 json parse_json_text(const std::string& text, const std::string& source) {
   // the parser would stop at a NUL and take the text before it for the whole file
   if (const size_t nul = text.find('\0'); nul != std::string::npos)

@@ -201,6 +201,16 @@ struct CaseSpec {
 // Parses and validates; throws CaseError. Also refuses a specimen too big for this machine
 // (check_specimen_size in engine/specimen.h).
 CaseSpec parse_case(const nlohmann::json& j);
+// A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
+// a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
+// under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable
+// meaning, or empty. The command line refuses such a case (exit 2) unless --force.
+std::string unit_slip(const CaseSpec& c);
+// A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
+// a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
+// under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable
+// meaning, or empty. The command line refuses such a case (exit 2) unless --force.
+std::string unit_slip(const CaseSpec& c);
 // JSON text (comments allowed) -> json, refusing nesting deeper than kMaxJsonDepth and duplicate
 // keys; any problem is a CaseError naming `source` (a file name) and the key path or position.
 nlohmann::json parse_json_text(const std::string& text, const std::string& source);

@@ -39,7 +39,7 @@ row "\`solver.dt = 0.5e-6\`" --set solver.dt=0.5e-6
 row "\`contact.friction_angle_deg = 0\`" --set contact.friction_angle_deg=0
 row "\`failure.criterion = axial_sign\`" --set failure.criterion=axial_sign
 row "\`strength_scatter = 0\` (homogeneous)" --set materials.matrix.strength_scatter=0
-row "strengths read as GPa" --set materials.matrix.tensile_strength=31e9 --set materials.matrix.compressive_strength=250e9
+row "strengths read as GPa" --set materials.matrix.tensile_strength=31e9 --set materials.matrix.compressive_strength=250e9 --force
 row "\`solver.damping = 0.5\`" --set solver.damping=0.5
 row "\`solver.damping = 0.9\`" --set solver.damping=0.9
 row "\`loading.velocity = 0.02\`" --set loading.velocity=0.02

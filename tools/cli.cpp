@@ -37,13 +37,19 @@ const char* kUsage =
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
     "       bp2d sweep SWEEP.json [--out DIR] [-j N] [--slurm ...] | --collect DIR (bp2d sweep --help)\n"
     "\n"
-    "Simulates uniaxial compression of a beam-particle specimen (see README.md).\n"
+    "Simulates the progressive failure of a beam-particle specimen under displacement control, in the\n"
+    "laboratory test its case names (loading.test): compression (uniaxial, between platens; the default),\n"
+    "tension (direct, glued grips), brazilian (splitting of a disc), bending (three-point, loading.span),\n"
+    "biaxial (compression between side walls, loading.lateral_restraint), and any load-unload history\n"
+    "(loading.history, e.g. cases/cyclic.json). Shipped cases: cases/*.json. Every case key, its unit and\n"
+    "default: README.md, section \"Case files\".\n"
     "  --out DIR          output folder (default out/<case name>): new, empty, or an earlier bp2d run\n"
     "  --overwrite        replace the earlier bp2d run in the output folder (never anything else)\n"
     "  --set key=value    override a case value by its path, e.g. --set specimen.width=0.1\n"
     "                     --set failure.enabled=false (value parsed as JSON, else a string)\n"
     "  --quiet            no report and no progress line\n"
-    "  --force            run even with a time step over the stability limit\n"
+    "  --force            run even with a time step over the stability limit, or a value that looks\n"
+    "                     typed in the wrong unit (a modulus under 1 MPa, a strength above the modulus, ...)\n"
     "  --eager-bodies     make every particle a Box2D body from the start (for comparison)\n"
     "  --threads N        threads of the beam, contact and integration stages (solver.threads, default 1):\n"
     "                     the same outputs, byte for byte, for any N; also with --resume\n"
@@ -167,6 +173,9 @@ int cli_main(int argc, const char* const* argv) {
     nlohmann::json j = read_json_file(case_path);
     for (const std::string& s : sets) apply_override(j, s);
     CaseSpec spec = parse_case(j);
+    // a unit slip runs into a blow-up or a run where nothing breaks; a resumed run already started
+    if (!opts.force && !opts.resume)
+      if (const std::string slip = unit_slip(spec); !slip.empty()) return bad_input(slip);
     if (threads > 0) spec.solver.threads = threads;  // not part of the case: a resume may change it
     // more threads than cores only take turns (64 on 2 cores ran 140x slower): the same bytes on fewer
     if (const int cores = static_cast<int>(std::thread::hardware_concurrency()); cores > 0 && spec.solver.threads > cores) {

@@ -15,6 +15,7 @@
 #include "engine/lab_tests.h"
 #include "engine/loading.h"
 #include "engine/mesostructure.h"
+#include "engine/rate_estimate.h"
 #include "engine/run_control.h"
 #include "engine/run_loop.h"
 #include "engine/simulation.h"
@@ -314,13 +315,19 @@ class DynamicSolver final : public RunSolver {
   void progress(const State& s) {
     if (!tty_ || s.step % 64 != 0) return;
     const auto now = Clock::now();
-    if (last_progress_step_ < 0) last_progress_ = now, last_progress_step_ = s.step;
+    if (last_progress_step_ < 0) {
+      last_progress_ = now, last_progress_step_ = s.step;
+      rate_.sample(std::chrono::duration<double>(now.time_since_epoch()).count(), s.step);
+    }
     const double since = std::chrono::duration<double>(now - last_progress_).count();
     if (since < c_.output.progress_interval || s.step == last_progress_step_) return;
-    const double rate = (s.step - last_progress_step_) / since;
+    // steps/s over the last seconds: a fractured specimen steps slower than an intact one, so the
+    // time left follows the recent rate (the first 100 steps' estimate stays in summary.json)
+    rate_.sample(std::chrono::duration<double>(now.time_since_epoch()).count(), s.step);
     const double left_steps = (loading_travel(c_.loading) - s.platen_travel) / (c_.loading.velocity * sim_.dt());
-    std::fprintf(stderr, "\r  %.4f mm  %8.2f kN  %6d broken  %8.3g steps/s  %6.0f s left   ",
-                 s.platen_displacement * 1e3, s.load * 1e-3, s.broken_beams, rate, left_steps / rate);
+    const double left = rate_.seconds_left(left_steps), taken = watch_now() - loop_t0_;
+    std::fprintf(stderr, "\r  %.4f mm  %8.2f kN  %6d broken  %8.3g steps/s  %6.0f s left of ~%.0f s   ",
+                 s.platen_displacement * 1e3, s.load * 1e-3, s.broken_beams, rate_.rate(), left, taken + left);
     last_progress_ = now;
     last_progress_step_ = s.step;
   }
@@ -344,6 +351,7 @@ class DynamicSolver final : public RunSolver {
   int64_t loop_t0_step_ = 0;
   Clock::time_point last_progress_;
   int64_t last_progress_step_ = -1;
+  RateEstimate rate_;  // of the progress line's time left
   CurveRow failure_{0, 0, 0, 0, 0, 0, 0};  // see failure_peak()
 };
 

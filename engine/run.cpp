@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/loading.h"
 #include "engine/manifest.h"
 #include "engine/mesostructure.h"
 #include "engine/run_control.h"
@@ -19,9 +20,38 @@ namespace bp2d {
 
 // ---- what every run records ----
 
+bool RunRecord::LoadMarks::pass(const CurveRow& row, double start_stress) {
+  bool due = false;
+  // on the rise: a new maximum past the next rung of the ladder
+  if (rise < kRiseMarks && row.load_N >= max && row.load_N > 0 &&
+      row.stress_Pa >= (rise == 0 ? start_stress : 1.25 * rise_stress))
+    ++rise, rise_stress = row.stress_Pa, due = true;
+  // only a fall with beams broken on the envelope (the platen as far as it has ever been): no
+  // cyclic unloading
+  static constexpr double kFalls[] = {0.99, 0.9, 0.5};
+  if (row.broken_beams > 0 && row.displacement_m >= farthest && drops < 3 && row.load_N < kFalls[drops] * max) {
+    while (drops < 3 && row.load_N < kFalls[drops] * max) ++drops;
+    due = true;
+  }
+  max = std::max(max, row.load_N);
+  farthest = std::max(farthest, row.displacement_m);
+  return due;
+}
+
 void RunRecord::write_row(const CurveRow& row) {
   out->curve(row);
   rows.push_back(row);
+  // a snapshot at a mark of the load, unless one is of this very step or an evenly spaced one is
+  // due at it
+  if (marks.pass(row, mark_start_stress()) && state && c.solver.type == SolverType::dynamic && c.output.snapshots > 0 &&
+      state->step != last_snapshot_step && !snapshot_due(loading_progress(c.loading, *state), 1e-15))
+    snapshot(*state, state->step);
+}
+
+double RunRecord::mark_start_stress() const {
+  double ft = INFINITY;
+  for (const Material& m : c.materials) ft = std::min(ft, m.tensile_strength);
+  return 0.02 * ft;
 }
 
 void RunRecord::record_breaks(const State& s, const std::vector<BreakEvent>& events) {
@@ -44,6 +74,7 @@ bool RunRecord::snapshot_due(double displacement, double slack) const {
 }
 
 void RunRecord::snapshot(const State& s, int64_t cracks_up_to_step) {
+  last_snapshot_step = s.step;
   out->fractal(s.platen_displacement, s.load, std::to_string(out->snapshots_written()), fractal_of(cracks_up_to_step));
   out->snapshot(m, s);
   if (vtk) {
@@ -131,6 +162,8 @@ void RunRecord::restore(ByteReader& in) {
   for (double* v : {&r.peak_load_N, &r.peak_stress_Pa, &r.displacement_at_peak_m, &r.young_modulus_Pa}) *v = in.get<double>();
   rows = get_rows(in);
   if (rows.empty()) in.fail("no curve rows");
+  marks = {};
+  for (const CurveRow& row : rows) marks.pass(row, mark_start_stress());  // the marks passed so far
   const std::vector<double> seg = in.get_vector<double>();
   if (seg.size() % 4) in.fail("a cut crack segment");
   crack_segments.resize(seg.size() / 4);
@@ -201,6 +234,7 @@ class Run {
     if (images_only_) return go_images();
     const Model& m = solver_->model();
     RunRecord rec(c_, m);
+    rec.state = &solver_->state();
     rec.refresh_summary = [&] { summary(rec, "running"); };
     who_ = provenance(o_.command_line);
     OutputOffsets at;
@@ -264,10 +298,10 @@ class Run {
             rec.status = "interrupted";
             r.stop_reason = why;
             checkpoint(rec);
-            if (!o_.quiet)
-              std::fprintf(stderr, "\nbp2d %s: %s at %lld; checkpoint written (%.3g MB in %.3g s): bp2d --resume %s continues the run\n",
-                           c_.name.c_str(), why.c_str(), static_cast<long long>(solver_->counter()),
-                           last_checkpoint_bytes_ * 1e-6, last_checkpoint_s_, dir_.c_str());
+            // said whatever the verbosity: under --quiet too, a stop is not only in summary.json
+            std::fprintf(stderr, "%sbp2d %s: %s at %lld; checkpoint written (%.3g MB in %.3g s): bp2d --resume %s continues the run\n",
+                         o_.quiet ? "" : "\n", c_.name.c_str(), why.c_str(), static_cast<long long>(solver_->counter()),
+                         last_checkpoint_bytes_ * 1e-6, last_checkpoint_s_, dir_.c_str());
             break;
           }
           if (c_.output.checkpoint_every > 0 && watch_.elapsed() - last_checkpoint_wall_ >= c_.output.checkpoint_every)
@@ -281,6 +315,9 @@ class Run {
         // tests only: a signal at a chosen step, after its outputs and before its checkpoint
         if (o_.test_signal != 0 && solver_->counter() == o_.test_signal_at) std::raise(o_.test_signal);
       }
+      // a failure (a blow-up) is said whatever the verbosity: the solver says it unless --quiet
+      if (o_.quiet && rec.status != "completed" && rec.status != "interrupted")
+        std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), rec.status.c_str());
       solver_->finish(rec);
       out->close_checked();
       if (rec.status == "completed") {
@@ -301,6 +338,7 @@ class Run {
       } catch (const OutputError&) {
       }
     }
+    const bool simulated = rec.status == "completed" || rec.status == "interrupted";  // no blow-up, no failed write
     r.particles = m.np();
     r.beams = m.nb();
     r.steps = solver_->counter();
@@ -315,17 +353,48 @@ class Run {
     }
     r.status = rec.status;
     solver_->report_end(rec, r.wall_s);
+    if (!o_.quiet && simulated) report_peaks(rec);
     if (!o_.quiet) std::fprintf(stderr, "bp2d %s: outputs in %s\n", c_.name.c_str(), dir_.c_str());
     return r;
   }
 
  private:
+  // The strength in the one vocabulary of the summary and the plots: the failure peak (the
+  // largest load before the first 10 % fall: failure_peak_*) in the test's own stress, and the
+  // largest load of the run (peak_*) when it is another.
+  void report_peaks(const RunRecord& rec) {
+    const nlohmann::json j = summary_json(rec, rec.status);
+    if (!j.contains("failure_peak_load_N") || rec.rows.empty()) return;  // the static solver has none
+    const char* stress = c_.loading.test == TestType::tension     ? "tensile stress"
+                         : c_.loading.test == TestType::brazilian ? "splitting tensile stress 2P/(\u03c0Dt)"
+                         : c_.loading.test == TestType::bending   ? "flexural stress 3PL/(2th\u00b2)"
+                         : c_.loading.test == TestType::biaxial   ? "axial compressive stress"
+                                                                  : "compressive stress";
+    const double fp = j.value("failure_peak_load_N", 0.0), big = rec.r.peak_load_N;
+    char line[512];
+    if (fp > 0)
+      std::snprintf(line, sizeof line, "failure peak %.2f kN = %.3g MPa %s at %.4f mm (the largest load before the first 10 %% fall)",
+                    fp * 1e-3, j.value("failure_peak_stress_Pa", 0.0) * 1e-6, stress,
+                    j.value("displacement_at_failure_peak_m", 0.0) * 1e3);
+    else
+      std::snprintf(line, sizeof line, "no failure peak (the load never fell 10 %% below its maximum)");
+    std::string out = line;
+    if (fp <= 0 || big > fp) {
+      std::snprintf(line, sizeof line, "; largest load %.2f kN = %.3g MPa at %.4f mm", big * 1e-3, rec.r.peak_stress_Pa * 1e-6,
+                    rec.r.displacement_at_peak_m * 1e3);
+      out += line;
+    }
+    std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), out.c_str());
+  }
+
   // what the run will write: the solver's outputs, two checkpoints, the ParaView files, the images
   double output_bytes() const {
     const Model& m = solver_->model();
     const double checkpoint = 200.0 * m.np() + 12.0 * m.nb() + 40.0 * c_.output.snapshots + 1e4;
+    // the snapshots at the load's marks (RunRecord::LoadMarks), beside the solver's evenly spaced ones
+    const double marks = c_.output.snapshots > 0 ? (RunRecord::kRiseMarks + 3) * (64 + 48.0 * m.np() + m.nb()) : 0.0;
     const double vtk = c_.output.vtk ? (c_.output.snapshots + 2) * (120.0 * m.np() + 60.0 * m.nb()) : 0.0;
-    return solver_->output_bytes() + 2 * checkpoint + vtk + image_bytes();
+    return solver_->output_bytes() + marks + 2 * checkpoint + vtk + image_bytes();
   }
 
   // An RGB PNG is at most its raw pixels (a few hundred bytes of framing aside): a crack and a
@@ -413,8 +482,7 @@ class Run {
         }
         if (rc != 0) {
           r.stop_reason = j["stop_reason"];
-          if (!o_.quiet || rc != kExitInterrupted)
-            std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), j["stop_reason"].get<std::string>().c_str());
+          std::fprintf(stderr, "bp2d %s: %s\n", c_.name.c_str(), j["stop_reason"].get<std::string>().c_str());
           write_summary(dir_ + "/summary.json", j);
           return j["status"];
         }
@@ -538,7 +606,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& o) {
     Run run(c, o);
     return run.go();
   } catch (const InterruptedBeforeOutputs&) {
-    if (!o.quiet) std::fprintf(stderr, "bp2d %s: interrupted while the specimen was built; nothing written\n", c.name.c_str());
+    std::fprintf(stderr, "bp2d %s: interrupted while the specimen was built; nothing written\n", c.name.c_str());
     RunResult r;
     r.status = "interrupted";
     r.stop_reason = "a signal while the specimen was built";

@@ -42,6 +42,25 @@ struct RunRecord {
   double output_s = 0;                      // wall time spent writing outputs [s]
   double vtk_s = 0;                         // of it, the ParaView files' (this process) [s]
   FractalDimension fractal_at_peak, fractal_final;
+  // Snapshots at the load's marks (dynamic solver, output.snapshots > 0), beside the evenly spaced
+  // ones, so that the stages around the peak can be drawn (docs/outputs.md "Snapshots at the
+  // load's marks"): on the rise one each time a new maximum of the load has a stress past 1.25 x
+  // the previous such one's (the first at 0.02 x the smallest tensile_strength; at most
+  // kRiseMarks), so that one lies between 0.8 and 1 x any peak past the first; with beams broken,
+  // on the envelope, one the first time the load falls 1 %, 10 % and 50 % below its running
+  // maximum. A function of the curve rows alone: a resume replays them.
+  struct LoadMarks {
+    double max = 0, farthest = -1e300, rise_stress = 0;
+    int rise = 0;    // rise marks taken
+    int drops = 0;   // drop marks taken (0..3)
+    // whether row (the next in order) passes a mark
+    bool pass(const CurveRow& row, double start_stress);
+  };
+  static constexpr int kRiseMarks = 20;
+  LoadMarks marks;
+  double mark_start_stress() const;        // the first rise mark's stress [Pa]
+  const State* state = nullptr;             // the solver's, for the snapshots at the marks
+  int64_t last_snapshot_step = -1;          // this process's last snapshot
 
   RunRecord(const CaseSpec& c_, const Model& m_) : c(c_), m(m_), area(m_.nominal_width * m_.thickness) {}
   void write_row(const CurveRow& row);

@@ -387,7 +387,10 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   // --overwrite replaces a stopped run whole, its checkpoints and ParaView files with it
   ASSERT_EQ(run("other", {"--overwrite", "--set", "solver.max_steps=50"}), 0);
   EXPECT_FALSE(fs::exists(path("other/checkpoint.0.bin")) || fs::exists(path("other/checkpoint.1.bin")));
-  EXPECT_EQ(std::distance(fs::directory_iterator(path("other/vtk")), fs::directory_iterator()), 3);  // 2 stages and the .pvd
+  // a stage a snapshot (the evenly spaced ones and those at the load's marks) and the .pvd
+  const std::string listed = test::read_file(path("other/snapshots/index.csv"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(path("other/vtk")), fs::directory_iterator()),
+            std::count(listed.begin(), listed.end(), '\n'));
 }
 
 }  // namespace

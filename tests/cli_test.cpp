@@ -97,6 +97,57 @@ TEST(Cli, BlowUpIsCaughtAndOutputsKept) {
   EXPECT_GE(std::count(curve.begin(), curve.end(), '\n'), 2);
 }
 
+// Under --quiet a failure still says why on stderr, in one line (not only in summary.json).
+TEST(Cli, QuietStillSaysWhyTheRunFailed) {
+  test::TempDir tmp("quietblow");
+  test::write_file(tmp.str("c.json"), R"({"name": "b", "solver": {"dt": 2.6e-6}})");
+  const CliRun r = cli({tmp.str("c.json"), "--out", tmp.str("o"), "--force", "--quiet"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("bp2d b: failed: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("blow-up"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// A value typed in the wrong unit is refused with one line naming the key and the probable unit
+// (before: E = 28 Pa blew up asking for a smaller solver.dt; GPa strengths completed unbroken);
+// --force runs it as given.
+TEST(Cli, UnitSlipsAreRefusedNamingTheKeyAndTheUnit) {
+  test::TempDir tmp("units");
+  struct Slip {
+    std::string set, key, hint;
+  };
+  const std::vector<Slip> slips = {
+      {"materials.matrix.E=28", "materials.matrix.E: 28 Pa", "did you mean 28 GPa = 28e9?"},
+      {"materials.matrix.E=28000", "materials.matrix.E: 28000 Pa", "28000 MPa = 28000e6"},
+      {"materials.bond.G=13", "materials.bond.G: 13 Pa", "13 GPa = 13e9"},
+      {"materials.matrix.tensile_strength=31e9", "materials.matrix.tensile_strength", "31 MPa = 31e6"},
+      {"materials.reinforcing.compressive_strength=250e9", "materials.reinforcing.compressive_strength", "250 MPa"},
+      {"specimen.density=0.5", "specimen.density", "500 kg/m^3"},
+      {"specimen.density=7845000", "specimen.density", "7845 kg/m^3"},
+      {"contact.normal_stiffness=260", "contact.normal_stiffness: 260 N/m", "260 kN/mm = 260e6"},
+  };
+  test::write_file(tmp.str("c.json"), kSmall);
+  for (const Slip& s : slips) {
+    const CliRun r = cli({tmp.str("c.json"), "--out", tmp.str("o"), "--quiet", "--set", s.set});
+    EXPECT_EQ(r.code, 2) << s.set << ": " << r.err;
+    EXPECT_NE(r.err.find(s.key), std::string::npos) << s.set << ": " << r.err;
+    EXPECT_NE(r.err.find(s.hint), std::string::npos) << s.set << ": " << r.err;
+    EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << s.set << ": " << r.err;
+    EXPECT_FALSE(fs::exists(tmp.str("o"))) << s.set;
+  }
+  // --force: the case runs as given (the strength above E: no beam breaks)
+  const CliRun f = cli({tmp.str("c.json"), "--out", tmp.str("f"), "--quiet", "--force", "--set",
+                        "materials.matrix.tensile_strength=31e9"});
+  EXPECT_EQ(f.code, 0) << f.err;
+  // the shipped cases pass
+  for (const char* name : {"cube", "prism_voids", "tension", "brazilian", "bending", "biaxial", "cyclic", "sandstone",
+                           "concrete_meso"}) {
+    const nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json");
+    EXPECT_EQ(unit_slip(parse_case(j)), "") << name;
+  }
+}
+
 TEST(Cli, RunWritesEveryOutput) {
   test::TempDir tmp("run");
   test::write_file(tmp.str("c.json"), kSmall);
@@ -163,7 +214,12 @@ TEST(Cli, StaticLatticeSolverAgreesWithTheDynamicOne) {
 TEST(Cli, HelpAndVersion) {
   testing::internal::CaptureStdout();
   EXPECT_EQ(cli({"--help"}).code, 0);
-  EXPECT_NE(testing::internal::GetCapturedStdout().find("usage: bp2d"), std::string::npos);
+  const std::string help = testing::internal::GetCapturedStdout();
+  EXPECT_NE(help.find("usage: bp2d"), std::string::npos);
+  // every laboratory test, and where the case keys are
+  EXPECT_EQ(help.find("Simulates uniaxial compression"), std::string::npos);
+  for (const char* t : {"compression", "tension", "brazilian", "bending", "biaxial", "loading.history", "Case files"})
+    EXPECT_NE(help.find(t), std::string::npos) << t;
   testing::internal::CaptureStdout();
   EXPECT_EQ(cli({"--version"}).code, 0);
   EXPECT_NE(testing::internal::GetCapturedStdout().find("bp2d "), std::string::npos);
@@ -176,6 +232,7 @@ TEST(Cli, InterruptKeepsEveryOutput) {
       "solver": {"dt": 1e-6}})");
   const pid_t pid = fork();
   if (pid == 0) {
+    dup2(open(tmp.str("err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), STDERR_FILENO);
     execl(BP2D_EXE, BP2D_EXE, tmp.str("c.json").c_str(), "--out", tmp.str("o").c_str(), "--quiet", (char*)nullptr);
     _exit(127);
   }
@@ -192,6 +249,9 @@ TEST(Cli, InterruptKeepsEveryOutput) {
   EXPECT_EQ(WEXITSTATUS(status), 3);  // interrupted: told apart from completed
   const auto s = nlohmann::json::parse(test::read_file(tmp.str("o/summary.json")));
   EXPECT_EQ(s["status"], "interrupted");
+  // said on stderr under --quiet too
+  const std::string err = test::read_file(tmp.str("err"));
+  EXPECT_NE(err.find("bp2d long: interrupted by a signal"), std::string::npos) << err;
   const std::string curve = test::read_file(tmp.str("o/curve.csv"));
   EXPECT_GT(std::count(curve.begin(), curve.end(), '\n'), 20);
   EXPECT_EQ(curve.back(), '\n');

@@ -146,7 +146,11 @@ TEST(OutputFolder, AnEarlierRunIsReplacedOnlyWithOverwriteAndWhole) {
   // with --overwrite and no images: the old images and the old snapshots go too
   ASSERT_EQ(cli({tmp.str("c.json"), "--out", out, "--quiet", "--overwrite", "--set", "output.snapshots=2"}).code, 0);
   for (const auto& e : fs::recursive_directory_iterator(out)) EXPECT_NE(e.path().extension(), ".png") << e.path();
-  EXPECT_FALSE(fs::exists(out + "/snapshots/snap_0005.bin"));
+  // the snapshots are the new run's alone (its evenly spaced ones and those at the load's marks)
+  const std::string index = test::read_file(out + "/snapshots/index.csv");
+  const long listed = std::count(index.begin(), index.end(), '\n') - 1;
+  EXPECT_EQ(std::distance(fs::directory_iterator(out + "/snapshots"), fs::directory_iterator()), listed + 1);
+  EXPECT_FALSE(fs::exists(out + "/snapshots/snap_" + std::string(4 - std::to_string(listed).size(), '0') + std::to_string(listed) + ".bin"));
   EXPECT_TRUE(fs::exists(out + "/snapshots/snap_0003.bin"));
   EXPECT_EQ(test::read_file(out + "/curve.csv"), before);  // the same case gives the same bytes
 }

@@ -161,6 +161,16 @@ double draw_swatch(Image* im, double x, double base, int s, Rgb c, const std::st
 
 }  // namespace
 
+double arrow_scale(std::vector<double> speeds) {
+  speeds.erase(std::remove_if(speeds.begin(), speeds.end(), [](double v) { return !std::isfinite(v); }), speeds.end());
+  if (speeds.empty()) return 0;
+  const size_t k = std::min(speeds.size() - 1, static_cast<size_t>(std::ceil(0.95 * static_cast<double>(speeds.size()))) - 1);
+  std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(k), speeds.end());
+  const double p95 = speeds[k];
+  // mostly at rest (the 95th percentile 0): the fastest sets the scale
+  return p95 > 0 ? p95 : *std::max_element(speeds.begin(), speeds.end());
+}
+
 Rgb stage_ramp(double t) {
   // matplotlib's "plasma" from 0 to 0.8 (its last yellows do not show on light grey)
   static const Rgb k[] = {{13, 8, 135},   {65, 4, 157},   {106, 0, 168}, {143, 13, 164}, {177, 42, 144},
@@ -215,7 +225,7 @@ double legend_min_width(FrameKind kind, const FrameStyle& st, int small_px) {
   if (kind == FrameKind::velocity) {
     const double row1 = 2 * (sw + 0.4 * small_px) + text_width("vx > 0 (moving right)", ts) +
                         text_width("vx < 0 (moving left)", ts) + 2 * gap + bar;
-    const double row2 = sw + text_width(" = 000 mm/s (largest |vx|)", ts);
+    const double row2 = sw + text_width(" = 000 mm/s (95th pct.)", ts);
     return std::max(row1, row2);
   }
   const double defect = st.defects ? draw_swatch(nullptr, 0, 0, small_px, kDefect, kDefectName, true) : 0;
@@ -456,11 +466,13 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     auto speed_of = [&](const Arrow& a) { return st.full_velocity ? std::hypot(a.vx, a.vy) : std::abs(a.vx); };
     std::vector<Arrow> arrows;
     if (m.np() <= kArrowsPerParticleMax) {
-      // an arrow per particle; the scale is the fastest bonded one, faster loose ones are capped
+      // an arrow per particle; the scale is the bonded ones' 95th percentile, faster ones clipped
+      std::vector<double> speeds;
       for (size_t p = 0; p < m.np(); ++p) {
         arrows.push_back({X[p], Y[p], snap.vx[p], snap.vy[p]});
-        if (bonded[p]) vmax = std::max(vmax, speed_of(arrows.back()));
+        if (bonded[p]) speeds.push_back(speed_of(arrows.back()));
       }
+      vmax = arrow_scale(speeds);
       for (const Arrow& a : arrows) capped += speed_of(a) > vmax;
     } else {
       // an arrow per cell of a grid over the rest positions: the mean of its bonded particles
@@ -482,11 +494,14 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
         Sum& s = sums[static_cast<size_t>(cy) * nx + cx];
         s.x += X[p], s.y += Y[p], s.vx += snap.vx[p], s.vy += snap.vy[p], ++s.n;
       }
+      std::vector<double> speeds;
       for (const Sum& s : sums)
         if (s.n) {
           arrows.push_back({s.x / s.n, s.y / s.n, s.vx / s.n, s.vy / s.n});
-          vmax = std::max(vmax, speed_of(arrows.back()));
+          speeds.push_back(speed_of(arrows.back()));
         }
+      vmax = arrow_scale(speeds);
+      for (const Arrow& a : arrows) capped += speed_of(a) > vmax;
     }
     const double spacing = (cell > 0 ? cell : run.diameter) * f.scale;
     const double lmax = 0.9 * spacing, width = std::clamp(0.12 * spacing, 1.0, 0.12 * spacing + 1.0);
@@ -584,18 +599,20 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
         draw::arrow(im, x0, yc, x0 + lmax, yc, std::max(1.0, std::min(0.12 * spacing, 0.12 * spacing + 1.0)), kInk);
         const double room = x0 + w - (x0 + lmax + 0.3 * s);
         std::vector<std::string> texts;
+        // the scale: the 95th percentile; faster arrows are clipped at this length
+        const std::string n = std::to_string(capped);
+        const std::string clipped = capped == 0 ? "" : "; " + n + (capped == 1 ? " faster one clipped" : " faster ones clipped");
         if (cell > 0) {
           const std::string what = " of the means over " + length_label(cell) + " cells";
-          texts = {" = " + speed(vmax) + " (largest " + comp + what + (loose ? ", loose particles left out)" : ")"),
-                   " = " + speed(vmax) + " (largest " + comp + what + ")", " = " + speed(vmax) + " (largest cell mean)",
+          texts = {" = " + speed(vmax) + " (95th percentile of " + comp + what + (loose ? ", loose particles left out" : "") +
+                       clipped + ")",
+                   " = " + speed(vmax) + " (95th percentile of " + comp + what + clipped + ")",
+                   " = " + speed(vmax) + " (95th pct. cell mean" + clipped + ")", " = " + speed(vmax) + " (95th pct.)",
                    " = " + speed(vmax)};
-        } else if (capped > 0) {
-          const std::string n = std::to_string(capped);
-          texts = {" = " + speed(vmax) + " (largest " + comp + " of bonded particles; " + n +
-                       (capped == 1 ? " loose one faster, capped)" : " loose ones faster, capped)"),
-                   " = " + speed(vmax) + " (bonded max; " + n + " capped)", " = " + speed(vmax)};
         } else {
-          texts = {" = " + speed(vmax) + " (largest " + comp + (loose ? " of bonded particles)" : ")"), " = " + speed(vmax)};
+          texts = {" = " + speed(vmax) + " (95th percentile of " + comp + (loose ? " of bonded particles" : "") + clipped + ")",
+                   " = " + speed(vmax) + " (95th pct." + (capped ? "; " + n + " clipped)" : ")"), " = " + speed(vmax) + " (95th pct.)",
+                   " = " + speed(vmax)};
         }
         text = texts.back();
         for (const std::string& t : texts)
@@ -651,6 +668,59 @@ std::vector<size_t> choose_stages(const std::vector<SnapshotEntry>& index, int f
   if (notes && out.size() < asked)
     notes->push_back(std::to_string(asked) + " stages asked for, but only " + std::to_string(out.size()) +
                      " distinct snapshots lie nearest; drawing " + std::to_string(out.size()));
+  return out;
+}
+
+std::vector<size_t> choose_curve_stages(const std::vector<SnapshotEntry>& index, const std::vector<CurveRow>& curve,
+                                        int frames, std::vector<std::string>* names) {
+  if (index.empty() || frames <= 0) return {};
+  // no failure peak (a load that never fell 10 %: still rising, or hardening): nothing to
+  // straddle, the stages evenly spread as before
+  const int pk = failure_peak_row(curve);
+  if (pk < 0 || !(curve[pk].load > 0)) {
+    std::vector<std::string> unused;
+    const std::vector<size_t> even = choose_stages(index, frames, {}, &unused);
+    if (names) names->assign(even.size(), "");
+    return even;
+  }
+  const CurveRow& peak = curve[pk];
+  const size_t none = index.size();
+  size_t before = none, at = 0, soft = none, lowest = none;
+  for (size_t k = 0; k < index.size(); ++k) {
+    const SnapshotEntry& e = index[k];
+    if (e.step < peak.step && e.load <= 0.8 * peak.load && e.step > 0) before = k;
+    // nearest by step; a tie goes to the later one (at or past the peak)
+    if (std::llabs(e.step - peak.step) <= std::llabs(index[at].step - peak.step)) at = k;
+    if (e.step > peak.step && k + 1 < index.size()) {
+      if (soft == none && e.load <= 0.5 * peak.load) soft = k;
+      if (lowest == none || e.load < index[lowest].load) lowest = k;
+    }
+  }
+  if (soft == none) soft = lowest;
+  const size_t end = index.size() - 1;
+  std::vector<std::pair<size_t, const char*>> picks;
+  auto pick = [&](size_t k, const char* name) {
+    if (k != none) picks.push_back({k, name});
+  };
+  if (frames >= 3) pick(before, "before the peak");
+  if (frames >= 2) pick(at, "at the peak");
+  if (frames >= 4) pick(soft, "softening");
+  pick(end, "the end");
+  if (frames > 4) {
+    std::vector<std::string> unused;
+    for (size_t k : choose_stages(index, frames - 4, {}, &unused)) pick(k, "");
+  }
+  std::sort(picks.begin(), picks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<size_t> out;
+  if (names) names->clear();
+  for (const auto& [k, name] : picks) {
+    if (!out.empty() && out.back() == k) {
+      if (names && names->back().empty()) names->back() = name;  // a named stage names the snapshot
+      continue;
+    }
+    out.push_back(k);
+    if (names) names->push_back(name);
+  }
   return out;
 }
 

@@ -86,9 +86,27 @@ int legend_row_height(int small_px);
 // the smallest width that holds the legend's rows at this text size
 double legend_min_width(FrameKind kind, const FrameStyle& st, int small_px);
 
+// The speed a velocity image's longest arrow (0.9 particle spacings) stands for: the 95th
+// percentile of `speeds` (non-finite ones left out; the largest when that percentile is 0; 0 for
+// none). An arrow scales with its speed up to it; faster ones are clipped at that length, so a few
+// fast particles do not shrink every other arrow to a dot.
+double arrow_scale(std::vector<double> speeds);
+
 // the snapshots (positions in `index`) nearest to evenly spread displacements, or to `at` [m];
 // sorted and without repeats. notes get a line for each adjustment a user should know about.
 std::vector<size_t> choose_stages(const std::vector<SnapshotEntry>& index, int frames, const std::vector<double>& at,
                                   std::vector<std::string>* notes);
+
+// The default stages, from the load-displacement curve: (1) before the peak, the last snapshot on
+// the rise (before the failure peak's step) with a load at most 0.8 x the failure peak load;
+// (2) at the peak, the snapshot nearest the failure peak's step (at or after it when one is as
+// near); (3) in the softening, the first snapshot after the peak with a load at most 0.5 x it
+// (else the lowest after it); (4) the end, the last snapshot. frames 1: (4); 2: (2), (4); 3: (1),
+// (2), (4); 4: all four; more: the four and the snapshots nearest to evenly spread displacements
+// for the rest. The failure peak is failure_peak_row's; a curve without one (the load never falls
+// 10 %, or no curve) gets choose_stages' evenly spread stages. Sorted, without repeats; names
+// (when given) get "before the peak", "at the peak", "softening", "the end" or "" for each.
+std::vector<size_t> choose_curve_stages(const std::vector<SnapshotEntry>& index, const std::vector<CurveRow>& curve,
+                                        int frames, std::vector<std::string>* names = nullptr);
 
 }  // namespace bp2d::render

@@ -12,7 +12,19 @@ namespace bp2d::render {
 namespace {
 
 constexpr Rgb kInk{30, 30, 30}, kAxis{60, 60, 60}, kGrid{232, 232, 232}, kCurve{31, 78, 160}, kPeak{214, 39, 40};
-constexpr Rgb kStageLine{175, 175, 175};
+constexpr Rgb kStageLine{175, 175, 175}, kLargest{150, 90, 20};
+
+struct AxisNames {
+  std::string load, stress;
+};
+// the test's own load and stress (the curve's stress_Pa column is the test's: engine/lab_tests.cpp)
+AxisNames axis_names(const std::string& test) {
+  if (test == "tension") return {"load on the grips", "tensile stress"};
+  if (test == "brazilian") return {"load on the platens", "splitting tensile stress 2P/(\u03c0Dt)"};
+  if (test == "bending") return {"load at mid-span", "flexural stress 3PL/(2th\u00b2)"};
+  if (test == "biaxial" || test == "confined") return {"axial load on the platens", "axial compressive stress"};
+  return {"load on the platens", "compressive stress"};
+}
 
 TextStyle style(int px, Align a = Align::left, Weight w = Weight::regular, Rgb c = kInk) {
   TextStyle s;
@@ -123,7 +135,8 @@ Image draw_curve_plot(const RunData& run, const std::vector<PlotMark>& stages, i
     draw_text(im, L - tick - 0.4 * f, Y(v) + 0.36 * fs, fixed(v, ydec), style(fs, Align::right));
   }
   draw_text(im, 0.5 * (L + R), H - 0.6 * f - text_descent(style(f)), "platen displacement [mm]", style(f, Align::centre));
-  draw_text_up(im, 0.6 * f + text_ascent(style(f)), 0.5 * (T + B), "load on the platens [kN]", style(f, Align::centre));
+  const AxisNames names = axis_names(run.test);
+  draw_text_up(im, 0.6 * f + text_ascent(style(f)), 0.5 * (T + B), names.load + " [kN]", style(f, Align::centre));
   if (right_axis) {
     for (double v : st_ticks) {
       const double y = Y(v * 1e6 / k_stress / 1e3);
@@ -131,7 +144,7 @@ Image draw_curve_plot(const RunData& run, const std::vector<PlotMark>& stages, i
       draw::rect(im, R, y - 0.5 * aw, R + tick, y + 0.5 * aw, kAxis);
       draw_text(im, R + tick + 0.4 * f, y + 0.36 * fs, fixed(v, sdec), style(fs));
     }
-    draw_text_up(im, W - 0.6 * f - text_descent(style(f)), 0.5 * (T + B), "stress [MPa]", style(f, Align::centre));
+    draw_text_up(im, W - 0.6 * f - text_descent(style(f)), 0.5 * (T + B), names.stress + " [MPa]", style(f, Align::centre));
   }
   draw_text(im, L, 0.5 * f + text_ascent(style(f, Align::left, Weight::bold)), run.name + ": load\u2013displacement",
             style(f, Align::left, Weight::bold));
@@ -149,11 +162,28 @@ Image draw_curve_plot(const RunData& run, const std::vector<PlotMark>& stages, i
   draw::polyline(im, pts, std::max(1.5, 0.16 * f), kCurve);
 
   const int dec = mm_decimals(xmax * 1e-3);
-  // the peak
-  const CurveRow& pk = run.curve[peak];
+  // the failure peak (summary.json's failure_peak_*), and the largest load when it is another
+  // (a broken specimen that jams and climbs past its strength)
+  const int fp = failure_peak_row(run.curve);
+  const CurveRow& pk = run.curve[fp >= 0 ? static_cast<size_t>(fp) : peak];
+  auto with_stress = [&](const CurveRow& r) {
+    return kN(r.load) + (right_axis ? " = " + fixed(r.load * k_stress * 1e-6, 2) + " MPa" : std::string()) + " at " +
+           mm(r.displacement, dec);
+  };
+  if (fp >= 0 && run.curve[peak].load > pk.load) {
+    const CurveRow& big = run.curve[peak];
+    const double bx = X(big.displacement * 1e3), by = Y(big.load * 1e-3);
+    draw::disc(im, bx, by, 0.42 * f, kLargest);
+    draw::disc(im, bx, by, 0.22 * f, kWhite);
+    const TextStyle bs = style(fs, Align::left, Weight::regular, kLargest);
+    const std::string bl = "largest load " + with_stress(big);
+    const double bw = text_width(bl, bs);
+    const double blx = bx + 0.8 * f + bw < R - 0.3 * f ? bx + 0.8 * f : std::max(L + 0.3 * f, bx - 0.8 * f - bw);
+    draw_text_halo(im, blx, std::max(T + 0.3 * f + text_ascent(bs), by - 0.55 * f), bl, bs, 2);
+  }
   const double px = X(pk.displacement * 1e3), py = Y(pk.load * 1e-3);
   draw::disc(im, px, py, 0.5 * f, kPeak);
-  const std::string label = "peak " + kN(pk.load) + " at " + mm(pk.displacement, dec);
+  const std::string label = "failure peak " + with_stress(pk);
   const TextStyle ps = style(fs, Align::left, Weight::regular, kPeak);
   const double lw = text_width(label, ps);
   const double lx = px + 0.8 * f + lw < R - 0.3 * f ? px + 0.8 * f : std::max(L + 0.3 * f, px - 0.8 * f - lw);

@@ -45,6 +45,8 @@ std::string check(const RenderOptions& o) {
   if (o.crack_colour != "mode" && o.crack_colour != "stage" && o.crack_colour != "type")
     return "crack colour \"" + o.crack_colour + "\" is unknown; give mode, stage or type";
   if (o.video_fps < 1 || o.video_fps > 240) return "video fps " + std::to_string(o.video_fps) + " is out of range; give 1 to 240";
+  if (!(o.video_seconds >= 0) || o.video_seconds > 3600)
+    return "video seconds " + sig(o.video_seconds, 4) + " is out of range; give 0 to 3600";
   if (o.at_displacements_m.size() > 1000)
     return std::to_string(o.at_displacements_m.size()) + " displacements for --at; give at most 1000";
   for (double d : o.at_displacements_m)
@@ -120,6 +122,27 @@ FramePlan plan_frames(const SizeInputs& in, int width, int height) {
   return p;
 }
 
+// the video's frame: the crack frame, and the curve panel beside it (vertically centred)
+struct VideoLayout {
+  int w = 0, h = 0, curve_w = 0;  // curve_w 0: no panel
+};
+VideoLayout video_layout(const RunData& run, const RenderOptions& o, const FrameSpec& frame) {
+  VideoLayout l{frame.w, frame.h, 0};
+  if (o.video_curve && !run.curve.empty()) {
+    l.curve_w = std::max(480, frame.w);
+    l.w = frame.w + l.curve_w;
+    l.h = std::max(frame.h, static_cast<int>(std::lround(0.62 * l.curve_w)));
+  }
+  return l;
+}
+
+// frames of the video a snapshot is held for: about o.video_seconds in all, at most two seconds each
+int video_hold(const RenderOptions& o, size_t snapshots) {
+  if (!(o.video_seconds > 0) || snapshots == 0) return 1;
+  const double hold = std::round(o.video_seconds * o.video_fps / static_cast<double>(snapshots));
+  return static_cast<int>(std::clamp(hold, 1.0, 2.0 * o.video_fps));
+}
+
 int panel_width(int width, size_t stages) {
   return std::clamp(static_cast<int>(std::lround(1.6 * width / std::max<size_t>(stages, 2))), 160, width);
 }
@@ -159,7 +182,8 @@ std::vector<Sized> image_sizes(const SizeInputs& in, int width, int height, bool
   if (o.video) {
     planned([&] {
       const FrameSpec v = plan_frame(*in.run, in.video_world, width, height, FrameKind::crack, in.vst, true, true);
-      const int w = v.w + (v.w & 1), h = v.h + (v.h & 1);
+      const VideoLayout l = video_layout(*in.run, *in.o, v);
+      const int w = l.w + (l.w & 1), h = l.h + (l.h & 1);
       out.push_back({"video.mp4", w, h, kVideoBytes * w * h, true});
     });
   }
@@ -276,17 +300,21 @@ int run_render(const std::string& dir, const RenderOptions& o, RunFolder& folder
   st.full_velocity = o.full_velocity;
 
   std::vector<std::string> notes;
+  // --at: those displacements; else the stages of the curve (before, at and after the peak, the end)
+  std::vector<std::string> stage_names;
   const std::vector<size_t> stages =
-      o.frames > 0 || !o.at_displacements_m.empty() ? choose_stages(run.snapshots, o.frames, o.at_displacements_m, &notes)
-                                                     : std::vector<size_t>{};
+      !o.at_displacements_m.empty() ? choose_stages(run.snapshots, o.frames, o.at_displacements_m, &notes)
+      : o.frames > 0                ? choose_curve_stages(run.snapshots, run.curve, o.frames, &stage_names)
+                                    : std::vector<size_t>{};
   for (const std::string& n : notes) std::fprintf(stderr, "bp2d: warning: %s\n", n.c_str());
   if (!stages.empty()) {
     const int dec = mm_decimals(run.snapshots.back().displacement);
     if (stages.size() <= 6) {
       for (size_t k = 0; k < stages.size(); ++k) {
         const SnapshotEntry& e = run.snapshots[stages[k]];
+        const std::string name = k < stage_names.size() && !stage_names[k].empty() ? stage_names[k] + ", " : "";
         head += (k ? ", " : " stages ") + stage_tag(static_cast<int>(k)) + " " + mm(e.displacement, dec) +
-                " (snapshot " + std::to_string(e.index) + ")";
+                " (" + name + "snapshot " + std::to_string(e.index) + ")";
       }
     } else {
       const SnapshotEntry &a = run.snapshots[stages.front()], &b = run.snapshots[stages.back()];
@@ -444,14 +472,27 @@ int run_render(const std::string& dir, const RenderOptions& o, RunFolder& folder
       const FrameSpec spec = plan_frame(run, sizes.video_world, o.width, o.height, FrameKind::crack, vst, true, true);
       stop();
       folder.will_write("video.mp4");
-      VideoWriter vw(ffmpeg, dir + "/video.mp4", spec.w, spec.h, o.video_fps);
+      const VideoLayout layout = video_layout(run, o, spec);
+      const int hold = video_hold(o, run.snapshots.size());
+      VideoWriter vw(ffmpeg, dir + "/video.mp4", layout.w, layout.h, o.video_fps);
       for (size_t k = 0; k < run.snapshots.size(); ++k) {
         stop();  // the writer's destructor stops ffmpeg and removes video.mp4.tmp
         const RunSnapshot s = load_snapshot(run, k);
-        vw.frame(draw_frame(gl, run, s, k, "", spec, FrameKind::crack, vst));
+        Image im = draw_frame(gl, run, s, k, "", spec, FrameKind::crack, vst);
+        if (layout.curve_w > 0) {
+          // the curve beside the frame, a marker at this snapshot's displacement and load
+          const SnapshotEntry& e = run.snapshots[k];
+          const Image plot = draw_curve_plot(run, {{e.displacement, e.load, ""}}, layout.curve_w);
+          Image both(layout.w, layout.h);
+          both.blit(im, 0, (layout.h - im.h) / 2);
+          both.blit(plot, im.w, (layout.h - plot.h) / 2);
+          im = std::move(both);
+        }
+        for (int r = 0; r < hold; ++r) vw.frame(im);
       }
       vw.finish();
-      wrote.push_back("video.mp4 (" + std::to_string(vw.frames()) + " frames at " + std::to_string(o.video_fps) + " fps)");
+      wrote.push_back("video.mp4 (" + std::to_string(vw.frames()) + " frames at " + std::to_string(o.video_fps) + " fps, " +
+                      sig(vw.frames() / static_cast<double>(o.video_fps), 3) + " s)");
     }
   }
   return 0;

@@ -22,6 +22,10 @@ struct RenderOptions {
   std::vector<double> at_displacements_m;
   bool video = false;        // video.mp4: every snapshot in order, H.264 through ffmpeg
   int video_fps = 25;
+  // the video's length aimed at [s]: each snapshot held for round(video_seconds x fps / snapshots)
+  // frames, at least 1 and at most 2 x fps (two seconds); 0: one frame a snapshot
+  double video_seconds = 8;
+  bool video_curve = true;   // the load-displacement curve beside each video frame, a dot at its displacement
   int width = 1000;          // of frames, video and curve.png [px]
   int height = 0;            // of frames and video; 0: from the specimen's aspect
   double magnification = 1;  // displacements drawn this many times larger (about the rest positions)

@@ -28,6 +28,9 @@ const char* kUsage =
     "  --at D1,D2,...        stages at the snapshots nearest to these displacements [mm]\n"
     "  --video               also video.mp4 of every snapshot\n"
     "  --fps F               video frame rate (default 25)\n"
+    "  --video-seconds S     the video's length aimed at: each snapshot held for several frames (default 8;\n"
+    "                        at most 2 s a snapshot; 0: one frame a snapshot)\n"
+    "  --no-video-curve      no load-displacement panel beside the video's frames\n"
     "  --width W             image width in pixels (default 1000)\n"
     "  --height H            image height in pixels (default: from the specimen's aspect)\n"
     "  --magnify M           draw displacements M times larger (default 1)\n"
@@ -115,6 +118,12 @@ int render_main(int argc, const char* const* argv) {
     } else if (arg == "--fps") {
       if (!value("25") || !parse_int(val, o.video_fps) || o.video_fps < 1 || o.video_fps > 240)
         return bad("--fps needs a whole number from 1 to 240, e.g. --fps 25");
+    } else if (arg == "--video-seconds") {
+      if (!value("8") || !parse_double(val, o.video_seconds) || !(o.video_seconds >= 0) || o.video_seconds > 3600)
+        return bad("--video-seconds needs seconds from 0 to 3600, e.g. --video-seconds 8");
+    } else if (arg == "--no-video-curve") {
+      if (!flag_only()) return bad("--no-video-curve takes no value");
+      o.video_curve = false;
     } else if (arg == "--width") {
       if (!value("1000") || !parse_int(val, o.width) || o.width < 64 || o.width > 16384)
         return bad("--width needs pixels from 64 to 16384, e.g. --width 1000");

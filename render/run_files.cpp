@@ -658,4 +658,23 @@ RunSnapshot load_snapshot(const RunData& run, size_t k) {
   return parse_snapshot(File(confine(run.dir, rel), shown, false), shown, run.model);
 }
 
+int failure_peak_row(const std::vector<CurveRow>& curve) {
+  int best = -1;
+  double farthest = -INFINITY;
+  for (size_t k = 0; k < curve.size(); ++k) {
+    if (best < 0 || curve[k].load > curve[best].load) best = static_cast<int>(k);
+    const bool envelope = curve[k].displacement >= farthest;
+    farthest = std::max(farthest, curve[k].displacement);
+    if (envelope && curve[k].broken_beams > 0 && curve[k].load < 0.9 * curve[best].load) return best;
+  }
+  return -1;
+}
+
+int largest_load_row(const std::vector<CurveRow>& curve) {
+  int best = -1;
+  for (size_t k = 0; k < curve.size(); ++k)
+    if (best < 0 || curve[k].load > curve[best].load) best = static_cast<int>(k);
+  return best;
+}
+
 }  // namespace bp2d::render

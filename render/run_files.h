@@ -138,6 +138,14 @@ struct RunData {
   double diameter = 0;                   // mean particle diameter [m]
 };
 
+// The failure peak of a curve, as the engine finds it (summary.json's failure_peak_*): the
+// largest load before the load first falls 10 % below its running maximum with beams broken, on
+// the envelope (the platen as far as it has ever been). Index into curve, or -1 when it never
+// falls so (then the failure peak is the largest load, largest_load_row).
+int failure_peak_row(const std::vector<CurveRow>& curve);
+// the row of the largest load (the first of equal ones); -1 for an empty curve
+int largest_load_row(const std::vector<CurveRow>& curve);
+
 // throws NotARunError, or RunFileError for a damaged file; warnings (no curve.csv) go to stderr
 RunData load_run(const std::string& dir);
 // snapshot k of run.snapshots

@@ -17,3 +17,8 @@ add_executable(render_events_test ${CMAKE_CURRENT_LIST_DIR}/render_events_test.c
 target_link_libraries(render_events_test PRIVATE bp2d_cli GTest::gtest_main)
 target_compile_definitions(render_events_test PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(render_events_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+# the stages from the curve, the load's mark snapshots, the arrows' scale, the video's length
+add_executable(render_stages_test ${CMAKE_CURRENT_LIST_DIR}/render_stages_test.cpp)
+target_link_libraries(render_stages_test PRIVATE bp2d_cli GTest::gtest_main)
+target_compile_definitions(render_stages_test PRIVATE BP2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(render_stages_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)

@@ -127,22 +127,32 @@ TEST(RenderEvents, CirclesOnlyWhenAskedAndOnlyUpToTheFrame) {
   fs::copy(out, bare, fs::copy_options::recursive);
   fs::remove(fs::path(bare) / "events.csv");
   fs::remove(fs::path(bare) / "manifest.json");  // a run of a bp2d before events.csv had no manifest either
-  // snapshot 1 (0.05 mm, step 1000) is before the first break; 0.6 mm is after the last event
+  // the snapshot at 0.05 mm (step 1000) is before the first break; 0.6 mm is after the last
+  // event (their numbers: the run adds snapshots at the load's marks, docs/outputs.md)
+  const RunData run = load_run(out);
+  auto frame_at = [&](double mm) {
+    std::vector<std::string> notes;
+    char name[64];
+    std::snprintf(name, sizeof name, "frames/crack_%04d.png", run.snapshots[choose_stages(run.snapshots, 0, {mm * 1e-3}, &notes)[0]].index);
+    return std::string(name);
+  };
+  const std::string early = frame_at(0.05), late_png = frame_at(0.6);
   for (const std::string& d : {out, bare}) ASSERT_EQ(render_cli({d, "--at", "0.05,0.6", "--no-velocity", "--quiet"}), 0);
-  for (const char* f : {"frames/crack_0001.png", "frames/crack_0012.png", "crack_history.png"})
+  for (const std::string& f : {early, late_png, std::string("crack_history.png")})
     EXPECT_EQ(read_text(fs::path(out) / f), read_text(fs::path(bare) / f)) << f;
-  EXPECT_EQ(count_px(read_png(out + "/frames/crack_0012.png"), kEventRing), 0);
+  EXPECT_EQ(count_px(read_png(out + "/" + late_png), kEventRing), 0);
 
   ASSERT_EQ(render_cli({out, "--at", "0.05,0.6", "--no-velocity", "--events", "--quiet"}), 0);
-  EXPECT_EQ(count_px(read_png(out + "/frames/crack_0001.png"), kEventRing), 0);
-  const Image late = read_png(out + "/frames/crack_0012.png");
+  EXPECT_EQ(count_px(read_png(out + "/" + early), kEventRing), 0);
+  const Image late = read_png(out + "/" + late_png);
   EXPECT_GT(count_px(late, kEventRing), 1000);
   // every ring pixel lies on a circle of at most 2 diameters across about an event's centroid
-  const RunData run = load_run(out);
   bool missing = true;
   const std::vector<EventRow> events = read_events(out, &missing);
   ASSERT_FALSE(events.empty());
-  const RunSnapshot s1 = load_snapshot(run, 1), s12 = load_snapshot(run, 12);
+  std::vector<std::string> notes;
+  const std::vector<size_t> two = choose_stages(run.snapshots, 0, {0.05e-3, 0.6e-3}, &notes);
+  const RunSnapshot s1 = load_snapshot(run, two[0]), s12 = load_snapshot(run, two[1]);
   const FrameSpec f = plan_frame(run, world_box(run, {&s1, &s12}, 1), 1000, 0, FrameKind::crack, FrameStyle{}, true, true);
   ASSERT_EQ(f.h, late.h);
   const double d = run.diameter * f.scale;
@@ -155,7 +165,7 @@ TEST(RenderEvents, CirclesOnlyWhenAskedAndOnlyUpToTheFrame) {
       stray += nearest > 1.0 * d + 0.06 * d;
     }
   EXPECT_EQ(stray, 0);
-  EXPECT_NE(read_text(fs::path(out) / "frames/crack_0012.png"), read_text(fs::path(bare) / "frames/crack_0012.png"));
+  EXPECT_NE(read_text(fs::path(out) / late_png), read_text(fs::path(bare) / late_png));
   // --events and no events.csv: a warning, and the frames as without the option
   testing::internal::CaptureStderr();
   EXPECT_EQ(render_cli({bare, "--at", "0.6", "--no-velocity", "--events", "--quiet"}), 0);
@@ -169,8 +179,14 @@ TEST(RenderEvents, CaseKeyDrawsThemAfterTheRun) {
   bp2d::test::TestDir dir("render_events");
   const std::string on = run_cube(dir, "on", {"output.frames=1", "output.events_on_frames=true"});
   const std::string off = run_cube(dir, "off", {"output.frames=1"});
-  EXPECT_GT(count_px(read_png(on + "/frames/crack_0025.png"), kEventRing), 1000);
-  EXPECT_EQ(count_px(read_png(off + "/frames/crack_0025.png"), kEventRing), 0);
+  // the one stage is the last snapshot
+  const std::string last = "/frames/crack_" + [&] {
+    char n[16];
+    std::snprintf(n, sizeof n, "%04d", load_run(on).snapshots.back().index);
+    return std::string(n);
+  }() + ".png";
+  EXPECT_GT(count_px(read_png(on + last), kEventRing), 1000);
+  EXPECT_EQ(count_px(read_png(off + last), kEventRing), 0);
   EXPECT_TRUE(fs::exists(fs::path(off) / "magnitude_frequency.png"));
   const nlohmann::json c = nlohmann::json::parse(read_text(fs::path(on) / "case.json"));
   EXPECT_EQ(c["output"]["events_on_frames"], true);

@@ -472,6 +472,7 @@ TEST(RenderVideo, EverySnapshotIsAFrame) {
   write_run(tmp.path(), t, three_snaps(t));
   bp2d::RenderOptions o;
   o.frames = 0, o.video = true, o.width = 241, o.quiet = true;  // odd width: padded to even for H.264
+  o.video_seconds = 0;  // one frame a snapshot (by default each is held for several)
   ASSERT_EQ(bp2d::render_outputs(tmp.str(), o), 0);
   const fs::path video = tmp.path() / "video.mp4";
   ASSERT_TRUE(fs::exists(video));

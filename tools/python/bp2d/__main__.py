@@ -26,7 +26,7 @@ def main(argv=None):
         if a.command == "plot":
             if bool(a.x) != bool(a.y):
                 ap.error("give both --x and --y, or neither (the sweep file's plots)")
-            paths = [plot(read_sweep(a.dir), a.x, a.y, kind=a.kind, by=a.by)] if a.x else plot_all(a.dir)
+            paths = [plot(read_sweep(a.dir), a.x, a.y, kind=a.kind, by=a.by).path] if a.x else plot_all(a.dir)
             for path in paths:
                 print(path)
         else:

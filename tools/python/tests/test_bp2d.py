@@ -159,5 +159,42 @@ class Sweep(Base):
             bp2d.plot.plot(again, "nope", "peak_load_N")
 
 
+class SweepPlotLabels(Base):
+    """bp2d.plot on a hand-written sweep folder: names and units on the axes, values scaled to
+    them, no offset; the Figure returned."""
+
+    def test_labels_units_and_figure(self):
+        d = os.path.join(self.tmp, "sw")
+        os.makedirs(d)
+        with open(os.path.join(d, "sweep.json"), "w") as f:
+            json.dump({"name": "sw", "columns": ["specimen.height", "seed"],
+                       "members": [{"folder": "%04d" % i} for i in range(4)]}, f)
+        rows = ["member,folder,status,specimen.height,seed,failure_peak_stress_Pa,peak_load_N"]
+        for i, (h, seed) in enumerate([(0.06, 1), (0.06, 2), (0.12, 1), (0.12, 2)]):
+            rows.append("%d,%04d,completed,%g,%d,%g,%g" % (i, i, h, seed, 30.1e6 + 1e4 * i, 8130 + i))
+        with open(os.path.join(d, "sweep.csv"), "w") as f:
+            f.write("\n".join(rows) + "\n")
+        self.assertEqual(bp2d.plot.label("failure_peak_stress_Pa"), ("Failure peak stress [MPa]", 1e-6))
+        self.assertEqual(bp2d.plot.label("materials.bond.E"), ("materials.bond.E [GPa]", 1e-9))
+        self.assertEqual(bp2d.plot.label("lateral_stress_Pa")[0], "lateral stress [MPa]")
+        fig = bp2d.plot.plot(d, "specimen.height", "failure_peak_stress_Pa", path=os.path.join(self.tmp, "p.png"))
+        from matplotlib.figure import Figure
+        self.assertIsInstance(fig, Figure)
+        self.assertEqual(fig.path, os.path.join(self.tmp, "p.png"))
+        self.assertGreater(os.path.getsize(fig), 1000)  # the figure is its PNG's path too
+        ax = fig.axes[0]
+        self.assertEqual(ax.get_xlabel(), "Specimen height [mm]")
+        self.assertEqual(ax.get_ylabel(), "Failure peak stress [MPa]")
+        # values in the axis' units: heights 60 and 120 mm, stresses about 30.1 MPa
+        line = ax.get_lines()[0]
+        self.assertEqual(list(line.get_xdata()), [60.0, 120.0])
+        self.assertAlmostEqual(line.get_ydata()[0], 30.105, places=6)
+        fig.canvas.draw()
+        self.assertEqual(ax.yaxis.get_major_formatter().get_offset(), "")
+        by = bp2d.plot.plot(d, "seed", "peak_load_N", by="specimen.height", path=os.path.join(self.tmp, "q.png"))
+        self.assertEqual(by.axes[0].get_ylabel(), "Largest load [kN]")
+        self.assertIn("Specimen height [mm] = 60", [t.get_text() for t in by.axes[0].get_legend().get_texts()])
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -102,6 +102,7 @@ void save_state(ByteWriter& w, const State& s) {
   w.put(static_cast<int32_t>(s.prebroken_beams));
   w.put(s.platen_travel);
   w.put(s.history_leg);
+  for (const auto* v : {&s.check_ux, &s.check_uy, &s.check_theta}) w.put_vector(*v);
 }
 
 void load_state(ByteReader& r, const Model& m, State& s) {
@@ -120,6 +121,10 @@ void load_state(ByteReader& r, const Model& m, State& s) {
   s.prebroken_beams = r.get<int32_t>();
   s.platen_travel = r.get<double>();
   s.history_leg = r.get<int32_t>();
+  for (auto* v : {&s.check_ux, &s.check_uy, &s.check_theta}) {
+    *v = r.get_vector<double>();
+    if (!v->empty() && v->size() != static_cast<size_t>(m.np())) r.fail("the last failure check's positions do not fit the model");
+  }
   if (s.history_leg < 0) r.fail("a negative loading.history leg");
 }
 

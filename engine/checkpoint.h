@@ -22,7 +22,7 @@
 
 namespace bp2d {
 
-inline constexpr uint32_t kCheckpointVersion = 6;  // 2: springs, not Box2D poses; 3: + platen travel and history leg, energy, events; 4: + lateral curve columns, the side walls' servo; 5: + the events' moment tensors, the static solver's events; 6: + the hashes of the outputs up to their offsets, of each snapshot and of model.bin
+inline constexpr uint32_t kCheckpointVersion = 7;  // 2: springs, not Box2D poses; 3: + platen travel and history leg, energy, events; 4: + lateral curve columns, the side walls' servo; 5: + the events' moment tensors, the static solver's events; 6: + the hashes of the outputs up to their offsets, of each snapshot and of model.bin; 7: + the positions of the last failure check
 inline constexpr const char* kCheckpointFiles[2] = {"checkpoint.0.bin", "checkpoint.1.bin"};
 
 // FNV-1a, 64 bit: the case hash, the model hash and the checksum

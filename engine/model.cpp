@@ -140,6 +140,7 @@ void State::reset(const Model& m) {
   const size_t n = m.np(), nb = m.nb();
   for (auto* v : {&ux, &uy, &theta, &vx, &vy, &omega, &fx, &fy, &tau, &ext_fx, &ext_fy, &ext_tau})
     v->assign(n, 0.0);
+  for (auto* v : {&check_ux, &check_uy, &check_theta}) v->clear();
   beam_status.assign(nb, BeamStatus::intact);
   beam_break_step.assign(nb, -1);
   intact_beams.assign(n, 0);

@@ -21,6 +21,10 @@ struct State {
   std::vector<double> omega;       // angular velocity [rad/s]
   std::vector<double> fx, fy, tau; // total force [N] and torque [N m] of the last force pass
   std::vector<double> ext_fx, ext_fy, ext_tau;  // applied external loads (tests) [N], [N m]
+  // the positions the last Eq. 7 check saw (the beam stage of the last step, failure on): the
+  // step's motion has moved ux, uy, theta on since (np; empty before the first check). The
+  // outputs' failure_ratio is taken on these, so an intact beam is never shown past 1.
+  std::vector<double> check_ux, check_uy, check_theta;
 
   // beams (nb)
   std::vector<BeamStatus> beam_status;

@@ -117,12 +117,23 @@ void VtkWriter::stage(const State& s) {
   };
   for (int p = 0; p < np; ++p) cell(0, p, static_cast<int32_t>(m.p_type[p]), -1, 0, 0, 0, 0, 0, 0);
   std::vector<int64_t> line_conn, line_off;
+  // Eq. 7's ratio as the last failure check saw it: on the positions before the step's motion
+  // (State::check_*), the beam stage's forces to the bit; the forces N, Q, M are the positions'
+  // written here. Without a check yet (the start; the static solver, whose stages are solved at
+  // their displacement) the positions written.
+  const bool checked = !s.check_ux.empty();
+  const std::vector<double>& cux = checked ? s.check_ux : s.ux;
+  const std::vector<double>& cuy = checked ? s.check_uy : s.uy;
+  const std::vector<double>& cth = checked ? s.check_theta : s.theta;
   for (int b = 0; b < nb; ++b) {
     if (s.beam_status[b] != BeamStatus::intact) continue;
     const int i = m.b_i[b], j = m.b_j[b];
-    const BeamForces f = beam_forces(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
-    const FailureCheck fc = failure_check(c_.failure.criterion, f.N, f.M_i, f.M_j, m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
-                                          m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b));
+    const BeamConstants bc = beam_constants(m, b);
+    const BeamForces f = beam_forces(bc, s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
+    const BeamForces fcheck = checked ? beam_forces(bc, cux[j] - cux[i], cuy[j] - cuy[i], cth[i], cth[j]) : f;
+    const FailureCheck fc = failure_check(c_.failure.criterion, fcheck.N, fcheck.M_i, fcheck.M_j, m.beam_area(b),
+                                          m.beam_modulus(b), m.beam_eta(b), m.beam_xi(b), m.beam_tensile(b),
+                                          m.beam_compressive(b));
     line_conn.insert(line_conn.end(), {i, j});
     line_off.push_back(static_cast<int64_t>(line_conn.size()));
     cell(1, b, static_cast<int32_t>(m.b_type[b]), -1, 0, f.N, f.Q, f.M_i, f.M_j, fc.ratio);

@@ -4,7 +4,7 @@
 with VTK's own reader (Debian's python3-vtk9), hold what the snapshots, model.bin and cracks.csv
 hold: every particle's position, radius, phase, displacement, velocity, rotation and angular
 velocity bit for bit, every intact beam as a line between its particles with its forces and an
-Eq. 7 ratio below 1, every broken beam as a crack with its break step and mode, the platens,
+Eq. 7 ratio below 1 (the shipped cube's every stage too), every broken beam as a crack with its break step and mode, the platens,
 and a collection with the snapshot times.
 
 usage: vtk_readback.py BP2D_EXE WORK_DIR
@@ -66,7 +66,7 @@ def check(cond, what):
         sys.exit(1)
 
 
-def check_run(out, static):
+def check_run(out, static, side_walls=True, post_peak=False):
     m = read_model(os.path.join(out, "model.bin"))
     index = list(csv.DictReader(open(os.path.join(out, "snapshots/index.csv"))))
     cracks = list(csv.DictReader(open(os.path.join(out, "cracks.csv"))))
@@ -75,7 +75,7 @@ def check_run(out, static):
     pvd = ET.parse(os.path.join(out, "vtk/states.pvd")).getroot()
     sets = pvd.findall("./Collection/DataSet")
     check(len(sets) == len(index) and len(index) >= 3, f"{out}: {len(sets)} stages in states.pvd, {len(index)} snapshots")
-    walls = 2 if static else 4
+    walls = 4 if side_walls and not static else 2
     loaded = False
     for k, (ds, row) in enumerate(zip(sets, index)):
         expected_t = float(row["displacement_m"]) if static else float(row["time_s"])
@@ -124,7 +124,8 @@ def check_run(out, static):
         # may hold beams past 1 at the displacement of the last removal (removed one by one there)
         check(np.all(ratio >= 0) and (static or np.all(ratio < 1)), f"stage {k}: an intact beam at Eq. 7 ratio {ratio.max()}")
         if s["platen"] > 0 and len(intact):
-            check(np.abs(N).max() > 0 and ratio.max() > 0.01, f"stage {k}: loaded but no beam force")
+            # past the peak (post_peak) the broken cube's pieces can rest with no beam loaded
+            check(post_peak or (np.abs(N).max() > 0 and ratio.max() > 0.01), f"stage {k}: loaded but no beam force")
             loaded = True
         else:
             check(np.abs(N).max() == 0 if len(intact) else True, f"stage {k}: forces at rest")
@@ -155,6 +156,13 @@ def main():
         subprocess.run([exe, path, "--out", out, "--quiet"], check=True)
         stages = check_run(out, static)
         print(f"{'static' if static else 'dynamic'}: {stages} stages read back, every value as in the snapshots")
+    # the shipped cube, whose failure stage breaks beams at every stage: the ratio written is the
+    # one its check saw, so no intact beam is past 1 (issue 25: written on the positions after the
+    # step's motion, stage 6 showed two intact beams at 1.06)
+    cube = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases", "cube.json")
+    out = os.path.join(work, "cube")
+    subprocess.run([exe, cube, "--out", out, "--quiet", "--set", "output.vtk=true", "--set", "output.frames=0"], check=True)
+    print(f"cube: {check_run(out, False, side_walls=False, post_peak=True)} stages read back, no intact beam past Eq. 7")
     shutil.rmtree(work, ignore_errors=True)
 
 

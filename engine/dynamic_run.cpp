@@ -18,6 +18,7 @@
 #include "engine/run_control.h"
 #include "engine/run_loop.h"
 #include "engine/simulation.h"
+#include "engine/static_run.h"
 #include "engine/specimen.h"
 
 namespace bp2d {
@@ -234,6 +235,9 @@ class DynamicSolver final : public RunSolver {
                                 {"contact", sim_.times().contact}, {"integration", sim_.times().integration},
                                 {"output", rec.output_s}}}});
     j.update(mesostructure_summary(m, s));  // phases, beams per type, pre-broken beams, aggregates
+    // the moduli: the run's apparent (platen to platen) one, the static lattice's interior one
+    modulus_summary(m, c_, rec.r.young_modulus_Pa, moduli_, j);
+    if (c_.loading.test == TestType::bending) j["span_used_m"] = m.span_used;  // the supports' particles, not the asked span
     // the energy budget at the last row: its terms, and the residual as a fraction of the work
     const EnergyRow e = rec.rows.empty() ? EnergyRow{} : rec.rows.back().energy;
     j["energy_J"] = {{"work", e.work}, {"beam_elastic", e.beam_elastic}, {"contact_elastic", e.contact_elastic},
@@ -344,6 +348,7 @@ class DynamicSolver final : public RunSolver {
   int64_t loop_t0_step_ = 0;
   Clock::time_point last_progress_;
   int64_t last_progress_step_ = -1;
+  mutable std::optional<CompressionModuli> moduli_;  // summary.json's interior modulus (modulus_summary)
   CurveRow failure_{0, 0, 0, 0, 0, 0, 0};  // see failure_peak()
 };
 

@@ -70,6 +70,7 @@ struct Model {
   int grip_sense = 1;                  // the top grip moves up (tension, +1) or down (bending, -1)
   bool lateral_columns = false;  // biaxial: curve.csv's lateral_stress_Pa and lateral_strain
   int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
+  double span_used = 0;                // bending: between the pin and the roller at rest [m]
 
   // beams (nb); i < j, in build order. Only what differs from beam to beam is stored per beam:
   // the rest vector, the section and the Eq. 7 values are read through the accessors below,

@@ -57,7 +57,7 @@ OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder),
   events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude\n";
   events_.flush_checked();
   open(cracks_, "cracks.csv");
-  cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
+  cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa,strength_Pa\n";
   cracks_.flush_checked();
   open(fractal_, "fractal.csv");
   fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
@@ -184,9 +184,11 @@ void OutputWriter::cracks(const Model& m, const State& s, const std::vector<Brea
     const int i = m.b_i[e.beam], j = m.b_j[e.beam];
     const double x = m.origin_x + 0.5 * (m.p_x0[i] + s.ux[i] + m.p_x0[j] + s.ux[j]);
     const double y = m.origin_y + 0.5 * (m.p_y0[i] + s.uy[i] + m.p_y0[j] + s.uy[j]);
+    // the beam's own strength in the mode that broke it (the strength law's scatter included)
+    const double strength = e.mode == BeamStatus::broken_compression ? m.beam_compressive(e.beam) : m.beam_tensile(e.beam);
     cracks_ << s.step << ',' << s.time << ',' << s.platen_displacement << ',' << e.beam << ',' << i << ',' << j << ','
-            << x << ',' << y << ',' << to_string(m.b_type[e.beam]) << ',' << mode_name(e.mode) << ',' << e.sigma
-            << '\n';
+            << x << ',' << y << ',' << to_string(m.b_type[e.beam]) << ',' << mode_name(e.mode) << ',' << e.sigma << ','
+            << strength << '\n';
   }
   if (!events.empty()) cracks_.flush_checked();
 }

@@ -65,6 +65,59 @@ void assemble(const Model& m, const State& s, const Ties& ties, double kn, doubl
   if (!friction && !ties.bottom.empty()) K.coeffRef(3 * ties.bottom[0], 3 * ties.bottom[0]) += kn;  // pin x
 }
 
+// the mean rest height and vertical displacement of the particles within half a diameter of y
+struct GaugeLine {
+  double y0 = 0, uy = 0;
+  int n = 0;
+};
+GaugeLine gauge_line(const Model& m, const Eigen::VectorXd& u, double y) {
+  GaugeLine g;
+  const double half = 0.5 * m.diameter();
+  for (int p = 0; p < m.np(); ++p)
+    if (std::abs(m.p_y0[p] - y) <= half) g.y0 += m.p_y0[p], g.uy += u[3 * p + 1], ++g.n;
+  if (g.n > 0) g.y0 /= g.n, g.uy /= g.n;
+  return g;
+}
+
+}  // namespace
+
+CompressionModuli compression_moduli(const Model& m, const CaseSpec& c, double inset) {
+  CompressionModuli r;
+  State s;
+  s.reset(m);
+  const Ties ties = platen_ties(m);
+  Eigen::SparseMatrix<double> K;
+  Eigen::VectorXd f;
+  assemble(m, s, ties, c.contact.normal_stiffness, c.contact.shear_stiffness, c.loading.platen_friction > 0, K, f);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
+  if (ldlt.info() != Eigen::Success) return r;
+  const Eigen::VectorXd u = ldlt.solve(f);
+  if (ldlt.info() != Eigen::Success || !u.allFinite()) return r;
+  double load1 = 0;  // the top platen's reaction per unit displacement [N/m]
+  for (int p : ties.top) load1 += c.contact.normal_stiffness * (u[3 * p + 1] + 1.0);
+  const double stress1 = load1 / (m.nominal_width * m.thickness);  // per unit displacement [Pa/m]
+  r.apparent_Pa = stress1 * m.nominal_height;
+  const double H = m.top - m.bottom;
+  const GaugeLine low = gauge_line(m, u, m.bottom + inset * H), high = gauge_line(m, u, m.top - inset * H);
+  r.gauge_length_m = high.y0 - low.y0;
+  const double strain1 = (low.uy - high.uy) / r.gauge_length_m;  // shortening, per unit displacement
+  if (low.n > 0 && high.n > 0 && r.gauge_length_m > 0 && strain1 > 0) r.interior_Pa = stress1 / strain1;
+  return r;
+}
+
+void modulus_summary(const Model& m, const CaseSpec& c, double young_modulus_Pa, std::optional<CompressionModuli>& cache,
+                     nlohmann::json& j) {
+  j["apparent_modulus_Pa"] = young_modulus_Pa;
+  if (c.loading.test != TestType::compression) {
+    j["interior_modulus_Pa"] = nullptr;
+    return;
+  }
+  if (!cache) cache = compression_moduli(m, c);
+  j["interior_modulus_Pa"] = cache->interior_Pa > 0 ? nlohmann::json(cache->interior_Pa) : nlohmann::json(nullptr);
+  j["interior_gauge_length_m"] = cache->gauge_length_m;
+}
+
+namespace {
 
 class StaticSolver final : public RunSolver {
  public:
@@ -114,19 +167,21 @@ class StaticSolver final : public RunSolver {
     double load1 = 0;  // reaction of the top platen per unit displacement
     for (int p : ties_.top) load1 += kn * (u[3 * p + 1] + 1.0);
     if (event_ == 0) r.young_modulus_Pa = load1 / area * m_.nominal_height;  // the intact lattice's slope
-    // the displacement at which each intact beam reaches Eq. 7
+    // the displacement at which each intact beam reaches Eq. 7: its stresses at a probe of
+    // kProbe [m] (small enough that the co-rotational kernel is linear to round-off), scaled
+    constexpr double kProbe = 1e-9;
     double best = std::numeric_limits<double>::infinity();
     int b_best = -1;
     FailureCheck c_best{};
     for (int b = 0; b < m_.nb(); ++b) {
       if (s_.beam_status[b] != BeamStatus::intact) continue;
       const int i = m_.b_i[b], j = m_.b_j[b];
-      const BeamForces bf = beam_forces(beam_constants(m_, b), 1e-9 * (u[3 * j] - u[3 * i]),
-                                        1e-9 * (u[3 * j + 1] - u[3 * i + 1]), 1e-9 * u[3 * i + 2], 1e-9 * u[3 * j + 2]);
+      const BeamForces bf = beam_forces(beam_constants(m_, b), kProbe * (u[3 * j] - u[3 * i]),
+                                        kProbe * (u[3 * j + 1] - u[3 * i + 1]), kProbe * u[3 * i + 2], kProbe * u[3 * j + 2]);
       const FailureCheck fc = failure_check(c_.failure.criterion, bf.N, bf.M_i, bf.M_j, m_.beam_area(b), m_.beam_modulus(b),
                                             m_.beam_eta(b), m_.beam_xi(b), m_.beam_tensile(b), m_.beam_compressive(b));
       if (fc.ratio <= 0) continue;
-      const double at = 1e-9 / fc.ratio;  // Eq. 7 is linear in the displacement
+      const double at = kProbe / fc.ratio;  // Eq. 7 is linear in the displacement
       if (at < best) best = at, b_best = b, c_best = fc;
     }
     auto note_peak = [&](double delta) {
@@ -152,7 +207,9 @@ class StaticSolver final : public RunSolver {
     set_state(delta);
     while (rec.snapshot_due(delta, 0)) rec.snapshot(s_, INT64_MAX), ++rec.next_snap;
     s_.step = event_ + 1;
-    const BreakEvent e{b_best, c_best.sigma * (delta / best), c_best.mode};
+    // the Eq. 7 stress at delta: the probe's, scaled by delta over the probe (at delta = best it is
+    // the beam's strength; past it, in an avalanche, more)
+    const BreakEvent e{b_best, c_best.sigma * (delta / kProbe), c_best.mode};
     // acoustic emission: an avalanche (the removals at one platen displacement, the weakened
     // lattice failing with no more load) is the static solver's time window; a removal that needed
     // more load starts another, so the open events close. In it, breaks join as in a dynamic run,
@@ -185,6 +242,7 @@ class StaticSolver final : public RunSolver {
 
   void summary(const RunRecord& rec, nlohmann::json& j) const override {
     j.update({{"dt_s", 0}, {"stage_wall_s", {{"solve", solve_s_}, {"output", rec.output_s}}}});
+    modulus_summary(m_, c_, rec.r.young_modulus_Pa, moduli_, j);
     ae_summary(events_, j);
   }
 
@@ -224,6 +282,7 @@ class StaticSolver final : public RunSolver {
   double solve_s_ = 0;      // wall time of assembly and factorisation [s]
   int64_t peak_cracks_to_ = 0;  // the crack pattern at the peak: the cracks of steps up to this
   EventClusterer events_{m_.diameter()};  // acoustic emission (events.csv)
+  mutable std::optional<CompressionModuli> moduli_;  // summary.json's interior modulus, solved once
 };
 
 }  // namespace

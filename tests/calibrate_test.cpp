@@ -82,6 +82,30 @@ TEST(Calibrate, ScalingKeepsTheRatiosOfATwoPhaseCase) {
   EXPECT_NEAR(s["failure_peak_stress_Pa"].get<double>(), 20e6, 0.02 * 20e6);
 }
 
+// --modulus interior fits summary.json's interior_modulus_Pa (gauge lines away from the platens)
+// instead of the apparent one: the calibrated case, run again, has the target interior modulus
+// and a lower apparent one; calibrate says which it fits and the case's comment records it.
+TEST(Calibrate, FitsTheInteriorModulusWhenAsked) {
+  test::TempDir tmp("cal_interior");
+  test::write_file(tmp.str("c.json"), kSmallCal);
+  const CliRun r = cli({"calibrate", tmp.str("c.json"), "--target-modulus", "20e9", "--modulus", "interior",
+                        "--target-strength", "25e6", "--out", tmp.str("cal")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("fitting the interior modulus (summary.json's interior_modulus_Pa"), std::string::npos) << r.err;
+  const json cal = read_json_file(tmp.str("cal/calibrated.json"));
+  EXPECT_NE(cal["$comment"].get<std::string>().find("interior modulus"), std::string::npos) << cal["$comment"];
+  ASSERT_EQ(cli({tmp.str("cal/calibrated.json"), "--out", tmp.str("check"), "--quiet"}).code, 0);
+  const json s = summary(tmp.str("check"));
+  EXPECT_NEAR(s["interior_modulus_Pa"].get<double>(), 20e9, 0.02 * 20e9);
+  EXPECT_LT(s["apparent_modulus_Pa"].get<double>(), 0.9 * 20e9);
+  EXPECT_EQ(s["apparent_modulus_Pa"], s["young_modulus_Pa"]);
+  // the default is the apparent one, and says so
+  const CliRun a = cli({"calibrate", tmp.str("c.json"), "--target-modulus", "9e9", "--target-strength", "25e6",
+                        "--out", tmp.str("cal2")});
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.err.find("fitting the apparent modulus (summary.json's apparent_modulus_Pa"), std::string::npos) << a.err;
+}
+
 // A homogeneous case: the same fit as before the scaling (cli_test's CalibrateMeetsItsTargets),
 // written for the matrix alone.
 TEST(Calibrate, HomogeneousFitIsUnchanged) {
@@ -253,6 +277,9 @@ TEST(Calibrate, BadFlagsExitTwoWithOneLine) {
       {{"--tensile-knob", "bond"}, "--target-tensile"},
       {{"--max-runs", "0"}, "--max-runs"},
       {{"--target-modulus", "abc"}, "--target-modulus"},
+      {{"--target-modulus", "9e9", "--modulus", "platen"}, "--modulus"},
+      {{"--target-modulus", "9e9", "--modulus"}, "--modulus"},
+      {{"--modulus", "interior"}, "--target-modulus"},
       {{"--bogus"}, "--bogus"},
   };
   for (const auto& [extra, key] : bad) {

@@ -115,7 +115,7 @@ TEST(Cli, RunWritesEveryOutput) {
   EXPECT_EQ(curve.substr(0, curve.find('\n')), "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J");
   EXPECT_GE(std::count(curve.begin(), curve.end(), '\n'), 41);
   const std::string cracks = test::read_file(tmp.str("o/cracks.csv"));
-  EXPECT_EQ(cracks.substr(0, cracks.find('\n')), "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa");
+  EXPECT_EQ(cracks.substr(0, cracks.find('\n')), "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa,strength_Pa");
   // the effective case reads back as a case
   EXPECT_EQ(cli({tmp.str("o/case.json"), "--out", tmp.str("o2"), "--quiet"}).code, 0);
 }

@@ -11,6 +11,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/beams.h"
 #include "engine/loading.h"
 #include "engine/simulation.h"
@@ -320,6 +322,32 @@ TEST(LabTests, BiaxialCaseRunsFromTheCommandLineWithItsLateralColumns) {
   }
   EXPECT_GT(rows, 10);
   EXPECT_NEAR(last_ratio, 1.0, 0.05);
+}
+
+// The bending supports stand on bottom particles: cases/bending.json asks for 0.29 m, which falls
+// between two of them, and gets 0.285 m. summary.json says which (span_used_m) and one warning
+// line says so on stderr, with --quiet too; a span that is the particles' own gives no warning.
+TEST(LabTests, BendingSpanUsedIsRecordedAndAWarningSaysWhenItDiffers) {
+  test::TestDir dir("bending_span");
+  const std::string c = std::string(BP2D_SOURCE_DIR) + "/cases/bending.json";
+  const std::vector<std::string> quick = {"--quiet", "--set", "output.frames=0", "--set", "output.snapshots=0",
+                                          "--set", "loading.max_displacement=1e-6"};
+  auto run = [&](const std::string& out, const std::string& span) {
+    std::vector<std::string> args = {c, "--out", dir.str() + "/" + out, "--set", "loading.span=" + span};
+    args.insert(args.end(), quick.begin(), quick.end());
+    return test::cli(args);
+  };
+  const test::CliRun asked = run("asked", "0.29");
+  ASSERT_EQ(asked.code, 0) << asked.err;
+  const nlohmann::json s = nlohmann::json::parse(test::read_file(dir.str() + "/asked/summary.json"));
+  EXPECT_NEAR(s["span_used_m"].get<double>(), 0.285, 1e-12);
+  EXPECT_EQ(asked.err, "bp2d bending: warning: loading.span 0.29 m asked, 0.285 m used: the supports stand on the nearest "
+                       "bottom particles (summary.json span_used_m)\n");
+  const test::CliRun exact = run("exact", "0.285");
+  ASSERT_EQ(exact.code, 0) << exact.err;
+  EXPECT_EQ(exact.err, "");
+  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir.str() + "/exact/summary.json"))["span_used_m"].get<double>(), 0.285,
+              1e-12);
 }
 
 TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {

@@ -27,14 +27,20 @@ namespace {
 using json = nlohmann::json;
 
 const char* kUsage =
-    "usage: bp2d calibrate CASE.json [--target-modulus E] --target-strength S [--target-fractal D]\n"
+    "usage: bp2d calibrate CASE.json [--target-modulus E [--modulus apparent|interior]] --target-strength S\n"
+    "                      [--target-fractal D]\n"
     "                      [--target-tensile FT [--tension-case FILE] [--tensile-knob xi-eta|bond]\n"
     "                      [--tensile-tolerance 0.05]] [--target-ratio ft/fc] [--seeds N] [--out DIR]\n"
     "                      [--tolerance 0.02] [--fractal-tolerance 0.05] [--max-runs R]\n"
     "Inverse analysis on real runs. Every material (matrix, reinforcing, bond) is scaled by common\n"
     "factors: the ratios between the materials and each one's own G/E and xi/eta are kept.\n"
-    "  --target-modulus E      the beams' E and G by one factor until the initial modulus of stress\n"
-    "                          against platen strain matches E [Pa] (E is left as given without it)\n"
+    "  --target-modulus E      the beams' E and G by one factor until the initial modulus matches E [Pa]\n"
+    "                          (E is left as given without it)\n"
+    "  --modulus M             which modulus --target-modulus fits: apparent (default; stress against\n"
+    "                          the platen strain, summary.json's apparent_modulus_Pa = young_modulus_Pa,\n"
+    "                          the platen contacts in series with the lattice) or interior (against the\n"
+    "                          strain between gauge lines a quarter height in from the platens,\n"
+    "                          interior_modulus_Pa: the lattice's own, as a laboratory strain gauge)\n"
     "  --target-strength S     Eq. 7's eta and xi by one factor k until the failure peak matches S [Pa]\n"
     "  --target-fractal D      with --target-strength, a second knob: xi/eta (every material's xi by\n"
     "                          one factor), an outer secant/bisection on xi/eta for summary.json's\n"
@@ -85,6 +91,7 @@ struct Calibrator {
   double wall = 0;
   double max_displacement = 0;  // of the case as given [m]
   bool q_is_bond = false;       // the second knob scales the bond's strengths instead of xi
+  bool interior = false;        // --modulus interior: E0 is summary.json's interior_modulus_Pa
   json tension_base;            // --tension-case as read (null: the case itself, pulled)
 
   // The case with every material scaled: E and G by fm, eta by fs, xi by fs x q (or, with the
@@ -150,10 +157,12 @@ struct Calibrator {
     if (r.status != "completed")
       throw RunStopped{exit_code(r.status), "calibrate: run " + std::to_string(runs) + " (seed " + std::to_string(seed) +
                                                 ") ended " + r.status + "; its outputs are in " + o.out_dir};
-    double S = r.peak_stress_Pa, D = 0;
+    double S = r.peak_stress_Pa, D = 0, E0 = interior ? 0 : r.young_modulus_Pa;
     std::ifstream in(o.out_dir + "/summary.json");
     const json s = json::parse(in, nullptr, false);
     if (s.is_object()) {
+      if (interior && s.contains("interior_modulus_Pa") && s["interior_modulus_Pa"].is_number())
+        E0 = s["interior_modulus_Pa"].get<double>();
       if (s.contains("failure_peak_stress_Pa") && s["failure_peak_stress_Pa"].is_number() &&
           s["failure_peak_stress_Pa"].get<double>() > 0)
         S = s["failure_peak_stress_Pa"].get<double>();
@@ -162,7 +171,7 @@ struct Calibrator {
         if (!std::isfinite(D)) D = 0;  // no pattern to measure
       }
     }
-    return {r.young_modulus_Pa, S, D};
+    return {E0, S, D};
   }
 
   // The mean over the seeds (with failure off the fit runs over 10-50 % of the last stress: the
@@ -234,7 +243,7 @@ int calibrate_main(int argc, const char* const* argv) {
     std::fprintf(stderr, "bp2d: error: %s\n", CaseError(msg).what());  // one line, whatever it quotes
     return 2;
   };
-  std::string case_path, out_dir, tension_path, knob = "xi-eta";
+  std::string case_path, out_dir, tension_path, knob = "xi-eta", modulus = "apparent";
   double target_E = 0, target_S = 0, target_D = 0, target_T = 0, ratio = 0, tol = 0.02, tol_D = 0.05, tol_T = 0.05,
          max_runs = 0, seeds = 1;
   const NumberFlag flags[] = {
@@ -275,6 +284,11 @@ int calibrate_main(int argc, const char* const* argv) {
       if (v != "xi-eta" && v != "bond")
         return bad("--tensile-knob needs xi-eta or bond, e.g. --tensile-knob bond" + (a + 1 < argc ? "; got " + clip(v) : ""));
       knob = argv[++a];
+    } else if (arg == "--modulus") {
+      const std::string v = a + 1 < argc ? argv[a + 1] : "";
+      if (v != "apparent" && v != "interior")
+        return bad("--modulus needs apparent or interior, e.g. --modulus interior" + (a + 1 < argc ? "; got " + clip(v) : ""));
+      modulus = argv[++a];
     } else if (arg == "--out") {
       if (a + 1 >= argc || argv[a + 1][0] == 0) return bad("--out needs a folder, e.g. --out out/cal");
       out_dir = argv[++a];
@@ -292,6 +306,8 @@ int calibrate_main(int argc, const char* const* argv) {
     return bad("--target-tensile and --target-fractal both need the second knob; give one of them");
   if (!fit_T && (!tension_path.empty() || knob != "xi-eta"))
     return bad("--tension-case and --tensile-knob go with --target-tensile FT, e.g. --target-tensile 3e6");
+  if (!fit_E && modulus != "apparent")
+    return bad("--modulus goes with --target-modulus E, e.g. --target-modulus 22e9 --modulus interior");
   if (max_runs == 0) max_runs = (fit_D || fit_T ? 60 : 30) * seeds;
   try {
     Calibrator c;
@@ -299,6 +315,10 @@ int calibrate_main(int argc, const char* const* argv) {
     c.base = read_json_file(case_path);
     CaseSpec spec0 = parse_case(c.base);  // validates the case before any run
     c.q_is_bond = knob == "bond";
+    c.interior = modulus == "interior";
+    // the two moduli differ by the platens' compliance (12.8 against 22 GPa on the 60 mm cube)
+    const char* modulus_name = c.interior ? "interior modulus" : "apparent modulus";
+    const char* modulus_key = c.interior ? "interior_modulus_Pa" : "apparent_modulus_Pa";
     if (!tension_path.empty()) {
       c.tension_base = read_json_file(tension_path);
       const CaseSpec t = parse_case(c.tension_base);
@@ -356,16 +376,20 @@ int calibrate_main(int argc, const char* const* argv) {
     //    contacts in series are not: a proportional first step, then secant steps on E0(E)
     double fm = 1;
     if (fit_E) {
+      std::fprintf(stderr, "calibrate: fitting the %s (summary.json's %s; --modulus %s)\n", modulus_name, modulus_key,
+                   modulus.c_str());
       Eval e = c.eval(fm, 1, 1, false);
-      if (!(e.E0 > 0)) throw CaseError("--target-modulus: the case's run gives no initial modulus; check the case runs (bp2d CASE.json)");
-      std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (target %.4g)\n", c.runs, c.E(e), e.E0,
+      if (!(e.E0 > 0))
+        throw CaseError(std::string("--target-modulus: the case's run gives no ") + modulus_name +
+                        (c.interior ? " (a compression test has one)" : "") + "; check the case runs (bp2d CASE.json)");
+      std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> %s %.4g Pa (target %.4g)\n", c.runs, c.E(e), modulus_name, e.E0,
                    target_E);
       double f_prev = fm, E0_prev = e.E0;
       fm = fm * target_E / e.E0;  // first guess: proportional
       while (c.runs + c.seeds <= max_runs) {
         e = c.eval(fm, 1, 1, false);
-        std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> initial modulus %.4g Pa (%.2f%% off)\n", c.runs, c.E(e), e.E0,
-                     100 * (e.E0 / target_E - 1));
+        std::fprintf(stderr, "calibrate: run %2d  E = %.4g Pa -> %s %.4g Pa (%.2f%% off)\n", c.runs, c.E(e), modulus_name,
+                     e.E0, 100 * (e.E0 / target_E - 1));
         if (std::abs(e.E0 / target_E - 1) <= tol / 2) break;
         const double slope = (e.E0 - E0_prev) / (fm - f_prev);
         f_prev = fm, E0_prev = e.E0;
@@ -628,7 +652,8 @@ int calibrate_main(int argc, const char* const* argv) {
       s << "calibrated by bp2d calibrate: every material's E, G x " << best.fm << ", eta x " << best.fs << ", xi x "
         << c.xi_factor(best);
       if (c.q_is_bond) s << ", the bond's strengths x " << best.q;
-      s << "; initial modulus " << best.E0 << " Pa, peak " << best.S << " Pa";
+      s << "; " << modulus_name << " " << best.E0 << " Pa (" << modulus_key << (fit_E ? ", the one fitted" : "")
+        << "), peak " << best.S << " Pa";
       if (fit_D) s << ", D at peak " << best.D;
       if (fit_T)
         s << ", " << knob_name << " " << r0 * best.q << ", direct-tension peak " << best.T << " Pa (ft/fc " << best.T / best.S
@@ -677,10 +702,10 @@ int calibrate_main(int argc, const char* const* argv) {
     }
     std::fprintf(stderr,
                  "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g (materials.matrix; every "
-                 "material scaled: E, G x %.4g, eta x %.4g, xi x %.4g); initial modulus %.4g Pa (%s), peak %.4g Pa "
+                 "material scaled: E, G x %.4g, eta x %.4g, xi x %.4g); %s %.4g Pa (%s), peak %.4g Pa "
                  "(%.2f%%)%s%s; wrote %s%s\n",
                  ok ? "matched" : "NOT matched (closest point)", c.runs, c.wall, c.E(best), c.mat0[0].G * best.fm, c.eta(best),
-                 c.xi(best), best.fm, best.fs, c.xi_factor(best), best.E0, modulus_off.c_str(), best.S,
+                 c.xi(best), best.fm, best.fs, c.xi_factor(best), modulus_name, best.E0, modulus_off.c_str(), best.S,
                  100 * (best.S / target_S - 1), spread(c, best.S_lo, best.S_hi, "%.4g").c_str(), tail.c_str(), path.c_str(),
                  tension_written.c_str());
     if (!ok) std::fprintf(stderr, "calibrate: NOT matched: %s\n", why.c_str());

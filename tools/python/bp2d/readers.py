@@ -53,7 +53,7 @@ def read_curve(path):
 
 
 def read_cracks(path):
-    """cracks.csv: one row per beam the loading broke (step, ..., x_m, y_m, type, mode, sigma_Pa)."""
+    """cracks.csv: one row per beam the loading broke (step, ..., x_m, y_m, type, mode, sigma_Pa, strength_Pa)."""
     return read_csv(path)
 
 

@@ -329,11 +329,11 @@ TEST_F(Checkpoint, DamagedTruncatedForeignOrOutdatedCheckpointsAndChangedCasesAr
   // not a checkpoint at all
   put("{\"hello\": 1}\n");
   expect_refused(dir, resume("killed", {}, &err), err, "not a bp2d checkpoint");
-  // another format version
+  // another format version (6: before the failure check's positions were kept)
   bad = good;
-  bad[8] = 7;
+  bad[8] = 6;
   put(bad);
-  expect_refused(dir, resume("killed", {}, &err), err, "format version 7");
+  expect_refused(dir, resume("killed", {}, &err), err, "format version 6");
   EXPECT_TRUE(files_now() == before);
   // a whole checkpoint of another case (another seed) copied in
   {

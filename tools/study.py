@@ -615,6 +615,11 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
         w("@@SWEEP@@")
         w("")
 
+    # measured by other tools (issue 25: the breaks' overshoot, local damping's asymmetry, the
+    # interior modulus's gauge), kept in docs/numerics/measured.md with their commands
+    measured = os.path.join(ROOT, "docs", "numerics", "measured.md")
+    if os.path.exists(measured):
+        w(open(measured).read().rstrip() + "\n\n")
     w("## The shipped defaults\n")
     w("| quantity | value |")
     w("|---|---|")

@@ -32,6 +32,7 @@ MESO = ["cube_meso", "prism_meso", "prism_meso_voids", "concrete_meso", "sandsto
 RANDOM = ["cube_random", "prism_random", "prism_random_voids"]  # the paper's specimens on irregular lattices
 # measured by other tools, written to docs/validation/ and included here when present: (title, files)
 INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
+            ("Voids in the paper's prism (`prism_voids`): remove or break", ["prism_voids_notes.md", "prism_voids_mode.md"]),
             ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
             ("Post-peak against loading rate", ["post_peak_notes.md", "post_peak.md", "post_peak_cube.md",
                                                 "post_peak_meso_random_notes.md", "post_peak_meso_random.md"]),

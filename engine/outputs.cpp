@@ -60,7 +60,7 @@ OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder),
   cracks_ << "step,time_s,displacement_m,beam,i,j,x_m,y_m,type,mode,sigma_Pa\n";
   cracks_.flush_checked();
   open(fractal_, "fractal.csv");
-  fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max\n";
+  fractal_ << "displacement_m,load_N,stage,D,r2,n_boxes_min,n_boxes_max,eps_min_m,eps_max_m,sizes\n";
   fractal_.flush_checked();
   open(fractal_boxes_, "fractal_boxes.csv");
   fractal_boxes_ << "stage,displacement_m,eps_m,boxes\n";
@@ -223,7 +223,7 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
 
 void OutputWriter::fractal(double displacement, double load, const std::string& stage, const FractalDimension& f) {
   fractal_ << displacement << ',' << load << ',' << stage << ',' << f.D << ',' << f.r2 << ',' << f.n_boxes_min << ','
-           << f.n_boxes_max << '\n';
+           << f.n_boxes_max << ',' << f.eps_min << ',' << f.eps_max << ',' << f.sizes << '\n';
   fractal_.flush_checked();
   for (const BoxCount& c : f.counts) fractal_boxes_ << stage << ',' << displacement << ',' << c.eps << ',' << c.boxes << '\n';
   fractal_boxes_.flush_checked();

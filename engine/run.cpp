@@ -469,6 +469,9 @@ class Run {
         {"stage", "simulation"},
         {"fractal_dimension_at_peak", rec.fractal_at_peak.D}, {"fractal_r2_at_peak", rec.fractal_at_peak.r2},
         {"fractal_dimension_final", rec.fractal_final.D}, {"fractal_r2_final", rec.fractal_final.r2},
+        {"fractal_eps_min_m_at_peak", rec.fractal_at_peak.eps_min}, {"fractal_eps_max_m_at_peak", rec.fractal_at_peak.eps_max},
+        {"fractal_sizes_at_peak", rec.fractal_at_peak.sizes}, {"fractal_eps_min_m_final", rec.fractal_final.eps_min},
+        {"fractal_eps_max_m_final", rec.fractal_final.eps_max}, {"fractal_sizes_final", rec.fractal_final.sizes},
         {"provenance", who_},
     };
     solver_->summary(rec, j);

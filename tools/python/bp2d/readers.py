@@ -58,7 +58,8 @@ def read_cracks(path):
 
 
 def read_fractal(path):
-    """fractal.csv: displacement_m, load_N, stage, D, r2, n_boxes_min, n_boxes_max. `stage` is a
+    """fractal.csv: displacement_m, load_N, stage, D, r2, n_boxes_min, n_boxes_max, eps_min_m, eps_max_m,
+    sizes (the fit range; runs before issue 25 lack the last three). `stage` is a
     str array (the snapshot stages' numbers, and "peak" for the last row)."""
     table = read_csv(path)
     if "stage" in table:

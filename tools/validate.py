@@ -31,7 +31,8 @@ SHIPPED = ["cube", "prism", "prism_voids", "prism_restrained"]
 MESO = ["cube_meso", "prism_meso", "prism_meso_voids", "concrete_meso", "sandstone"]
 RANDOM = ["cube_random", "prism_random", "prism_random_voids"]  # the paper's specimens on irregular lattices
 # measured by other tools, written to docs/validation/ and included here when present: (title, files)
-INCLUDED = [("The frontier", ["frontier_notes.md", "frontier.md"]),
+INCLUDED = [("The box-counting ladder before and after (issue 25)", ["ladder.md"]),
+            ("The frontier", ["frontier_notes.md", "frontier.md"]),
             ("Voids in the meso prism: remove or break", ["voids_notes.md", "voids_mode.md"]),
             ("Post-peak against loading rate", ["post_peak_notes.md", "post_peak.md", "post_peak_cube.md",
                                                 "post_peak_meso_random_notes.md", "post_peak_meso_random.md"]),
@@ -305,13 +306,35 @@ def grid_sites(rect, step):
     return gx.ravel(), gy.ravel()
 
 
-# ---- the box-counting ladder's ceiling -----------------------------------------------------
+# ---- the box counting, a copy of engine/fractal.cpp's --------------------------------------
 
-def count_boxes(segments, ox, oy, eps):
-    """engine/fractal.cpp's count_boxes: cells of side eps (grid at ox, oy) a segment passes through"""
+def tiling_ladder(w, h, eps_min):
+    """engine/fractal.cpp's tiling_ladder: grids (ax, ay, nx, ny) tiling a w x h frame, k = 2, 3, 4,
+    6, 8, 12, ... cells across the smaller side, round(k L / S) along the larger, while the cell's
+    geometric mean side is at least 0.9 eps_min; smallest boxes first"""
+    small, large, out, a = min(w, h), max(w, h), [], 1
+    while a <= 1 << 20:
+        for k in (2 * a, 3 * a):
+            along = max(1, int(math.floor(k * large / small + 0.5)))
+            nx, ny = (k, along) if w <= h else (along, k)
+            if math.sqrt((w / nx) * (h / ny)) < 0.9 * eps_min:
+                return out[::-1]
+            out.append((w / nx, h / ny, nx, ny))
+        a *= 2
+    return out[::-1]
+
+
+def count_boxes(segments, ox, oy, grid):
+    """engine/fractal.cpp's count_boxes: cells of the grid (ax, ay, nx, ny) at (ox, oy) a segment
+    passes through; a cell past the tiling is its edge cell"""
+    gx, gy, nx, ny = grid
     cells = set()
+
+    def mark(cx, cy):
+        cells.add((min(max(cx, 0), nx - 1), min(max(cy, 0), ny - 1)))
+
     for x0, y0, x1, y1 in segments:
-        ax, ay, bx, by = (x0 - ox) / eps, (y0 - oy) / eps, (x1 - ox) / eps, (y1 - oy) / eps
+        ax, ay, bx, by = (x0 - ox) / gx, (y0 - oy) / gy, (x1 - ox) / gx, (y1 - oy) / gy
         dx, dy = bx - ax, by - ay
         cx, cy = math.floor(ax), math.floor(ay)
         sx, sy = (1 if dx > 0 else -1), (1 if dy > 0 else -1)
@@ -319,16 +342,16 @@ def count_boxes(segments, ox, oy, eps):
         tmy = ((cy + 1 if sy > 0 else cy) - ay) / dy if dy != 0 else math.inf
         tdx = 1.0 / abs(dx) if dx != 0 else math.inf
         tdy = 1.0 / abs(dy) if dy != 0 else math.inf
-        cells.add((cx, cy))
+        mark(cx, cy)
         while min(tmx, tmy) <= 1.0:
             if tmx < tmy:
                 cx += sx; tmx += tdx
             elif tmy < tmx:
                 cy += sy; tmy += tdy
             else:
-                cells.add((cx + sx, cy)); cells.add((cx, cy + sy))
+                mark(cx + sx, cy); mark(cx, cy + sy)
                 cx += sx; cy += sy; tmx += tdx; tmy += tdy
-            cells.add((cx, cy))
+            mark(cx, cy)
     return len(cells)
 
 
@@ -339,18 +362,15 @@ def diameter(m):
 
 
 def crack_ladder(m):
-    """engine/fractal.cpp's crack_ladder: one diameter to half the smaller side, ratio sqrt(2)"""
-    e, top, out = diameter(m), 0.5 * min(m["right"] - m["left"], m["top"] - m["bottom"]), []
-    while e <= top * (1 + 1e-12):
-        out.append(e)
-        e *= math.sqrt(2.0)
-    return out
+    """engine/fractal.cpp's crack_ladder: the tiling grids of the specimen's bounding box"""
+    return tiling_ladder(m["right"] - m["left"], m["top"] - m["bottom"], diameter(m))
 
 
 def box_dimension(segments, m):
     ladder = crack_ladder(m)
-    n = [count_boxes(segments, m["left"], m["bottom"], e) for e in ladder]
-    return -np.polyfit(np.log(ladder), np.log(n), 1)[0], n
+    eps = [math.sqrt(g[0] * g[1]) for g in ladder]
+    n = [count_boxes(segments, m["left"], m["bottom"], g) for g in ladder]
+    return -np.polyfit(np.log(eps), np.log(n), 1)[0], n
 
 
 def crack_segments(run):
@@ -364,9 +384,9 @@ def crack_segments(run):
     return segs
 
 
-def ladder_ceiling(m):
-    """D of the fully cracked lattice at rest: every beam's crack drawn (the most the ladder can
-    report for this specimen, short of cracks outside the lattice)"""
+def fully_cracked(m):
+    """D of the fully cracked lattice at rest, every beam's crack drawn: 2 when the boxes tile the
+    specimen (the old sqrt(2) ladder's overhanging boxes read 1.59-1.75 here)"""
     segs = []
     for i, j in zip(m["beam_i"], m["beam_j"]):
         mx, my = 0.5 * (m["x0"][i] + m["x0"][j]), 0.5 * (m["y0"][i] + m["y0"][j])
@@ -607,7 +627,7 @@ def modes(bands):
     return ", ".join("%s %d" % (k, names.count(k)) for k in order) + " of %d" % len(names)
 
 
-def claims_table(w, cases, M, partner, partner_half, ceiling, n_seeds):
+def claims_table(w, cases, M, partner, partner_half, cracked, n_seeds):
     """one row per claim: the paper's value and the measured median (min-max) or counts per case"""
     w("| claim | paper | " + " | ".join("`%s`" % c for c in cases) + " |")
     w("|---|---|" + "---|" * len(cases))
@@ -646,7 +666,7 @@ def claims_table(w, cases, M, partner, partner_half, ceiling, n_seeds):
     row("D crosses 1.4–1.6 as the peak is passed (< 1.4 at it, > 1.6 there)", "yes, \"through many repeats\"",
         lambda c: count(per(c, "crosses")))
     row("D when the load has fallen to half the peak", "-", lambda c: rng_of(per(c, "D_half")))
-    row("ladder's ceiling: D of the fully cracked lattice (seed 1)", "-", lambda c: "%.2f" % ceiling[c])
+    row("D of the fully cracked lattice (seed 1; every beam's crack at rest)", "-", lambda c: "%.2f" % cracked[c])
     row("voids touched by a crack (of the voids)", "`prism_restrained`: \"most of the voids\"",
         lambda c: rng_of([r["voids"][0] for r in M[c]], "%.0f") + " of %d" % M[c][0]["voids"][1] if M[c][0]["voids"][1] else "-")
     row("area rises after the peak (dilation)", "\"progressive dilation\"",
@@ -705,7 +725,7 @@ def main():
                for c in cases if c.endswith("_voids") and c.replace("_voids", "") in cases}
     partner_half = {c: [coincide(v["band_half"], p["band_half"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
                     for c in partner}
-    ceiling = {c: ladder_ceiling(first[c].model) for c in cases}
+    cracked = {c: fully_cracked(first[c].model) for c in cases}
     # the Python copy of the box counting must give the engine's D of the last stage
     copy_ok = all(abs(box_dimension(crack_segments(first[c]), first[c].model)[0] -
                       float(fractal_stages(first[c])[-1]["D"])) < 1e-9 for c in cases if len(first[c].cx))
@@ -737,7 +757,7 @@ def main():
             w("None of %s is in `cases/` on this branch: skipped. `tools/validate` adds this table by itself "
               "once they exist (or `--cases` names them).\n" % ", ".join("`%s`" % c for c in absent))
             continue
-        claims_table(w, cs, M, partner, partner_half, ceiling, a.seeds)
+        claims_table(w, cs, M, partner, partner_half, cracked, a.seeds)
 
     for title, files in INCLUDED:
         found = [f for f in files if os.path.exists(os.path.join(img, f))]
@@ -811,13 +831,15 @@ def main():
           "which the LVDTs on the platen include. Table 1 gives no such stiffness.\n" %
           (30e6 / 22.4e9 * h * 1e3, h * 1e3, rng_of([r["E0"] for r in M["cube"]], "%.1f"),
            rng_of([r["at_peak"] for r in M["cube"]], "%.3f")))
-    w("**Fractal dimension.** Box counting on the crack segments, boxes from one diameter to half the "
-      "specimen's smaller side (ratio √2, so 6 sizes from 5 to 28 mm on these 60 mm wide specimens), grid at "
-      "the specimen's corner (rules in `engine/fractal.h`). The ladder's ceiling is D of every beam of the "
-      "specimen cracked at rest, counted by the same rules (a Python copy of `count_boxes`, which %s "
-      "the engine's D of the last stage of every seed-1 run from its `cracks.csv`): no crack pattern of this "
-      "specimen reads much above it (cracks can sit outside the rest lattice only by its dilation), so a paper "
-      "value above the ceiling cannot be reached whatever the model does. *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
+    w("**Fractal dimension.** Box counting on the crack segments on grids that tile the specimen's bounding "
+      "box from its corner (rules in `engine/fractal.h`): k = 2, 3, 4, 6, 8, 12, ... cells across the smaller "
+      "side and as many as keep them square along the larger, from half the smaller side down to about one "
+      "particle diameter, so 6 sizes 4.7–29 mm on the 5 mm specimens and 8 sizes 2.5–30 mm on the meso ones "
+      "(`fractal.csv` gives the range and R² of every fit). *D of the fully cracked lattice* is every beam of "
+      "the specimen cracked at rest, counted by a Python copy of `count_boxes`, which %s the engine's D of the "
+      "last stage of every seed-1 run from its `cracks.csv`; it reads 2.00 where the boxes tile (the old √2 "
+      "ladder's boxes hung over the specimen and read 1.59–1.75 there, the \"ceiling\" of earlier versions of "
+      "this page). *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
       "loaded to 0.6 mm, so theirs is the last stage. Fractal stages are 1/%d of the loading apart.\n" %
       ("reproduces" if copy_ok else "does NOT reproduce", SNAPSHOTS))
     w("**Dilation and snapback.** Area: mean width of the lattice rows (boundary particles) times the platen "

@@ -85,7 +85,9 @@ void Simulation::step_forces() {
   const Model& m = model_;
   State& s = state_;
   const auto t0 = Clock::now();
-  if (spec_.failure.enabled) s.check_ux = s.ux, s.check_uy = s.uy, s.check_theta = s.theta;  // what Eq. 7 sees
+  // what Eq. 7 sees, kept for the ParaView files' failure_ratio only (three arrays copied a step:
+  // a run without output.vtk does not pay for them)
+  if (spec_.failure.enabled && spec_.output.vtk) s.check_ux = s.ux, s.check_uy = s.uy, s.check_theta = s.theta;
   if (team_) {
     accumulate_beam_forces_threaded(m, s, spec_.failure, broken_, beam_pass_, *team_);  // the same sums
   } else {

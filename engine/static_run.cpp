@@ -112,6 +112,13 @@ void modulus_summary(const Model& m, const CaseSpec& c, double young_modulus_Pa,
     j["interior_modulus_Pa"] = nullptr;
     return;
   }
+  // a sparse factorisation of the whole lattice: 10.8 s and 0.7 GB at 1e5 particles (a 60 mm cube
+  // of 0.2 mm discs) where the run's own set-up takes 2 s, minutes and gigabytes at 1e6: solved
+  // only for specimens small enough that it costs about a second
+  if (m.np() > kInteriorModulusMaxParticles) {
+    j["interior_modulus_Pa"] = nullptr;
+    return;
+  }
   if (!cache) cache = compression_moduli(m, c);
   j["interior_modulus_Pa"] = cache->interior_Pa > 0 ? nlohmann::json(cache->interior_Pa) : nlohmann::json(nullptr);
   j["interior_gauge_length_m"] = cache->gauge_length_m;

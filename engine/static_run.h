@@ -26,6 +26,9 @@ namespace bp2d {
 //    height in from each platen (the mean vertical displacement of the particles whose rest
 //    centre is within half a diameter of each line, over the distance of their mean rest
 //    heights): the lattice away from the platens' compliance and their frictional restraint.
+// the largest specimen whose interior modulus summary.json gives (above: null)
+inline constexpr int kInteriorModulusMaxParticles = 20000;
+
 struct CompressionModuli {
   double apparent_Pa = 0, interior_Pa = 0;  // [Pa]
   double gauge_length_m = 0;                // between the gauge lines' particles at rest [m]

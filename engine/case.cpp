@@ -628,6 +628,9 @@ json read_json_file(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file; give the .json file");
+  // a FIFO would block the open below for good, a device never end
+  if (const fs::file_status st = fs::status(path, ec); fs::exists(st) && !fs::is_regular_file(st))
+    throw CaseError(path + ": is not a regular file (a FIFO, a device or a socket); give the .json file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CaseError(path + ": cannot open the case file; check the path");
   // a case file is a few KB: refuse a huge one before reading it into memory

@@ -39,8 +39,10 @@ int exit_code(const std::string& status) {
   return kExitFailed;
 }
 
+int StopSignals::depth_ = 0;
+
 StopSignals::StopSignals() {
-  g_stop.store(false);
+  if (depth_++ == 0) g_stop.store(false);
   struct sigaction sa = {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
@@ -49,6 +51,7 @@ StopSignals::StopSignals() {
 }
 
 StopSignals::~StopSignals() {
+  --depth_;
   sigaction(SIGINT, &old_int_, nullptr);
   sigaction(SIGTERM, &old_term_, nullptr);
 }

@@ -22,7 +22,10 @@ inline constexpr int kExitCompleted = 0, kExitFailed = 1, kExitBadInput = 2, kEx
 int exit_code(const std::string& status);
 
 // SIGINT and SIGTERM ask the run to stop (it finishes the step, writes everything, says
-// `interrupted`) while this lives; the handlers in place before come back after it.
+// `interrupted`) while this lives; the handlers in place before come back after it. Nested, the
+// outermost one clears an earlier request and the inner ones keep what came before them: the
+// command line takes the signals from its first moment, before the case is read, and the run's
+// own handlers then see a signal sent while it was read.
 class StopSignals {
  public:
   StopSignals();
@@ -33,6 +36,7 @@ class StopSignals {
 
  private:
   struct sigaction old_int_ = {}, old_term_ = {};
+  static int depth_;
 };
 
 // The stop conditions that are not the physics': a signal or solver.max_wall_s. Empty while the

@@ -187,11 +187,21 @@ TEST_F(RunSafety, ASparseOrForeignCheckpointIsRefusedBeforeItIsRead) {
 #endif
 }
 
-TEST_F(RunSafety, ASignalWhileTheSpecimenIsBuiltIsACleanStopThatWritesNothing) {
-  for (int sig : {SIGINT, SIGTERM}) {
-    const Exe r = run("build", {"--test-signal", std::to_string(sig) + "@build"});
-    EXPECT_EQ(r.code, 3) << r.err;
-    EXPECT_FALSE(fs::exists(path("build"))) << "a run stopped before its outputs made its folder";
+TEST_F(RunSafety, ASignalWhileTheCaseIsReadOrTheSpecimenBuiltIsACleanStopThatWritesNothing) {
+  for (const char* when : {"start", "build"})
+    for (int sig : {SIGINT, SIGTERM}) {
+      const Exe r = run("build", {"--test-signal", std::to_string(sig) + "@" + when});
+      EXPECT_EQ(r.code, 3) << when << ": " << r.err;
+      EXPECT_FALSE(fs::exists(path("build"))) << "a run stopped before its outputs made its folder";
+    }
+}
+
+TEST_F(RunSafety, AFifoOrADeviceAsTheCaseFileIsRefusedWithoutWaiting) {
+  ASSERT_EQ(mkfifo(path("fifo.json").c_str(), 0644), 0);
+  for (const std::string f : {path("fifo.json"), std::string("/dev/zero")}) {
+    const Exe r = exe({f, "--out", path("fifo"), "--quiet"}, 20);
+    EXPECT_EQ(r.code, 2) << f << ": " << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
   }
 }
 

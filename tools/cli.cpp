@@ -2,6 +2,7 @@
 #include "tools/cli.h"
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -80,6 +81,8 @@ int cli_main(int argc, const char* const* argv) {
     return bad_input("this bp2d was built without the renderer (cmake -DBP2D_RENDER=ON)");
 #endif
   }
+  // a Ctrl-C or SIGTERM while the case is read and checked is a clean stop too (exit 3)
+  const StopSignals signals;
   std::string case_path, resume_dir;
   std::vector<std::string> sets;
   int threads = 0;  // --threads; 0: the case's solver.threads
@@ -132,15 +135,17 @@ int cli_main(int argc, const char* const* argv) {
       resume_dir = v;
     } else if (arg == "--test-signal") {
       // tests only: --test-signal SIGNAL@STEPS raises SIGNAL (a number) once the run reaches STEPS;
-      // SIGNAL@build once the specimen is built, SIGNAL@images when the images begin
+      // SIGNAL@start before the case is read, SIGNAL@build once the specimen is built, SIGNAL@images
+      // when the images begin
       const char* v = value("--test-signal");
       long long sig = 0, at = -1;
       char where[16] = {};
       if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "images") at = -2;
       else if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "build") at = -3;
+      else if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "start") at = -4;
       else if (!v || std::sscanf(v, "%lld@%lld", &sig, &at) != 2) at = -1;
-      if (sig <= 0 || at == -1 || at < -3)
-        return bad_input("--test-signal needs SIGNAL@STEPS, SIGNAL@build or SIGNAL@images, e.g. --test-signal 9@120");
+      if (sig <= 0 || at == -1 || at < -4)
+        return bad_input("--test-signal needs SIGNAL@STEPS, SIGNAL@start, SIGNAL@build or SIGNAL@images, e.g. --test-signal 9@120");
       opts.test_signal = static_cast<int>(sig);
       opts.test_signal_at = at;
     } else if (arg == "--frames") {
@@ -168,6 +173,7 @@ int cli_main(int argc, const char* const* argv) {
     }
   }
   if (case_path.empty()) return bad_input("no case file; usage: bp2d CASE.json (see bp2d --help)");
+  if (opts.test_signal != 0 && opts.test_signal_at == -4) std::raise(opts.test_signal);  // tests only
   try {
     if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
     nlohmann::json j = read_json_file(case_path);

@@ -257,7 +257,7 @@ class DynamicSolver final : public RunSolver {
                    static_cast<long long>(s.step), wall_s);
     else
       std::fprintf(stderr,
-                   "bp2d %s: %s after %lld steps (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
+                   "bp2d %s: %s after %lld steps (%s), %.2f s; largest load %.2f kN = %.2f MPa at %.4f mm; E0 = %.2f GPa; "
                    "%d beams broken\n",
                    c_.name.c_str(), rec.status.c_str(), static_cast<long long>(s.step), r.stop_reason.c_str(), wall_s,
                    r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3,

@@ -256,7 +256,7 @@ class StaticSolver final : public RunSolver {
   void report_end(const RunRecord& rec, double wall_s) const override {
     if (o_.quiet) return;
     const RunResult& r = rec.r;
-    std::fprintf(stderr, "bp2d %s: %s after %lld beam removals (%s), %.2f s; peak %.2f kN = %.2f MPa at %.4f mm\n",
+    std::fprintf(stderr, "bp2d %s: %s after %lld beam removals (%s), %.2f s; largest load %.2f kN = %.2f MPa at %.4f mm\n",
                  c_.name.c_str(), rec.status.c_str(), static_cast<long long>(event_), r.stop_reason.c_str(), wall_s,
                  r.peak_load_N * 1e-3, r.peak_stress_Pa * 1e-6, r.displacement_at_peak_m * 1e3);
   }

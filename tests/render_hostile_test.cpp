@@ -893,7 +893,11 @@ TEST(RenderSafety, ImagesTooLargeAreRefusedBeforeAnythingIsWritten) {
   expect_refused(o, "--height 16384", "give --height 16000 or less");
   EXPECT_EQ(o.rc, 2);
   EXPECT_EQ(contents(run), before);
-  // under ulimit -v: refused by the address space left, not a crash or bad_alloc
+  // under ulimit -v: refused by the address space left, not a crash or bad_alloc (not under
+  // AddressSanitizer, whose shadow memory is terabytes of address space)
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves more address space than any limit this test can set";
+#endif
   o = guarded([run] {
     unsigned long pages = 0;
     FILE* f = std::fopen("/proc/self/statm", "r");

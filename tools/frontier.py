@@ -86,7 +86,7 @@ def run_one(case, out, seed):
     s = json.load(open(os.path.join(d, "summary.json")))
     peak = s["failure_peak_stress_Pa"] if s.get("failure_peak_load_N", 0) > 0 else s["peak_stress_Pa"]
     model = validate.read_model(os.path.join(d, "model.bin"))
-    cracks = validate.read_csv(os.path.join(d, "cracks.csv"))
+    cracks = validate.read_rows(os.path.join(d, "cracks.csv"))
 
     class R:
         pass

@@ -37,6 +37,21 @@ namespace bp2d {
 namespace {
 
 namespace fs = std::filesystem;
+
+// fs's tests without exceptions: a path too long or unreadable is simply not a file or a folder
+// here, and the caller's refusal names it (fs::is_regular_file(p) throws on ENAMETOOLONG)
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+bool is_dir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+bool path_exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
 using ojson = nlohmann::ordered_json;
 using json = nlohmann::json;
 
@@ -299,7 +314,7 @@ Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std
   std::vector<json> bases;
   for (const std::string& b : base_names) {
     const fs::path p = fs::path(b).is_absolute() ? fs::path(b) : fs::path(sweep_dir) / b;
-    if (!fs::is_regular_file(p)) refuse("sweep.base: " + clip(b) + " is not a file (read as " + clip(p.string(), 200) + ")");
+    if (!is_file(p)) refuse("sweep.base: " + clip(b) + " is not a file (read as " + clip(p.string(), 200) + ")");
     bases.push_back(read_json_file(p.string()));
   }
 
@@ -459,7 +474,7 @@ Sweep parse_sweep_text(const std::string& text, const std::string& source, const
 }
 
 Sweep expand_sweep(const std::string& sweep_path) {
-  if (!fs::is_regular_file(sweep_path)) refuse("sweep file " + clip(sweep_path, 200) + " is not a file; give SWEEP.json");
+  if (!is_file(sweep_path)) refuse("sweep file " + clip(sweep_path, 200) + " is not a file; give SWEEP.json");
   (void)read_json_file(sweep_path);  // its size checked before it is read whole
   const fs::path p(sweep_path);
   return parse_sweep_text(read_text(sweep_path), sweep_path, p.parent_path().string(), p.stem().string());
@@ -496,7 +511,7 @@ struct Recorded {
 
 Recorded read_record(const fs::path& dir) {
   const fs::path p = dir / kSweepFile;
-  if (!fs::is_regular_file(p)) refuse("--collect " + clip(dir.string(), 200) + ": no " + kSweepFile + "; give the --out folder of a bp2d sweep");
+  if (!is_file(p)) refuse("--collect " + clip(dir.string(), 200) + ": no " + kSweepFile + "; give the --out folder of a bp2d sweep");
   ojson rec;
   try {
     rec = ojson::parse(read_text(p));
@@ -514,10 +529,10 @@ Recorded read_record(const fs::path& dir) {
 // Makes (or checks) the sweep's folder: a new one, or one holding this very sweep.
 void prepare_folder(const Sweep& s, const fs::path& dir) {
   std::error_code ec;
-  if (fs::exists(dir) && !fs::is_directory(dir)) refuse("--out " + clip(dir.string(), 200) + " is a file; give a folder");
+  if (path_exists(dir) && !is_dir(dir)) refuse("--out " + clip(dir.string(), 200) + " is a file; give a folder");
   const std::string record = sweep_record(s).dump(2) + "\n";
-  if (fs::is_directory(dir) && !fs::is_empty(dir)) {
-    if (!fs::is_regular_file(dir / kSweepFile))
+  if (is_dir(dir) && !fs::is_empty(dir)) {
+    if (!is_file(dir / kSweepFile))
       refuse("--out " + clip(dir.string(), 200) + " holds files but no " + kSweepFile + "; give a new folder for the sweep");
     // the same members with the same case files: a rerun of this sweep (its plots may change)
     (void)read_record(dir);  // a damaged record is said so, with what to do
@@ -528,7 +543,7 @@ void prepare_folder(const Sweep& s, const fs::path& dir) {
     }
     for (const SweepMember& m : s.members) {
       const fs::path c = dir / "cases" / (m.folder + ".json");
-      if (same && fs::is_regular_file(c)) same = read_text(c) == m.case_json.dump(2) + "\n";
+      if (same && is_file(c)) same = read_text(c) == m.case_json.dump(2) + "\n";
     }
     if (!same)
       refuse("--out " + clip(dir.string(), 200) + " holds another sweep (its members or their cases differ from this "
@@ -540,9 +555,9 @@ void prepare_folder(const Sweep& s, const fs::path& dir) {
   for (const SweepMember& m : s.members) {
     const fs::path c = dir / "cases" / (m.folder + ".json");
     const std::string text = m.case_json.dump(2) + "\n";
-    if (!fs::is_regular_file(c) || read_text(c) != text) write_atomic(c, text);
+    if (!is_file(c) || read_text(c) != text) write_atomic(c, text);
   }
-  if (!fs::is_regular_file(dir / kSweepFile) || read_text(dir / kSweepFile) != record) write_atomic(dir / kSweepFile, record);
+  if (!is_file(dir / kSweepFile) || read_text(dir / kSweepFile) != record) write_atomic(dir / kSweepFile, record);
 }
 
 // One sweep process per folder at a time (the kernel drops the lock when the process dies).
@@ -592,7 +607,7 @@ struct MemberState {
 // A member refused before its run began has no summary.json: its log's last attempt says why.
 MemberState member_state(const fs::path& dir, const std::string& folder) {
   const fs::path p = dir / folder / "summary.json";
-  if (!fs::is_regular_file(p)) {
+  if (!is_file(p)) {
     const std::string why = last_attempt_line(dir / "logs" / (folder + ".log"));
     return {why.empty() ? "missing" : "failed: " + why};
   }
@@ -612,7 +627,7 @@ MemberState member_state(const fs::path& dir, const std::string& folder) {
   // one stopped in its image stage (rendering, interrupted or failed there): the resume draws them
   st.resumable = (stage == "images" && st.status != "completed") ||
                  ((st.status == "interrupted" || st.status == "running") &&
-                  (fs::exists(dir / folder / "checkpoint.0.bin") || fs::exists(dir / folder / "checkpoint.1.bin")));
+                  (path_exists(dir / folder / "checkpoint.0.bin") || path_exists(dir / folder / "checkpoint.1.bin")));
   return st;
 }
 
@@ -738,10 +753,10 @@ std::string shell_quote(const std::string& s) {
 void draw_plots(const fs::path& dir, const Recorded& r, bool quiet) {
   if (r.plots.empty()) return;
   std::string python = std::getenv("BP2D_PYTHON") ? std::getenv("BP2D_PYTHON") : "";
-  if (python.empty()) python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (python.empty()) python = path_exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   std::string pythonpath;
 #ifdef BP2D_PYTHON_DIR
-  if (fs::is_directory(BP2D_PYTHON_DIR)) pythonpath = BP2D_PYTHON_DIR;
+  if (is_dir(BP2D_PYTHON_DIR)) pythonpath = BP2D_PYTHON_DIR;
 #endif
   if (const char* pp = std::getenv("PYTHONPATH"); pp && *pp) pythonpath += (pythonpath.empty() ? "" : ":") + std::string(pp);
   const std::string cmd = (pythonpath.empty() ? "" : "PYTHONPATH=" + shell_quote(pythonpath) + " ") + shell_quote(python) +
@@ -1289,7 +1304,7 @@ int sweep_main(int argc, const char* const* argv) {
     if (sweep_path.empty()) return bad_input("no sweep file; usage: bp2d sweep SWEEP.json --out DIR (see bp2d sweep --help)");
     const Sweep s = expand_sweep(sweep_path);
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
-    if (!fs::exists(exe) || access(exe.c_str(), X_OK) != 0)
+    if (!path_exists(exe) || access(exe.c_str(), X_OK) != 0)
       return bad_input("--bp2d " + clip(exe, 200) + ": not an executable; give the bp2d binary");
     prepare_folder(s, dir);
     SweepLock lock(dir);

@@ -114,12 +114,6 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
   const double L = m.p_x0[roller] - m.p_x0[pin], h = m.top - m.bottom;
   m.span_used = L;
-  // the supports stand on particles: a span asked for between two of them is not the one used
-  if (c.loading.span > 0 && std::abs(L - c.loading.span) > 1e-9 * c.loading.span)
-    std::fprintf(stderr,
-                 "bp2d %s: warning: loading.span %.6g m asked, %.6g m used: the supports stand on the nearest bottom "
-                 "particles (summary.json span_used_m)\n",
-                 c.name.c_str(), c.loading.span, L);
   m.nominal_width = 2 * h * h / (3 * L);
 }
 

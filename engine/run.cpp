@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <optional>
@@ -264,6 +265,14 @@ class Run {
       who_["resumed_from"] = checkpoint_->file;
     }
     solver_->report_start();
+    // the supports stand on particles: a span asked for between two of them is not the one used
+    // (said once the run begins, whatever the verbosity: a refused case gets its one line only)
+    if (c_.loading.test == TestType::bending && c_.loading.span > 0 &&
+        std::abs(m.span_used - c_.loading.span) > 1e-9 * c_.loading.span)
+      std::fprintf(stderr,
+                   "bp2d %s: warning: loading.span %.6g m asked, %.6g m used: the supports stand on the nearest bottom "
+                   "particles (summary.json span_used_m)\n",
+                   c_.name.c_str(), c_.loading.span, m.span_used);
     if (checkpoint_ && !o_.quiet)
       std::fprintf(stderr, "bp2d %s: resuming at %lld from %s\n", c_.name.c_str(),
                    static_cast<long long>(solver_->counter()), checkpoint_->file.c_str());

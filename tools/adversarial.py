@@ -418,6 +418,12 @@ class Pass:
                       for p in trial.commands]
         self.failures.append((attack, what, lines))
 
+    def tally(self, counts, flags):
+        """counts each outcome flag of a trial; returns the ones that are failures"""
+        for f in flags:
+            counts[f] += 1
+        return [f for f in flags if f in FAILS]
+
     def finish_trial(self, trial, bad):
         if not bad and not self.keep:
             shutil.rmtree(trial.dir, ignore_errors=True)
@@ -483,6 +489,7 @@ class Pass:
                 m["prepopulated"] = tree_state(t.path("run"))
             if m.get("needs_stopped"):
                 copy_run(stopped, t.path("run"))
+                m["prepopulated"] = tree_state(t.path("run"))  # a refusal must leave it as it was
             if m.get("argv"):
                 argv = m["argv"](self.exe, case_arg, t)
             p = t.run(argv, "run", timeout=TIMEOUT)
@@ -492,9 +499,7 @@ class Pass:
         bad_examples = collections.defaultdict(int)
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
             for t, m, flags in ex.map(one, enumerate(specs)):
-                for f in flags:
-                    counts[f] += 1
-                bad = [f for f in flags if f in FAILS]
+                bad = self.tally(counts, flags)
                 if bad:
                     key = (m["kind"], tuple(bad))
                     bad_examples[key] += 1
@@ -647,9 +652,7 @@ class Pass:
                     notes.append("outside: " + "; ".join(oc[:4]))
                 if any(memory_kind(q) for q in t.commands):
                     flags.append("memory")
-                for f in flags:
-                    counts[f] += 1
-                bad = [f for f in flags if f in FAILS]
+                bad = self.tally(counts, flags)
                 if bad:
                     self.fail(name, "%s: %s: %s" % (key, ", ".join(bad), " | ".join(notes)), t,
                               ["# reference: " + ref])
@@ -758,9 +761,7 @@ class Pass:
                 flags.append("outside-written")
             if memory_kind(p):
                 flags.append("memory")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             seen[(how, c, tuple(bad))] += 1
             if bad and seen[(how, c, tuple(bad))] > 3:
                 suppressed[(how, c, tuple(bad))].append(e)
@@ -846,9 +847,7 @@ class Pass:
                 flags.append("outside-written")
             if memory_kind(p):
                 flags.append("memory")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "%s: %s" % (", ".join(bad), " | ".join(notes)), t,
                           ["# the folder: a copy of %s (a SIGTERMed run) so damaged" % tmpl])
@@ -919,9 +918,7 @@ class Pass:
                 oc = t.outside_changed()
                 if oc:
                     flags.append("outside-written")
-                for f in flags:
-                    counts[f] += 1
-                bad = [f for f in flags if f in FAILS]
+                bad = self.tally(counts, flags)
                 if bad:
                     self.fail(name, "%s: %s: first exit %s, second exit %s (%s) %s" % (
                         v, ", ".join(bad), a.rc, b.rc, short(b.stderr), "; ".join(diffs[:4])), t)
@@ -992,9 +989,7 @@ class Pass:
                 flags.append("outside-written")
             if memory_kind(p):
                 flags.append("memory")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "%s %s (%s): %s, exit %s: %s" % (kind, target, what, ", ".join(bad), p.rc, short(p.stderr)), t,
                           ["# the folder: a copy of the completed run %s, %s, so damaged" %
@@ -1077,9 +1072,7 @@ class Pass:
             oc = t.outside_changed()
             if oc:
                 flags.append("outside-written")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "kill and rerun: %s: %s" % (", ".join(bad), " | ".join(notes)), t,
                           ["# the sweep file: " + json.dumps(sw)])
@@ -1114,9 +1107,7 @@ class Pass:
             oc = t.outside_changed()
             if oc:
                 flags.append("outside-written")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "%s in member 0001: collect says %r (exit %s)" % (how, st, c.rc), t)
             self.finish_trial(t, bad)
@@ -1169,9 +1160,7 @@ class Pass:
             oc = t.outside_changed()
             if oc:
                 flags.append("outside-written")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "render %s: %s (exit %s, %.2f s, %d MB): %s" % (" ".join(o), ", ".join(bad), p.rc,
                                                                              p.wall or 0, p.rss_kb // 1024, short(p.stderr)), t)
@@ -1210,9 +1199,7 @@ class Pass:
             oc = t.outside_changed()
             if oc:
                 flags.append("outside-written")
-            for f in flags:
-                counts[f] += 1
-            bad = [f for f in flags if f in FAILS]
+            bad = self.tally(counts, flags)
             if bad:
                 self.fail(name, "--threads 64 (%s): %s: exit %s: %s" % (variant, ", ".join(bad), p.rc, short(p.stderr)), t)
             self.finish_trial(t, bad)

@@ -203,20 +203,6 @@ LoadedCheckpoint read_one(const std::string& path) {
   if (!head_ok) throw close_and_refuse("cannot be read whole");
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) throw close_and_refuse("is not a bp2d checkpoint");
   if (size < kHeaderBytes + 8) throw close_and_refuse("is truncated (" + std::to_string(size) + " bytes)");
-  {
-    uint32_t version = 0;
-    uint64_t payload_bytes = 0;
-    std::memcpy(&version, bytes.data() + 8, 4);
-    std::memcpy(&payload_bytes, bytes.data() + kHeaderBytes - 8, 8);
-    if (version != kCheckpointVersion)
-      throw close_and_refuse("has format version " + std::to_string(version) + ", this bp2d reads version " + std::to_string(kCheckpointVersion));
-    if (payload_bytes != size - kHeaderBytes - 8)
-      throw close_and_refuse(size - kHeaderBytes - 8 < payload_bytes ? "is truncated" : "has bytes past its end");
-  }
-  bytes.resize(size);
-  const bool all_ok = read_at(bytes.data() + kHeaderBytes, size - kHeaderBytes, static_cast<off_t>(kHeaderBytes));
-  ::close(fd);
-  if (!all_ok) throw refuse("cannot be read whole");
   LoadedCheckpoint c;
   c.file = path;
   const uint8_t* p = bytes.data() + 8;
@@ -228,14 +214,19 @@ LoadedCheckpoint read_one(const std::string& path) {
   uint64_t payload_bytes = 0;
   get(version);
   if (version != kCheckpointVersion)
-    throw refuse("has format version " + std::to_string(version) + ", this bp2d reads version " + std::to_string(kCheckpointVersion));
+    throw close_and_refuse("has format version " + std::to_string(version) + ", this bp2d reads version " +
+                           std::to_string(kCheckpointVersion));
   get(c.header.solver);
   get(c.header.case_hash);
   get(c.header.model_hash);
   get(c.header.sequence);
   get(payload_bytes);
-  if (payload_bytes != bytes.size() - kHeaderBytes - 8)
-    throw refuse(bytes.size() - kHeaderBytes - 8 < payload_bytes ? "is truncated" : "has bytes past its end");
+  if (payload_bytes != size - kHeaderBytes - 8)
+    throw close_and_refuse(size - kHeaderBytes - 8 < payload_bytes ? "is truncated" : "has bytes past its end");
+  bytes.resize(size);
+  const bool all_ok = read_at(bytes.data() + kHeaderBytes, size - kHeaderBytes, static_cast<off_t>(kHeaderBytes));
+  ::close(fd);
+  if (!all_ok) throw refuse("cannot be read whole");
   uint64_t sum = 0;
   std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
   if (fnv1a(bytes.data(), bytes.size() - 8) != sum) throw refuse("is damaged (its checksum does not match)");

@@ -59,10 +59,19 @@ bool hash_file(const std::string& path, unsigned long long& hash, long long byte
   return left == 0;
 }
 
-void write_manifest(const std::string& dir) {
-  nlohmann::json files = nlohmann::json::object();
+namespace {
+
+bool is_image(const std::string& rel) {
+  for (const char* ext : {".png", ".mp4"})
+    if (rel.size() >= 4 && rel.compare(rel.size() - 4, 4, ext) == 0) return true;
+  return false;
+}
+
+// the manifest with `files` taken as they are and every other journaled file hashed (the
+// images only when `images`)
+void write_with(const std::string& dir, nlohmann::json files, bool images) {
   for (const std::string& rel : journal_entries(dir)) {
-    if (!listed(rel)) continue;
+    if (!listed(rel) || files.contains(rel) || (!images && is_image(rel))) continue;
     const std::string path = dir + "/" + rel;
     struct stat st {};
     if (::lstat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;  // named, never written
@@ -71,6 +80,20 @@ void write_manifest(const std::string& dir) {
     files[rel] = {{"bytes", static_cast<long long>(st.st_size)}, {"fnv1a", hex(h)}};
   }
   write_json_atomic(dir + "/" + kManifestFile, {{"format", 1}, {"files", files}});
+}
+
+}  // namespace
+
+void write_manifest(const std::string& dir, bool images) { write_with(dir, nlohmann::json::object(), images); }
+
+void extend_manifest(const std::string& dir) {
+  nlohmann::json files = nlohmann::json::object();
+  try {
+    const nlohmann::json m = read_json_file(dir + "/" + kManifestFile);
+    if (m.contains("files") && m["files"].is_object()) files = m["files"];
+  } catch (const CaseError&) {  // none yet: every file is hashed
+  }
+  write_with(dir, files, true);
 }
 
 std::string manifest_problem(const std::string& dir, const std::string& rel) {

@@ -12,8 +12,13 @@ namespace bp2d {
 inline constexpr const char* kManifestFile = "manifest.json";
 
 // Hashes every journaled file present in `dir` (not the marker, the manifest, checkpoints or
-// temporaries) and writes manifest.json atomically. Throws OutputError on a failed write.
-void write_manifest(const std::string& dir);
+// temporaries; not the images, *.png and *.mp4, unless `images`) and writes manifest.json
+// atomically. Throws OutputError on a failed write.
+void write_manifest(const std::string& dir, bool images = true);
+// Adds to manifest.json the journaled files it does not list (with the images), keeping its
+// entries: after the image stage, whose images the simulation's manifest leaves out, so that
+// the simulation's outputs are not read twice.
+void extend_manifest(const std::string& dir);
 
 // Why the file `rel` of `dir` does not match the manifest ("<dir>/<rel> has N bytes, the
 // manifest N'", "... changed since the run wrote it", "... is missing"), or "" when it matches,

@@ -123,7 +123,7 @@ std::string OutputWriter::resume_problem(const std::string& dir, const OutputOff
 OutputWriter::OutputWriter(RunFolder& folder, const OutputOffsets& at, const Model& m)
     : folder_(folder), dir_(folder.dir()), snapshots_(at.snapshots), snapshot_hash_(at.snapshot_hash), model_hash_(at.model_hash) {
   const std::string& dir = dir_;
-  HashedFile* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
+  const auto streams = streamed();
   for (size_t k = 0; k < std::size(kStreamed); ++k) streams[k]->reopen(dir + "/" + kStreamed[k].name, at.*kStreamed[k].size, at.hash[k]);
   // snapshots past the checkpoint's are written again
   std::error_code ec;
@@ -141,16 +141,21 @@ OutputWriter::OutputWriter(RunFolder& folder, const OutputOffsets& at, const Mod
   }
 }
 
+std::array<HashedFile*, 7> OutputWriter::streamed() {
+  return {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
+}
+
 void OutputWriter::close_checked() {
-  for (HashedFile* f : {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_}) f->close_checked();
+  for (HashedFile* f : streamed()) f->close_checked();
 }
 
 OutputOffsets OutputWriter::offsets() {
   OutputOffsets at;
-  const HashedFile* streams[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
-  for (size_t k = 0; k < std::size(kStreamed); ++k) at.*kStreamed[k].size = streams[k]->bytes();
-  HashedFile* hashed[] = {&curve_, &cracks_, &fractal_, &fractal_boxes_, &index_, &energy_, &events_};
-  for (size_t k = 0; k < std::size(kStreamed); ++k) at.hash[k] = hashed[k]->hash();
+  const auto streams = streamed();
+  for (size_t k = 0; k < std::size(kStreamed); ++k) {
+    at.*kStreamed[k].size = streams[k]->bytes();
+    at.hash[k] = streams[k]->hash();
+  }
   at.snapshots = snapshots_;
   at.snapshot_hash = snapshot_hash_;
   at.model_hash = model_hash_;

@@ -89,6 +89,7 @@ class OutputWriter {
   bool rewrote_model = false;  // a resume found model.bin missing or changed and wrote it again
 
  private:
+  std::array<HashedFile*, 7> streamed();  // in the order of OutputOffsets (and its hash)
   RunFolder& folder_;
   std::string dir_;
   HashedFile curve_, cracks_, index_, fractal_, fractal_boxes_, energy_, events_;

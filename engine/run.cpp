@@ -332,7 +332,8 @@ class Run {
       out->close_checked();
       if (rec.status == "completed") {
         // the simulation's outputs are whole: the manifest records them before any image is drawn
-        write_manifest(dir_);
+        // (an image an earlier `bp2d render` left is not theirs: it joins after the image stage)
+        write_manifest(dir_, /*images=*/false);
         outputs_whole = true;
       } else {
         summary(rec, rec.status);
@@ -480,10 +481,7 @@ class Run {
         write_summary(dir_ + "/summary.json", j);
         if (o_.test_signal != 0 && o_.test_signal_at == -2) std::raise(o_.test_signal);
         std::string error;
-        const auto t0 = std::chrono::steady_clock::now();
-        const int rc = o_.draw_images(*folder_, error);
-        r.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        j["stage_wall_s"]["render"] = r.render_s;
+        const int rc = draw(j, r, error);
         if (rc == kExitInterrupted) {
           j["status"] = "interrupted";
           j["stop_reason"] = "a signal while the images were drawn; bp2d --resume " + dir_ + " draws them";
@@ -497,7 +495,7 @@ class Run {
           write_summary(dir_ + "/summary.json", j);
           return j["status"];
         }
-        write_manifest(dir_);  // now with the images
+        extend_manifest(dir_);  // now with the images
       }
       remove_checkpoints(dir_);  // a completed run has nothing to resume
       j["status"] = "completed";
@@ -521,13 +519,19 @@ class Run {
   }
 
   // the images of a run that did not complete; its status stays
-  void draw_after_stop(nlohmann::json j, RunResult& r) {
-    std::string error;
+  // the images, timed into r and the summary's stage_wall_s; draw_images's exit code
+  int draw(nlohmann::json& j, RunResult& r, std::string& error) {
     const auto t0 = std::chrono::steady_clock::now();
     const int rc = o_.draw_images(*folder_, error);
     r.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (rc != 0 && rc != kExitInterrupted && !error.empty()) std::fprintf(stderr, "bp2d %s: the images: %s\n", c_.name.c_str(), error.c_str());
     j["stage_wall_s"]["render"] = r.render_s;
+    return rc;
+  }
+
+  void draw_after_stop(nlohmann::json j, RunResult& r) {
+    std::string error;
+    const int rc = draw(j, r, error);
+    if (rc != 0 && rc != kExitInterrupted && !error.empty()) std::fprintf(stderr, "bp2d %s: the images: %s\n", c_.name.c_str(), error.c_str());
     try {
       write_summary(dir_ + "/summary.json", j);
     } catch (const OutputError& e) {

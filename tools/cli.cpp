@@ -140,11 +140,13 @@ int cli_main(int argc, const char* const* argv) {
       const char* v = value("--test-signal");
       long long sig = 0, at = -1;
       char where[16] = {};
-      if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "images") at = -2;
-      else if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "build") at = -3;
-      else if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2 && std::string(where) == "start") at = -4;
-      else if (!v || std::sscanf(v, "%lld@%lld", &sig, &at) != 2) at = -1;
-      if (sig <= 0 || at == -1 || at < -4)
+      if (v && std::sscanf(v, "%lld@%15s", &sig, where) == 2) {
+        const std::string w = where;
+        char* end = nullptr;
+        const long long steps = std::strtoll(where, &end, 10);
+        at = w == "images" ? -2 : w == "build" ? -3 : w == "start" ? -4 : (*end == '\0' && steps >= 0) ? steps : -1;
+      }
+      if (sig <= 0 || at == -1)
         return bad_input("--test-signal needs SIGNAL@STEPS, SIGNAL@start, SIGNAL@build or SIGNAL@images, e.g. --test-signal 9@120");
       opts.test_signal = static_cast<int>(sig);
       opts.test_signal_at = at;

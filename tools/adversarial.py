@@ -418,8 +418,11 @@ class Pass:
                       for p in trial.commands]
         self.failures.append((attack, what, lines))
 
-    def tally(self, counts, flags):
-        """counts each outcome flag of a trial; returns the ones that are failures"""
+    def tally(self, counts, flags, t=None):
+        """counts each outcome flag of a trial (with t: and whether it wrote outside its folder);
+        returns the ones that are failures"""
+        if t is not None and t.outside_changed():
+            flags.append("outside-written")
         for f in flags:
             counts[f] += 1
         return [f for f in flags if f in FAILS]
@@ -915,10 +918,7 @@ class Pass:
                 else:
                     diffs = []
                     flags.append("not-completed")
-                oc = t.outside_changed()
-                if oc:
-                    flags.append("outside-written")
-                bad = self.tally(counts, flags)
+                bad = self.tally(counts, flags, t)
                 if bad:
                     self.fail(name, "%s: %s: first exit %s, second exit %s (%s) %s" % (
                         v, ", ".join(bad), a.rc, b.rc, short(b.stderr), "; ".join(diffs[:4])), t)
@@ -1069,10 +1069,7 @@ class Pass:
                     if diffs:
                         flags.append("different")
                         notes.append("member %d: %s" % (m, "; ".join(diffs[:4])))
-            oc = t.outside_changed()
-            if oc:
-                flags.append("outside-written")
-            bad = self.tally(counts, flags)
+            bad = self.tally(counts, flags, t)
             if bad:
                 self.fail(name, "kill and rerun: %s: %s" % (", ".join(bad), " | ".join(notes)), t,
                           ["# the sweep file: " + json.dumps(sw)])
@@ -1104,10 +1101,7 @@ class Pass:
                 flags.append("completed-as-wrong-case")
             else:
                 flags.append("not-listed-completed")
-            oc = t.outside_changed()
-            if oc:
-                flags.append("outside-written")
-            bad = self.tally(counts, flags)
+            bad = self.tally(counts, flags, t)
             if bad:
                 self.fail(name, "%s in member 0001: collect says %r (exit %s)" % (how, st, c.rc), t)
             self.finish_trial(t, bad)
@@ -1157,10 +1151,7 @@ class Pass:
                 flags.append("exit%d" % p.rc)
             if memory_kind(p):
                 flags.append("memory")
-            oc = t.outside_changed()
-            if oc:
-                flags.append("outside-written")
-            bad = self.tally(counts, flags)
+            bad = self.tally(counts, flags, t)
             if bad:
                 self.fail(name, "render %s: %s (exit %s, %.2f s, %d MB): %s" % (" ".join(o), ", ".join(bad), p.rc,
                                                                              p.wall or 0, p.rss_kb // 1024, short(p.stderr)), t)
@@ -1196,10 +1187,7 @@ class Pass:
                 flags.append("different" if diffs else "identical")
             if memory_kind(p):
                 flags.append("memory")
-            oc = t.outside_changed()
-            if oc:
-                flags.append("outside-written")
-            bad = self.tally(counts, flags)
+            bad = self.tally(counts, flags, t)
             if bad:
                 self.fail(name, "--threads 64 (%s): %s: exit %s: %s" % (variant, ", ".join(bad), p.rc, short(p.stderr)), t)
             self.finish_trial(t, bad)

@@ -1,36 +1,36 @@
 # SPDX-License-Identifier: MIT
 add_library(bp2d_engine STATIC
-  case.cpp
-  mesostructure.cpp
-  packing.cpp
-  strength_law.cpp
-  specimen.cpp
-  failure.cpp
-  contact_b2.cpp
-  loading.cpp
-  lab_tests.cpp
-  energy.cpp
-  events.cpp
-  integrator.cpp
-  stability.cpp
-  simulation.cpp
-  outputs.cpp
-  static_solver.cpp
-  run.cpp
-  dynamic_run.cpp
-  checkpoint.cpp
-  vtk_output.cpp
-  model.cpp
-  beams.cpp
-  thread_team.cpp
-  lanes.cpp
-  fractal.cpp
-  health.cpp
-  static_run.cpp
-  run_folder.cpp
-  manifest.cpp
-  hashed_file.cpp
-  run_control.cpp
+  core/lanes.cpp
+  core/model.cpp
+  core/thread_team.cpp
+  setup/case.cpp
+  setup/lab_tests.cpp
+  setup/mesostructure.cpp
+  setup/packing.cpp
+  setup/specimen.cpp
+  setup/strength_law.cpp
+  step/beams.cpp
+  step/contact_b2.cpp
+  step/energy.cpp
+  step/failure.cpp
+  step/health.cpp
+  step/integrator.cpp
+  step/loading.cpp
+  step/simulation.cpp
+  step/stability.cpp
+  run/checkpoint.cpp
+  run/dynamic_run.cpp
+  run/run.cpp
+  run/run_control.cpp
+  run/run_folder.cpp
+  run/static_run.cpp
+  run/static_solver.cpp
+  io/events.cpp
+  io/fractal.cpp
+  io/hashed_file.cpp
+  io/manifest.cpp
+  io/outputs.cpp
+  io/vtk_output.cpp
 )
 target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
@@ -38,7 +38,7 @@ target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE box2d::box2d CGAL::CGAL)
 
-# solver.threads: std::thread (engine/thread_team.h)
+# solver.threads: std::thread (engine/core/thread_team.h)
 find_package(Threads REQUIRED)
 target_link_libraries(bp2d_engine PRIVATE Threads::Threads)
 
@@ -58,13 +58,13 @@ if(GIT_FOUND)
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${git_dir}/logs/HEAD)
   endif()
 endif()
-set_source_files_properties(run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
+set_source_files_properties(run/run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
 
 # the compressed ParaView files (vtk_output.cpp); zlib1g-dev comes with libpng-dev
 find_package(ZLIB REQUIRED)
 target_link_libraries(bp2d_engine PRIVATE ZLIB::ZLIB)
 
-# The vector-lane loops of the beam and integration stages (engine/lanes.h): without errno's
+# The vector-lane loops of the beam and integration stages (engine/core/lanes.h): without errno's
 # branch after sqrt and without -frounding-math (CGAL's, for its own files), so that they
 # vectorise. The engine never leaves round-to-nearest and does not read errno: the same bits.
-set_source_files_properties(beams.cpp integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")
+set_source_files_properties(step/beams.cpp step/integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-rounding-math")

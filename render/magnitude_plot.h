@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/gutenberg_richter.h"  // b_value, kMinEventsForB: header-only, the summary's
+#include "engine/io/gutenberg_richter.h"  // b_value, kMinEventsForB: header-only, the summary's
 #include "render/image.h"
 
 namespace bp2d::render {

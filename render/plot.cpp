@@ -17,7 +17,7 @@ constexpr Rgb kStageLine{175, 175, 175}, kLargest{150, 90, 20};
 struct AxisNames {
   std::string load, stress;
 };
-// the test's own load and stress (the curve's stress_Pa column is the test's: engine/lab_tests.cpp)
+// the test's own load and stress (the curve's stress_Pa column is the test's: engine/setup/lab_tests.cpp)
 AxisNames axis_names(const std::string& test) {
   if (test == "tension") return {"load on the grips", "tensile stress"};
   if (test == "brazilian") return {"load on the platens", "splitting tensile stress 2P/(\u03c0Dt)"};

@@ -14,7 +14,7 @@
 
 #include <png.h>
 
-#include "engine/outputs.h"
+#include "engine/io/outputs.h"
 
 namespace bp2d::render {
 namespace {

@@ -14,9 +14,9 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "engine/case.h"
-#include "engine/manifest.h"
-#include "engine/run_folder.h"
+#include "engine/setup/case.h"
+#include "engine/io/manifest.h"
+#include "engine/run/run_folder.h"
 
 #include "render/format.h"
 #include "render/fractal_plot.h"

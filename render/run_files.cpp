@@ -629,7 +629,7 @@ RunData load_run(const std::string& dir) {
   for (double r : run.model.radius) sum += 2 * r;
   run.diameter = run.model.np() ? sum / run.model.np() : 0.01 * (run.model.right - run.model.left);
   if (run.test == "bending" && run.model.np() > 0) {
-    // as engine/lab_tests.cpp: the bottom-row particles nearest the supports, the top row's
+    // as engine/setup/lab_tests.cpp: the bottom-row particles nearest the supports, the top row's
     // nearest the middle (the specimen starts at the particles' left edge)
     const RunModel& m = run.model;
     double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY;

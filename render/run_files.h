@@ -130,7 +130,7 @@ struct RunData {
   // loading.test: "tension" draws the grips glued to the end rows, the top one moving up
   std::string test = "compression";
   // bending: the support particles (pin, roller) and the loading point's, from case.json's
-  // loading.span as the engine picks them (engine/lab_tests.cpp); -1 otherwise
+  // loading.span as the engine picks them (engine/setup/lab_tests.cpp); -1 otherwise
   int support_pin = -1, support_roller = -1, load_point = -1;
   std::vector<int64_t> break_step;       // per beam, from cracks.csv; -1 when not listed
   int64_t first_break_step = 0;          // the stage colour ramp runs over these steps

@@ -15,7 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "engine/outputs.h"
+#include "engine/io/outputs.h"
 
 extern char** environ;
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/beam_kernel.h: Eq. 3-6 against the formulas, any orientation, rigid motions,
+// Tests for engine/step/beam_kernel.h: Eq. 3-6 against the formulas, any orientation, rigid motions,
 // symmetry of the stiffness, forces as the derivative of the energy.
-#include "engine/beam_kernel.h"
+#include "engine/step/beam_kernel.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <set>
 
-#include "engine/static_solver.h"
-#include "engine/rng.h"
+#include "engine/run/static_solver.h"
+#include "engine/core/rng.h"
 #include "tests/fixture.h"
 
 namespace bp2d {

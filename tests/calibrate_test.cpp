@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Tests for tools/calibrate.cpp: every material scaled by common factors (a two-phase case keeps
+// Tests for app/calibrate.cpp: every material scaled by common factors (a two-phase case keeps
 // its ratios), the homogeneous fit as before, the two-target fit (the failure peak and the
 // fractal dimension at it) met or reported NOT matched, the fit on two tests (compression and
 // direct-tension peaks) met or reported NOT matched, and every bad flag refused with one line.
-#include "tools/calibrate.h"
+#include "app/calibrate.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
+#include "engine/setup/case.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/case.cpp and engine/specimen.cpp: defaults, overrides, the packing and voids.
-#include "engine/case.h"
+// Tests for engine/setup/case.cpp and engine/setup/specimen.cpp: defaults, overrides, the packing and voids.
+#include "engine/setup/case.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/specimen.h"
+#include "engine/setup/specimen.h"
 #include "tests/fixture.h"
 
 namespace bp2d {

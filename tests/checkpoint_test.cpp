@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/checkpoint.cpp and the resume of engine/run.cpp: a run stopped by SIGKILL,
+// Tests for engine/run/checkpoint.cpp and the resume of engine/run/run.cpp: a run stopped by SIGKILL,
 // SIGTERM or SIGINT at several points (one inside a break avalanche) and continued with
 // `bp2d --resume` writes every output byte for byte as a run never stopped, on the dynamic and
 // on the static solver; a damaged, truncated, foreign or outdated checkpoint, or a changed case,
@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
+#include "engine/setup/case.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/run_outputs.h"

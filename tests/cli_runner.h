@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/cli.h"
+#include "app/cli.h"
 
 namespace bp2d::test {
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Tests for tools/cli.cpp and engine/run.cpp: every bad input gets one line naming the key and
+// Tests for app/cli.cpp and engine/run/run.cpp: every bad input gets one line naming the key and
 // exit code 2 with no output folder; a good run writes every output; Ctrl-C keeps them.
-#include "tools/cli.h"
+#include "app/cli.h"
 
 #include <signal.h>
 #include <sys/wait.h>

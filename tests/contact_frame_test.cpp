@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/contact_b2.cpp (issue 8) and the missed-contact verdict of engine/health.cpp:
+// Tests for engine/step/contact_b2.cpp (issue 8) and the missed-contact verdict of engine/step/health.cpp:
 // Box2D works in the specimen's frame, so the world origin changes no byte of the curve; the
 // audit, a search in double that does not use Box2D, stops a run whose pair finder misses a
 // contact, and changes no number of a run whose pair finder does not.
@@ -12,13 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/contact_b2.h"
-#include "engine/health.h"
-#include "engine/rng.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
+#include "engine/step/contact_b2.h"
+#include "engine/step/health.h"
+#include "engine/core/rng.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
 #include "tests/fixture.h"
-#include "tools/cli.h"
+#include "app/cli.h"
 
 namespace bp2d {
 namespace {
@@ -67,7 +67,7 @@ struct Outcome {
   int broken = 0;
 };
 
-// The loading loop of engine/run.cpp without the outputs: steps until the health check objects
+// The loading loop of engine/run/run.cpp without the outputs: steps until the health check objects
 // or `max_steps`.
 Outcome run_sim(const std::string& file, int max_steps, SimulationOptions o,
                 const std::vector<std::string>& sets = {}) {

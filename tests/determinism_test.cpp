@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/fixture.h"
-#include "tools/cli.h"
+#include "app/cli.h"
 
 namespace bp2d {
 namespace {

@@ -1,21 +1,21 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/simulation.cpp and engine/integrator.cpp: the damped dynamic solver reaches
+// Tests for engine/step/simulation.cpp and engine/step/integrator.cpp: the damped dynamic solver reaches
 // the static answer, energy is kept without damping, the platen reaction balances the beams,
 // and a specimen far from the origin behaves exactly as one at the origin (to the last bit).
-#include "engine/simulation.h"
+#include "engine/step/simulation.h"
 
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
 
-#include "engine/beam_kernel.h"
-#include "engine/beams.h"
-#include "engine/float_mode.h"
-#include "engine/integrator.h"
-#include "engine/lanes.h"
-#include "engine/rng.h"
-#include "engine/specimen.h"
+#include "engine/step/beam_kernel.h"
+#include "engine/step/beams.h"
+#include "engine/core/float_mode.h"
+#include "engine/step/integrator.h"
+#include "engine/core/lanes.h"
+#include "engine/core/rng.h"
+#include "engine/setup/specimen.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -165,7 +165,7 @@ TEST(Dynamics, FarFromTheOriginNothingChanges) {
 
 // A column of 580 rows loaded from rest: the disturbance spreads a row a step, and shrinks about
 // tenfold a row (k dt^2 / m = 0.11), so some 300 rows behind its front the displacements decay past 1e-308
-// and would go subnormal (about a hundred times slower each, engine/float_mode.h). The engine
+// and would go subnormal (about a hundred times slower each, engine/core/float_mode.h). The engine
 // steps with them flushed to zero, on one thread and on two, and gives the caller back its own
 // floating-point mode.
 TEST(Dynamics, StepsWithSubnormalsFlushedAndRestoresTheCallersMode) {
@@ -207,7 +207,7 @@ void expect_same_motion(const State& a, const State& b, const std::string& what)
   EXPECT_EQ(a.theta, b.theta) << what;
 }
 
-// The integration stage runs particles side by side in vector lanes (engine/integrator.cpp):
+// The integration stage runs particles side by side in vector lanes (engine/step/integrator.cpp):
 // every state array and the damping work must be the bits of the one-particle update, for each
 // damping kind, with fixed degrees of freedom of every combination, over a range that starts
 // and ends off the lanes' runs of 64.
@@ -271,7 +271,7 @@ TEST(Dynamics, IntegrationInLanesIsTheOneParticleUpdateBitForBit) {
   }
 }
 
-// The vector-lane loops are built for AVX2 and for the baseline (engine/lanes.h); a machine
+// The vector-lane loops are built for AVX2 and for the baseline (engine/core/lanes.h); a machine
 // without AVX2 runs the baseline. Both must give the same bits: the cube (one material,
 // scattered strengths) and the meso concrete (three materials) stepped past their first breaks
 // with each, every state array and break equal.

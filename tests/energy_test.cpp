@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/energy.cpp: the energy budget closes. Work of the platens (grips) against
+// Tests for engine/step/energy.cpp: the energy budget closes. Work of the platens (grips) against
 // the beams' and contacts' elastic energy, kinetic, local damping, friction, dashpots and the
 // breaks' release, on the shipped cases at their shipped step, and its order in the step.
-#include "engine/energy.h"
+#include "engine/step/energy.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
+#include "engine/setup/case.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/test_dir.h"
@@ -74,7 +74,7 @@ TEST(Energy, ShippedCasesCloseTheirBudgetUnderOnePerCent) {
   }
 }
 
-// A run's peak row takes its energy a step late (engine/dynamic_run.cpp): between the next
+// A run's peak row takes its energy a step late (engine/run/dynamic_run.cpp): between the next
 // step's force pass and its motion, from the budget's mark. That must be energy() of the peak's
 // step to the bit, on steps that break beams too (they count as intact then). The meso concrete
 // through its first breaks, on every step; fails if the beams broken since are left out (or

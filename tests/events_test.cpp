@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/events.cpp: breaks clustered into acoustic-emission events in space and time
+// Tests for engine/io/events.cpp: breaks clustered into acoustic-emission events in space and time
 // on a constructed break sequence, the energy magnitude, the moment tensor and moment magnitude of
 // breaks with known forces, the force at break recovered after a Simulation step, Aki's b-value
 // on a synthetic Gutenberg-Richter catalogue, the clusterer's checkpoint, and the command line's
 // events.csv.
-#include "engine/events.h"
+#include "engine/io/events.h"
 
 #include <gtest/gtest.h>
 
@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/beams.h"
-#include "engine/rng.h"
-#include "engine/simulation.h"
+#include "engine/step/beams.h"
+#include "engine/core/rng.h"
+#include "engine/step/simulation.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/test_dir.h"

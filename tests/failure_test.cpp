@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/failure.h and the beam stage's Eq. 7 check, and for the Box2D contact filter:
+// Tests for engine/step/failure.h and the beam stage's Eq. 7 check, and for the Box2D contact filter:
 // a broken pair collides, an intact pair does not.
-#include "engine/failure.h"
+#include "engine/step/failure.h"
 
 #include <gtest/gtest.h>
 
-#include "engine/beams.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/thread_team.h"
-#include "engine/rng.h"
+#include "engine/step/beams.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/core/thread_team.h"
+#include "engine/core/rng.h"
 #include "tests/fixture.h"
 
 namespace bp2d {
@@ -85,7 +85,7 @@ TEST(Failure, BeamBreaksAtItsStrengthAndIsRemovedInThatStep) {
 }
 
 // The beam stage runs beams side by side in vector lanes with the chord rotation's series
-// (engine/beams.cpp BeamRun): every force, torque and break must be the bits of the one-beam
+// (engine/step/beams.cpp BeamRun): every force, torque and break must be the bits of the one-beam
 // kernel, beam_forces with libm's atan2 and beam_breaks, applied beam by beam. Deformed and
 // partly broken specimens of the shipped cases (three materials with scattered strengths on a
 // hexagonal lattice; a random packing, whose sections go by the radii; the cube, one material

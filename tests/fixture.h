@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/model.h"
+#include "engine/setup/case.h"
+#include "engine/core/model.h"
 
 namespace bp2d::test {
 

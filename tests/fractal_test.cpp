@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/fractal.cpp: box counting on exact sets in the frames of the shipped specimens
+// Tests for engine/io/fractal.cpp: box counting on exact sets in the frames of the shipped specimens
 // (the 60 x 57 mm hexagonal cube, the 60 x 150 mm prism), on the ladder the cracks get, and the
 // fully cracked lattice built through the engine. The line, filled-frame and lattice tests fail on
-// the old sqrt(2) ladder of square boxes hanging over the frame (engine/fractal.h; its readings
+// the old sqrt(2) ladder of square boxes hanging over the frame (engine/io/fractal.h; its readings
 // are by each test); the Sierpinski and Koch ones check the rule converges, and passed on it too.
-#include "engine/fractal.h"
+#include "engine/io/fractal.h"
 
 #include <gtest/gtest.h>
 
@@ -15,10 +15,10 @@
 #include <functional>
 #include <string>
 
-#include "engine/case.h"
-#include "engine/model.h"
-#include "engine/specimen.h"
-#include "engine/state.h"
+#include "engine/setup/case.h"
+#include "engine/core/model.h"
+#include "engine/setup/specimen.h"
+#include "engine/core/state.h"
 
 namespace bp2d {
 namespace {

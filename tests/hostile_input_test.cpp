@@ -2,7 +2,7 @@
 // Tests for hostile inputs (issue 8): whatever the case file, a --set or a calibrate flag holds,
 // bp2d answers with exit code 2 and one short line naming the key (or file) and the fix, fast,
 // before allocating anything big, and touches no output folder.
-#include "tools/cli.h"
+#include "app/cli.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/rng.h"
-#include "engine/specimen.h"
+#include "engine/setup/case.h"
+#include "engine/core/rng.h"
+#include "engine/setup/specimen.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 

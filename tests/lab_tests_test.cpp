@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/lab_tests.cpp and engine/loading.cpp: each laboratory test's boundary
+// Tests for engine/setup/lab_tests.cpp and engine/step/loading.cpp: each laboratory test's boundary
 // conditions against a closed form in its elastic range (direct tension: the lattice's modulus;
 // Brazilian: the disc's centre stress 2P/(pi D t)), a cyclic history returning to its targets,
 // and the case keys' refusals.
-#include "engine/lab_tests.h"
+#include "engine/setup/lab_tests.h"
 
 #include <gtest/gtest.h>
 
@@ -13,10 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/beams.h"
-#include "engine/loading.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
+#include "engine/step/beams.h"
+#include "engine/step/loading.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/test_dir.h"

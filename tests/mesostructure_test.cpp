@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/mesostructure.cpp, engine/strength_law.cpp and the defects of
-// engine/specimen.cpp: aggregates reach their area fraction, follow their grading, never overlap
+// Tests for engine/setup/mesostructure.cpp, engine/setup/strength_law.cpp and the defects of
+// engine/setup/specimen.cpp: aggregates reach their area fraction, follow their grading, never overlap
 // and keep their spacing, and come back byte for byte from a seed; the strength laws have the
 // moments they claim; voids in mode "break" and notches break exactly their beams before the
 // run, which then starts with them broken, out of cracks.csv, and the shipped cube runs as before.
@@ -15,13 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/checkpoint.h"
-#include "engine/mesostructure.h"
-#include "engine/run.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/state.h"
-#include "engine/strength_law.h"
+#include "engine/run/checkpoint.h"
+#include "engine/setup/mesostructure.h"
+#include "engine/run/run.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/core/state.h"
+#include "engine/setup/strength_law.h"
 #include "tests/fixture.h"
 
 namespace bp2d {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/run_folder.cpp, engine/outputs.cpp and engine/run_control.cpp: bp2d never
+// Tests for engine/run/run_folder.cpp, engine/io/outputs.cpp and engine/run/run_control.cpp: bp2d never
 // destroys a folder it did not write, never says `completed` over cut files, refuses a second
 // run into a folder being written, keeps a killed run's summary current, and tells an
 // interrupted run from a completed one by its exit code.
@@ -17,11 +17,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/run_folder.h"
+#include "engine/setup/case.h"
+#include "engine/run/run_folder.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
-#include "tools/cli.h"
+#include "app/cli.h"
 
 namespace bp2d {
 namespace {

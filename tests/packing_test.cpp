@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/packing.cpp and the irregular lattice built on it: the packing holds no
+// Tests for engine/setup/packing.cpp and the irregular lattice built on it: the packing holds no
 // overlap and its sizes, the triangulation bonds every touching pair, the same seed gives the
 // same lattice, its modulus approaches the closed form as it grows, its critical-step bound is
 // safe against the exact limit, and a random specimen runs past its peak from the command line.
-#include "engine/packing.h"
+#include "engine/setup/packing.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <set>
 
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/stability.h"
-#include "engine/static_solver.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/step/stability.h"
+#include "engine/run/static_solver.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/rate_estimate.h: the time left follows the recent rate, not the first one.
-#include "engine/rate_estimate.h"
+// Tests for engine/run/rate_estimate.h: the time left follows the recent rate, not the first one.
+#include "engine/run/rate_estimate.h"
 
 #include <gtest/gtest.h>
 

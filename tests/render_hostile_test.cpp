@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/manifest.h"
-#include "engine/run_folder.h"
+#include "engine/io/manifest.h"
+#include "engine/run/run_folder.h"
 #include "render/frame.h"
 #include "render/image.h"
 #include "render/plot.h"
@@ -78,7 +78,7 @@ void patch(const fs::path& p, long offset, T v) {
 
 void write_run(const fs::path& dir) {
   fs::create_directories(dir / "snapshots");
-  // the run marker, as bp2d's run folder (engine/run_folder.h) writes it: render takes its lock
+  // the run marker, as bp2d's run folder (engine/run/run_folder.h) writes it: render takes its lock
   std::ofstream(dir / ".bp2d-run") << "bp2d run folder (written by bp2d 0.1.0); bp2d --overwrite replaces it\n";
   std::vector<int32_t> bi, bj;
   for (int k = 0; k < kNp; ++k) {

@@ -79,7 +79,7 @@ const std::vector<Break> kBreaks = {{3, 4, 1, 1},   // bond, in tension, from sn
 // with_defect false: no pre-broken beam (a run of a case without defects)
 void write_meso_run(const fs::path& dir, bool with_defect = true) {
   fs::create_directories(dir / "snapshots");
-  // the run marker, as bp2d's run folder (engine/run_folder.h) writes it: render takes its lock
+  // the run marker, as bp2d's run folder (engine/run/run_folder.h) writes it: render takes its lock
   std::ofstream(dir / ".bp2d-run") << "bp2d run folder (written by bp2d 0.1.0); bp2d --overwrite replaces it\n";
   const auto b = beams();
   {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Tests for the stages render/frame.cpp picks from the curve (choose_curve_stages) and the
-// snapshots the engine adds at the load's marks (engine/run.cpp, RunRecord::LoadMarks), the
+// snapshots the engine adds at the load's marks (engine/run/run.cpp, RunRecord::LoadMarks), the
 // velocity arrows' robust scale (arrow_scale), and the video's default length (render/render.cpp),
 // on the shipped tension and cube cases.
 #include <gtest/gtest.h>

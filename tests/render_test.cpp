@@ -82,7 +82,7 @@ void write_model(const fs::path& dir, const TinyRun& t) {
 
 void write_run(const fs::path& dir, const TinyRun& t, const std::vector<TinySnap>& snaps) {
   fs::create_directories(dir / "snapshots");
-  // the run marker, as bp2d's run folder (engine/run_folder.h) writes it: render takes its lock
+  // the run marker, as bp2d's run folder (engine/run/run_folder.h) writes it: render takes its lock
   std::ofstream(dir / ".bp2d-run") << "bp2d run folder (written by bp2d 0.1.0); bp2d --overwrite replaces it\n";
   write_model(dir, t);
   std::ofstream index(dir / "snapshots" / "index.csv");

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Tests for what a run, a resume and the image stage write and refuse (engine/run.cpp,
-// engine/run_folder.cpp, engine/outputs.cpp, engine/checkpoint.cpp, engine/manifest.cpp): a
+// Tests for what a run, a resume and the image stage write and refuse (engine/run/run.cpp,
+// engine/run/run_folder.cpp, engine/io/outputs.cpp, engine/run/checkpoint.cpp, engine/io/manifest.cpp): a
 // resume never writes through a link planted in the folder and refuses an output changed since
 // its checkpoint; a run is `completed` only once its images exist, and a kill or a signal while
 // they are drawn leaves a run that --resume finishes; --overwrite removes only what the journal

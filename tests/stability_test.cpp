@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/stability.cpp: the critical-step estimate is safe and tight against the true
+// Tests for engine/step/stability.cpp: the critical-step estimate is safe and tight against the true
 // highest frequency of the lattice, runs below the true limit stay bounded, above it they blow up,
 // and a case over the estimate is refused.
-#include "engine/stability.h"
+#include "engine/step/stability.h"
 
 #include <gtest/gtest.h>
 
@@ -16,12 +16,12 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
-#include "engine/beams.h"
-#include "engine/rng.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/static_solver.h"
-#include "engine/health.h"
+#include "engine/step/beams.h"
+#include "engine/core/rng.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/run/static_solver.h"
+#include "engine/step/health.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/test_dir.h"

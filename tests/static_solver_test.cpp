@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/static_solver.cpp: the Timoshenko cantilever and the lattice moduli, both
-// against closed forms; and of engine/static_run.cpp: the stress it writes for each removal and
+// Tests for engine/run/static_solver.cpp: the Timoshenko cantilever and the lattice moduli, both
+// against closed forms; and of engine/run/static_run.cpp: the stress it writes for each removal and
 // the interior and apparent moduli between platens.
-#include "engine/static_solver.h"
+#include "engine/run/static_solver.h"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/run.h"
-#include "engine/specimen.h"
-#include "engine/static_run.h"
+#include "engine/run/run.h"
+#include "engine/setup/specimen.h"
+#include "engine/run/static_run.h"
 #include "tests/fixture.h"
 
 namespace bp2d {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for tools/sweep.cpp: expansion of sweep files, the local pool (runs, failures, resume
+// Tests for app/sweep.cpp: expansion of sweep files, the local pool (runs, failures, resume
 // after an interruption), collection into sweep.csv, and the Slurm job array on a localhost Slurm.
 
 #include <fcntl.h>
@@ -26,9 +26,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
-#include "engine/case.h"
+#include "engine/setup/case.h"
 #include "test_dir.h"
-#include "tools/sweep.h"
+#include "app/sweep.h"
 
 extern char** environ;
 

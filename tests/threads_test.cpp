@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for solver.threads (engine/beams.cpp, engine/contact_b2.cpp, engine/simulation.cpp): two
+// Tests for solver.threads (engine/step/beams.cpp, engine/step/contact_b2.cpp, engine/step/simulation.cpp): two
 // threads give the bytes one thread gives — the state to the bit at every step, and
 // every output file of a run (curve.csv, cracks.csv, energy.csv, events.csv, model.bin, the
 // snapshots, summary.json's results) — past the peak of a cube, on a random-packing meso cube, a
@@ -17,12 +17,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/integrator.h"
-#include "engine/run.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/thread_team.h"
+#include "engine/setup/case.h"
+#include "engine/step/integrator.h"
+#include "engine/run/run.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/core/thread_team.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/run_outputs.h"
@@ -117,7 +117,7 @@ TEST(Threads, BiaxialAndTensionInLockstepEqualToTheBit) {
   }
 }
 
-// The blocks of particles of the integration stage's damping sum (engine/integrator.h) and the
+// The blocks of particles of the integration stage's damping sum (engine/step/integrator.h) and the
 // contact stage's energy sums (ContactSetup::tally_block) change no state, only the grouping of
 // those sums: against one block (the order of the stages before blocks), every state array is
 // equal to the bit and the energies within 1e-13 of themselves (a sum of n terms regrouped:

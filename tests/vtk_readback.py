@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-"""Test for engine/vtk_output.cpp: the ParaView files of a dynamic and a static run, read back
+"""Test for engine/io/vtk_output.cpp: the ParaView files of a dynamic and a static run, read back
 with VTK's own reader (Debian's python3-vtk9), hold what the snapshots, model.bin and cracks.csv
 hold: every particle's position, radius, phase, displacement, velocity, rotation and angular
 velocity bit for bit, every intact beam as a line between its particles with its forces and an

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // How far libm's atan2 strays from the nearest double on a beam's chord, against libquadmath's
-// atan2q (113 bits): the margin chord_rotation_series (engine/beam_kernel.h) must keep from the
+// atan2q (113 bits): the margin chord_rotation_series (engine/step/beam_kernel.h) must keep from the
 // midpoint between two doubles for its accepted results to be libm's. Chords of the six lattice
 // directions, 5 mm long, stretched up to 1e-3, turned by a log-uniform angle in each range.
 // Prints per range: chords, how many libm did not round to the nearest double, the worst error
@@ -17,8 +17,8 @@
 #include <initializer_list>
 #include <numbers>
 
-#include "engine/beam_kernel.h"
-#include "engine/rng.h"
+#include "engine/step/beam_kernel.h"
+#include "engine/core/rng.h"
 
 namespace {
 

@@ -29,11 +29,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/rng.h"
-#include "engine/simulation.h"
-#include "engine/specimen.h"
-#include "engine/thread_team.h"
+#include "engine/setup/case.h"
+#include "engine/core/rng.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
+#include "engine/core/thread_team.h"
 
 using namespace bp2d;
 
@@ -234,7 +234,7 @@ double load_average() {
   return one;
 }
 
-// The cost of one synchronisation of a team of `threads` (engine/thread_team.h) [us]: an empty
+// The cost of one synchronisation of a team of `threads` (engine/core/thread_team.h) [us]: an empty
 // run() (a stage's start and end) and a barrier inside one, median of 21 batches.
 void sync_cost(int threads, double& region_us, double& barrier_us) {
   using Clock = std::chrono::steady_clock;

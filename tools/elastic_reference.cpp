@@ -6,7 +6,7 @@
 // with failure off (tools/study, docs/numerics.md).
 //
 // The specimen is bp2d's (same case parsing, overrides and build_specimen). The walls are modelled
-// as bp2d's contact law is in the elastic regime (engine/contact_b2.cpp, engine/contact_law.h):
+// as bp2d's contact law is in the elastic regime (engine/step/contact_b2.cpp, engine/step/contact_law.h):
 // every particle that touches a wall at rest (top platen: its top at m.top; bottom platen: its
 // bottom at m.bottom; with loading.lateral_restraint the side walls at m.left, m.right) is tied to
 // it by
@@ -41,10 +41,10 @@
 #include <Eigen/SparseCholesky>
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/model.h"
-#include "engine/specimen.h"
-#include "engine/static_solver.h"
+#include "engine/setup/case.h"
+#include "engine/core/model.h"
+#include "engine/setup/specimen.h"
+#include "engine/run/static_solver.h"
 
 namespace bp2d::elastic {
 

@@ -107,7 +107,7 @@ def fractal_band(sw, img, w):
     w("## fractal_band: where D crosses from pre-peak to post-peak\n\n")
     w("`cases/sweeps/fractal_band.json`: `cube` and `prism_voids` over %d seeds each (%s members completed of %d), "
       "60 fractal stages over the loading (`output.snapshots: 60`). D is the box-counting dimension of the "
-      "cracks the loading made (`fractal.csv`, rules in `engine/fractal.h`); the peak is the failure peak "
+      "cracks the loading made (`fractal.csv`, rules in `engine/io/fractal.h`); the peak is the failure peak "
       "(`failure_peak_*`). Median (min–max) over the seeds:\n\n"
       % (max(r["of"] for r in rows.values()), sum(r["n"] for r in rows.values()), len(sw)))
     w("| | " + " | ".join("`%s`" % base_name(b) for b in bases) + " |\n|---|" + "---|" * len(bases) + "\n")

@@ -307,10 +307,10 @@ def grid_sites(rect, step):
     return gx.ravel(), gy.ravel()
 
 
-# ---- the box counting, a copy of engine/fractal.cpp's --------------------------------------
+# ---- the box counting, a copy of engine/io/fractal.cpp's --------------------------------------
 
 def tiling_ladder(w, h, eps_min):
-    """engine/fractal.cpp's tiling_ladder: grids (ax, ay, nx, ny) tiling a w x h frame, k = 2, 3, 4,
+    """engine/io/fractal.cpp's tiling_ladder: grids (ax, ay, nx, ny) tiling a w x h frame, k = 2, 3, 4,
     6, 8, 12, ... cells across the smaller side, round(k L / S) along the larger, while the cell's
     geometric mean side is at least 0.9 eps_min; smallest boxes first"""
     small, large, out, a = min(w, h), max(w, h), [], 1
@@ -326,7 +326,7 @@ def tiling_ladder(w, h, eps_min):
 
 
 def count_boxes(segments, ox, oy, grid):
-    """engine/fractal.cpp's count_boxes: cells of the grid (ax, ay, nx, ny) at (ox, oy) a segment
+    """engine/io/fractal.cpp's count_boxes: cells of the grid (ax, ay, nx, ny) at (ox, oy) a segment
     passes through; a cell past the tiling is its edge cell"""
     gx, gy, nx, ny = grid
     cells = set()
@@ -363,7 +363,7 @@ def diameter(m):
 
 
 def crack_ladder(m):
-    """engine/fractal.cpp's crack_ladder: the tiling grids of the specimen's bounding box"""
+    """engine/io/fractal.cpp's crack_ladder: the tiling grids of the specimen's bounding box"""
     return tiling_ladder(m["right"] - m["left"], m["top"] - m["bottom"], diameter(m))
 
 
@@ -375,7 +375,7 @@ def box_dimension(segments, m):
 
 
 def crack_segments(run):
-    """engine/fractal.cpp's crack_segment for every row of cracks.csv (the midpoint when it broke)"""
+    """engine/io/fractal.cpp's crack_segment for every row of cracks.csv (the midpoint when it broke)"""
     m, segs = run.model, []
     for row, x, y in zip(run.cracks, run.cx, run.cy):
         k = int(row["beam"])
@@ -833,7 +833,7 @@ def main():
           (30e6 / 22.4e9 * h * 1e3, h * 1e3, rng_of([r["E0"] for r in M["cube"]], "%.1f"),
            rng_of([r["at_peak"] for r in M["cube"]], "%.3f")))
     w("**Fractal dimension.** Box counting on the crack segments on grids that tile the specimen's bounding "
-      "box from its corner (rules in `engine/fractal.h`): k = 2, 3, 4, 6, 8, 12, ... cells across the smaller "
+      "box from its corner (rules in `engine/io/fractal.h`): k = 2, 3, 4, 6, 8, 12, ... cells across the smaller "
       "side and as many as keep them square along the larger, from half the smaller side down to about one "
       "particle diameter, so 6 sizes 4.7–29 mm on the 5 mm specimens and 8 sizes 2.5–30 mm on the meso ones "
       "(`fractal.csv` gives the range and R² of every fit). *D of the fully cracked lattice* is every beam of "

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
-#include "engine/specimen.h"
+#include "engine/setup/case.h"
+#include "engine/setup/specimen.h"
 
 namespace bp2d::fuzz {
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
+#include "engine/setup/case.h"
 #include "tests/fuzz/case_checks.h"
 
 namespace {

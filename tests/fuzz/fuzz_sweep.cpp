@@ -18,9 +18,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/case.h"
+#include "engine/setup/case.h"
 #include "tests/fuzz/case_checks.h"
-#include "tools/sweep.h"
+#include "app/sweep.h"
 
 namespace {
 

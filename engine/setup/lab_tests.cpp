@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: MIT
+#include "engine/setup/lab_tests.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace bp2d {
+
+const char* to_string(TestType t) {
+  switch (t) {
+    case TestType::compression: return "compression";
+    case TestType::tension: return "tension";
+    case TestType::brazilian: return "brazilian";
+    case TestType::bending: return "bending";
+    case TestType::biaxial: return "biaxial";
+  }
+  return "?";
+}
+
+Disc brazilian_disc(const CaseSpec& c) {
+  const SpecimenSpec& s = c.specimen;
+  const double side = std::min(s.width, s.height);
+  if (s.packing != PackingType::hexagonal) return {0.5 * s.width, 0.5 * s.height, side};
+  // Hexagonal rows: poles on one particle each, so that each platen first bears on one disc
+  // (the closed form's line load) and not on a flat row a third of the diameter wide, which
+  // lowers the centre stress by a third. Poles on rows of the same parity (the same column),
+  // an even number of row pitches apart, the largest such disc that fits, centred.
+  const double d = s.particle_diameter, r = 0.5 * d, pitch = 0.5 * std::sqrt(3.0) * d;
+  const int rows = static_cast<int>(std::floor((s.height - d + 1e-9 * d) / pitch)) + 1;
+  int n = static_cast<int>(std::floor((side - d + 1e-9 * d) / pitch));
+  n -= n % 2;
+  n = std::min(n, (rows - 1) - (rows - 1) % 2);
+  if (n < 2) return {0.5 * s.width, 0.5 * s.height, side};
+  const int k_bottom = (rows - 1 - n) / 2;
+  // even rows hold discs at r + j d, odd rows at d + j d: the column nearest the middle
+  const double first = k_bottom % 2 ? d : r;
+  const double cx = first + std::round((0.5 * s.width - first) / d) * d;
+  return {cx, r + (k_bottom + 0.5 * n) * pitch, n * pitch + d};
+}
+
+bool in_test_shape(const CaseSpec& c, double x, double y, double r) {
+  if (c.loading.test != TestType::brazilian) return true;
+  const Disc d = brazilian_disc(c);
+  // a particle wholly inside, to a millionth of its radius (the poles' discs touch the circle)
+  return std::hypot(x - d.cx, y - d.cy) + r <= 0.5 * d.diameter + 1e-6 * r;
+}
+
+namespace {
+
+// the particle of `row` nearest to x
+int nearest_in(const Model& m, const std::vector<int>& row, double x) {
+  int best = -1;
+  for (int p : row)
+    if (best < 0 || std::abs(m.p_x0[p] - x) < std::abs(m.p_x0[best] - x)) best = p;
+  return best;
+}
+
+}  // namespace
+
+double bending_span(const CaseSpec& c) {
+  return c.loading.span > 0 ? c.loading.span : c.specimen.width - 2 * c.specimen.particle_diameter;
+}
+
+void finish_test_specimen(Model& m, const CaseSpec& c) {
+  m.lateral_columns = c.loading.test == TestType::biaxial;
+  if (c.loading.test == TestType::brazilian) {
+    m.nominal_width = 0.5 * std::numbers::pi * brazilian_disc(c).diameter;
+    return;
+  }
+  if (c.loading.test != TestType::tension && c.loading.test != TestType::bending) return;
+  // the end rows: particles whose edge is within a quarter radius of the lowest and highest
+  // edge (by the edge, not the centre: a random packing's discs of several sizes all touch the
+  // specimen's edge, and by the centre only the smallest few were glued); the gauge runs between
+  // the lowest and highest centre
+  double y_low = INFINITY, y_high = -INFINITY, r_min = INFINITY, edge_low = INFINITY, edge_high = -INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
+    y_low = std::min(y_low, m.p_y0[p]), y_high = std::max(y_high, m.p_y0[p]), r_min = std::min(r_min, m.p_radius[p]);
+    edge_low = std::min(edge_low, m.p_y0[p] - m.p_radius[p]), edge_high = std::max(edge_high, m.p_y0[p] + m.p_radius[p]);
+  }
+  std::vector<int> bottom, top;
+  for (int p = 0; p < m.np(); ++p) {
+    if (m.p_y0[p] - m.p_radius[p] <= edge_low + 0.25 * r_min) bottom.push_back(p);
+    else if (m.p_y0[p] + m.p_radius[p] >= edge_high - 0.25 * r_min) top.push_back(p);
+  }
+  m.grip_bottom.clear();
+  m.grip_top.clear();
+  if (c.loading.test == TestType::tension) {
+    m.grip_bottom.assign(bottom.begin(), bottom.end());
+    m.grip_top.assign(top.begin(), top.end());
+    for (int p : bottom) m.p_fixed[p] = kFixX | kFixY | kFixTheta;
+    for (int p : top) m.p_fixed[p] = kFixX | kFixY | kFixTheta;
+    m.grip_sense = 1;
+    // the strain's gauge: the glued rows' centres
+    m.nominal_height = y_high - y_low;
+    return;
+  }
+  // bending: a pin and a roller under the bottom row, the loading point on the top row's middle
+  // particle pushed down (free to slide and turn, as a frictionless knife edge: held in x with
+  // the pin it made the beam an arch, deflecting 24 % less than Timoshenko)
+  const double mid = 0.5 * c.specimen.width, half_span = 0.5 * bending_span(c);
+  const int pin = nearest_in(m, bottom, mid - half_span), roller = nearest_in(m, bottom, mid + half_span);
+  const int load = nearest_in(m, top, mid);
+  m.p_fixed[pin] = kFixX | kFixY;
+  m.p_fixed[roller] = kFixY;
+  m.p_fixed[load] = kFixY;
+  m.grip_bottom = {pin, roller};
+  m.grip_top = {load};
+  m.grip_sense = -1;
+  // CMOD: the bottom particles a diameter either side of the mid-span (across a notch there)
+  m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
+  m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);
+  // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
+  const double L = m.p_x0[roller] - m.p_x0[pin], h = m.top - m.bottom;
+  m.span_used = L;
+  m.nominal_width = 2 * h * h / (3 * L);
+}
+
+void move_grips(const Model& m, State& s) {
+  const double sense = m.grip_sense;
+  for (int p : m.grip_top) {
+    s.uy[p] = sense * s.platen_displacement, s.vy[p] = sense * s.platen_velocity;
+    if (m.p_fixed[p] & kFixX) s.ux[p] = 0, s.vx[p] = 0;
+    if (m.p_fixed[p] & kFixTheta) s.theta[p] = 0, s.omega[p] = 0;
+  }
+}
+
+void measure_grip_loads(const Model& m, State& s) {
+  if (m.grip_top.empty()) return;
+  // the grip holds its particles against the lattice: minus their net force, in the loading sense
+  double top = 0, bottom = 0;
+  for (int p : m.grip_top) top -= m.grip_sense * s.fy[p];
+  for (int p : m.grip_bottom) bottom += m.grip_sense * s.fy[p];
+  s.load = top;
+  s.load_bottom = bottom;
+}
+
+double current_height(const Model& m, const State& s) { return (m.top - m.bottom) - s.platen_displacement; }
+
+double lateral_target(const Model& m, const LoadingSpec& l, const State& s) {
+  if (l.lateral_ratio >= 0) return l.lateral_ratio * std::max(0.0, s.load / (m.nominal_width * m.thickness));
+  return l.lateral_pressure;
+}
+
+double lateral_stress(const Model& m, const State& s) {
+  return 0.5 * (s.side_load[0] + s.side_load[1]) / (current_height(m, s) * m.thickness);
+}
+
+double lateral_strain(const Model& m, const State& s) {
+  return (s.side_advance[0] + s.side_advance[1]) / (m.right - m.left);
+}
+
+void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s) {
+  const double target = lateral_target(m, l, s) * current_height(m, s) * m.thickness;
+  for (int w = 0; w < 2; ++w) {
+    // the move that would close kServoFraction of the force error on the wall's contacts alone
+    const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
+    const double move = std::clamp(kServoFraction * (target - s.side_load[w]) / stiffness, -cap, cap);
+    s.side_advance[w] += move;
+    s.side_velocity[w] = move / dt;
+  }
+}
+
+double cmod(const Model& m, const State& s) {
+  if (m.cmod_left < 0) return 0;
+  return s.ux[m.cmod_right] - s.ux[m.cmod_left];
+}
+
+}  // namespace bp2d

@@ -1,0 +1,409 @@
+// SPDX-License-Identifier: MIT
+#include "engine/step/beams.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "engine/step/beam_kernel.h"
+#include "engine/core/lanes.h"
+
+namespace bp2d {
+namespace {
+
+// The beam stage a run of consecutive beams at a time, side by side (structure of arrays), so
+// that the beams' arithmetic runs in vector lanes and the beams overlap: one beam alone is a
+// chain of dependent square root, divisions and atan2 longer than the processor's window. Each
+// lane computes what beam_forces does for one beam, operation for operation (IEEE division and
+// square root round the same in a lane as alone, -ffp-contract=off keeps every product rounded),
+// and the chord's rotation is chord_rotation_series' (libm's double, or libm where it declines):
+// the bits are the one-beam kernel's. Eq. 7 is screened in the lanes and decided by beam_breaks
+// itself. A run's broken beams are computed too (cheaper than leaving lanes out) and dropped; a
+// run with none intact is skipped.
+struct BeamRun {
+  static constexpr int kSize = 64;
+  // gathered from the two ends, the sections and the strength records
+  double dx0[kSize], dy0[kSize], dux[kSize], duy[kSize], theta_i[kSize], theta_j[kSize];
+  double length[kSize], alpha[kSize], s[kSize], beta[kSize];  // Model::beam_section
+  double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., Eq7Source::gathered
+  bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
+  double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
+  double N[kSize], M_i[kSize], M_j[kSize];   // with failure on
+  bool suspect[kSize];                        // Eq. 7 may break it by the one bound
+  bool fibre_suspect[kSize];                  // and by each fibre's own: beam_breaks decides
+  bool holds[kSize];                          // intact, and does not break now
+};
+
+// Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
+// packing's depth from the radii, or several records), or read in the lanes as Model's accessors
+// compute them (0.618 l, the one record, times the strength law's factor).
+enum class Eq7Source { gathered, uniform, uniform_scattered };
+
+// The per-beam arrays the lanes read, and the Eq. 7 record when every beam has the same one.
+struct BeamArrays {
+  const double* __restrict factor;  // the strength law's, or null
+  double thickness;
+  Model::Strength record;           // strengths[0]
+  Eq7Source source;
+  bool axial_sign;                  // FailureCriterion::axial_sign: N's sign picks the fibre
+};
+
+
+// Beam k's section depth and Eq. 7 values: Model::beam_depth, beam_eta, beam_xi, beam_tensile,
+// beam_compressive.
+template <Eq7Source source>
+[[gnu::always_inline]] inline void eq7_values(const BeamArrays& a, int b0, int k, const BeamRun& R, double& h, double& eta,
+                                              double& xi, double& ft, double& fc) {
+  if constexpr (source == Eq7Source::gathered) {
+    h = R.depth[k], eta = R.eta[k], xi = R.xi[k], ft = R.ft[k], fc = R.fc[k];
+  } else {
+    const int b = b0 + k;
+    const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
+    h = 0.618 * R.length[k], eta = a.record.eta, xi = a.record.xi;
+    ft = a.record.tensile * factor, fc = a.record.compressive * factor;
+  }
+}
+
+// Beam k of the run: forces, and with failure on whether Eq. 7 may break it. In the lanes the
+// chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
+// unwrapped; R.redo says where either is not what beam_forces does, and those beams are done
+// again one at a time with libm's atan2 and wrap_angle.
+template <bool failure, Eq7Source source, bool lanes>
+[[gnu::always_inline]] inline void beam_run_beam(const BeamArrays& a, int b0, int k, BeamRun& R) {
+  const BeamConstants bc{R.alpha[k], R.s[k], R.beta[k], R.length[k], R.dx0[k], R.dy0[k]};
+  const BeamChord c = beam_chord(bc, R.dux[k], R.duy[k]);
+  double ti, tj;
+  if constexpr (lanes) {
+    bool exact;
+    const double psi = chord_rotation_series(c.sin_arg, c.cos_arg, exact);
+    ti = R.theta_i[k] - psi, tj = R.theta_j[k] - psi;
+    constexpr double pi = std::numbers::pi;
+    R.redo[k] = !exact | (ti > pi) | (ti < -pi) | (tj > pi) | (tj < -pi);  // | : no branch
+  } else {
+    const double psi = std::atan2(c.sin_arg, c.cos_arg);
+    ti = wrap_angle(R.theta_i[k] - psi), tj = wrap_angle(R.theta_j[k] - psi);
+  }
+  BeamForces f;
+  beam_end_forces(bc, c, ti, tj, f);
+  R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
+  if constexpr (failure) {
+    double h, eta, xi, ft, fc;
+    eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
+    // Both fibre stresses are at most eta |N| / A + xi max|M| / W = (eta |N| h + 6 xi max|M|) /
+    // (d h^2) (A = d h, W = d h^2 / 6). Under 0.49 of the lower strength, without the divisions
+    // (their rounding is ulps, the margin 2 %), beam_breaks' own prefilter clears the beam too:
+    // it holds. The rest are screened again fibre by fibre (fibre_screen), and what remains gets
+    // beam_breaks itself, after the lanes.
+    const double bending = std::max(std::abs(f.M_i), std::abs(f.M_j));
+    R.suspect[k] = !(eta * std::abs(f.N) * h + 6.0 * xi * bending < 0.49 * std::min(ft, fc) * (a.thickness * h * h));
+    R.N[k] = f.N, R.M_i[k] = f.M_i, R.M_j[k] = f.M_j;
+  }
+}
+
+// A suspect of the one bound again, each fibre against its own strength: Eq. 7's fibre stresses
+// times d h^2 are eta N h + 6 xi max|M| in tension and -eta N h + 6 xi max|M| in compression,
+// each under 0.49 of its strength times d h^2 (the same margin), and the beam holds. In a loaded
+// specimen the one bound passes most beams on (71.5 % at the moonshot's checkpoint), each then
+// costing beam_breaks' divisions and a mispredicted branch; a second pass, over runs with a
+// suspect only, keeps a specimen at rest as cheap as before. A fibre the criterion does not
+// check is -inf to beam_breaks, under any strength (> 0). | and &: no branch.
+template <Eq7Source source>
+[[gnu::always_inline]] inline bool fibre_screen(const BeamArrays& a, int b0, int k, const BeamRun& R) {
+  double h, eta, xi, ft, fc;
+  eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
+  const double N = R.N[k];
+  const double axial = eta * N * h, bending = 6.0 * xi * std::max(std::abs(R.M_i[k]), std::abs(R.M_j[k]));
+  const double section = a.thickness * h * h;
+  const bool tension_under = (axial + bending < 0.49 * ft * section) | (a.axial_sign & (N < 0));
+  const bool compression_under = (bending - axial < 0.49 * fc * section) | (a.axial_sign & (N >= 0));
+  return !(tension_under & compression_under);
+}
+
+// True: some beam of the run is a suspect of the one bound (only with failure on); then
+// fibre_suspect holds the second screen's verdicts.
+template <bool failure, Eq7Source source>
+[[gnu::always_inline]] inline bool beam_run_forces_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
+  for (int k = 0; k < n; ++k)
+    if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
+  if constexpr (failure) {
+    bool any = false;
+    for (int k = 0; k < n; ++k) any |= R.suspect[k];
+    if (!any) return false;
+    for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
+    return true;
+  }
+  return false;
+}
+
+// The lanes' loop, built for AVX2 and for the baseline (engine/core/lanes.h: the same bits).
+[[gnu::always_inline]] inline bool beam_run_forces_any(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  // one loop per case, so that no branch is in the lanes
+  if (!failure) return beam_run_forces_with<false, Eq7Source::gathered>(a, b0, n, R);
+  if (a.source == Eq7Source::gathered) return beam_run_forces_with<true, Eq7Source::gathered>(a, b0, n, R);
+  if (a.source == Eq7Source::uniform) return beam_run_forces_with<true, Eq7Source::uniform>(a, b0, n, R);
+  return beam_run_forces_with<true, Eq7Source::uniform_scattered>(a, b0, n, R);
+}
+[[gnu::target("avx2")]] bool beam_run_forces_avx2(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  return beam_run_forces_any(a, b0, n, failure, R);
+}
+bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, BeamRun& R) {
+  return beam_run_forces_any(a, b0, n, failure, R);
+}
+
+// Beams [b0, b0 + n), n <= kSize: R's forces of each, `holds` for the intact ones that do not
+// break now; those that break now are appended to `broken` (beam order). False: none is intact.
+[[gnu::always_inline]] inline bool beam_run(const Model& m, const State& s, const BeamArrays& a,
+                                            const FailureSpec& failure, int b0, int n, BeamRun& R,
+                                            std::vector<BreakEvent>& broken) {
+  const BeamStatus* status = s.beam_status.data() + b0;
+  int intact = 0;
+  for (int k = 0; k < n; ++k) intact += status[k] == BeamStatus::intact;
+  if (intact == 0) return false;
+  const int32_t *bi = m.b_i.data() + b0, *bj = m.b_j.data() + b0;
+  const double *x0 = m.p_x0.data(), *y0 = m.p_y0.data(), *ux = s.ux.data(), *uy = s.uy.data(), *theta = s.theta.data();
+  for (int k = 0; k < n; ++k) {
+    const int i = bi[k], j = bj[k];
+    R.dx0[k] = x0[j] - x0[i], R.dy0[k] = y0[j] - y0[i];  // Model::beam_dx0, beam_dy0
+    R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
+    R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
+  }
+  for (int k = 0; k < n; ++k) {
+    const Model::Section& c = m.beam_section(b0 + k);
+    R.length[k] = c.length, R.alpha[k] = c.alpha, R.s[k] = c.s, R.beta[k] = c.beta;
+  }
+  if (failure.enabled && a.source == Eq7Source::gathered) {  // Model::beam_depth, beam_eta, ... beam_compressive
+    for (int k = 0; k < n; ++k) {
+      const int b = b0 + k;
+      R.depth[k] = m.section_depth(bi[k], bj[k], R.length[k]);
+      const Model::Strength& r = m.strengths[m.b_strength[b]];
+      const double factor = a.factor ? a.factor[b] : 1.0;
+      R.eta[k] = r.eta, R.xi[k] = r.xi, R.ft[k] = r.tensile * factor, R.fc[k] = r.compressive * factor;
+    }
+  }
+  const bool suspects = lanes_use_avx2() ? beam_run_forces_avx2(a, b0, n, failure.enabled, R)
+                                         : beam_run_forces_baseline(a, b0, n, failure.enabled, R);
+  for (int k = 0; k < n; ++k) R.holds[k] = status[k] == BeamStatus::intact;
+  if (!suspects) return true;
+  for (int k = 0; k < n; ++k) {
+    // one branch, taken for the few that may break (each of these alone would mispredict)
+    if (!(R.holds[k] & R.suspect[k] & R.fibre_suspect[k])) continue;
+    const int b = b0 + k;
+    FailureCheck c;
+    if (beam_breaks(failure.criterion, R.N[k], R.M_i[k], R.M_j[k], m.beam_area(b), m.beam_modulus(b), m.beam_eta(b),
+                    m.beam_xi(b), m.beam_tensile(b), m.beam_compressive(b), c)) {
+      broken.push_back({b0 + k, c.sigma, c.mode});
+      R.holds[k] = false;
+    }
+  }
+  return true;
+}
+
+// Adds beam k's forces into its ends as `fx[i] += fx_k; fx[j] -= fx_k; ...` would, beam after
+// beam: the i end's sums stay in registers while consecutive beams share it (a lattice's beams
+// go by their lower end, about three a particle), so each particle gets the same sums in the same
+// order without the chain of a store and a load per beam. A j end that is the held particle (a
+// beam order not by the lower end, or the threaded stage's beam whose i is another thread's) is
+// added to the held sums, in its turn as well.
+struct ScatterToEnds {
+  double *fx, *fy, *tau;
+  int held = -1;
+  double hx = 0, hy = 0, ht = 0;
+  [[gnu::always_inline]] void add_i(int i, const BeamRun& R, int k) {
+    if (i != held) {
+      flush();
+      held = i, hx = fx[i], hy = fy[i], ht = tau[i];
+    }
+    hx += R.fx[k], hy += R.fy[k], ht += R.tau_i[k];
+  }
+  [[gnu::always_inline]] void add_j(int j, const BeamRun& R, int k) {
+    if (j == held)
+      hx -= R.fx[k], hy -= R.fy[k], ht += R.tau_j[k];
+    else
+      fx[j] -= R.fx[k], fy[j] -= R.fy[k], tau[j] += R.tau_j[k];
+  }
+  void flush() {
+    if (held >= 0) fx[held] = hx, fy[held] = hy, tau[held] = ht;
+    held = -1;
+  }
+};
+
+BeamArrays beam_arrays(const Model& m, const FailureSpec& failure) {
+  const double* factor = m.b_strength_factor.empty() ? nullptr : m.b_strength_factor.data();
+  const Eq7Source source = m.beam_depth_rule == Model::Depth::radii || m.strengths.size() != 1 ? Eq7Source::gathered
+                           : factor                                                              ? Eq7Source::uniform_scattered
+                                                                                                 : Eq7Source::uniform;
+  return {factor, m.thickness,
+          m.strengths.empty() ? Model::Strength{} : m.strengths[0], source,
+          failure.criterion == FailureCriterion::axial_sign};
+}
+
+}  // namespace
+
+void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure,
+                            std::vector<BreakEvent>& broken) {
+  broken.clear();
+  const int nb = m.nb();
+  const BeamArrays a = beam_arrays(m, failure);
+  BeamRun R;
+  const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
+  ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
+  for (int b0 = 0; b0 < nb; b0 += BeamRun::kSize) {
+    const int n = std::min(BeamRun::kSize, nb - b0);
+    if (!beam_run(m, s, a, failure, b0, n, R, broken)) continue;
+    for (int k = 0; k < n; ++k) {
+      if (!R.holds[k]) continue;
+      ends.add_i(bi[b0 + k], R, k);
+      ends.add_j(bj[b0 + k], R, k);
+    }
+  }
+  ends.flush();
+}
+
+void BeamPass::partition(const Model& m, int team_size, const std::vector<double>& share) {
+  threads = team_size;
+  const int nb = m.nb(), np = m.np();
+  beam_first.resize(threads + 1);
+  double upto = 0;
+  for (int t = 0; t <= threads; ++t) {
+    beam_first[t] = share.empty() ? static_cast<int>(int64_t(nb) * t / threads)
+                                  : std::clamp(static_cast<int>(std::lround(upto * nb)), beam_first[std::max(t - 1, 0)], nb);
+    if (t < threads && !share.empty()) upto += share[t];
+  }
+  beam_first[0] = 0, beam_first[threads] = nb;
+  auto thread_of = [&](int b) {
+    return static_cast<int>(std::upper_bound(beam_first.begin(), beam_first.end(), b) - beam_first.begin()) - 1;
+  };
+  owner.assign(np, 0);  // a particle without beams: thread 0's (it has nothing to add)
+  for (int p = 0; p < np; ++p) {
+    if (m.adj_start[p] == m.adj_start[p + 1]) continue;
+    // adj_beam is in increasing beam order: the first and last beams bound its threads
+    const int first = thread_of(m.adj_beam[m.adj_start[p]]), last = thread_of(m.adj_beam[m.adj_start[p + 1] - 1]);
+    owner[p] = first == last ? static_cast<uint8_t>(first) : kShared;
+  }
+  slot_beam.clear();
+  slot_first.assign(threads + 1, 0);
+  std::vector<int32_t> slot_of(nb, -1);
+  for (int t = 0; t < threads; ++t) {
+    slot_first[t] = static_cast<int>(slot_beam.size());
+    for (int b = beam_first[t]; b < beam_first[t + 1]; ++b)
+      if (owner[m.b_i[b]] != t || owner[m.b_j[b]] != t) {
+        slot_of[b] = static_cast<int32_t>(slot_beam.size());
+        slot_beam.push_back(b);
+      }
+  }
+  slot_first[threads] = static_cast<int>(slot_beam.size());
+  shared.clear();
+  shared_start.assign(1, 0);
+  shared_slot.clear();
+  for (int p = 0; p < np; ++p) {
+    if (owner[p] != kShared) continue;
+    shared.push_back(p);
+    shared_start.push_back(shared_start.back() + m.adj_start[p + 1] - m.adj_start[p]);
+    for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k) shared_slot.push_back(slot_of[m.adj_beam[k]]);
+  }
+  slot_forces.resize(slot_beam.size());
+  slot_adds.resize(slot_beam.size());
+  broken.resize(threads);
+  busy_s.assign(threads, {0.0});
+  steps_since_balance = 0;
+}
+
+void BeamPass::balance(const Model& m) {
+  std::vector<double> busy(threads), beams(threads);
+  for (int t = 0; t < threads; ++t) busy[t] = busy_s[t].value, beams[t] = beam_first[t + 1] - beam_first[t];
+  const std::vector<double> share = balanced_shares(busy, beams);
+  if (share.empty()) {
+    busy_s.assign(threads, {0.0});
+    steps_since_balance = 0;
+    return;
+  }
+  partition(m, threads, share);
+}
+
+void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
+                                     std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team) {
+  if (pass.threads != team.size()) pass.partition(m, team.size());
+  if (++pass.steps_since_balance > BeamPass::kBalanceEvery) pass.balance(m);
+  const int np = m.np();
+  for (PerThread<std::vector<BreakEvent>>& list : pass.broken) list.value.clear();
+  team.run([&](int t, int T) {
+    int first, last;
+    ThreadTeam::range(np, t, T, first, last);
+    for (int p = first; p < last; ++p) s.fx[p] = s.ext_fx[p], s.fy[p] = s.ext_fy[p], s.tau[p] = s.ext_tau[p];
+    team.barrier();
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<BreakEvent>& mine = pass.broken[t].value;
+    const uint8_t me = static_cast<uint8_t>(t);
+    int slot = pass.slot_first[t];
+    const int slot_end = pass.slot_first[t + 1];
+    const BeamArrays a = beam_arrays(m, failure);
+    BeamRun R;
+    const int32_t *bi = m.b_i.data(), *bj = m.b_j.data();
+    ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
+    for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
+      const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
+      if (!beam_run(m, s, a, failure, b0, n, R, mine)) {  // none intact: only the slots to clear
+        for (; slot < slot_end && pass.slot_beam[slot] < b0 + n; ++slot) pass.slot_adds[slot] = false;
+        continue;
+      }
+      for (int k = 0; k < n; ++k) {
+        const int b = b0 + k, i = bi[b], j = bj[b];
+        const bool adds = R.holds[k];
+        bool own_i = true, own_j = true;  // a beam not in the slot list has both ends this thread's
+        if (slot < slot_end && pass.slot_beam[slot] == b) {  // the beam's slot, next in beam order
+          own_i = pass.owner[i] == me, own_j = pass.owner[j] == me;
+          pass.slot_adds[slot] = adds;
+          if (adds) pass.slot_forces[slot] = {R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]};
+          ++slot;
+        }
+        if (!adds) continue;
+        if (own_i) ends.add_i(i, R, k);
+        if (own_j) ends.add_j(j, R, k);
+      }
+    }
+    ends.flush();
+    pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    team.barrier();
+    // the shared particles: ext_f plus their beams in increasing beam index; i < j, so p is a
+    // beam's i end when b_i is p
+    const int shared = static_cast<int>(pass.shared.size());
+    ThreadTeam::range(shared, t, T, first, last);
+    for (int e = first; e < last; ++e) {
+      const int p = pass.shared[e];
+      int entry = pass.shared_start[e];
+      double fx = s.ext_fx[p], fy = s.ext_fy[p], tau = s.ext_tau[p];
+      for (int k = m.adj_start[p]; k < m.adj_start[p + 1]; ++k, ++entry) {
+        const int sl = pass.shared_slot[entry];
+        if (!pass.slot_adds[sl]) continue;
+        const BeamPass::Forces& f = pass.slot_forces[sl];
+        if (m.b_i[pass.slot_beam[sl]] == p) {
+          fx += f.fx;
+          fy += f.fy;
+          tau += f.tau_i;
+        } else {
+          fx -= f.fx;
+          fy -= f.fy;
+          tau += f.tau_j;
+        }
+      }
+      s.fx[p] = fx;
+      s.fy[p] = fy;
+      s.tau[p] = tau;
+    }
+  });
+  broken.clear();
+  for (const PerThread<std::vector<BreakEvent>>& list : pass.broken) broken.insert(broken.end(), list.value.begin(), list.value.end());
+}
+
+double beam_energy_total(const Model& m, const State& s) {
+  double e = 0;
+  for (int b = 0; b < m.nb(); ++b) {
+    if (s.beam_status[b] != BeamStatus::intact) continue;
+    const int i = m.b_i[b], j = m.b_j[b];
+    e += beam_energy(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
+  }
+  return e;
+}
+
+}  // namespace bp2d

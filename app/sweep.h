@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Ensembles: a sweep file expanded into member runs, run by a local pool of bp2d processes or
-// submitted as one Slurm job array, then collected into sweep.csv (README "Sweeps").
+// submitted as one Slurm job array, then collected into sweep.csv (docs/usage.md "Sweeps").
 #pragma once
 
 #include <string>
@@ -26,7 +26,7 @@ struct Sweep {
   nlohmann::ordered_json slurm = nlohmann::ordered_json::object();  // defaults for --slurm
 };
 
-// Expands a sweep file (JSON; `base`, `set`, `vary`, `zip`, `seeds`, ...; README "Sweeps") into its
+// Expands a sweep file (JSON; `base`, `set`, `vary`, `zip`, `seeds`, ...; docs/usage.md "Sweeps") into its
 // members, every member's case validated. Throws CaseError naming the key and the fix.
 // Same file, same members, byte for byte.
 Sweep expand_sweep(const std::string& sweep_path);

@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: MIT
 
-# measurement behind the coupling design (README "Box2D coupling")
+# measurement behind the coupling design (docs/model.md "Box2D coupling")
 add_executable(box2d_precision box2d_precision.cpp)
 target_link_libraries(box2d_precision PRIVATE box2d::box2d)
 set_target_properties(box2d_precision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
-# linear static reference of the lattice between its platens (tools/study, docs/numerics.md)
+# linear static reference of the lattice between its platens (tools/studies/study, docs/numerics.md)
 add_executable(elastic_reference elastic_reference.cpp)
 target_link_libraries(elastic_reference PRIVATE bp2d_engine)
 set_target_properties(elastic_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Measures what Box2D 2.4.1's float32 state can and cannot resolve at bp2d's scales, the reason
-// the authoritative state is double and Box2D is given the specimen's frame (README "Box2D
+// the authoritative state is double and Box2D is given the specimen's frame (docs/model.md "Box2D
 // coupling"). Prints one line per measurement.
 //   build/box2d_precision
 #include <box2d/box2d.h>

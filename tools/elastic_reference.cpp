@@ -3,7 +3,7 @@
 //
 // The exact linear static answer of a case's intact lattice between its platens at a top-platen
 // displacement: the reference the explicit dynamic solver of bp2d approaches under slow loading
-// with failure off (tools/study, docs/numerics.md).
+// with failure off (tools/studies/study, docs/numerics.md).
 //
 // The specimen is bp2d's (same case parsing, overrides and build_specimen). The walls are modelled
 // as bp2d's contact law is in the elastic regime (engine/step/contact_b2.cpp, engine/step/contact_law.h):

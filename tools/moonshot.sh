@@ -8,7 +8,7 @@
 # at 9.05 mm, step 59,136, after 50.5 min on two threads; Ctrl-C stops it with every output kept
 # and bp2d --resume OUT_DIR continues it. The load rises past the cube's 29.9 MPa because the
 # platen is fast, not because the block is big: a 1.6 m block at this speed is as strong, and at
-# this strain rate (0.048 m/s) it peaks at 31 MPa (docs/performance.md, Dec 23 second session).
+# this strain rate (0.048 m/s) it peaks at 31 MPa (docs/changelog.md, Dec 23 second session).
 #   tools/moonshot.sh [BUILD_DIR] [THREADS] [OUT_DIR]
 # Prints the run's last lines and GNU time's wall clock and peak RSS; the curve is OUT_DIR/curve.csv.
 set -euo pipefail

@@ -15,7 +15,6 @@ import csv
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -24,6 +23,7 @@ import numpy as np
 # the readers of the files of docs/outputs.md: the bp2d package (tools/python), installed or not
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
 from bp2d import read_model, read_rows, read_snapshot  # noqa: E402
+from bp2d import run as bp2d_run  # noqa: E402  (the command line from Python)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BP2D = os.path.join(ROOT, "build", "bp2d")
@@ -76,14 +76,6 @@ class Run:
         self.cx = np.array([float(c["x_m"]) for c in self.cracks])
         self.cy = np.array([float(c["y_m"]) for c in self.cracks])
         self.cd = np.array([float(c["displacement_m"]) for c in self.cracks])
-
-
-def run_case(case, out, sets=()):
-    args = [BP2D, os.path.join(ROOT, "cases", case + ".json"), "--out", out, "--overwrite", "--quiet", "--set", "output.frames=0"]
-    for s in sets:
-        args += ["--set", s]
-    subprocess.run(args, check=True)
-    return Run(out)
 
 
 # ---- the band test -------------------------------------------------------------------------
@@ -307,93 +299,30 @@ def grid_sites(rect, step):
     return gx.ravel(), gy.ravel()
 
 
-# ---- the box counting, a copy of engine/io/fractal.cpp's --------------------------------------
-
-def tiling_ladder(w, h, eps_min):
-    """engine/io/fractal.cpp's tiling_ladder: grids (ax, ay, nx, ny) tiling a w x h frame, k = 2, 3, 4,
-    6, 8, 12, ... cells across the smaller side, round(k L / S) along the larger, while the cell's
-    geometric mean side is at least 0.9 eps_min; smallest boxes first"""
-    small, large, out, a = min(w, h), max(w, h), [], 1
-    while a <= 1 << 20:
-        for k in (2 * a, 3 * a):
-            along = max(1, int(math.floor(k * large / small + 0.5)))
-            nx, ny = (k, along) if w <= h else (along, k)
-            if math.sqrt((w / nx) * (h / ny)) < 0.9 * eps_min:
-                return out[::-1]
-            out.append((w / nx, h / ny, nx, ny))
-        a *= 2
-    return out[::-1]
-
-
-def count_boxes(segments, ox, oy, grid):
-    """engine/io/fractal.cpp's count_boxes: cells of the grid (ax, ay, nx, ny) at (ox, oy) a segment
-    passes through; a cell past the tiling is its edge cell"""
-    gx, gy, nx, ny = grid
-    cells = set()
-
-    def mark(cx, cy):
-        cells.add((min(max(cx, 0), nx - 1), min(max(cy, 0), ny - 1)))
-
-    for x0, y0, x1, y1 in segments:
-        ax, ay, bx, by = (x0 - ox) / gx, (y0 - oy) / gy, (x1 - ox) / gx, (y1 - oy) / gy
-        dx, dy = bx - ax, by - ay
-        cx, cy = math.floor(ax), math.floor(ay)
-        sx, sy = (1 if dx > 0 else -1), (1 if dy > 0 else -1)
-        tmx = ((cx + 1 if sx > 0 else cx) - ax) / dx if dx != 0 else math.inf
-        tmy = ((cy + 1 if sy > 0 else cy) - ay) / dy if dy != 0 else math.inf
-        tdx = 1.0 / abs(dx) if dx != 0 else math.inf
-        tdy = 1.0 / abs(dy) if dy != 0 else math.inf
-        mark(cx, cy)
-        while min(tmx, tmy) <= 1.0:
-            if tmx < tmy:
-                cx += sx; tmx += tdx
-            elif tmy < tmx:
-                cy += sy; tmy += tdy
-            else:
-                mark(cx + sx, cy); mark(cx, cy + sy)
-                cx += sx; cy += sy; tmx += tdx; tmy += tdy
-            mark(cx, cy)
-    return len(cells)
-
-
 def diameter(m):
     """The particle diameter: a random packing's mean (the engine's Model::diameter)."""
     r = m["radius"]
     return 2 * float(r[0]) if np.all(r == r[0]) else 2 * float(np.sum(r)) / len(r)
 
 
-def crack_ladder(m):
-    """engine/io/fractal.cpp's crack_ladder: the tiling grids of the specimen's bounding box"""
-    return tiling_ladder(m["right"] - m["left"], m["top"] - m["bottom"], diameter(m))
-
-
-def box_dimension(segments, m):
-    ladder = crack_ladder(m)
-    eps = [math.sqrt(g[0] * g[1]) for g in ladder]
-    n = [count_boxes(segments, m["left"], m["bottom"], g) for g in ladder]
-    return -np.polyfit(np.log(eps), np.log(n), 1)[0], n
-
-
-def crack_segments(run):
-    """engine/io/fractal.cpp's crack_segment for every row of cracks.csv (the midpoint when it broke)"""
-    m, segs = run.model, []
-    for row, x, y in zip(run.cracks, run.cx, run.cy):
-        k = int(row["beam"])
-        i, j = m["beam_i"][k], m["beam_j"][k]
-        hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
-        segs.append((x - hx, y - hy, x + hx, y + hy))
-    return segs
-
-
-def fully_cracked(m):
-    """D of the fully cracked lattice at rest, every beam's crack drawn: 2 when the boxes tile the
+def fully_cracked(case, out):
+    """D of the lattice with every beam broken, from the engine's own box counting: cases/CASE.json
+    (seed 1) with every material's strengths at 1 Pa, so that every beam breaks as the first stress
+    wave crosses the specimen (within 2 µm of platen travel, its particles still at rest to 1e-3
+    of a diameter), read from the last stage of the run's fractal.csv. 2 when the boxes tile the
     specimen (the old sqrt(2) ladder's overhanging boxes read 1.59-1.75 here)"""
-    segs = []
-    for i, j in zip(m["beam_i"], m["beam_j"]):
-        mx, my = 0.5 * (m["x0"][i] + m["x0"][j]), 0.5 * (m["y0"][i] + m["y0"][j])
-        hx, hy = -0.5 * (m["y0"][j] - m["y0"][i]), 0.5 * (m["x0"][j] - m["x0"][i])
-        segs.append((mx - hx, my - hy, mx + hx, my + hy))
-    return box_dimension(segs, m)[0]
+    with open(os.path.join(ROOT, "cases", case + ".json")) as f:
+        materials = json.load(f).get("materials", {}) or {"matrix": {}}
+    weak = ["materials.%s.%s=1" % (t, k) for t in materials for k in ("tensile_strength", "compressive_strength")]
+    bp2d_run(os.path.join(ROOT, "cases", case + ".json"), out, exe=BP2D,
+             sets=["seed=1", "output.frames=0", "output.snapshots=2", "loading.max_displacement=2e-5"] + weak)
+    r = Run(out)
+    s = r.summary
+    pre = s.get("prebroken_beams", 0)
+    if s["broken_beams"] + pre != s["beams"]:
+        sys.exit("validate: %s with every strength at 1 Pa broke %d of its %d beams (%d pre-broken); "
+                 "raise loading.max_displacement in fully_cracked()" % (case, s["broken_beams"], s["beams"], pre))
+    return float(fractal_stages(r)[-1]["D"])
 
 
 # ---- running and measuring -----------------------------------------------------------------
@@ -407,9 +336,8 @@ def run_case(case, out, seed, reuse=False):
         if s.get("status") == "completed" and c.get("seed") == seed:
             return Run(out)
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    args = [BP2D, os.path.join(ROOT, "cases", case + ".json"), "--out", out, "--overwrite", "--quiet",
-            "--set", "seed=%d" % seed, "--set", "output.frames=0", "--set", "output.snapshots=%d" % SNAPSHOTS]
-    subprocess.run(args, check=True)
+    bp2d_run(os.path.join(ROOT, "cases", case + ".json"), out, exe=BP2D,
+             sets=["seed=%d" % seed, "output.frames=0", "output.snapshots=%d" % SNAPSHOTS])
     return Run(out)
 
 
@@ -667,7 +595,7 @@ def claims_table(w, cases, M, partner, partner_half, cracked, n_seeds):
     row("D crosses 1.4–1.6 as the peak is passed (< 1.4 at it, > 1.6 there)", "yes, \"through many repeats\"",
         lambda c: count(per(c, "crosses")))
     row("D when the load has fallen to half the peak", "-", lambda c: rng_of(per(c, "D_half")))
-    row("D of the fully cracked lattice (seed 1; every beam's crack at rest)", "-", lambda c: "%.2f" % cracked[c])
+    row("D of the fully cracked lattice (seed 1; every beam broken at rest)", "-", lambda c: "%.2f" % cracked[c])
     row("voids touched by a crack (of the voids)", "`prism_restrained`: \"most of the voids\"",
         lambda c: rng_of([r["voids"][0] for r in M[c]], "%.0f") + " of %d" % M[c][0]["voids"][1] if M[c][0]["voids"][1] else "-")
     row("area rises after the peak (dilation)", "\"progressive dilation\"",
@@ -726,10 +654,7 @@ def main():
                for c in cases if c.endswith("_voids") and c.replace("_voids", "") in cases}
     partner_half = {c: [coincide(v["band_half"], p["band_half"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
                     for c in partner}
-    cracked = {c: fully_cracked(first[c].model) for c in cases}
-    # the Python copy of the box counting must give the engine's D of the last stage
-    copy_ok = all(abs(box_dimension(crack_segments(first[c]), first[c].model)[0] -
-                      float(fractal_stages(first[c])[-1]["D"])) < 1e-9 for c in cases if len(first[c].cx))
+    cracked = {c: fully_cracked(c, os.path.join(a.out, c, "cracked")) for c in cases}
     wall = time.time() - t0
 
     lines = []
@@ -836,13 +761,14 @@ def main():
       "box from its corner (rules in `engine/io/fractal.h`): k = 2, 3, 4, 6, 8, 12, ... cells across the smaller "
       "side and as many as keep them square along the larger, from half the smaller side down to about one "
       "particle diameter, so 6 sizes 4.7–29 mm on the 5 mm specimens and 8 sizes 2.5–30 mm on the meso ones "
-      "(`fractal.csv` gives the range and R² of every fit). *D of the fully cracked lattice* is every beam of "
-      "the specimen cracked at rest, counted by a Python copy of `count_boxes`, which %s the engine's D of the "
-      "last stage of every seed-1 run from its `cracks.csv`; it reads 2.00 where the boxes tile (the old √2 "
+      "(`fractal.csv` gives the range and R² of every fit). *D of the fully cracked lattice* is the engine's D "
+      "(the last stage of `fractal.csv`) of a seed-1 run with every strength at 1 Pa, in which every beam "
+      "breaks as the first stress wave crosses the specimen, its particles still at rest to 1e-3 of a "
+      "diameter; it reads 2.00 where the boxes tile (the old √2 "
       "ladder's boxes hung over the specimen and read 1.59–1.75 there, the \"ceiling\" of earlier versions of "
       "this page). *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
       "loaded to 0.6 mm, so theirs is the last stage. Fractal stages are 1/%d of the loading apart.\n" %
-      ("reproduces" if copy_ok else "does NOT reproduce", SNAPSHOTS))
+      SNAPSHOTS)
     w("**Dilation and snapback.** Area: mean width of the lattice rows (boundary particles) times the platen "
       "gap, at the peak and at the end, relative to the start. Snapback: the largest load drop after the peak "
       "within 1 % of the peak displacement, as a multiple of what the initial stiffness E0·A/H gives over "

@@ -33,7 +33,7 @@ struct Material {
   double tensile_strength = 31e6;         // Eq. 7 threshold, tension fibre [Pa]
   double compressive_strength = 250e6;    // Eq. 7 threshold, compression fibre [Pa]
   // eta = 1.7, xi = 1.32: found by inverse analysis so that the Table 1 cube peaks at the paper's
-  // 30 MPa (README "Calibration")
+  // 30 MPa (docs/model.md "Calibration")
   double eta = 1.7;                       // Eq. 7 scaling of the axial stress [-]
   double xi = 1.32;                       // Eq. 7 scaling of the bending stress [-]
   // strength law, one factor per beam scaling both strengths (engine/setup/strength_law.h)

@@ -2,7 +2,7 @@
 // ParaView output (output.vtk): at every snapshot stage a VTK XML PolyData file
 // vtk/state_NNNN.vtp (binary, appended, zlib-compressed), and vtk/states.pvd, the collection
 // that lists them with their times so ParaView plays the history. docs/outputs.md has the
-// arrays; README "ParaView" says how to look at them.
+// arrays; docs/usage.md "ParaView" says how to look at them.
 //
 // One PolyData per stage holds every element, told apart by the cell array `element`:
 // particles are vertices (0), intact beams lines between their particles (1), broken beams

@@ -48,7 +48,7 @@ double initial_modulus(const std::vector<CurveRow>& rows, double height, int64_t
 }
 
 // The failure peak: the largest load before the load first falls 10 % below its running maximum
-// with beams broken. A broken specimen can jam and climb past it later (README "Known limit"),
+// with beams broken. A broken specimen can jam and climb past it later (docs/model.md "Known limit"),
 // so the largest load of the run is not always the strength. Only a fall on the envelope counts
 // (the platen as far as it has ever been): a cyclic history's unloading is no failure. Index
 // into rows, or -1.

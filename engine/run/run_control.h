@@ -16,7 +16,7 @@
 
 namespace bp2d {
 
-// Exit codes of `bp2d CASE.json` (README "Exit codes").
+// Exit codes of `bp2d CASE.json` (docs/usage.md "Exit codes").
 inline constexpr int kExitCompleted = 0, kExitFailed = 1, kExitBadInput = 2, kExitInterrupted = 3;
 // completed -> 0, interrupted (a signal, solver.max_wall_s) -> 3, failed: ... -> 1
 int exit_code(const std::string& status);

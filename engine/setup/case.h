@@ -59,7 +59,7 @@ struct ContactSpec {
   double normal_stiffness = 2.6e8;   // kn [N/m] (Table 1: 260 kN/mm)
   double shear_stiffness = 2.6e8;    // kt [N/m]
   double damping_ratio = 1.0;        // normal dashpot, fraction of critical (1: no rebound) [-]
-  double skin = 0.5;                 // the neighbour list's margin, fraction of the radius [-] (README "Box2D coupling")
+  double skin = 0.5;                 // the neighbour list's margin, fraction of the radius [-] (docs/model.md "Box2D coupling")
 };
 
 enum class VoidMode { remove, break_beams };
@@ -128,7 +128,7 @@ struct LoadingSpec {
   double ramp_time = 0;              // time to ramp the platen speed up to `velocity` [s]
   double max_displacement = 1.2e-3;  // stop when the platen has travelled this far [m]
   // 0.2, a lubricated steel platen: from 0.3 up, a fully broken (still perfectly packed) specimen
-  // jams between the platens at small steps (README "Known limit")
+  // jams between the platens at small steps (docs/model.md "Known limit")
   double platen_friction = 0.2;      // platen-particle Coulomb coefficient [-]
   bool lateral_restraint = false;    // frictionless side walls at the specimen's faces (Fig. 8)
   double restraint_friction = 0.0;   // side wall Coulomb coefficient [-]

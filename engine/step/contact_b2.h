@@ -3,7 +3,7 @@
 //
 // Box2D's AABB tree (b2DynamicTree) is the broadphase: at each build of a Verlet neighbour list
 // it gives the candidate pairs within a skin; bp2d evaluates the listed pairs each step in double
-// on its own state with the compliant law of contact_law.h. There is no b2World. README "Box2D
+// on its own state with the compliant law of contact_law.h. There is no b2World. docs/model.md "Box2D
 // coupling" says why and when the list is rebuilt.
 #pragma once
 

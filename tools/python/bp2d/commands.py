@@ -42,16 +42,21 @@ def _call(args, check):
     return p
 
 
-def run(case, out, overwrite=True, exe=None, check=True, **overrides):
+def run(case, out, overwrite=True, exe=None, check=True, sets=(), extra=(), **overrides):
     """Runs bp2d on a case file into `out` and returns its Run. Overrides are case keys:
     run("cases/cube.json", "out/c", seed=2, loading__platen_friction=0.1) or
-    run(..., **{"loading.platen_friction": 0.1}). With check, a run that does not complete
-    raises RunError (its outputs are kept)."""
+    run(..., **{"loading.platen_friction": 0.1}); sets: "key=value" strings given to --set as
+    written (bp2d parses the value: JSON, else a string); extra: more command line arguments,
+    e.g. ["--force"]. With check, a run that does not complete raises RunError (its outputs are
+    kept; a refused case, .code 2, has none)."""
     args = [bp2d_executable(exe), str(case), "--out", str(out), "--quiet"]
     if overwrite:
         args.append("--overwrite")
     for key, value in overrides.items():
         args += ["--set", _override(key, value)]
+    for s in sets:
+        args += ["--set", s]
+    args += list(extra)
     _call(args, check)
     return read_run(str(out))
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Readers of the files a bp2d run and a bp2d sweep write (docs/outputs.md, README "Sweeps")."""
+"""Readers of the files a bp2d run and a bp2d sweep write (docs/outputs.md, docs/usage.md "Sweeps")."""
 
 import csv
 import functools

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Numbers as the docs print them (tools/sweep_report.py, tools/rilem.py)."""
+"""Numbers as the docs print them (tools/studies/sweep_report.py, tools/studies/rilem.py)."""
 
 import numpy as np
 

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 """Error against run time of bp2d's numerical knobs on the cube; writes out/study/study.csv,
 docs/numerics/*.png and docs/numerics.md with every number measured in this run.
-   tools/study [--quick] [--build DIR] [--repeats N] [--seeds N]
+   tools/studies/study [--quick] [--build DIR] [--repeats N] [--seeds N]
 
 Each knob (time step, damping, loading velocity, particle resolution) is varied alone from the
 shipped cube (cases/cube.json). Per setting: an elastic run (failure off, to 0.05 mm) compared
@@ -27,10 +27,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))  # tools/python
 from bp2d import read_model, read_rows, read_snapshot  # noqa: E402  (readers of the files of docs/outputs.md)
+from bp2d import RunError, run as bp2d_run  # noqa: E402  (the command line from Python)
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 CASE = os.path.join(ROOT, "cases", "cube.json")
 DELTA = 5e-5          # platen displacement of the elastic comparison [m]
 DT_DEFAULT = 1e-6     # the shipped cube's step [s]
@@ -117,13 +118,12 @@ class Study:
         self.run_wall = 0.0
 
     def bp2d_run(self, out, sets):
-        args = [self.bp2d, CASE, "--quiet", "--overwrite", "--out", out]
-        for x in NO_IMAGES + sets:
-            args += ["--set", x]
-        p = subprocess.run(args, capture_output=True, text=True)
         self.n_runs += 1
-        if p.returncode == 2:
-            sys.exit("study: bp2d refused %s: %s" % (" ".join(sets), p.stderr.strip()))
+        try:
+            bp2d_run(CASE, out, exe=self.bp2d, sets=NO_IMAGES + sets)
+        except RunError as e:   # a failed or interrupted run is measured as it stands
+            if e.code == 2:
+                sys.exit("study: bp2d refused %s: %s" % (" ".join(sets), e.stderr.strip()))
         s = json.load(open(os.path.join(out, "summary.json")))
         self.run_wall += s["wall_s"]
         return s
@@ -481,7 +481,7 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
     ref0 = el0["ref"]
     by = {(r["knob"], r["setting"]): r for r in rows}
     w("# Numerics: error against run time\n")
-    w("Produced by `tools/study`%s; every number below comes from the runs it made (%s, %d bp2d runs, %.0f s in all, "
+    w("Produced by `tools/studies/study`%s; every number below comes from the runs it made (%s, %d bp2d runs, %.0f s in all, "
       "%.0f s of it inside bp2d). Data: `%s`; figures: [`%s`](%s), [`%s`](%s).\n" %
       (" --quick" if quick else "", time.strftime("%Y-%m-%d"), S.n_runs, total, S.run_wall, files["csv"],
        files["png"], files["png"], files["cpng"], files["cpng"]))
@@ -660,13 +660,13 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
 
     w("## What is not a knob in bp2d\n")
     w("- **Box2D iterations.** bp2d keeps no Box2D world, only its AABB tree (`b2DynamicTree`), queried when the "
-      "neighbour list is rebuilt (`engine/step/contact_b2.cpp`, README \"Box2D coupling\"): no Box2D solver or "
+      "neighbour list is rebuilt (`engine/step/contact_b2.cpp`, docs/model.md \"Box2D coupling\"): no Box2D solver or "
       "integrator runs and every force is computed by bp2d. There is no iteration count to trade for time. "
       "The one Box2D-side setting is `contact.skin` (the list's margin), which decides only how often the list is "
-      "rebuilt and which untouching pairs it holds, never a number of the results (README \"Box2D coupling\"); "
+      "rebuilt and which untouching pairs it holds, never a number of the results (docs/model.md \"Box2D coupling\"); "
       "in the elastic runs no particle pair is in contact at all (bonded neighbours are not listed).")
     w("- **Float-only state.** bp2d's state and forces are double throughout; there is no float build to compare. "
-      "Box2D's tree gets float32 boxes, for pair detection only (README \"Box2D coupling\" gives the float errors "
+      "Box2D's tree gets float32 boxes, for pair detection only (docs/model.md \"Box2D coupling\" gives the float errors "
       "that decided this, measured with `build/box2d_precision`).")
     w("")
     text = "\n".join(lines) + "\n"

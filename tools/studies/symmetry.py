@@ -6,22 +6,22 @@ lattice, platens, loading), run with local, viscous and no damping; at every sna
 asymmetry max over particle pairs (p, its mirror) of |ux_p + ux_mirror|, |uy_p - uy_mirror|,
 |theta_p + theta_mirror| r, over the largest |u| then.
 
-  tools/symmetry.py [--bp2d build/bp2d] [--out out/symmetry] [--snapshots 40]
+  tools/studies/symmetry.py [--bp2d build/bp2d] [--out out/symmetry] [--snapshots 40]
 
 Prints a Markdown table: the asymmetry at steps spread over the run, per damping kind."""
 
 import argparse
 import os
-import subprocess
 import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))  # tools/python
 from bp2d import read_model, read_snapshot, read_snapshot_index, read_summary  # noqa: E402
+from bp2d import run as bp2d_run  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 KINDS = [("local 0.7 (shipped)", ["solver.damping_kind=\"local\"", "solver.damping=0.7"]),
          ("viscous 2000/s", ["solver.damping_kind=\"viscous\"", "solver.damping=2000"]),
          ("none", ["solver.damping=0"])]
@@ -45,13 +45,10 @@ def main():
     rows = {}
     for name, sets in KINDS:
         d = os.path.join(a.out, name.split()[0])
-        args = [a.bp2d, os.path.join(ROOT, "cases", "cube.json"), "--out", d, "--overwrite", "--quiet",
-                "--set", "output.frames=0", "--set", "output.snapshots=%d" % a.snapshots,
-                "--set", "materials.matrix.strength_scatter=0", "--set", "failure.enabled=false",
-                "--set", "loading.max_displacement=%g" % a.max_displacement]
-        for s in sets:
-            args += ["--set", s]
-        subprocess.run(args, check=True)
+        bp2d_run(os.path.join(ROOT, "cases", "cube.json"), d, exe=a.bp2d,
+                 sets=["output.frames=0", "output.snapshots=%d" % a.snapshots,
+                       "materials.matrix.strength_scatter=0", "failure.enabled=false",
+                       "loading.max_displacement=%g" % a.max_displacement] + list(sets))
         m = read_model(os.path.join(d, "model.bin"))
         pair = mirror_pairs(m)
         idx = read_snapshot_index(os.path.join(d, "snapshots", "index.csv"))

@@ -1,18 +1,19 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 """Stiff and extreme cases, each run for real and reported as stable / caught / refused with the
-step count reached; writes docs/stability.md.   tools/stability_cases [--out DIR]"""
+step count reached; writes docs/stability.md.   tools/studies/stability_cases [--out DIR]"""
 
 import json
 import os
-import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 BP2D = os.path.join(ROOT, "build", "bp2d")
 CUBE = os.path.join(ROOT, "cases", "cube.json")
 BIAXIAL = os.path.join(ROOT, "cases", "biaxial.json")
+sys.path.insert(0, os.path.join(ROOT, "tools", "python"))
+import bp2d  # noqa: E402  (the command line from Python)
 
 # (label, extra bp2d args[, case]); every run of the cube unless it names another case
 CASES = [
@@ -61,10 +62,13 @@ def main():
     rows = []
     for k, (label, args, *case) in enumerate(CASES):
         d = os.path.join(out, "case%02d" % k)
-        p = subprocess.run([BP2D, case[0] if case else CUBE, "--out", d, "--overwrite", "--quiet", "--set", "output.frames=0"] + args,
-                           capture_output=True, text=True)
-        if p.returncode == 2:
-            verdict, steps, note = "refused", 0, p.stderr.strip().replace("bp2d: error: ", "")
+        try:
+            bp2d.run(case[0] if case else CUBE, d, exe=BP2D, sets=["output.frames=0"], extra=args)
+            code = 0
+        except bp2d.RunError as e:
+            code, stderr = e.code, e.stderr
+        if code == 2:
+            verdict, steps, note = "refused", 0, stderr.strip().replace("bp2d: error: ", "")
         else:
             s = json.load(open(os.path.join(d, "summary.json")))
             steps = s["steps"]
@@ -79,7 +83,7 @@ def main():
         print("%-60s %-8s %8d" % (label, verdict, steps), flush=True)
     with open(doc, "w") as f:
         f.write("# Stability on stiff and extreme cases\n\n")
-        f.write("Produced by `tools/stability_cases` (%s, %.0f s): each row is a real run of `cases/cube.json` "
+        f.write("Produced by `tools/studies/stability_cases` (%s, %.0f s): each row is a real run of `cases/cube.json` "
                 "with the changes named. *stable*: the run completed; *caught*: bp2d stopped it at the step "
                 "named, with the cause, keeping its outputs (exit 1); *refused*: bad input, nothing run "
                 "(exit 2). The critical step is a safe bound (beams: 0.70 of the exact limit on a small block, "

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 """The frontier of issue 9's three targets over the parameter families that can move them.
 
-    tools/frontier.py [--quick] [--seeds 5] [--final-seeds 10] [--out out/frontier]
+    tools/studies/frontier.py [--quick] [--seeds 5] [--final-seeds 10] [--out out/frontier]
                       [--doc docs/validation/frontier.md] [--png docs/validation/frontier.png]
 
 Targets: (a) D just before the peak >= 1.3 on the cube (summary.json fractal_dimension_at_peak;
@@ -34,13 +34,13 @@ import csv
 import json
 import os
 import statistics
-import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 import validate  # noqa: E402  (the band test)
+import bp2d  # noqa: E402  (tools/python, on the path validate puts it)
 
 BP2D = os.path.join(ROOT, "build", "bp2d")
 TARGET_PEAK = 30e6
@@ -78,11 +78,12 @@ def run_one(case, out, seed):
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "in.json")
     json.dump(case, open(path, "w"), indent=1)
-    r = subprocess.run([BP2D, path, "--out", os.path.join(out, "run"), "--overwrite", "--quiet",
-                        "--set", "seed=%d" % seed], stderr=subprocess.PIPE, text=True)
-    if r.returncode == 2:
-        return dict(refused=r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "refused")
     d = os.path.join(out, "run")
+    try:
+        bp2d.run(path, d, exe=BP2D, seed=seed)
+    except bp2d.RunError as e:   # refused: no outputs; failed or interrupted: measured as they stand
+        if e.code == 2:
+            return dict(refused=e.stderr.strip().splitlines()[-1] if e.stderr.strip() else "refused")
     s = json.load(open(os.path.join(d, "summary.json")))
     peak = s["failure_peak_stress_Pa"] if s.get("failure_peak_load_N", 0) > 0 else s["peak_stress_Pa"]
     model = validate.read_model(os.path.join(d, "model.bin"))
@@ -311,7 +312,7 @@ def main():
     os.makedirs(os.path.dirname(a.png), exist_ok=True)
     plot(rows, a.png)
     wall = time.time() - t0
-    md = ["Produced by `tools/frontier.py` (%s, %.0f s on this machine, two runs at a time): %d points × %d seeds "
+    md = ["Produced by `tools/studies/frontier.py` (%s, %.0f s on this machine, two runs at a time): %d points × %d seeds "
           "(cube and prism each), η and ξ of every point first scaled by one factor to put the cube at 30 MPa "
           "(median of %d calibration seeds); the %d best points rerun over %d seeds (bold). ✓/✗: D before the "
           "peak ≥ %.1f (median), prism one band in ≥ %d %% of the seeds, cube peak within ±%d %% of 30 MPa (median)." %

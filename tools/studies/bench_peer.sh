@@ -3,9 +3,9 @@
 # Side-by-side throughput of bp2d and the LAMMPS BPM peer (../shared/peers), in one run, on this
 # machine, one core each, alternating, median of REPS. Prints a markdown table of particle-steps/s
 # and the ratio; absolute numbers drift with the machine's load, the ratio is the result.
-#   tools/bench_peer.sh [REPS] [SIZES...]      (default 3; cube prism 100k)
+#   tools/studies/bench_peer.sh [REPS] [SIZES...]      (default 3; cube prism 100k)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 reps="${1:-3}"
 [ $# -gt 0 ] && shift
 sizes=("${@:-cube prism 100k}")

@@ -7,7 +7,7 @@ peak, not a strain) collapses for the different h/d. Writes docs/validation/rile
 docs/validation/rilem.png; every number from the runs in the sweep folder.
    build/bp2d sweep cases/sweeps/rilem.json --out out/sweeps/rilem -j2
    build/bp2d sweep cases/sweeps/rilem_cube.json --out out/sweeps/rilem_cube -j2
-   tools/rilem.py [--runs out/sweeps] [--doc docs/validation/rilem.md]
+   tools/studies/rilem.py [--runs out/sweeps] [--doc docs/validation/rilem.md]
 Reads the runs with the bp2d package (tools/python); Debian's python3-numpy and python3-matplotlib."""
 
 import argparse
@@ -16,10 +16,10 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))  # tools/python
 import bp2d  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 # post-peak displacements at which the curves are compared [m]
 AT = [0.05e-3, 0.1e-3, 0.2e-3, 0.3e-3, 0.5e-3]
 GRID = np.linspace(0, 0.6e-3, 121)  # the figure's post-peak displacement axis [m]
@@ -208,14 +208,14 @@ def main():
                     help="the folder holding the sweeps' --out folders rilem/ and rilem_cube/")
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "validation", "rilem.md"))
     a = ap.parse_args()
-    out = ["Produced by `tools/rilem.py` from the sweeps below; the notes after the tables are hand-written "
+    out = ["Produced by `tools/studies/rilem.py` from the sweeps below; the notes after the tables are hand-written "
            "(`rilem_notes.md`).\n"]
     w = out.append
     figs = []
     for name, what in SWEEPS:
         folder = os.path.join(a.runs, name)
         if not os.path.isdir(folder):
-            sys.exit("tools/rilem.py: %s: not found; run build/bp2d sweep cases/sweeps/%s.json --out %s -j2 first"
+            sys.exit("tools/studies/rilem.py: %s: not found; run build/bp2d sweep cases/sweeps/%s.json --out %s -j2 first"
                      % (folder, name, folder))
         figs.append((name, what, section(w, bp2d.read_sweep(folder), name, what)))
     w("![RILEM: peak and post-peak](validation/rilem.png)\n")

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Adversarial pass over what bp2d promises (docs/outputs.md "Adversarial pass").
 
-    tools/adversarial.py BP2D_EXE [--quick] [--seed N] [--out DIR] [--only 1,2,...] [--keep]
+    tools/studies/adversarial.py BP2D_EXE [--quick] [--seed N] [--out DIR] [--only 1,2,...] [--keep]
 
 It attacks, on the shipped cases (cases/*.json, shrunk with --set so that a run takes about a
-second), the promises of README "Using it" and docs/outputs.md:
+second), the promises of docs/usage.md and docs/outputs.md:
   - bad input gets one line naming the key and the fix, exit 2, and no output folder;
   - a run that fails or is interrupted keeps every output it wrote;
   - nothing outside the run folder is ever written or deleted, whatever links or names it holds;
@@ -362,7 +362,7 @@ class Pass:
         self.out = os.path.abspath(args.out)
         self.keep = args.keep
         here = os.path.dirname(os.path.abspath(__file__))
-        self.cases_dir = os.path.abspath(args.cases or os.path.join(here, "..", "cases"))
+        self.cases_dir = os.path.abspath(args.cases or os.path.join(here, "..", "..", "cases"))
         self.cases = sorted(f for f in os.listdir(self.cases_dir) if f.endswith(".json"))
         self.rows = collections.OrderedDict()      # attack -> (trials, Counter)
         self.failures = []                         # (attack, what, reproducer lines)

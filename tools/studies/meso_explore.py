@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 """Seed statistics of a meso-structure case under a few parameter variants.
 
-    tools/meso_explore.py CASE.json [--seeds 10] [--variant "name:key=value,key=value" ...]
+    tools/studies/meso_explore.py CASE.json [--seeds 10] [--variant "name:key=value,key=value" ...]
                           [--bp2d build/bp2d] [--out /tmp/meso_explore]
 
 Runs CASE once per seed (--set seed=N) and variant, one run at a time (the machine is shared),
@@ -12,19 +12,19 @@ fractal dimension at it, the wall time, and how many runs formed one dominant sh
 first, holds less than half the first's cracks or is not above chance). A variant is a name and
 --set assignments; "base" is the case.
 
-    tools/meso_explore.py pairs INTACT.json VOIDED.json [--modes remove,break] [--seeds 10]
+    tools/studies/meso_explore.py pairs INTACT.json VOIDED.json [--modes remove,break] [--seeds 10]
                           [--doc FILE]
 
 The voided case in each defects.voids.mode against the intact case over the same seeds: the
 failure peak and whether the dominant crack coincides with the intact one's on the same seed
 (tools/validate.py's coincide: angle within 20 degrees, x at mid-height within 7.5 mm).
 
-    tools/meso_explore.py ladder CASE.json [--velocities 0.1,0.05,0.01,0.005,0.0025] [--seeds 3]
+    tools/studies/meso_explore.py ladder CASE.json [--velocities 0.1,0.05,0.01,0.005,0.0025] [--seeds 3]
                           [--max-displacement M] [--doc FILE] [--png FILE]
 
 The load left at twice the failure peak's displacement, as a share of the peak, per loading
 velocity (loading.stop_load_fraction 0, output.snapshots 0, loading.max_displacement M).
-    tools/meso_explore.py ladder-plot PNG NAME=LADDER.json ...   several ladders in one plot
+    tools/studies/meso_explore.py ladder-plot PNG NAME=LADDER.json ...   several ladders in one plot
 Two bp2d processes at a time for pairs and ladder.
 """
 import concurrent.futures as cf
@@ -34,14 +34,14 @@ import json
 import math
 import os
 import statistics
-import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 
 
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 import validate  # noqa: E402  (the band test, tools/validate.py)
+import bp2d  # noqa: E402  (tools/python, on the path validate puts it)
 
 
 def band(d, seed):
@@ -56,12 +56,13 @@ def band(d, seed):
                              [float(c["y_m"]) for c in cracks], seed=seed)
 
 
-def run(bp2d, case, out, sets):
-    args = [bp2d, case, "--out", out, "--overwrite", "--quiet", "--set", "output.frames=0", "--set", "output.snapshots=0"]
-    for s in sets:
-        args += ["--set", s]
-    if subprocess.run(args, check=False).returncode == 2:
-        return None  # refused (bad input): said on stderr
+def run(exe, case, out, sets):
+    try:
+        bp2d.run(case, out, exe=exe, sets=["output.frames=0", "output.snapshots=0"] + list(sets))
+    except bp2d.RunError as e:
+        sys.stderr.write(e.stderr)
+        if e.code == 2:
+            return None  # refused (bad input): said on stderr
     return measure(out)
 
 

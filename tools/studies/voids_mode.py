@@ -5,7 +5,7 @@
 tools/validate.py's own functions (the failure peak, the band test, coincide), plus the Pearson
 correlation of the crack-density maps (cells of two diameters) with the intact prism's.
 
-  tools/voids_mode.py [--seeds 10] [--out out/voids_mode] [--jobs 2] [--bp2d build/bp2d] [--doc FILE]
+  tools/studies/voids_mode.py [--seeds 10] [--out out/voids_mode] [--jobs 2] [--bp2d build/bp2d] [--doc FILE]
 
 Writes a Markdown table to --doc (default docs/validation/prism_voids_mode.md) and prints it."""
 
@@ -18,8 +18,9 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/ (validate.py)
 import validate  # noqa: E402
+import bp2d  # noqa: E402  (tools/python, on the path validate puts it)
 
 # (label, case, --set overrides). The voided case keeps dt 0.9 us in both modes: removed voids
 # lower the lattice's bound to 0.975 us (the rims' particles); broken ones keep it (1.04 us) but
@@ -31,18 +32,14 @@ VARIANTS = [("intact", "prism", ()),
 LABEL = {"intact": "intact (`prism`, dt 1 µs)", "remove": "`\"remove\"`", "break": "`\"break\"`"}
 
 
-def run_one(bp2d, out, name, case, sets, seed):
-    import subprocess
+def run_one(exe, out, name, case, sets, seed):
     d = os.path.join(out, name.replace(", ", "_").replace(" ", "_"), "seed%d" % seed)
     os.makedirs(os.path.dirname(d), exist_ok=True)
     done = os.path.join(d, "summary.json")
     t0 = time.time()
     if not os.path.exists(done) or '"completed"' not in open(done).read():
-        args = [bp2d, os.path.join(validate.ROOT, "cases", case + ".json"), "--out", d, "--overwrite", "--quiet",
-                "--set", "seed=%d" % seed, "--set", "output.frames=0", "--set", "output.snapshots=%d" % validate.SNAPSHOTS]
-        for s in sets:
-            args += ["--set", s]
-        subprocess.run(args, check=True)
+        bp2d.run(os.path.join(validate.ROOT, "cases", case + ".json"), d, exe=exe,
+                 sets=["seed=%d" % seed, "output.frames=0", "output.snapshots=%d" % validate.SNAPSHOTS] + list(sets))
     return d, time.time() - t0
 
 

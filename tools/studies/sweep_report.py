@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: MIT
 """The shipped sweeps (cases/sweeps/) collected into docs/sweeps.md with their figures in
 docs/sweeps/ and each sweep's sweep.csv beside them; every number from the runs in the folders.
-   tools/sweep_report.py [--runs out/sweeps] [--doc docs/sweeps.md]
-Run the sweeps first (README "Sweeps"):
+   tools/studies/sweep_report.py [--runs out/sweeps] [--doc docs/sweeps.md]
+Run the sweeps first (docs/usage.md "Sweeps"):
    build/bp2d sweep cases/sweeps/fractal_band.json --out out/sweeps/fractal_band -j1   (and so on)
 Reads them with the bp2d package (tools/python); Debian's python3-numpy and python3-matplotlib."""
 
@@ -15,11 +15,11 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))  # tools/python
 import bp2d  # noqa: E402
 import bp2d.plot  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/studies/ -> the source tree
 PAPER_BAND = (1.4, 1.6)
 
 
@@ -248,7 +248,7 @@ def platens(sw, img, w):
             cells.append("%s [%d of %d]" % (cell, int(m.sum()), n_all))
         w("| %g | %s |\n" % (mu, " | ".join(cells)))
     w("\n\"Re-hardened\": the largest stress of the run, after the failure peak, is over 1.2 × the failure peak: "
-      "the broken specimen jammed between frictional platens (README \"Known limit\"). The figure draws the "
+      "the broken specimen jammed between frictional platens (docs/model.md \"Known limit\"). The figure draws the "
       "largest stress of every run (`peak_stress_Pa`), so it shows the jamming, not the strength.\n\n")
     w("![platens](sweeps/%s)\n\n" % os.path.basename(path))
     return table
@@ -304,7 +304,7 @@ def main():
     parts = []
     w = parts.append
     w("# The shipped sweeps\n\n")
-    w("Produced by `tools/sweep_report.py` (%s) from the sweeps of `cases/sweeps/`, each run with "
+    w("Produced by `tools/studies/sweep_report.py` (%s) from the sweeps of `cases/sweeps/`, each run with "
       "`bp2d sweep cases/sweeps/NAME.json --out out/sweeps/NAME -j1`; every number below comes from those runs. "
       "Each sweep's `sweep.csv` (one row per member: its parameters and every scalar of its `summary.json`) is "
       "copied beside this file as `sweeps/NAME.csv`.\n\n" % time.strftime("%Y-%m-%d"))

@@ -3,9 +3,9 @@
 # Checkpoint size and write time per particle, and the ParaView stage size, on square specimens
 # of growing size (docs/benchmark.md "Checkpoints"): each run is stopped by SIGTERM after its
 # first step, which writes one checkpoint (fsync included) and one VTK stage at step 0.
-#   tools/bench_checkpoint.sh [BUILD_DIR] [SIDES_M...]
+#   tools/studies/bench_checkpoint.sh [BUILD_DIR] [SIDES_M...]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 build="${1:-build}"
 shift || true
 sides=("${@:-0.1 0.3 1.0}")

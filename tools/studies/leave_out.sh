@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: MIT
 # What leaving out unneeded work saves, each as a ratio against the same run with the saving
 # turned off, side by side in one run. Prints markdown (docs/leave_out.md quotes it).
-#   tools/leave_out.sh
+#   tools/studies/leave_out.sh
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 out=$(mktemp -d)
 big="--set specimen.width=1.25 --set specimen.height=1.7335 --set solver.max_steps=2000 --set output.snapshots=0 --set output.curve_every=100"
 field() { python3 -c "import json,sys; s=json.load(open('$1/summary.json')); print(eval(sys.argv[1]))" "$2"; }

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # What the cube's peak and softening need: the shipped case, then one change at a time.
-# Prints the markdown table quoted in README "Why it peaks and softens".
-#   tools/ablations.sh [CASE]        (default cases/cube.json)
+# Prints the markdown table quoted in docs/model.md "Why it peaks and softens".
+#   tools/studies/ablations.sh [CASE]        (default cases/cube.json)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 case_file="${1:-cases/cube.json}"
 out=$(mktemp -d)
 row() {

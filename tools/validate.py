@@ -305,26 +305,6 @@ def diameter(m):
     return 2 * float(r[0]) if np.all(r == r[0]) else 2 * float(np.sum(r)) / len(r)
 
 
-def fully_cracked(case, out):
-    """D of the lattice with every beam broken, from the engine's own box counting: cases/CASE.json
-    (seed 1) with every material's strengths at 1 Pa, so that every beam breaks as the first stress
-    wave crosses the specimen (within 2 µm of platen travel, its particles still at rest to 1e-3
-    of a diameter), read from the last stage of the run's fractal.csv. 2 when the boxes tile the
-    specimen (the old sqrt(2) ladder's overhanging boxes read 1.59-1.75 here)"""
-    with open(os.path.join(ROOT, "cases", case + ".json")) as f:
-        materials = json.load(f).get("materials", {}) or {"matrix": {}}
-    weak = ["materials.%s.%s=1" % (t, k) for t in materials for k in ("tensile_strength", "compressive_strength")]
-    bp2d_run(os.path.join(ROOT, "cases", case + ".json"), out, exe=BP2D,
-             sets=["seed=1", "output.frames=0", "output.snapshots=2", "loading.max_displacement=2e-5"] + weak)
-    r = Run(out)
-    s = r.summary
-    pre = s.get("prebroken_beams", 0)
-    if s["broken_beams"] + pre != s["beams"]:
-        sys.exit("validate: %s with every strength at 1 Pa broke %d of its %d beams (%d pre-broken); "
-                 "raise loading.max_displacement in fully_cracked()" % (case, s["broken_beams"], s["beams"], pre))
-    return float(fractal_stages(r)[-1]["D"])
-
-
 # ---- running and measuring -----------------------------------------------------------------
 
 def run_case(case, out, seed, reuse=False):
@@ -556,7 +536,7 @@ def modes(bands):
     return ", ".join("%s %d" % (k, names.count(k)) for k in order) + " of %d" % len(names)
 
 
-def claims_table(w, cases, M, partner, partner_half, cracked, n_seeds):
+def claims_table(w, cases, M, partner, partner_half, n_seeds):
     """one row per claim: the paper's value and the measured median (min-max) or counts per case"""
     w("| claim | paper | " + " | ".join("`%s`" % c for c in cases) + " |")
     w("|---|---|" + "---|" * len(cases))
@@ -595,7 +575,6 @@ def claims_table(w, cases, M, partner, partner_half, cracked, n_seeds):
     row("D crosses 1.4–1.6 as the peak is passed (< 1.4 at it, > 1.6 there)", "yes, \"through many repeats\"",
         lambda c: count(per(c, "crosses")))
     row("D when the load has fallen to half the peak", "-", lambda c: rng_of(per(c, "D_half")))
-    row("D of the fully cracked lattice (seed 1; every beam broken at rest)", "-", lambda c: "%.2f" % cracked[c])
     row("voids touched by a crack (of the voids)", "`prism_restrained`: \"most of the voids\"",
         lambda c: rng_of([r["voids"][0] for r in M[c]], "%.0f") + " of %d" % M[c][0]["voids"][1] if M[c][0]["voids"][1] else "-")
     row("area rises after the peak (dilation)", "\"progressive dilation\"",
@@ -654,7 +633,6 @@ def main():
                for c in cases if c.endswith("_voids") and c.replace("_voids", "") in cases}
     partner_half = {c: [coincide(v["band_half"], p["band_half"]) for v, p in zip(M[c], M[c.replace("_voids", "")])]
                     for c in partner}
-    cracked = {c: fully_cracked(c, os.path.join(a.out, c, "cracked")) for c in cases}
     wall = time.time() - t0
 
     lines = []
@@ -683,7 +661,7 @@ def main():
             w("None of %s is in `cases/` on this branch: skipped. `tools/validate` adds this table by itself "
               "once they exist (or `--cases` names them).\n" % ", ".join("`%s`" % c for c in absent))
             continue
-        claims_table(w, cs, M, partner, partner_half, cracked, a.seeds)
+        claims_table(w, cs, M, partner, partner_half, a.seeds)
 
     for title, files in INCLUDED:
         found = [f for f in files if os.path.exists(os.path.join(img, f))]
@@ -761,12 +739,11 @@ def main():
       "box from its corner (rules in `engine/io/fractal.h`): k = 2, 3, 4, 6, 8, 12, ... cells across the smaller "
       "side and as many as keep them square along the larger, from half the smaller side down to about one "
       "particle diameter, so 6 sizes 4.7–29 mm on the 5 mm specimens and 8 sizes 2.5–30 mm on the meso ones "
-      "(`fractal.csv` gives the range and R² of every fit). *D of the fully cracked lattice* is the engine's D "
-      "(the last stage of `fractal.csv`) of a seed-1 run with every strength at 1 Pa, in which every beam "
-      "breaks as the first stress wave crosses the specimen, its particles still at rest to 1e-3 of a "
-      "diameter; it reads 2.00 where the boxes tile (the old √2 "
-      "ladder's boxes hung over the specimen and read 1.59–1.75 there, the \"ceiling\" of earlier versions of "
-      "this page). *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
+      "(`fractal.csv` gives the range and R² of every fit); every D on this page is the engine's, read from "
+      "`fractal.csv` and `summary.json`. A fully cracked lattice (every beam's crack at rest) reads 2.00 where "
+      "the boxes tile: the engine's test `Fractal.FullyCrackedLatticeIsTwo` holds it at 1.95 or more on the "
+      "cube, the prism and the two meso cases (the old √2 ladder's boxes hung over the specimen and read "
+      "1.59–1.75 there, the \"ceiling\" of earlier versions of this page). *D at 1.1 mm* is the stage nearest 1.1 mm in `fractal.csv`; the prisms are "
       "loaded to 0.6 mm, so theirs is the last stage. Fractal stages are 1/%d of the loading apart.\n" %
       SNAPSHOTS)
     w("**Dilation and snapback.** Area: mean width of the lattice rows (boundary particles) times the platen "

@@ -10,14 +10,18 @@ add_library(bp2d_engine STATIC
   setup/specimen.cpp
   setup/strength_law.cpp
   step/beams.cpp
-  step/contact_b2.cpp
+  step/broad_phase.cpp
+  step/contact.cpp
+  step/contact_audit.cpp
   step/energy.cpp
   step/failure.cpp
   step/health.cpp
   step/integrator.cpp
   step/loading.cpp
+  step/neighbour_list.cpp
   step/simulation.cpp
   step/stability.cpp
+  step/walls.cpp
   run/checkpoint.cpp
   run/dynamic_run.cpp
   run/run.cpp

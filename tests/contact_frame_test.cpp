@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/step/contact_b2.cpp (issue 8) and the missed-contact verdict of engine/step/health.cpp:
+// Tests for engine/step/contact.cpp, its neighbour list and audit (engine/step/neighbour_list.cpp,
+// contact_audit.cpp; issue 8) and the missed-contact verdict of engine/step/health.cpp:
 // Box2D works in the specimen's frame, so the world origin changes no byte of the curve; the
 // audit, a search in double that does not use Box2D, stops a run whose pair finder misses a
 // contact, and changes no number of a run whose pair finder does not.
@@ -12,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/step/contact_b2.h"
+#include "engine/step/contact.h"
 #include "engine/step/health.h"
 #include "engine/core/rng.h"
 #include "engine/step/simulation.h"
@@ -104,7 +105,7 @@ void expect_missed_contact(const Outcome& r, const std::string& pair) {
 // a particle past the audit's tolerance (1e-3 of a radius at 0.05 um per step: 50 steps).
 TEST(ContactFrame, AuditCatchesAMissedPlatenContact) {
   SimulationOptions o;
-  o.test_drop_pairs = 1;
+  o.contact_faults.drop_pairs = 1;
   const Outcome r = run_sim(kCube, 2000, o);
   expect_missed_contact(r, "particle ");
   EXPECT_NE(r.why.find("platen"), std::string::npos) << r.why;
@@ -116,7 +117,7 @@ TEST(ContactFrame, AuditCatchesAMissedPlatenContact) {
 // particles touch.
 TEST(ContactFrame, AuditCatchesAMissedParticleContact) {
   SimulationOptions o;
-  o.test_drop_pairs = 2;
+  o.contact_faults.drop_pairs = 2;
   const Outcome r = run_sim(kCube, 24000, o);
   expect_missed_contact(r, "particles ");
   EXPECT_GT(r.broken, 0);
@@ -132,7 +133,7 @@ TEST(ContactFrame, AuditCatchesAMissedParticleContact) {
 TEST(ContactFrame, AuditCatchesBox2DFarFromItsOrigin) {
   const std::vector<std::string> thin_skin = {"contact.skin=0.05"};
   SimulationOptions blind;
-  blind.test_b2_shift_y = 1e4;
+  blind.contact_faults.b2_shift_y = 1e4;
   blind.audit_every = 0;
   const Outcome silent = run_sim(kCube, 2000, blind, thin_skin);
   EXPECT_EQ(silent.why, "");
@@ -144,7 +145,7 @@ TEST(ContactFrame, AuditCatchesBox2DFarFromItsOrigin) {
   EXPECT_LT(caught.steps, 100);
   std::printf("  %s\n", caught.why.c_str());
   SimulationOptions shifted;
-  shifted.test_b2_shift_y = 1e4;
+  shifted.contact_faults.b2_shift_y = 1e4;
   const Outcome wide = run_sim(kCube, 2000, shifted);
   EXPECT_EQ(wide.why, "");
   EXPECT_EQ(wide.loads, run_sim(kCube, 2000, SimulationOptions{}).loads);

@@ -260,17 +260,11 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   ends.flush();
 }
 
-void BeamPass::partition(const Model& m, int team_size, const std::vector<double>& share) {
+void BeamPass::partition(const Model& m, int team_size) {
+  if (threads != team_size) shares.reset(team_size);
   threads = team_size;
   const int nb = m.nb(), np = m.np();
-  beam_first.resize(threads + 1);
-  double upto = 0;
-  for (int t = 0; t <= threads; ++t) {
-    beam_first[t] = share.empty() ? static_cast<int>(int64_t(nb) * t / threads)
-                                  : std::clamp(static_cast<int>(std::lround(upto * nb)), beam_first[std::max(t - 1, 0)], nb);
-    if (t < threads && !share.empty()) upto += share[t];
-  }
-  beam_first[0] = 0, beam_first[threads] = nb;
+  shares.split(nb, threads, beam_first);
   auto thread_of = [&](int b) {
     return static_cast<int>(std::upper_bound(beam_first.begin(), beam_first.end(), b) - beam_first.begin()) - 1;
   };
@@ -305,26 +299,16 @@ void BeamPass::partition(const Model& m, int team_size, const std::vector<double
   slot_forces.resize(slot_beam.size());
   slot_adds.resize(slot_beam.size());
   broken.resize(threads);
-  busy_s.assign(threads, {0.0});
-  steps_since_balance = 0;
 }
 
 void BeamPass::balance(const Model& m) {
-  std::vector<double> busy(threads), beams(threads);
-  for (int t = 0; t < threads; ++t) busy[t] = busy_s[t].value, beams[t] = beam_first[t + 1] - beam_first[t];
-  const std::vector<double> share = balanced_shares(busy, beams);
-  if (share.empty()) {
-    busy_s.assign(threads, {0.0});
-    steps_since_balance = 0;
-    return;
-  }
-  partition(m, threads, share);
+  if (shares.balance(beam_first)) partition(m, threads);
 }
 
 void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec& failure,
                                      std::vector<BreakEvent>& broken, BeamPass& pass, ThreadTeam& team) {
   if (pass.threads != team.size()) pass.partition(m, team.size());
-  if (++pass.steps_since_balance > BeamPass::kBalanceEvery) pass.balance(m);
+  if (++pass.shares.since_balance > BeamPass::kBalanceEvery) pass.balance(m);
   const int np = m.np();
   for (PerThread<std::vector<BreakEvent>>& list : pass.broken) list.value.clear();
   team.run([&](int t, int T) {
@@ -363,7 +347,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
       }
     }
     ends.flush();
-    pass.busy_s[t].value += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    pass.shares.add_busy(t, start);
     team.barrier();
     // the shared particles: ext_f plus their beams in increasing beam index; i < j, so p is a
     // beam's i end when b_i is p

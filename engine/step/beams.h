@@ -8,6 +8,7 @@
 #include "engine/step/beam_kernel.h"
 #include "engine/step/failure.h"
 #include "engine/core/model.h"
+#include "engine/core/partition.h"
 #include "engine/core/state.h"
 #include "engine/core/thread_team.h"
 
@@ -48,12 +49,11 @@ struct BeamPass {
   std::vector<Forces> slot_forces;    // this step's, per slot
   std::vector<uint8_t> slot_adds;     // per slot: the beam added its forces this step
   std::vector<PerThread<std::vector<BreakEvent>>> broken;  // per thread: the breaks of its beams, in beam order
-  std::vector<PerThread<double>> busy_s;  // per thread: time in its beams since the last balance [s]
-  int steps_since_balance = 0;
+  WorkShares shares;                  // the ranges' shares of the beams, and the threads' times in them
   static constexpr int kBalanceEvery = 32;  // steps
-  // ranges in proportion to `share` (per thread, summing to 1), or equal
-  void partition(const Model& m, int threads, const std::vector<double>& share = {});
-  void balance(const Model& m);  // new shares from busy_s, if the threads are more than 2 % apart
+  // ranges in proportion to shares.share (equal for a new team)
+  void partition(const Model& m, int threads);
+  void balance(const Model& m);  // new shares from the threads' times, if they are more than 2 % apart
 };
 
 // The same on the team's threads, the same bytes (see BeamPass): s.f* = s.ext_f* plus the beams.

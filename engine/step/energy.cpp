@@ -4,7 +4,7 @@
 #include <algorithm>
 
 #include "engine/step/beams.h"
-#include "engine/step/contact_b2.h"
+#include "engine/step/contact.h"
 
 namespace bp2d {
 

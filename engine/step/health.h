@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "engine/step/contact_b2.h"
+#include "engine/step/contact.h"
 #include "engine/step/energy.h"
 #include "engine/step/integrator.h"
 #include "engine/core/model.h"

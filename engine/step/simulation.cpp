@@ -30,15 +30,12 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   setup.threaded_min_bodies = options.threaded_min_bodies;
   particle_block_ = std::max(1, options.particle_block);
   setup.tally_block = particle_block_;
-  setup.test_drop_pairs = options.test_drop_pairs;
-  setup.test_b2_shift_x = options.test_b2_shift_x;
-  setup.test_b2_shift_y = options.test_b2_shift_y;
   stability_ = estimate_critical_step(model_, setup.particle);
   // side walls hold a crushed packing together: where beams can break, the all-contacts limit
   // applies too
   limit_ = enforced_step_limit(stability_, spec_.loading.lateral_restraint && spec_.failure.enabled);
   dt_ = choose_time_step(spec_.solver.dt, spec_.solver.dt_fraction, limit_, options.force_dt);
-  contacts_ = std::make_unique<ContactWorld>(model_, state_, setup);
+  contacts_ = std::make_unique<ContactWorld>(model_, state_, setup, options.contact_faults);
   servo_speed_ = kServoSpeedCap * spec_.loading.velocity;
   {
     // a wall contact's response to a wall move within one step: its spring and its dashpot

@@ -7,7 +7,7 @@
 
 #include "engine/step/beams.h"
 #include "engine/setup/case.h"
-#include "engine/step/contact_b2.h"
+#include "engine/step/contact.h"
 #include "engine/step/energy.h"
 #include "engine/step/failure.h"
 #include "engine/step/integrator.h"
@@ -28,8 +28,7 @@ struct SimulationOptions {
   // ContactSetup::tally_block); tests make it small so that small specimens split between
   // threads (other values, other last bits)
   int particle_block = kIntegrationBlock;
-  int test_drop_pairs = 0;   // tests only: ContactSetup::test_drop_pairs
-  double test_b2_shift_x = 0, test_b2_shift_y = 0;  // tests only: ContactSetup::test_b2_shift_*
+  ContactFaults contact_faults;  // tests only: defects planted in the pair finder (engine/step/contact_faults.h)
 };
 
 // Accumulated wall time per stage [s].

@@ -14,7 +14,7 @@
 
 #include <string>
 
-#include "engine/step/contact_law.h"
+#include "engine/step/contact_pair.h"
 #include "engine/core/model.h"
 
 namespace bp2d {

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Contact stage on Box2D 2.4.1: the only file that includes Box2D.
-//
-// Box2D's AABB tree (b2DynamicTree) is the broadphase: at each build of a Verlet neighbour list
-// it gives the candidate pairs within a skin; bp2d evaluates the listed pairs each step in double
-// on its own state with the compliant law of contact_law.h. There is no b2World. README "Box2D
-// coupling" says why and when the list is rebuilt.
+// Contact stage: every listed pair's force (Eq. 8-9) into the particles, the walls' loads, the
+// energy sums. Its parts, one file each: Box2D's AABB tree as the broadphase (broad_phase.h, the
+// only file that includes Box2D), the Verlet neighbour list it is built from (neighbour_list.h),
+// the walls (walls.h), the pure pair kernel (contact_pair.h), the audit that does not trust Box2D
+// (contact_audit.h). Each step the listed pairs are evaluated in double on bp2d's own state;
+// there is no b2World. README "Box2D coupling" says why and when the list is rebuilt.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,8 @@
 
 #include "engine/setup/case.h"
 #include "engine/run/checkpoint.h"
-#include "engine/step/contact_law.h"
+#include "engine/step/contact_faults.h"
+#include "engine/step/contact_pair.h"
 #include "engine/step/failure.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
@@ -43,11 +44,6 @@ struct ContactSetup {
   // fraction of the smaller radius) that Box2D did not report touching is a missed contact.
   double audit_tolerance = 1e-3;
   int audit_every = 100;        // steps between pair audits; 0: no audit at all (walls included)
-  // tests only: 1 drops every wall pair Box2D reports, 2 every particle pair (a broken pair finder)
-  int test_drop_pairs = 0;
-  // tests only: shift Box2D's frame by this much [m] (as when it was given world coordinates),
-  // to show that the audit catches what float32 then misses
-  double test_b2_shift_x = 0, test_b2_shift_y = 0;
 };
 
 ContactSetup contact_setup(const CaseSpec& c);
@@ -75,7 +71,8 @@ struct ContactStats {
 
 class ContactWorld {
  public:
-  ContactWorld(const Model& m, const State& s, const ContactSetup& setup);
+  // faults: tests only (contact_faults.h), none in a run
+  ContactWorld(const Model& m, const State& s, const ContactSetup& setup, const ContactFaults& faults = {});
   ~ContactWorld();
   ContactWorld(const ContactWorld&) = delete;
   ContactWorld& operator=(const ContactWorld&) = delete;
@@ -87,11 +84,6 @@ class ContactWorld {
   // contact forces into s.f*, s.tau and sets s.load (top platen) and s.load_bottom. With a team
   // (solver.threads > 1) the force pass runs on its threads, the same bytes.
   void accumulate_contact_forces(State& s, double dt, ThreadTeam* team = nullptr);
-  // Audits this step's pairs against a brute-force search in double (cell grid over every
-  // particle, or only the broken beams' pairs while no other pair can have closed its rest gap)
-  // and records a missed contact in stats(). Called by accumulate_contact_forces every
-  // audit_every steps; needs this step's pairs.
-  void audit_pairs(const State& s);
   const ContactStats& stats() const { return stats_; }
   double units_per_metre() const;
 
@@ -103,10 +95,6 @@ class ContactWorld {
   void restore(ByteReader& r, const State& s);
 
  private:
-  void audit_walls(const State& s, bool all);
-  void note_miss(double fraction, int a, int b, const char* wall);
-  void make_walls();
-
   struct Impl;
   std::unique_ptr<Impl> impl_;
   ContactStats stats_;

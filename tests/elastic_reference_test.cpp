@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Tests for tools/elastic_reference.cpp: its static answer is an equilibrium of bp2d's own force
-// pass (beams and platen contacts, engine/step/contact_b2.cpp), the tangential platen springs couple x
+// pass (beams and platen contacts, engine/step/contact.cpp), the tangential platen springs couple x
 // and theta with bp2d's signs, and the damped dynamic run held at the platen displacement settles
 // on it.
 #define BP2D_ELASTIC_REFERENCE_NO_MAIN

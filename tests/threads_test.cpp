@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for solver.threads (engine/step/beams.cpp, engine/step/contact_b2.cpp, engine/step/simulation.cpp): two
+// Tests for solver.threads (engine/step/beams.cpp, engine/step/contact.cpp, engine/step/simulation.cpp): two
 // threads give the bytes one thread gives — the state to the bit at every step, and
 // every output file of a run (curve.csv, cracks.csv, energy.csv, events.csv, model.bin, the
 // snapshots, summary.json's results) — past the peak of a cube, on a random-packing meso cube, a

@@ -6,7 +6,7 @@
 // with failure off (tools/study, docs/numerics.md).
 //
 // The specimen is bp2d's (same case parsing, overrides and build_specimen). The walls are modelled
-// as bp2d's contact law is in the elastic regime (engine/step/contact_b2.cpp, engine/step/contact_law.h):
+// as bp2d's contact law is in the elastic regime (engine/step/contact.cpp, engine/step/contact_pair.h):
 // every particle that touches a wall at rest (top platen: its top at m.top; bottom platen: its
 // bottom at m.bottom; with loading.lateral_restraint the side walls at m.left, m.right) is tied to
 // it by

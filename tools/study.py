@@ -660,7 +660,7 @@ def write_doc(path, files, rows, refs, verif, conv, conv_label, sweep, granular,
 
     w("## What is not a knob in bp2d\n")
     w("- **Box2D iterations.** bp2d keeps no Box2D world, only its AABB tree (`b2DynamicTree`), queried when the "
-      "neighbour list is rebuilt (`engine/step/contact_b2.cpp`, README \"Box2D coupling\"): no Box2D solver or "
+      "neighbour list is rebuilt (`engine/step/neighbour_list.cpp`, README \"Box2D coupling\"): no Box2D solver or "
       "integrator runs and every force is computed by bp2d. There is no iteration count to trade for time. "
       "The one Box2D-side setting is `contact.skin` (the list's margin), which decides only how often the list is "
       "rebuilt and which untouching pairs it holds, never a number of the results (README \"Box2D coupling\"); "

@@ -151,7 +151,7 @@ void VtkWriter::stage(const State& s) {
     line_off.push_back(static_cast<int64_t>(line_conn.size()));
     cell(2, b, static_cast<int32_t>(m.b_type[b]), step, static_cast<int32_t>(s.beam_status[b]), 0, 0, 0, 0, 0);
   }
-  // walls as contact_b2.cpp places them: a diameter thick, the platens a width wider each side
+  // walls as engine/step/walls.cpp places them: a diameter thick, the platens a width wider each side
   std::vector<int64_t> poly_conn, poly_off;
   const double thick = 2.0 * (m.p_radius.empty() ? 0.01 : m.p_radius[0]), width = m.right - m.left,
                height = m.top - m.bottom;

@@ -294,13 +294,13 @@ struct ContactWorld::Impl {
         ListedPair& pair = pairs[k];
         const bool wall = pair.b >= np;
         const bool own_a = !threaded || owner[pair.a] == t, own_b = wall || !threaded || owner[pair.b] == t;
+        const bool shared = !(own_a && own_b);
         Outcome o;
-        const bool touches = evaluate(m, walls, setup.particle, pair, s, dt, o);
-        if (!(own_a && own_b)) {
-          pass.pair_touches[k] = touches;
-          if (touches) pass.pair_force[k] = {o.fx, o.fy, o.ft};
+        if (!evaluate(m, walls, setup.particle, pair, s, dt, o)) {
+          if (shared) pass.pair_touches[k] = false;
+          continue;
         }
-        if (!touches) continue;
+        if (shared) pass.pair_touches[k] = true, pass.pair_force[k] = {o.fx, o.fy, o.ft};
         ++tally.active;
         bt.elastic += o.energy.elastic, bt.friction += o.energy.friction, bt.dashpot += o.energy.dashpot;
         if (o.fresh) bt.onset += o.onset;

@@ -4,9 +4,14 @@
 // particle count and steps in the same invocation. Each measurement runs in its own child process
 // so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
 //   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] [--vs-lammps]
-//         [--threads 1,2] [--peer PATH] [--case cases/cube.json] [--markdown docs/performance.md]
+//         [--threads 1,2] [--laws brittle,cohesive] [--peer PATH] [--case cases/cube.json]
+//         [--markdown docs/performance.md]
 // --threads 1,2: each measurement on each thread count (solver.threads), alternating within every
 // repetition, one row per count, and a table of the speed-ups with the machine's load.
+// --laws brittle,cohesive: each measurement with each failure.law (the case's materials then lose
+// Eq. 7's eta and xi, the cohesive law's parameters are the case's or their defaults), alternating
+// within every repetition, one row per law, and a table of the beam stage's ns per beam-step of
+// each law over the first's.
 // --memory: a table of where the peak RSS falls: while building, once built, after the steps.
 // --markdown FILE: also writes the tables into FILE between its "<!-- bench:begin -->" and
 // "<!-- bench:end -->" lines (the prose around them stays).
@@ -45,6 +50,7 @@ struct Options {
   int steps = 0;        // 0: about 2e7 particle-steps per run, at least 200 and at most 2000 steps
   int reps = 3;
   std::vector<int> threads = {1};
+  std::vector<std::string> laws = {"brittle"};  // failure.law of each measurement
   bool memory = false;  // --memory: where the peak RSS falls (building, after it, stepping)
   bool vs_lammps = false;
   std::string peer = std::string(BP2D_SOURCE_DIR) + "/../shared/peers/run_lammps.sh";
@@ -118,7 +124,7 @@ void block_size(double n, int& nx, int& ny) {
 // The regimes: intact (loading from rest, nothing breaks within the run); mid (10 % of the
 // beams, at random, broken before the run: contacts live along them); post (every beam broken
 // before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens).
-Result measure(const Options& o, const std::string& regime, double n, int steps, int threads) {
+Result measure(const Options& o, const std::string& regime, double n, int steps, int threads, const std::string& law) {
   Result r;
   r.baseline_kb = peak_rss_kb();
   std::ifstream in(o.case_file);
@@ -130,6 +136,11 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   j["specimen"]["height"] = (ny - 1) * d * std::sqrt(3.0) / 2 + d;
   j["loading"]["max_displacement"] = 0.5 * j["specimen"]["height"].get<double>();
   j["solver"]["threads"] = threads;
+  if (law == "cohesive") {  // Eq. 7's own keys are refused with it
+    for (auto& [name, mat] : j["materials"].items()) mat.erase("eta"), mat.erase("xi");
+    j["failure"]["law"] = "cohesive";
+    j["failure"].erase("criterion");
+  }
   const CaseSpec spec = parse_case(j);
   const auto t0 = std::chrono::steady_clock::now();
   Model m = build_specimen(spec);
@@ -173,13 +184,14 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   return r;
 }
 
-Result measure_in_child(const Options& o, const std::string& regime, double n, int steps, int threads) {
+Result measure_in_child(const Options& o, const std::string& regime, double n, int steps, int threads,
+                        const std::string& law) {
   int fd[2];
   if (pipe(fd) != 0) std::exit(1);
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    const Result r = measure(o, regime, n, steps, threads);
+    const Result r = measure(o, regime, n, steps, threads, law);
     if (write(fd[1], &r, sizeof r) != sizeof r) _exit(1);
     _exit(0);
   }
@@ -291,6 +303,10 @@ int main(int argc, char** argv) {
         if (n < 1 || n > kMaxThreads) { std::fprintf(stderr, "bench: --threads takes counts from 1 to %d, e.g. 1,2\n", kMaxThreads); return 2; }
         o.threads.push_back(n);
       }
+    } else if (arg == "--laws") {
+      o.laws = split(value());
+      for (const std::string& l : o.laws)
+        if (l != "brittle" && l != "cohesive") { std::fprintf(stderr, "bench: --laws takes brittle and cohesive, e.g. brittle,cohesive\n"); return 2; }
     } else if (arg == "--memory") {
       o.memory = true;
     } else if (arg == "--vs-lammps") {
@@ -303,7 +319,7 @@ int main(int argc, char** argv) {
       o.markdown = value();
     } else {
       std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
-                           "[--threads 1,2] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
+                           "[--threads 1,2] [--laws brittle,cohesive] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
       return arg == "--help" ? 0 : 2;
     }
   }
@@ -316,36 +332,59 @@ int main(int argc, char** argv) {
   }
 
   const bool several = o.threads.size() > 1;
+  const bool laws = o.laws.size() > 1;
   const double load_before = load_average();
-  out("| regime | particles | steps |%s broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
-      several ? " threads |" : "", o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
-  out("|---|---|---|%s---|---|---|---|---|---|---|---|---|---|---|%s\n", several ? "---|" : "", o.vs_lammps ? "---|---|" : "");
+  out("| regime | particles | steps |%s%s broken | contacts/particle | list builds | particle-steps/s | ns/particle-step: beams | failure | contact | integration | total | peak RSS B/particle | build s |%s\n",
+      laws ? " law |" : "", several ? " threads |" : "", o.vs_lammps ? " LAMMPS particle-steps/s | bp2d / LAMMPS |" : "");
+  out("|---|---|---|%s%s---|---|---|---|---|---|---|---|---|---|---|%s\n", laws ? "---|" : "", several ? "---|" : "",
+      o.vs_lammps ? "---|---|" : "");
+  std::string law_rows;  // --laws: the beam stage of each law over the first's
   std::map<std::string, std::vector<std::pair<double, double>>> scaling;  // regime -> (N, ns per particle-step), first thread count
   std::string speedups;  // the speed-up table's rows
   std::string memory;    // --memory's rows
   for (const std::string& regime : o.regimes) {
     for (double n : o.sizes) {
       const int steps = o.steps > 0 ? o.steps : std::clamp(static_cast<int>(2e7 / n), 200, 2000);
-      std::vector<std::vector<Result>> runs(o.threads.size());
+      // per thread count, per law: its repetitions
+      std::vector<std::vector<std::vector<Result>>> by_law(o.laws.size(), std::vector<std::vector<Result>>(o.threads.size()));
       std::vector<double> peer, loads;
       int peer_particles = 0;
       for (int rep = 0; rep < o.reps; ++rep) {  // alternating: the machine's load hits both alike
-        for (size_t t = 0; t < o.threads.size(); ++t) runs[t].push_back(measure_in_child(o, regime, n, steps, o.threads[t]));
+        for (size_t l = 0; l < o.laws.size(); ++l)
+          for (size_t t = 0; t < o.threads.size(); ++t)
+            by_law[l][t].push_back(measure_in_child(o, regime, n, steps, o.threads[t], o.laws[l]));
         loads.push_back(load_average());
         double rate = 0;
         if (o.vs_lammps && run_lammps(o, regime, n, steps, rate, peer_particles)) peer.push_back(rate);
       }
+      for (size_t l = 0; l < o.laws.size(); ++l) {
+      const std::vector<std::vector<Result>>& runs = by_law[l];
       for (size_t t = 0; t < o.threads.size(); ++t) {
+        if (l > 0) {  // ns per beam-step of the beam stage, over the first law's, repetition by repetition
+          std::vector<double> ratio, ns_first, ns_this;
+          for (int rep = 0; rep < o.reps; ++rep) {
+            const Result &a = by_law[0][t][rep], &b = runs[t][rep];
+            const double na = 1e9 * a.beams_s / (double(a.beams) * a.steps), nb = 1e9 * b.beams_s / (double(b.beams) * b.steps);
+            ns_first.push_back(na), ns_this.push_back(nb), ratio.push_back(nb / na);
+          }
+          const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
+          char row[384];
+          std::snprintf(row, sizeof row, "| %s | %d | %d | %s vs %s | %.2f | %.2f | %.2f (%.2f–%.2f) |\n", regime.c_str(),
+                        runs[t][0].particles, o.threads[t], o.laws[l].c_str(), o.laws[0].c_str(), median(ns_first),
+                        median(ns_this), median(ratio), *lo, *hi);
+          law_rows += row;
+        }
         std::vector<Result> sorted = runs[t];
         std::sort(sorted.begin(), sorted.end(), [](const Result& a, const Result& b) { return a.total() < b.total(); });
         const Result& r = sorted[sorted.size() / 2];
         const double ps = double(r.particles) * r.steps, ns = 1e9 / ps;
         const double rate = ps / r.total();
         const double bytes = (r.rss_kb - r.baseline_kb) * 1024.0 / r.particles;
-        char threads_col[32] = "";
+        char threads_col[32] = "", law_col[32] = "";
         if (several) std::snprintf(threads_col, sizeof threads_col, " %d |", o.threads[t]);
-        out("| %s | %d | %d |%s %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
-            r.particles, r.steps, threads_col, 100 * r.broken_fraction, double(r.contacts) / r.particles,
+        if (laws) std::snprintf(law_col, sizeof law_col, " %s |", o.laws[l].c_str());
+        out("| %s | %d | %d |%s%s %.0f %% | %.2f | %lld | %.3g | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f | %.2f |", regime.c_str(),
+            r.particles, r.steps, law_col, threads_col, 100 * r.broken_fraction, double(r.contacts) / r.particles,
             static_cast<long long>(r.list_builds), rate, r.beams_s * ns, r.failure_s * ns, r.contact_s * ns,
             r.integration_s * ns, r.total() * ns, bytes, r.build_s);
         if (o.vs_lammps) {
@@ -353,7 +392,7 @@ int main(int argc, char** argv) {
           else out(" %.3g (%d) | %.2f |", median(peer), peer_particles, rate / median(peer));
         }
         out("\n");
-        if (t == 0) scaling[regime].push_back({double(r.particles), r.total() * ns});
+        if (t == 0 && l == 0) scaling[regime].push_back({double(r.particles), r.total() * ns});
         if (o.memory) {
           auto per = [&](double kb) { return (kb - r.baseline_kb) * 1024.0 / r.particles; };
           char row[256];
@@ -361,7 +400,7 @@ int main(int argc, char** argv) {
                         o.threads[t], per(r.built_peak_kb), per(r.built_kb), per(r.rss_kb), r.rss_kb / 1048576.0, r.build_s);
           memory += row;
         }
-        if (t > 0) {
+        if (t > 0 && l == 0) {
           // per repetition, the first count's time over this one's (the runs side by side)
           std::vector<double> ratio, stage[3], projected;
           for (int rep = 0; rep < o.reps; ++rep) {
@@ -382,8 +421,12 @@ int main(int argc, char** argv) {
           speedups += row;
         }
       }
+      }
     }
   }
+  if (laws)
+    out("\n| regime | particles | threads | laws | beam stage ns/beam-step, first | this | ratio (median, range over %d repetitions) |\n"
+        "|---|---|---|---|---|---|---|\n%s", o.reps, law_rows.c_str());
   if (o.memory) {
     out("\n| regime | particles | threads | B/particle: peak while building | resident once built | peak after the steps | peak RSS GB | build s |\n"
         "|---|---|---|---|---|---|---|---|\n%s", memory.c_str());

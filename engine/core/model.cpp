@@ -30,6 +30,8 @@ const char* to_string(StrengthLaw l) {
   return "?";
 }
 
+const char* to_string(Softening s) { return s == Softening::hordijk ? "hordijk" : "linear"; }
+
 double Model::min_mass() const { return p_mass.empty() ? 0 : *std::min_element(p_mass.begin(), p_mass.end()); }
 
 void Model::add_particle(double x, double y, double radius, double density, ParticleType type) {
@@ -55,7 +57,7 @@ int Model::add_beam(int i, int j, BeamType type, const Material& m) {
   const double I = thickness * h * h * h / 12.0;
   b_type.push_back(type);
   add_section({l, m.E * A / l, m.E * I / l, 14.4 * m.E * I / (m.G * A * l * l)});  // Eq. 2
-  b_strength.push_back(strength_record({m.eta, m.xi, m.tensile_strength, m.compressive_strength}));
+  b_strength.push_back(strength_record({m.eta, m.xi, m.tensile_strength, m.compressive_strength}, m.cohesive));
   if (!b_strength_factor.empty()) b_strength_factor.push_back(1.0);
   b_prebroken.push_back(Prebroken::no);
   return b;
@@ -97,17 +99,24 @@ void Model::unshare_sections() {
   b_section = {};
 }
 
-uint8_t Model::strength_record(const Strength& r) {
+uint8_t Model::strength_record(const Strength& r, const CohesiveMaterial& c) {
   // the same bits, not ==: a record is a value the engine computes with
   auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  auto same_cohesive = [&](const CohesiveMaterial& p) {
+    return p.enabled == c.enabled && p.softening == c.softening && same(p.cohesion, c.cohesion) &&
+           same(p.friction, c.friction) && same(p.fracture_energy, c.fracture_energy) &&
+           same(p.fracture_energy_shear, c.fracture_energy_shear);
+  };
   for (size_t k = 0; k < strengths.size(); ++k) {
     const Strength& q = strengths[k];
-    if (same(q.eta, r.eta) && same(q.xi, r.xi) && same(q.tensile, r.tensile) && same(q.compressive, r.compressive))
+    if (same(q.eta, r.eta) && same(q.xi, r.xi) && same(q.tensile, r.tensile) && same(q.compressive, r.compressive) &&
+        same_cohesive(cohesive[k]))
       return static_cast<uint8_t>(k);
   }
   if (strengths.size() == kMaxStrengths)
     throw std::length_error("Model: more than " + std::to_string(kMaxStrengths) + " distinct beam strength records");
   strengths.push_back(r);
+  cohesive.push_back(c);
   return static_cast<uint8_t>(strengths.size() - 1);
 }
 
@@ -143,6 +152,8 @@ void State::reset(const Model& m) {
   for (auto* v : {&check_ux, &check_uy, &check_theta}) v->clear();
   beam_status.assign(nb, BeamStatus::intact);
   beam_break_step.assign(nb, -1);
+  // the damage law's state (failure.law "cohesive"); none with Eq. 7
+  for (auto* v : {&beam_damage, &beam_kappa, &beam_dissipated}) v->assign(m.damage_law() ? nb : 0, 0.0);
   intact_beams.assign(n, 0);
   for (size_t p = 0; p < n; ++p) intact_beams[p] = m.adj_start[p + 1] - m.adj_start[p];
   prebroken_beams = 0;

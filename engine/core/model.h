@@ -26,6 +26,21 @@ inline constexpr int kPrebrokenSources = 4;
 const char* to_string(ParticleType t);
 const char* to_string(BeamType t);
 
+// The cohesive-frictional damage law's own parameters of one beam type (failure.law "cohesive",
+// engine/step/cohesive_law.h, docs/model_cohesive.md). Its tensile cut-off ft and compression cap
+// fc are the material's tensile_strength and compressive_strength (same meaning: the strength of
+// the section's extreme fibre); eta and xi are Eq. 7's and not used by it.
+enum class Softening : uint8_t { hordijk = 0, linear = 1 };
+const char* to_string(Softening s);
+struct CohesiveMaterial {
+  bool enabled = false;              // failure.law is "cohesive" (set by the case parser)
+  double cohesion = 62e6;            // c: shear strength at zero normal stress [Pa]
+  double friction = 0.5;             // mu: Mohr-Coulomb friction coefficient on the compressive normal stress [-]
+  double fracture_energy = 100;      // G_F: mode I energy to full damage per section area [N/m = J/m^2]
+  double fracture_energy_shear = 1000;  // G_II: mode II energy to full damage per section area [N/m]
+  Softening softening = Softening::hordijk;  // the softening curve's shape
+};
+
 // Elastic and strength properties of one beam type (Table 1, Eq. 2 and Eq. 7).
 struct Material {
   double E = 28e9;                        // Young's modulus [Pa]
@@ -42,6 +57,7 @@ struct Material {
   double strength_cv = 0.0;               // gaussian: coefficient of variation, truncated at kGaussianFloor [-]
   double weibull_modulus = 0.0;           // weibull: modulus m; the strengths above are the scale [-]
   double stiffness_cv = 0.0;              // gaussian scatter of E (and G with it, G/E kept) per beam [-]
+  CohesiveMaterial cohesive;              // failure.law "cohesive" only
 };
 
 // Fixed degrees of freedom (bit mask in p_fixed).
@@ -106,6 +122,10 @@ struct Model {
   };
   static constexpr int kMaxStrengths = 256;
   std::vector<Strength> strengths;
+  // failure.law "cohesive": each record's cohesive-frictional parameters (parallel to strengths;
+  // a record is told apart by both). Brittle (Eq. 7) runs: every entry's `enabled` is false.
+  std::vector<CohesiveMaterial> cohesive;
+  bool damage_law() const { return !cohesive.empty() && cohesive[0].enabled; }
 
   // Section depth h of every beam: the paper's 0.618 l, or 0.618 (r_i + r_j) on random packings
   // (engine/setup/specimen.cpp link_triangulation), where l is not the discs' diameter. Set before the
@@ -149,7 +169,7 @@ struct Model {
   int enclosing_beams(int p) const { return p_enclosing_beams.empty() ? lattice_neighbours : p_enclosing_beams[p]; }
   double diameter() const { return nominal_diameter > 0 ? nominal_diameter : p_radius.empty() ? 0 : 2 * p_radius[0]; }
   // Index of record r in strengths, appended if no record has its bits.
-  uint8_t strength_record(const Strength& r);
+  uint8_t strength_record(const Strength& r, const CohesiveMaterial& c = {});
   // Sets beam b's strength law factor (once): its strengths become the record's times f.
   void set_strength_factor(int b, double f);
   // One section per beam, in beam order, and no index (what too many distinct sections give).
@@ -182,6 +202,7 @@ struct Model {
   double beam_strength_factor(int b) const { return b_strength_factor.empty() ? 1.0 : b_strength_factor[b]; }
   double beam_tensile(int b) const { return strengths[b_strength[b]].tensile * beam_strength_factor(b); }  // [Pa]
   double beam_compressive(int b) const { return strengths[b_strength[b]].compressive * beam_strength_factor(b); }
+  const CohesiveMaterial& beam_cohesive(int b) const { return cohesive[b_strength[b]]; }
   // The other end of adjacency entry k of particle p.
   int other_end(int k, int p) const {
     const int b = adj_beam[k];

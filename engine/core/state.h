@@ -30,6 +30,10 @@ struct State {
   std::vector<BeamStatus> beam_status;
   std::vector<int32_t> beam_break_step;  // step at which the beam broke, -1 if intact or prebroken
   std::vector<int32_t> intact_beams;     // intact beams per particle (np)
+  // failure.law "cohesive" (engine/step/cohesive_law.h), per beam (nb; empty with Eq. 7): the
+  // damage D (0 intact .. 1 removed, never decreasing), the loading function's largest value so
+  // far (kappa, 1 at the envelope), and the energy the beam's damage has dissipated so far [J]
+  std::vector<double> beam_damage, beam_kappa, beam_dissipated;
 
   int64_t step = 0;
   double time = 0;                  // [s]

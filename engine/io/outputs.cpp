@@ -51,7 +51,7 @@ OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder),
   curve_.flush_checked();
   open(energy_, "energy.csv");
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
-             "released_J,released_into_contacts_J,residual_J\n";
+             "released_J,released_into_contacts_J," << (m.damage_law() ? "damage_J," : "") << "residual_J\n";
   energy_.flush_checked();
   open(events_, "events.csv");
   events_ << "id,step,last_step,time_s,x_m,y_m,breaks,energy_J,magnitude,mode,moment_Nm,moment_magnitude\n";
@@ -173,7 +173,9 @@ void OutputWriter::curve(const CurveRow& r) {
   const EnergyRow& e = r.energy;
   energy_ << r.step << ',' << r.time_s << ',' << e.work << ',' << e.beam_elastic << ',' << e.contact_elastic << ','
           << e.kinetic << ',' << e.damping << ',' << e.friction << ',' << e.dashpot << ',' << e.released << ','
-          << e.into_contacts << ',' << e.residual() << '\n';
+          << e.into_contacts << ',';
+  if (e.has_damage) energy_ << e.damage << ',';  // failure.law "cohesive" only
+  energy_ << e.residual() << '\n';
   energy_.flush_checked();
 }
 

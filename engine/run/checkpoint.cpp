@@ -103,6 +103,10 @@ void save_state(ByteWriter& w, const State& s) {
   w.put(s.platen_travel);
   w.put(s.history_leg);
   for (const auto* v : {&s.check_ux, &s.check_uy, &s.check_theta}) w.put_vector(*v);
+  // failure.law "cohesive": the beams' damage, history and dissipation (load_state reads them
+  // where the model says the law is on: an Eq. 7 run's checkpoint is the format it always was)
+  if (!s.beam_damage.empty())
+    for (const auto* v : {&s.beam_damage, &s.beam_kappa, &s.beam_dissipated}) w.put_vector(*v);
 }
 
 void load_state(ByteReader& r, const Model& m, State& s) {
@@ -126,6 +130,13 @@ void load_state(ByteReader& r, const Model& m, State& s) {
     if (!v->empty() && v->size() != static_cast<size_t>(m.np())) r.fail("the last failure check's positions do not fit the model");
   }
   if (s.history_leg < 0) r.fail("a negative loading.history leg");
+  if (m.damage_law()) {
+    for (auto* v : {&s.beam_damage, &s.beam_kappa, &s.beam_dissipated}) *v = r.get_vector<double>(m.nb());
+    for (double D : s.beam_damage)
+      if (!(D >= 0 && D <= 1)) r.fail("a beam damage outside [0, 1]");
+  } else {
+    for (auto* v : {&s.beam_damage, &s.beam_kappa, &s.beam_dissipated}) v->clear();
+  }
 }
 
 void write_checkpoint(const std::string& dir, const CheckpointHeader& h, const std::vector<uint8_t>& payload) {

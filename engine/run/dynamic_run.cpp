@@ -244,6 +244,7 @@ class DynamicSolver final : public RunSolver {
     j["energy_J"] = {{"work", e.work}, {"beam_elastic", e.beam_elastic}, {"contact_elastic", e.contact_elastic},
                      {"kinetic", e.kinetic}, {"damping", e.damping}, {"friction", e.friction}, {"dashpot", e.dashpot},
                      {"released", e.released}, {"released_into_contacts", e.into_contacts}, {"residual", e.residual()}};
+    if (e.has_damage) j["energy_J"]["damage"] = e.damage;  // failure.law "cohesive" only
     j["energy_residual"] = e.work != 0 ? e.residual() / e.work : 0.0;
     ae_summary(events_, j);  // acoustic emission: the events closed so far, their b-values
   }

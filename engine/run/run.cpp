@@ -101,13 +101,16 @@ void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
   w.put_vector(ke);
   // energy rows: a flag and the nine terms, field by field
   std::vector<uint8_t> valid(rows.size());
-  std::vector<double> terms(9 * rows.size());
+  // failure.law "cohesive": a tenth term, the damage's (Eq. 7's runs write the nine they always have)
+  const bool damage = std::any_of(rows.begin(), rows.end(), [](const CurveRow& r) { return r.energy.has_damage; });
+  const size_t per = damage ? 10 : 9;
+  std::vector<double> terms(per * rows.size());
   for (size_t k = 0; k < rows.size(); ++k) {
     const EnergyRow& e = rows[k].energy;
     valid[k] = e.valid;
-    const double v[9] = {e.work,     e.beam_elastic, e.contact_elastic, e.kinetic,      e.damping,
-                         e.friction, e.dashpot,      e.released,        e.into_contacts};
-    std::copy(v, v + 9, terms.begin() + 9 * k);
+    const double v[10] = {e.work,     e.beam_elastic, e.contact_elastic, e.kinetic,       e.damping,
+                          e.friction, e.dashpot,      e.released,        e.into_contacts, e.damage};
+    std::copy(v, v + per, terms.begin() + per * k);
   }
   w.put_vector(valid);
   w.put_vector(terms);
@@ -127,7 +130,10 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
   const std::vector<int32_t> broken = r.get_vector<int32_t>(n);
   const std::vector<double> ke = r.get_vector<double>(n);
   const std::vector<uint8_t> valid = r.get_vector<uint8_t>(n);
-  const std::vector<double> terms = r.get_vector<double>(9 * n);
+  const std::vector<double> terms = r.get_vector<double>();
+  if (terms.size() != static_cast<size_t>(9 * n) && terms.size() != static_cast<size_t>(10 * n))
+    r.fail("energy rows of " + std::to_string(terms.size()) + " terms where 9 or 10 per row belong");
+  const size_t per = n > 0 ? terms.size() / n : 9;
   const std::vector<double> cmod = r.get_vector<double>(n);
   const std::vector<double> lateral = r.get_vector<double>(2 * n);
   std::vector<CurveRow> rows(step.size());
@@ -136,10 +142,11 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
     rows[k].cmod_m = cmod[k];
     rows[k].lateral_stress_Pa = lateral[2 * k], rows[k].lateral_strain = lateral[2 * k + 1];
     EnergyRow& e = rows[k].energy;
-    const double* v = terms.data() + 9 * k;
+    const double* v = terms.data() + per * k;
     e.valid = valid[k] != 0;
     e.work = v[0], e.beam_elastic = v[1], e.contact_elastic = v[2], e.kinetic = v[3];
     e.damping = v[4], e.friction = v[5], e.dashpot = v[6], e.released = v[7], e.into_contacts = v[8];
+    if (per == 10) e.has_damage = e.valid, e.damage = v[9];
   }
   return rows;
 }

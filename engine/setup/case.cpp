@@ -152,6 +152,80 @@ class Reader {
 
 constexpr double kInf = INFINITY;
 
+// ---- failure.law "cohesive": its keys (engine/step/cohesive_law.h, docs/model_cohesive.md) ----
+// Every key of the cohesive-frictional law, in one place: the material keys read by
+// read_cohesive_material (into Material::cohesive), failure.law by read_failure_law, the checks
+// across sections by check_failure_law, and their echo by cohesive_to_json.
+constexpr const char* kCohesiveMaterialKeys[] = {"cohesion", "friction_coefficient", "fracture_energy",
+                                                 "fracture_energy_shear", "softening"};
+
+void read_cohesive_material(Reader& r, CohesiveMaterial& m) {
+  r.number("cohesion", m.cohesion, 0, INFINITY, true, "Pa");
+  r.number("friction_coefficient", m.friction, 0, 10, false, "");
+  r.number("fracture_energy", m.fracture_energy, 0, INFINITY, true, "N/m");
+  r.number("fracture_energy_shear", m.fracture_energy_shear, 0, INFINITY, true, "N/m");
+  r.choice("softening", m.softening, {{"hordijk", Softening::hordijk}, {"linear", Softening::linear}});
+}
+
+void read_failure_law(Reader& r, FailureSpec& f) {
+  r.choice("law", f.law, {{"brittle", FailureLaw::brittle}, {"cohesive", FailureLaw::cohesive}});
+}
+
+// Once every section is read: the law's keys where they apply, and only there.
+void check_failure_law(const json& root, CaseSpec& c) {
+  const json& materials = root.contains("materials") ? root.at("materials") : json::object();
+  const bool cohesive = c.failure.law == FailureLaw::cohesive;
+  for (int t = 0; t < kBeamTypes; ++t) {
+    const std::string name = to_string(static_cast<BeamType>(t));
+    if (!materials.contains(name)) continue;
+    const json& given = materials.at(name);
+    const std::string path = "materials." + name + ".";
+    if (!cohesive)
+      for (const char* k : kCohesiveMaterialKeys)
+        if (given.contains(k))
+          fail(path + k, "is a parameter of failure.law \"cohesive\", but the law here is \"brittle\" (Eq. 7); "
+                         "remove it or set failure.law to \"cohesive\"");
+    if (cohesive)
+      for (const char* k : {"eta", "xi"})
+        if (given.contains(k))
+          fail(path + k, "is Eq. 7's scaling factor, which failure.law \"cohesive\" does not use (it checks the "
+                         "section's true stresses); remove it or set failure.law to \"brittle\"");
+  }
+  if (!cohesive) return;
+  if (root.contains("failure") && root.at("failure").contains("criterion"))
+    fail("failure.criterion", "chooses Eq. 7's fibres, which failure.law \"cohesive\" does not use; remove it");
+  if (c.solver.type == SolverType::static_lattice)
+    fail("failure.law", "\"cohesive\" softens beams step by step, which the static solver (one beam removed a "
+                        "step) cannot; use solver.type \"dynamic\" or failure.law \"brittle\"");
+  // a beam whose G_F is less than its elastic energy at the peak would snap back: refused for
+  // the lattice's nominal beam (a longer beam of a random packing is brittle, cohesive_update)
+  const double l = c.specimen.particle_diameter * (1 + c.specimen.diameter_spread);
+  for (int t = 0; t < kBeamTypes; ++t) {
+    Material& m = c.materials[t];
+    m.cohesive.enabled = true;
+    const double least = m.tensile_strength * m.tensile_strength * l / (2 * m.E);  // ft^2 l / (2 E) [N/m]
+    if (m.cohesive.fracture_energy <= least) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.4g", least);
+      fail(std::string("materials.") + to_string(static_cast<BeamType>(t)) + ".fracture_energy",
+           std::string("must exceed ft^2 l / (2 E) = ") + b + " N/m for beams of length l " +
+               "(specimen.particle_diameter), else a beam snaps back at its peak; raise it, or use smaller particles");
+    }
+  }
+}
+
+// The law's keys of a material as the effective case echoes them (failure.law "cohesive" only).
+void cohesive_to_json(const CohesiveMaterial& m, json& j) {
+  j.erase("eta");
+  j.erase("xi");
+  j["cohesion"] = m.cohesion;
+  j["friction_coefficient"] = m.friction;
+  j["fracture_energy"] = m.fracture_energy;
+  j["fracture_energy_shear"] = m.fracture_energy_shear;
+  j["softening"] = to_string(m.softening);
+}
+// ---- end of failure.law "cohesive" ----
+
 void read_material(const json& j, const std::string& path, Material& m) {
   Reader r(j, path);
   r.number("E", m.E, 0, kInf, true, "Pa");
@@ -166,6 +240,7 @@ void read_material(const json& j, const std::string& path, Material& m) {
   r.number("strength_cv", m.strength_cv, 0, 1, false, "");
   r.number("weibull_modulus", m.weibull_modulus, 0, 1000, true, "");
   r.number("stiffness_cv", m.stiffness_cv, 0, 0.5, false, "");
+  read_cohesive_material(r, m.cohesive);  // failure.law "cohesive" (check_failure_law)
   // a parameter of another law than the one in force would be silently ignored
   const std::pair<const char*, StrengthLaw> params[] = {
       {"strength_scatter", StrengthLaw::uniform}, {"strength_cv", StrengthLaw::gaussian},
@@ -175,6 +250,7 @@ void read_material(const json& j, const std::string& path, Material& m) {
       fail(path + "." + k, std::string("is a parameter of strength_law \"") + to_string(law) + "\", but the law here is \"" +
                                to_string(m.strength_law) + "\"; remove it or set strength_law to \"" + to_string(law) + "\"");
 }
+
 
 // The law's own parameter, once the material is complete (inherited from materials.matrix or not).
 void check_material(const std::string& path, const Material& m) {
@@ -523,6 +599,7 @@ CaseSpec parse_case(const json& j) {
     r.boolean("enabled", c.failure.enabled);
     r.choice("criterion", c.failure.criterion,
              {{"fibre", FailureCriterion::fibre}, {"axial_sign", FailureCriterion::axial_sign}});
+    read_failure_law(r, c.failure);
   }
   {
     Reader r(root.sub("output"), "output");
@@ -549,6 +626,7 @@ CaseSpec parse_case(const json& j) {
   if (c.solver.type == SolverType::static_lattice && c.voids.mode == VoidMode::break_beams && c.voids.count > 0)
     fail("defects.voids.mode", "\"break\" leaves loose particles inside the voids, which the static solver (no contact) "
                                "cannot hold; use \"remove\" with solver.type \"static\"");
+  check_failure_law(j, c);  // failure.law "cohesive": its keys where they apply
   // what cannot be built, or would not fit this machine, is refused before anything is allocated
   check_specimen(c);
   return c;
@@ -706,6 +784,7 @@ json to_json(const CaseSpec& c) {
       case StrengthLaw::gaussian: j["strength_cv"] = m.strength_cv; break;
       case StrengthLaw::weibull: j["weibull_modulus"] = m.weibull_modulus; break;
     }
+    if (m.cohesive.enabled) cohesive_to_json(m.cohesive, j);  // Eq. 7's cases echo as they always have
     return j;
   };
   json voids = {{"count", c.voids.count}, {"mode", c.voids.mode == VoidMode::remove ? "remove" : "break"}};
@@ -768,6 +847,10 @@ json to_json(const CaseSpec& c) {
                   {"checkpoint_every", c.output.checkpoint_every},
                   {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };
+  if (c.failure.law == FailureLaw::cohesive) {  // Eq. 7's cases echo as they always have
+    out["failure"].erase("criterion");
+    out["failure"]["law"] = "cohesive";
+  }
   // a monotonic run has no history (an empty one is refused on reading)
   if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
   // the servo's target, the one given (other tests echo as they always have)

@@ -35,6 +35,9 @@ inline constexpr size_t kEchoChars = 60;
 
 enum class DampingKind { local, viscous, none };
 enum class FailureCriterion { fibre, axial_sign };
+// brittle: Eq. 7, a beam removed the step it reaches its strength (the paper's); cohesive: the
+// cohesive-frictional damage law (engine/step/cohesive_law.h, docs/model_cohesive.md)
+enum class FailureLaw { brittle, cohesive };
 enum class SolverType { dynamic, static_lattice };
 
 // hexagonal: the paper's close packing of equal discs; random: a seeded random packing of
@@ -161,7 +164,9 @@ struct SolverSpec {
 
 struct FailureSpec {
   bool enabled = true;
-  FailureCriterion criterion = FailureCriterion::fibre;
+  FailureCriterion criterion = FailureCriterion::fibre;  // Eq. 7's fibres (the brittle law's)
+  FailureLaw law = FailureLaw::brittle;
+  bool cohesive() const { return enabled && law == FailureLaw::cohesive; }
 };
 
 struct OutputSpec {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/step/beam_kernel.h"
+#include "engine/step/cohesive_law.h"
 #include "engine/core/lanes.h"
 
 namespace bp2d {
@@ -32,6 +33,10 @@ struct BeamRun {
   bool suspect[kSize];                        // Eq. 7 may break it by the one bound
   bool fibre_suspect[kSize];                  // and by each fibre's own: beam_breaks decides
   bool holds[kSize];                          // intact, and does not break now
+  // failure.law "cohesive": the rest of the effective forces, the chord's direction, the bending
+  // energy, and what the envelope's screen needs (gathered)
+  double Q[kSize], ex[kSize], ey[kSize], energy_bending[kSize];
+  double coh_c[kSize], coh_mu[kSize], damage[kSize];
 };
 
 // Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
@@ -68,7 +73,7 @@ template <Eq7Source source>
 // chord's rotation is chord_rotation_series' and the end rotations from the chord are taken
 // unwrapped; R.redo says where either is not what beam_forces does, and those beams are done
 // again one at a time with libm's atan2 and wrap_angle.
-template <bool failure, Eq7Source source, bool lanes>
+template <bool failure, Eq7Source source, bool lanes, bool cohesive = false>
 [[gnu::always_inline]] inline void beam_run_beam(const BeamArrays& a, int b0, int k, BeamRun& R) {
   const BeamConstants bc{R.alpha[k], R.s[k], R.beta[k], R.length[k], R.dx0[k], R.dy0[k]};
   const BeamChord c = beam_chord(bc, R.dux[k], R.duy[k]);
@@ -86,6 +91,11 @@ template <bool failure, Eq7Source source, bool lanes>
   BeamForces f;
   beam_end_forces(bc, c, ti, tj, f);
   R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
+  if constexpr (cohesive) {
+    R.N[k] = f.N, R.Q[k] = f.Q, R.M_i[k] = f.M_i, R.M_j[k] = f.M_j;
+    R.ex[k] = c.dx / c.L, R.ey[k] = c.dy / c.L;
+    R.energy_bending[k] = 0.5 * (f.M_i * ti + f.M_j * tj);
+  }
   if constexpr (failure) {
     double h, eta, xi, ft, fc;
     eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
@@ -134,6 +144,30 @@ template <bool failure, Eq7Source source>
     return true;
   }
   return false;
+}
+
+// failure.law "cohesive": the effective forces in the lanes, then the envelope's screen
+// (cohesive_loading, without the square root): R.suspect for a beam past the envelope, at the
+// cap, or damaged already; cohesive_update decides those after the lanes. True: some suspect.
+[[gnu::always_inline]] inline bool beam_run_cohesive_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  for (int k = 0; k < n; ++k) beam_run_beam<false, Eq7Source::gathered, true, true>(a, b0, k, R);
+  for (int k = 0; k < n; ++k)
+    if (R.redo[k]) beam_run_beam<false, Eq7Source::gathered, false, true>(a, b0, k, R);
+  bool any = false;
+  for (int k = 0; k < n; ++k) {
+    const double h = R.depth[k], A = a.thickness * h, W = A * h / 6.0;
+    const CohesiveRecord r{R.ft[k], R.coh_c[k], R.coh_mu[k], R.fc[k], 0, 0, Softening::linear, 0};
+    const CohesiveLoading L = cohesive_loading(r, A, W, R.N[k], R.Q[k], R.M_i[k], R.M_j[k]);
+    R.suspect[k] = (L.a2 + L.b2 > 1.0) | (L.sigma_compressive >= R.fc[k]) | (R.damage[k] > 0);
+    any |= R.suspect[k];
+  }
+  return any;
+}
+[[gnu::target("avx2")]] bool beam_run_cohesive_avx2(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  return beam_run_cohesive_with(a, b0, n, R);
+}
+bool beam_run_cohesive_baseline(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  return beam_run_cohesive_with(a, b0, n, R);
 }
 
 // The lanes' loop, built for AVX2 and for the baseline (engine/core/lanes.h: the same bits).
@@ -199,6 +233,70 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   return true;
 }
 
+// beam_run for failure.law "cohesive": the same contract (R's forces, `holds`, breaks appended),
+// the forces those of the beams' damage, the damage and its dissipation updated in `s`.
+[[gnu::always_inline]] inline bool beam_run_cohesive(const Model& m, State& s, const BeamArrays& a, int b0, int n,
+                                                     BeamRun& R, std::vector<BreakEvent>& broken) {
+  const BeamStatus* status = s.beam_status.data() + b0;
+  int intact = 0;
+  for (int k = 0; k < n; ++k) intact += status[k] == BeamStatus::intact;
+  if (intact == 0) return false;
+  const int32_t *bi = m.b_i.data() + b0, *bj = m.b_j.data() + b0;
+  const double *x0 = m.p_x0.data(), *y0 = m.p_y0.data(), *ux = s.ux.data(), *uy = s.uy.data(), *theta = s.theta.data();
+  for (int k = 0; k < n; ++k) {
+    const int i = bi[k], j = bj[k];
+    R.dx0[k] = x0[j] - x0[i], R.dy0[k] = y0[j] - y0[i];
+    R.dux[k] = ux[j] - ux[i], R.duy[k] = uy[j] - uy[i];
+    R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
+  }
+  for (int k = 0; k < n; ++k) {
+    const int b = b0 + k;
+    const Model::Section& c = m.beam_section(b);
+    R.length[k] = c.length, R.alpha[k] = c.alpha, R.s[k] = c.s, R.beta[k] = c.beta;
+    R.depth[k] = m.section_depth(bi[k], bj[k], c.length);
+    const uint8_t record = m.b_strength[b];
+    const Model::Strength& st = m.strengths[record];
+    const CohesiveMaterial& p = m.cohesive[record];
+    const double factor = a.factor ? a.factor[b] : 1.0;
+    R.ft[k] = st.tensile * factor, R.fc[k] = st.compressive * factor, R.coh_c[k] = p.cohesion * factor;
+    R.coh_mu[k] = p.friction;
+    R.damage[k] = s.beam_damage[b];
+  }
+  const bool suspects = lanes_use_avx2() ? beam_run_cohesive_avx2(a, b0, n, R) : beam_run_cohesive_baseline(a, b0, n, R);
+  for (int k = 0; k < n; ++k) R.holds[k] = status[k] == BeamStatus::intact;
+  if (!suspects) return true;
+  for (int k = 0; k < n; ++k) {
+    if (!(R.holds[k] & R.suspect[k])) continue;
+    const int b = b0 + k;
+    const CohesiveMaterial& p = m.cohesive[m.b_strength[b]];
+    const CohesiveRecord r{R.ft[k], R.coh_c[k], R.coh_mu[k], R.fc[k], p.fracture_energy, p.fracture_energy_shear,
+                           p.softening, softening_integral(p.softening)};
+    const double h = R.depth[k], A = a.thickness * h, W = A * h / 6.0, N = R.N[k];
+    const EffectiveForces f{N, R.Q[k], R.M_i[k], R.M_j[k], 0.5 * N * N / R.alpha[k], R.energy_bending[k]};
+    const CohesiveStep st = cohesive_update(r, A, W, f, s.beam_damage[b], s.beam_kappa[b]);
+    if (st.crushed) {
+      broken.push_back({b, cohesive_loading(r, A, W, N, f.Q, f.M_i, f.M_j).sigma_compressive, BeamStatus::broken_compression});
+      R.holds[k] = false;
+      continue;
+    }
+    s.beam_damage[b] = st.D, s.beam_kappa[b] = st.kappa, s.beam_dissipated[b] += st.dissipated;
+    if (st.D >= 1.0) {  // fully damaged: removed, its particles to the contact law
+      broken.push_back({b, st.kappa * r.ft, BeamStatus::broken_tension});
+      R.holds[k] = false;
+      continue;
+    }
+    if (st.D > 0) damage_forces(st.D, N, R.ex[k], R.ey[k], R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]);
+  }
+  return true;
+}
+
+// One run of the stage by the case's law.
+[[gnu::always_inline]] inline bool beam_run_law(const Model& m, State& s, const BeamArrays& a, const FailureSpec& failure,
+                                                int b0, int n, BeamRun& R, std::vector<BreakEvent>& broken) {
+  if (failure.cohesive()) return beam_run_cohesive(m, s, a, b0, n, R, broken);
+  return beam_run(m, s, a, failure, b0, n, R, broken);
+}
+
 // Adds beam k's forces into its ends as `fx[i] += fx_k; fx[j] -= fx_k; ...` would, beam after
 // beam: the i end's sums stay in registers while consecutive beams share it (a lattice's beams
 // go by their lower end, about three a particle), so each particle gets the same sums in the same
@@ -250,7 +348,7 @@ void accumulate_beam_forces(const Model& m, State& s, const FailureSpec& failure
   ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
   for (int b0 = 0; b0 < nb; b0 += BeamRun::kSize) {
     const int n = std::min(BeamRun::kSize, nb - b0);
-    if (!beam_run(m, s, a, failure, b0, n, R, broken)) continue;
+    if (!beam_run_law(m, s, a, failure, b0, n, R, broken)) continue;
     for (int k = 0; k < n; ++k) {
       if (!R.holds[k]) continue;
       ends.add_i(bi[b0 + k], R, k);
@@ -343,7 +441,7 @@ void accumulate_beam_forces_threaded(const Model& m, State& s, const FailureSpec
     ScatterToEnds ends{s.fx.data(), s.fy.data(), s.tau.data()};
     for (int b0 = pass.beam_first[t]; b0 < pass.beam_first[t + 1]; b0 += BeamRun::kSize) {
       const int n = std::min(BeamRun::kSize, pass.beam_first[t + 1] - b0);
-      if (!beam_run(m, s, a, failure, b0, n, R, mine)) {  // none intact: only the slots to clear
+      if (!beam_run_law(m, s, a, failure, b0, n, R, mine)) {  // none intact: only the slots to clear
         for (; slot < slot_end && pass.slot_beam[slot] < b0 + n; ++slot) pass.slot_adds[slot] = false;
         continue;
       }
@@ -401,7 +499,11 @@ double beam_energy_total(const Model& m, const State& s) {
   for (int b = 0; b < m.nb(); ++b) {
     if (s.beam_status[b] != BeamStatus::intact) continue;
     const int i = m.b_i[b], j = m.b_j[b];
-    e += beam_energy(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
+    if (!s.beam_damage.empty())
+      e += damaged_beam_energy(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j],
+                               s.beam_damage[b]);
+    else
+      e += beam_energy(beam_constants(m, b), s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
   }
   return e;
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "engine/step/beams.h"
+#include "engine/step/cohesive_law.h"
 #include "engine/step/contact_b2.h"
 
 namespace bp2d {
@@ -23,6 +24,10 @@ namespace {
 double beam_energy_mid_step(const Model& m, const State& s, int b, double dt) {
   const int i = m.b_i[b], j = m.b_j[b];
   const double h = 0.5 * dt;
+  if (!s.beam_damage.empty())  // failure.law "cohesive": its damage's
+    return damaged_beam_energy(beam_constants(m, b), (s.ux[j] - h * s.vx[j]) - (s.ux[i] - h * s.vx[i]),
+                               (s.uy[j] - h * s.vy[j]) - (s.uy[i] - h * s.vy[i]), s.theta[i] - h * s.omega[i],
+                               s.theta[j] - h * s.omega[j], s.beam_damage[b]);
   return beam_energy(beam_constants(m, b), (s.ux[j] - h * s.vx[j]) - (s.ux[i] - h * s.vx[i]),
                      (s.uy[j] - h * s.vy[j]) - (s.uy[i] - h * s.vy[i]), s.theta[i] - h * s.omega[i],
                      s.theta[j] - h * s.omega[j]);
@@ -66,6 +71,10 @@ EnergyRow EnergyBudget::row(const Model& m, const State& s, double contact_elast
   r.dashpot = dashpot_;
   r.released = released_;
   r.into_contacts = into_contacts_;
+  if (!s.beam_dissipated.empty()) {  // in beam order: the same sum on any thread count
+    r.has_damage = true;
+    for (double d : s.beam_dissipated) r.damage += d;
+  }
   return r;
 }
 

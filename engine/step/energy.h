@@ -7,6 +7,9 @@
 //    the half step it closes exactly;
 //  - friction and dashpots: from the contact stage (ContactStats), per contact the slip
 //    times the Coulomb force and the dashpot force times the normal approach;
+//  - damage (failure.law "cohesive" only, its own column): what the beams' damage dissipated,
+//    per beam the loading's damageable energy times each step's damage growth (cohesive_update);
+//    the damaged beams' elastic energy is then their damaged one (damaged_beam_energy);
 //  - released: a broken beam's stored energy at the step it broke; of it, into_contacts: the
 //    energy a contact holds at its first touch (a broken beam's pair, compressed, touches at
 //    once, with the overlap the beam had; a contact closing from a gap starts near zero).
@@ -32,8 +35,12 @@ struct EnergyRow {
   double work = 0, beam_elastic = 0, contact_elastic = 0, kinetic = 0;
   double damping = 0, friction = 0, dashpot = 0, released = 0;
   double into_contacts = 0;  // of `released`, what went straight into contacts (their energy at first touch)
+  bool has_damage = false;   // failure.law "cohesive": `damage` is booked (energy.csv's damage_J column)
+  double damage = 0;         // dissipated by the beams' damage so far [J]
   double residual() const {
-    return work - (beam_elastic + contact_elastic + kinetic + damping + friction + dashpot + released - into_contacts);
+    const double dissipated = has_damage ? damage : 0.0;  // Eq. 7's runs: the sum as it always was
+    return work - (beam_elastic + contact_elastic + kinetic + damping + friction + dashpot + released - into_contacts) -
+           dissipated;
   }
 };
 

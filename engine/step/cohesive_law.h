@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: MIT
+// The cohesive-frictional damage law of one beam (failure.law "cohesive"), beside Eq. 7's brittle
+// removal (engine/step/failure.h). Derivation, units and choices: docs/model_cohesive.md.
+//
+// The section is checked where the two discs meet, at mid-span: there the beam of Eq. 3-6 carries
+// N, Q and the mid-span moment M = (M_i - M_j) / 2 (zero in pure shear, Eq. 5-6's antisymmetric
+// state). On the undamaged ("effective") forces of Eq. 3-6:
+//   tension cut-off     a = <N/A + |M|/W> / ft                       (no eta, xi: true stresses)
+//   Mohr-Coulomb shear  b = (|Q|/A) / (c + mu <-N/A>)                (confinement raises it)
+//   loading function    r = sqrt(a^2 + b^2), the envelope at r = 1; kappa = max over time of r
+//   compression cap     -N/A + |M|/W >= fc: the beam is crushed (removed, as Eq. 7's compression)
+// Past the envelope the beam softens by one damage D on its stiffness (secant unloading):
+// N = (1 - D) N_eff in tension, N = N_eff in compression (a closed crack carries compression:
+// unilateral), Q, M = (1 - D) Q_eff, M_eff. On the envelope the force follows F/F_peak = h(x),
+// x = (kappa - 1) / (kappa_f - 1), h Hordijk's curve (or linear), so D = 1 - h(x) / kappa. The
+// end kappa_f is set by energy: to full damage along a path of fixed direction the beam
+// dissipates G A, G = w G_F + (1 - w) G_II with the mode I weight w = a^2 / r^2:
+//   kappa_f = 1 + (rho - 1) / (2 I_h),  rho = G A r^2 / Y,  I_h = integral of h over [0, 1],
+// Y the damageable elastic energy (the bending part, and the axial part in tension), Y / r^2 the
+// energy at the envelope on this path. Y grows as the beam's length l (its volume): rho and the
+// softening strain scale as 1 / l (crack band), so G_F and ft are the material's at any size.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/core/model.h"
+#include "engine/step/beam_kernel.h"
+
+namespace bp2d {
+
+// Hordijk (1991): sigma/ft = (1 + (c1 x)^3) e^(-c2 x) - x (1 + c1^3) e^(-c2), x = w / w_c.
+inline constexpr double kHordijkC1 = 3.0, kHordijkC2 = 6.93;
+
+// The softening curve h(x) on [0, 1]: h(0) = 1, h(1) = 0, decreasing.
+inline double softening_curve(Softening s, double x) {
+  if (s == Softening::linear) return 1.0 - x;
+  const double c1x = kHordijkC1 * x;
+  return (1.0 + c1x * c1x * c1x) * std::exp(-kHordijkC2 * x) -
+         x * (1.0 + kHordijkC1 * kHordijkC1 * kHordijkC1) * std::exp(-kHordijkC2);
+}
+
+// Its integral over [0, 1], in closed form (Hordijk's: 1 / 5.136).
+inline double softening_integral(Softening s) {
+  if (s == Softening::linear) return 0.5;
+  const double c = kHordijkC2, e = std::exp(-c), c3 = kHordijkC1 * kHordijkC1 * kHordijkC1;
+  const double x3 = 6.0 / (c * c * c * c) - e * (1.0 / c + 3.0 / (c * c) + 6.0 / (c * c * c) + 6.0 / (c * c * c * c));
+  return (1.0 - e) / c + c3 * x3 - 0.5 * (1.0 + c3) * e;
+}
+
+// One beam's parameters as the law reads them: the record's, its strengths times the beam's
+// strength-law factor.
+struct CohesiveRecord {
+  double ft, c, mu, fc;  // tensile cut-off, cohesion, friction coefficient [-], compression cap [Pa]
+  double GF, GII;        // mode I and mode II energies to full damage per section area [N/m]
+  Softening shape;
+  double shape_integral;  // softening_integral(shape)
+};
+
+inline CohesiveRecord cohesive_record(const Model& m, int b) {
+  const CohesiveMaterial& p = m.beam_cohesive(b);
+  const double f = m.beam_strength_factor(b);
+  return {m.beam_tensile(b), p.cohesion * f, p.friction, m.beam_compressive(b), p.fracture_energy,
+          p.fracture_energy_shear, p.softening, softening_integral(p.softening)};
+}
+
+// The undamaged section forces (Eq. 3-6) and their elastic energies.
+struct EffectiveForces {
+  double N, Q, M_i, M_j;  // [N], [N], [N m], [N m]
+  double energy_axial;    // N^2 / (2 alpha) [J]
+  double energy_bending;  // (M_i t_i + M_j t_j) / 2, t_* the end rotations from the chord [J]
+};
+
+// The envelope's two ratios squared, and the cap.
+struct CohesiveLoading {
+  double a2;       // (<sigma_t> / ft)^2, sigma_t = N/A + |M|/W at mid-span [-]
+  double b2;       // (tau / (c + mu sigma_c))^2, tau = |Q|/A, sigma_c = <-N/A> [-]
+  double sigma_compressive;  // -N/A + |M|/W [Pa]
+};
+
+inline CohesiveLoading cohesive_loading(const CohesiveRecord& r, double A, double W, double N, double Q, double M_i,
+                                        double M_j) {
+  const double sn = N / A;
+  const double bending = 0.5 * std::abs(M_i - M_j) / W;
+  const double a = std::max(sn + bending, 0.0) / r.ft;
+  const double b = std::abs(Q) / (A * (r.c + r.mu * std::max(-sn, 0.0)));
+  return {a * a, b * b, bending - sn};
+}
+
+struct CohesiveStep {
+  double D, kappa;    // the new damage and loading history
+  double dissipated;  // by this step's damage growth [J]
+  bool crushed;       // at the compression cap: remove the beam (broken_compression)
+};
+
+// The law for one beam at this step's effective forces, from its damage D and history kappa.
+// Damage grows only where the loading function passes its largest value so far.
+inline CohesiveStep cohesive_update(const CohesiveRecord& r, double A, double W, const EffectiveForces& f, double D,
+                                    double kappa) {
+  const CohesiveLoading L = cohesive_loading(r, A, W, f.N, f.Q, f.M_i, f.M_j);
+  if (L.sigma_compressive >= r.fc) return {D, kappa, 0.0, true};
+  const double r2 = L.a2 + L.b2;
+  if (r2 <= 1.0 || r2 <= kappa * kappa) return {D, kappa, 0.0, false};  // inside the envelope, or unloaded
+  const double k = std::sqrt(r2);
+  const double Y = f.energy_bending + (f.N > 0 ? f.energy_axial : 0.0);  // what the damage takes away
+  if (!(Y > 0)) return {D, k, 0.0, false};
+  const double w = L.a2 / r2;                                   // mode I weight
+  const double G = w * r.GF + (1.0 - w) * r.GII;                // [N/m]
+  const double rho = G * A * r2 / Y;                            // G A over the energy at the envelope
+  double Dn = 1.0;                                              // rho <= 1: brittle (snap-back)
+  if (rho > 1.0) {
+    const double x = (k - 1.0) * (2.0 * r.shape_integral) / (rho - 1.0);
+    Dn = x >= 1.0 ? 1.0 : std::min(1.0, 1.0 - softening_curve(r.shape, x) / k);
+  }
+  Dn = std::max(D, Dn);
+  return {Dn, k, (Dn - D) * Y, false};
+}
+
+// Beam forces of damage D from the effective ones: (1 - D) of everything but a compressive N.
+// (ex, ey) the chord's unit vector (f.fx = N ex + Q ey, f.fy = N ey - Q ex).
+inline void damage_forces(double D, double N, double ex, double ey, double& fx, double& fy, double& tau_i,
+                          double& tau_j) {
+  const double keep = 1.0 - D;
+  fx *= keep, fy *= keep, tau_i *= keep, tau_j *= keep;
+  if (N < 0) fx += D * N * ex, fy += D * N * ey;  // the compressive axial force, undamaged
+}
+
+// Elastic energy of a beam of damage D [J]: beam_energy with the law's unilateral split.
+inline double damaged_beam_energy(const BeamConstants& b, double dux, double duy, double theta_i, double theta_j,
+                                  double D) {
+  const double dx = b.dx0 + dux, dy = b.dy0 + duy;
+  const double L = std::sqrt(dx * dx + dy * dy);
+  const double stretch = (2.0 * (b.dx0 * dux + b.dy0 * duy) + dux * dux + duy * duy) / (L + b.l);
+  const double psi = std::atan2(b.dx0 * dy - b.dy0 * dx, b.dx0 * dx + b.dy0 * dy);
+  const double ti = wrap_angle(theta_i - psi), tj = wrap_angle(theta_j - psi);
+  const double c = b.s / (1.0 + b.beta);
+  const double axial = 0.5 * b.alpha * stretch * stretch;
+  const double bending = 0.5 * c * ((4.0 + b.beta) * (ti * ti + tj * tj) + 2.0 * (2.0 - b.beta) * ti * tj);
+  return (stretch > 0 ? 1.0 - D : 1.0) * axial + (1.0 - D) * bending;
+}
+
+}  // namespace bp2d

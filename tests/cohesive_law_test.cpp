@@ -1,0 +1,397 @@
+// SPDX-License-Identifier: MIT
+// Tests for engine/step/cohesive_law.h and its use by the beam stage (engine/step/beams.cpp):
+// failure.law "cohesive" against its closed forms (docs/model_cohesive.md). One beam pulled to
+// full damage dissipates G_F A and peaks at ft A, at two beam lengths (crack band); sheared under
+// several compressions it peaks at (c + mu sigma_c) A and dissipates G_II A; cycled it unloads
+// along its secant, its damage never decreases and it still dissipates G_F A; compressed under
+// its cap it stays undamaged, past it it is crushed. Then whole runs: a tension specimen with the
+// law closes its energy budget within 1 % with the damage's own column, is resumed byte for byte,
+// and the case keys are refused where they do not apply.
+#include "engine/step/cohesive_law.h"
+
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/setup/case.h"
+#include "engine/step/beams.h"
+#include "engine/step/failure.h"
+#include "tests/cli_runner.h"
+#include "tests/fixture.h"
+#include "tests/run_outputs.h"
+#include "tests/test_dir.h"
+
+namespace bp2d {
+namespace {
+
+Material concrete_beam(Softening shape = Softening::hordijk) {
+  Material m;
+  m.E = 30e9;
+  m.G = 12.5e9;
+  m.tensile_strength = 3e6;
+  m.compressive_strength = 60e6;
+  m.cohesive.enabled = true;
+  m.cohesive.cohesion = 6e6;
+  m.cohesive.friction = 0.6;
+  m.cohesive.fracture_energy = 100;
+  m.cohesive.fracture_energy_shear = 400;
+  m.cohesive.softening = shape;
+  return m;
+}
+
+// One beam, particle 0 held at the origin, particle 1 moved to (x, y) from the origin with both
+// rotations zero: the beam stage with failure.law "cohesive", its breaks processed.
+struct OneBeam {
+  Model m;
+  State s;
+  FailureSpec failure;
+  double l;
+  explicit OneBeam(const Material& mat, double length) : m(test::chain(2, length, 0.0, mat)), l(length) {
+    s.reset(m);
+    failure.law = FailureLaw::cohesive;
+  }
+  double A() const { return m.beam_area(0); }
+  bool intact() const { return s.beam_status[0] == BeamStatus::intact; }
+  double D() const { return s.beam_damage[0]; }
+  double dissipated() const { return s.beam_dissipated[0]; }
+  // the force the beam puts on particle 1 [N]
+  void move(double x, double y, double& fx, double& fy) {
+    s.ux[1] = x - l, s.uy[1] = y;
+    for (auto* v : {&s.fx, &s.fy, &s.tau}) v->assign(2, 0.0);
+    std::vector<BreakEvent> broken;
+    accumulate_beam_forces(m, s, failure, broken);
+    if (!broken.empty()) process_broken(m, s, broken);
+    fx = s.fx[1], fy = s.fy[1];
+  }
+};
+
+// Pulls the beam along its axis through `targets` (elongations, in turn), in steps of at most
+// `step` [m]; returns the work done on it (trapezoid) and records the peak force.
+struct Pull {
+  double work = 0, peak = 0, at = 0, last_force = 0;
+  bool damage_decreased = false;
+  void to(OneBeam& b, double target, double step) {
+    const int n = std::max(1, static_cast<int>(std::ceil(std::abs(target - at) / step)));
+    const double from = at;
+    for (int k = 1; k <= n; ++k) {
+      const double d = from + (target - from) * k / n;
+      const double D0 = b.intact() ? b.D() : 1.0;
+      double fx, fy;
+      b.move(b.l + d, 0, fx, fy);
+      const double N = -fx;  // tension pulls particle 1 back
+      work += 0.5 * (N + last_force) * (d - at);
+      last_force = N, at = d;
+      peak = std::max(peak, N);
+      if (b.intact() && b.D() < D0) damage_decreased = true;
+      if (!b.intact()) return;
+    }
+  }
+};
+
+// The elongation where the softening ends: delta_0 + w_c', the law's kappa_f delta_0.
+double full_damage_elongation(const Material& mat, double l) {
+  const double d0 = mat.tensile_strength * l / mat.E;
+  const double rho = 2 * mat.cohesive.fracture_energy / (mat.tensile_strength * d0);
+  return d0 * (1 + (rho - 1) / (2 * softening_integral(mat.cohesive.softening)));
+}
+
+TEST(CohesiveLaw, SofteningCurvesStartAtOneEndAtZeroAndTheirIntegralIsHordijks) {
+  for (Softening s : {Softening::hordijk, Softening::linear}) {
+    EXPECT_DOUBLE_EQ(softening_curve(s, 0), 1.0);
+    EXPECT_NEAR(softening_curve(s, 1), 0.0, 1e-15);
+    double sum = 0, last = 1;
+    const int n = 200000;
+    for (int k = 1; k <= n; ++k) {
+      const double h = softening_curve(s, double(k) / n);
+      EXPECT_LE(h, last + 1e-15);  // decreasing
+      sum += 0.5 * (h + last) / n;
+      last = h;
+    }
+    EXPECT_NEAR(sum, softening_integral(s), 1e-9);
+  }
+  EXPECT_NEAR(1.0 / softening_integral(Softening::hordijk), 5.136, 0.01);  // Hordijk's w_c = 5.14 G_F / ft
+}
+
+// Mode I: pulled to full damage, the work done on the beam (all dissipated: it ends removed,
+// unstressed) and the law's booked dissipation are G_F A within 1 %, the peak ft A; at 2.5 and
+// 10 mm (the crack band keeps both), for Hordijk's curve and the linear one.
+TEST(CohesiveLaw, PulledToFullDamageDissipatesGfTimesAreaAndPeaksAtFtTimesArea) {
+  for (Softening shape : {Softening::hordijk, Softening::linear}) {
+    for (double l : {0.0025, 0.01}) {
+      const Material mat = concrete_beam(shape);
+      OneBeam b(mat, l);
+      const double d0 = mat.tensile_strength * l / mat.E, end = full_damage_elongation(mat, l);
+      Pull p;
+      p.to(b, 3 * d0, d0 / 400);
+      p.to(b, 1.5 * end, end / 20000);
+      ASSERT_FALSE(b.intact()) << "not removed at full damage";
+      EXPECT_EQ(b.s.beam_status[0], BeamStatus::broken_tension);
+      const double GA = mat.cohesive.fracture_energy * b.A();
+      std::printf("  %s l = %.4g m: peak %.5g of ft A, work %.5g of G_F A, booked %.5g, removed at %.4g of the end\n",
+                  to_string(shape), l, p.peak / (mat.tensile_strength * b.A()), p.work / GA, b.dissipated() / GA,
+                  p.at / end);
+      EXPECT_NEAR(p.peak / (mat.tensile_strength * b.A()), 1.0, 0.005);
+      EXPECT_NEAR(p.work / GA, 1.0, 0.01);
+      EXPECT_NEAR(b.dissipated() / GA, 1.0, 0.01);
+      EXPECT_NEAR(p.at / end, 1.0, 1e-3);
+      EXPECT_FALSE(p.damage_decreased);
+    }
+  }
+}
+
+// Mode II: compressed to sigma_c, then sheared with the chord's length held (the compression
+// stays) and both rotations zero: the peak shear force is (c + mu sigma_c) A, the energy to full
+// damage G_II A (the axial compression, undamaged, does no work on that path).
+TEST(CohesiveLaw, ShearedUnderCompressionPeaksAtMohrCoulombAndDissipatesGiiTimesArea) {
+  for (double sigma_c : {0.0, 2e6, 8e6, 20e6}) {
+    const Material mat = concrete_beam();
+    const double l = 0.005;
+    OneBeam b(mat, l);
+    const double chord = l * (1 - sigma_c / mat.E);  // N = -sigma_c A
+    double fx, fy;
+    b.move(chord, 0, fx, fy);
+    EXPECT_NEAR(-fx / b.A(), -sigma_c, 1e-6 * mat.E * 1e-6);
+    EXPECT_EQ(b.D(), 0.0);
+    const double tau_s = mat.cohesive.cohesion + mat.cohesive.friction * sigma_c;
+    // slip at the envelope: Q = 12 s / ((1 + beta) L^2) * slip, about; then the whole softening
+    const double slip0 = tau_s * b.A() / (12 * b.m.beam_s(0) / ((1 + b.m.beam_beta(0)) * l * l));
+    const double rho = 2 * mat.cohesive.fracture_energy_shear / (tau_s * slip0);
+    const double end = slip0 * (1 + (rho - 1) / (2 * softening_integral(Softening::hordijk)));
+    double work = 0, peak = 0, last_q = 0, last_y = 0, D_last = 0;
+    bool decreased = false;
+    const int n = 60000;
+    for (int k = 1; k <= n && b.intact(); ++k) {
+      // fine steps over the peak, then to 1.5 x the end
+      const double y = k <= 4000 ? 3 * slip0 * k / 4000 : 3 * slip0 + (1.5 * end - 3 * slip0) * (k - 4000) / (n - 4000);
+      const double x = std::sqrt(chord * chord - y * y);
+      b.move(x, y, fx, fy);
+      const double ex = x / chord, ey = y / chord;
+      const double Q = std::abs(fx * ey - fy * ex);  // the force across the chord
+      // the path is a circle about particle 0: along it only the shear force works
+      const double arc = chord * (std::asin(y / chord) - std::asin(last_y / chord));
+      work += 0.5 * (Q + last_q) * arc;
+      last_q = Q, last_y = y;
+      peak = std::max(peak, Q);
+      if (b.intact()) {
+        decreased |= b.D() < D_last;
+        D_last = b.D();
+      }
+    }
+    ASSERT_FALSE(b.intact());
+    const double GA = mat.cohesive.fracture_energy_shear * b.A();
+    std::printf("  sigma_c %5.1f MPa: peak %.5g of (c + mu sigma_c) A, work %.5g of G_II A, booked %.5g\n", sigma_c * 1e-6,
+                peak / (tau_s * b.A()), work / GA, b.dissipated() / GA);
+    EXPECT_NEAR(peak / (tau_s * b.A()), 1.0, 0.005);
+    EXPECT_NEAR(work / GA, 1.0, 0.01);
+    EXPECT_NEAR(b.dissipated() / GA, 1.0, 0.01);
+    EXPECT_FALSE(decreased);
+  }
+}
+
+// Cycled in tension past the peak: each unloading is secant (N / elongation = (1 - D) EA/l down
+// to zero, D fixed), the damage never decreases, the reloading is elastic up to the envelope,
+// and to full damage the beam still dissipates G_F A.
+TEST(CohesiveLaw, CycledUnloadsAlongItsSecantAndStillDissipatesGfTimesArea) {
+  const Material mat = concrete_beam();
+  const double l = 0.005;
+  OneBeam b(mat, l);
+  const double d0 = mat.tensile_strength * l / mat.E, end = full_damage_elongation(mat, l);
+  Pull p;
+  double fx, fy;
+  for (double f : {0.02, 0.08, 0.2, 0.4}) {
+    p.to(b, 3 * d0, d0 / 400);
+    p.to(b, f * end, end / 20000);
+    ASSERT_TRUE(b.intact());
+    const double D = b.D();
+    EXPECT_GT(D, 0.0);
+    for (double back : {0.7, 0.3, 0.0}) {  // unload: on the secant, D fixed
+      const double d = back * f * end;
+      b.move(l + d, 0, fx, fy);
+      EXPECT_EQ(b.D(), D);
+      if (d > 0) {
+        EXPECT_NEAR(-fx / d, (1 - D) * b.m.beam_alpha(0), 1e-9 * b.m.beam_alpha(0));
+      }
+    }
+    // the work of the excursion's unloading leg, then back to where it left
+    p.work += 0.5 * p.last_force * (0 - p.at);
+    p.at = 0, p.last_force = 0;
+    b.move(l - 0.5 * d0, 0, fx, fy);  // a little compression: the closed crack carries it whole
+    EXPECT_NEAR(fx, 0.5 * d0 * b.m.beam_alpha(0), 1e-9 * d0 * b.m.beam_alpha(0));
+    EXPECT_EQ(b.D(), D);
+  }
+  p.to(b, 1.5 * end, end / 20000);
+  ASSERT_FALSE(b.intact());
+  const double GA = mat.cohesive.fracture_energy * b.A();
+  std::printf("  cycled: work %.5g of G_F A, booked %.5g\n", p.work / GA, b.dissipated() / GA);
+  EXPECT_NEAR(p.work / GA, 1.0, 0.01);
+  EXPECT_NEAR(b.dissipated() / GA, 1.0, 0.01);
+  EXPECT_FALSE(p.damage_decreased);
+}
+
+// Pure compression under the cap leaves the beam undamaged; past it the beam is crushed
+// (removed as a compressive break), as Eq. 7's compression.
+TEST(CohesiveLaw, CompressionUnderTheCapIsUndamagedPastItCrushes) {
+  const Material mat = concrete_beam();
+  const double l = 0.005;
+  OneBeam b(mat, l);
+  double fx, fy;
+  for (double f : {0.2, 0.5, 0.9, 0.99, 0.5}) {
+    b.move(l * (1 - f * mat.compressive_strength / mat.E), 0, fx, fy);
+    EXPECT_TRUE(b.intact());
+    EXPECT_EQ(b.D(), 0.0);
+    EXPECT_NEAR(fx / b.A(), f * mat.compressive_strength, 1e-6 * mat.compressive_strength);
+  }
+  b.move(l * (1 - 1.01 * mat.compressive_strength / mat.E), 0, fx, fy);
+  EXPECT_FALSE(b.intact());
+  EXPECT_EQ(b.s.beam_status[0], BeamStatus::broken_compression);
+  EXPECT_EQ(b.dissipated(), 0.0);
+}
+
+// The kernel's mixed mode: at a fixed direction between tension and shear the energy to full
+// damage is the mode weight's mix of G_F and G_II (cohesive_update alone, a linear path).
+TEST(CohesiveLaw, MixedModeDissipatesTheWeightedEnergy) {
+  CohesiveRecord r{3e6, 6e6, 0.6, 60e6, 100, 400, Softening::hordijk, softening_integral(Softening::hordijk)};
+  const double A = 1e-4, W = A * 0.003 / 6, alpha = 6e8, ks = 2e8;
+  for (double share : {0.25, 0.5, 0.75}) {  // the mode I weight a^2 / r^2 on this path
+    // N = alpha u cos, Q = ks u sin with a / b fixed
+    const double a_per = std::sqrt(share), b_per = std::sqrt(1 - share);
+    const double N1 = a_per * r.ft * A, Q1 = b_per * r.c * A;  // at the envelope (r = 1) for u = 1
+    double D = 0, kappa = 0, dissipated = 0, work = 0, last = 0;
+    const double e1 = 0.5 * N1 * N1 / alpha + 0.5 * Q1 * Q1 / ks;  // the energy at the envelope
+    for (int k = 1; k <= 400000 && D < 1; ++k) {
+      const double u = k * 0.001;
+      const EffectiveForces f{N1 * u, Q1 * u, 0, 0, 0.5 * N1 * N1 * u * u / alpha, 0.5 * Q1 * Q1 * u * u / ks};
+      // the axial part is damageable in tension: energy_bending carries the shear's here
+      const CohesiveStep st = cohesive_update(r, A, W, f, D, kappa);
+      ASSERT_FALSE(st.crushed);
+      D = st.D, kappa = st.kappa, dissipated += st.dissipated;
+      const double force_norm = (1 - D) * u * 2 * e1;  // the generalised force along the path
+      work += 0.5 * (force_norm + last) * 0.001;
+      last = force_norm;
+    }
+    const double G = share * r.GF + (1 - share) * r.GII;
+    EXPECT_EQ(D, 1.0);
+    EXPECT_NEAR(dissipated / (G * A), 1.0, 0.01) << share;
+    EXPECT_NEAR(work / (G * A), 1.0, 0.01) << share;
+  }
+}
+
+// ---- whole runs ----
+
+// A tension specimen of the law (12 x 12 particles): pulled well past its peak, the energy
+// budget closes within 1 % with the damage's dissipation in its own energy.csv column.
+const char* kTension = R"({"name": "coh_tension", "seed": 3,
+  "specimen": {"width": 0.03, "height": 0.03, "particle_diameter": 0.0025},
+  "materials": {"matrix": {"E": 30e9, "G": 12.5e9, "tensile_strength": 4e6, "compressive_strength": 80e6,
+                           "cohesion": 8e6, "friction_coefficient": 0.6, "fracture_energy": 60,
+                           "fracture_energy_shear": 600, "strength_scatter": 0.2}},
+  "loading": {"test": "tension", "velocity": 0.05, "ramp_time": 1e-4, "max_displacement": 1.2e-4},
+  "failure": {"law": "cohesive"},
+  "output": {"curve_every": 20, "snapshots": 4}})";
+
+TEST(CohesiveRun, TensionRunClosesItsEnergyBudgetWithTheDamageColumn) {
+  test::TempDir dir("cohesive_run");
+  test::write_file(dir.str("c.json"), kTension);
+  const test::CliRun r = test::cli({dir.str("c.json"), "--out", dir.str("out"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(test::read_file(dir.str("out/summary.json")));
+  const nlohmann::json& e = s["energy_J"];
+  const double work = e["work"].get<double>(), damage = e["damage"].get<double>();
+  std::printf("  work %.4g J, damage %.4g J (%.1f %%), released %.4g J, residual %+.4f %% of the work, %d beams broken\n",
+              work, damage, 100 * damage / work, e["released"].get<double>(), 100 * s["energy_residual"].get<double>(),
+              s["broken_beams"].get<int>());
+  EXPECT_LT(std::abs(s["energy_residual"].get<double>()), 0.01);
+  EXPECT_GT(damage, 0.2 * work);  // the cracks' energy is most of what the pull spent
+  EXPECT_GT(s["broken_beams"].get<int>(), 5);
+  const std::string csv = test::read_file(dir.str("out/energy.csv"));
+  EXPECT_EQ(csv.rfind("step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
+                      "released_J,released_into_contacts_J,damage_J,residual_J\n", 0), 0u);
+  // the effective case runs again as it is, the same
+  const nlohmann::json echoed = nlohmann::json::parse(test::read_file(dir.str("out/case.json")));
+  EXPECT_EQ(echoed["failure"]["law"], "cohesive");
+  EXPECT_FALSE(echoed["materials"]["matrix"].contains("eta"));
+  EXPECT_NO_THROW(parse_case(echoed));
+}
+
+// The damage is part of the state a checkpoint carries: stopped mid-softening and resumed, the
+// run writes every output as the run never stopped.
+TEST(CohesiveRun, ResumedMidSofteningWritesTheSameBytes) {
+  test::TempDir dir("cohesive_resume");
+  nlohmann::json j = nlohmann::json::parse(kTension);
+  j["output"]["checkpoint_every_steps"] = 150;
+  test::write_file(dir.str("c.json"), j.dump());
+  ASSERT_EQ(test::wait_exit(test::spawn_bp2d({dir.str("c.json"), "--out", dir.str("ref"), "--quiet"})), 0);
+  // past the peak load, where the beams soften
+  int64_t peak_step = 0, last_step = 0;
+  {
+    std::istringstream in(test::read_file(dir.str("ref/curve.csv")));
+    std::string line;
+    std::getline(in, line);
+    double peak = -1;
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      std::string field[4];
+      for (std::string& f : field) std::getline(row, f, ',');
+      last_step = std::stoll(field[0]);
+      if (std::stod(field[3]) > peak) peak = std::stod(field[3]), peak_step = last_step;
+    }
+  }
+  const int64_t kill_step = peak_step + (last_step - peak_step) / 5;
+  ASSERT_GT(kill_step, peak_step + 150);
+  const std::string softening = std::to_string(SIGKILL) + "@" + std::to_string(kill_step);
+  ASSERT_EQ(test::wait_exit(test::spawn_bp2d({dir.str("c.json"), "--out", dir.str("cut"), "--quiet", "--test-signal",
+                                              softening})),
+            128 + SIGKILL);
+  ASSERT_EQ(test::wait_exit(test::spawn_bp2d({"--resume", dir.str("cut"), "--quiet"})), 0);
+  test::expect_same_files(dir.str("ref"), dir.str("cut"), "resumed");
+}
+
+// The law's keys where they apply, and only there: one line naming the key.
+TEST(CohesiveCase, KeysAreRefusedWhereTheyDoNotApply) {
+  auto error = [](const std::string& text) {
+    try {
+      test::spec_from(text);
+    } catch (const CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(R"({"materials": {"matrix": {"fracture_energy": 100}}})").find("materials.matrix.fracture_energy"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"failure": {"law": "cohesive"}, "materials": {"bond": {"eta": 2}}})").find("materials.bond.eta"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"failure": {"law": "cohesive", "criterion": "fibre"}})").find("failure.criterion"), std::string::npos);
+  EXPECT_NE(error(R"({"failure": {"law": "plastic"}})").find("failure.law"), std::string::npos);
+  EXPECT_NE(error(R"({"failure": {"law": "cohesive"}, "materials": {"matrix": {"fracture_energy": 0.01}}})")
+                .find("materials.matrix.fracture_energy"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"failure": {"law": "cohesive"}, "materials": {"matrix": {"softening": "cubic"}}})")
+                .find("materials.matrix.softening"),
+            std::string::npos);
+  // per material: the phases differ, and a record is told apart by its law's values
+  const CaseSpec c = test::spec_from(R"({"failure": {"law": "cohesive"},
+      "materials": {"matrix": {"cohesion": 5e6}, "bond": {"cohesion": 2e6, "fracture_energy": 120}}})");
+  EXPECT_TRUE(c.failure.cohesive());
+  EXPECT_EQ(c.materials[0].cohesive.cohesion, 5e6);
+  EXPECT_EQ(c.materials[2].cohesive.cohesion, 2e6);
+  EXPECT_EQ(c.materials[2].cohesive.fracture_energy, 120);
+  EXPECT_TRUE(c.materials[1].cohesive.enabled);
+  Model m;
+  m.add_particle(0, 0, 0.0025, 7845, ParticleType::matrix);
+  m.add_particle(0.005, 0, 0.0025, 7845, ParticleType::matrix);
+  m.add_beam(0, 1, BeamType::matrix, c.materials[0]);
+  m.add_beam(0, 1, BeamType::bond, c.materials[2]);
+  EXPECT_NE(m.b_strength[0], m.b_strength[1]);
+  EXPECT_EQ(m.beam_cohesive(1).fracture_energy, 120);
+}
+
+}  // namespace
+}  // namespace bp2d

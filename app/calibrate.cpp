@@ -105,11 +105,19 @@ struct Calibrator {
       const Material& m = mat0[t];
       j["materials"][key]["E"] = m.E * fm;
       j["materials"][key]["G"] = m.G * fm;
-      j["materials"][key]["eta"] = m.eta * fs;
-      j["materials"][key]["xi"] = m.xi * fs * (q_is_bond ? 1 : q);
+      if (m.cohesive.enabled) {  // failure.law "cohesive" has no eta, xi: its strengths / fs, its ft / q too
+        j["materials"][key]["tensile_strength"] = m.tensile_strength / (fs * (q_is_bond ? 1 : q));
+        j["materials"][key]["compressive_strength"] = m.compressive_strength / fs;
+        j["materials"][key]["cohesion"] = m.cohesive.cohesion / fs;
+      } else {
+        j["materials"][key]["eta"] = m.eta * fs;
+        j["materials"][key]["xi"] = m.xi * fs * (q_is_bond ? 1 : q);
+      }
       if (q_is_bond && t == static_cast<int>(BeamType::bond)) {
-        j["materials"][key]["tensile_strength"] = m.tensile_strength * q;
-        j["materials"][key]["compressive_strength"] = m.compressive_strength * q;
+        const double f = m.cohesive.enabled ? q / fs : q;
+        j["materials"][key]["tensile_strength"] = m.tensile_strength * f;
+        j["materials"][key]["compressive_strength"] = m.compressive_strength * f;
+        if (m.cohesive.enabled) j["materials"][key]["cohesion"] = m.cohesive.cohesion * f;
       }
     }
     return j;

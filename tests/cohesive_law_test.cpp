@@ -322,11 +322,12 @@ TEST(CohesiveRun, TensionRunClosesItsEnergyBudgetWithTheDamageColumn) {
 }
 
 // The damage is part of the state a checkpoint carries: stopped mid-softening and resumed, the
-// run writes every output as the run never stopped.
+// run writes every output as the run never stopped (the ParaView files' damage array too).
 TEST(CohesiveRun, ResumedMidSofteningWritesTheSameBytes) {
   test::TempDir dir("cohesive_resume");
   nlohmann::json j = nlohmann::json::parse(kTension);
   j["output"]["checkpoint_every_steps"] = 150;
+  j["output"]["vtk"] = true;  // with the damage array, which the resumed run must write the same too
   test::write_file(dir.str("c.json"), j.dump());
   ASSERT_EQ(test::wait_exit(test::spawn_bp2d({dir.str("c.json"), "--out", dir.str("ref"), "--quiet"})), 0);
   // past the peak load, where the beams soften
@@ -352,6 +353,24 @@ TEST(CohesiveRun, ResumedMidSofteningWritesTheSameBytes) {
             128 + SIGKILL);
   ASSERT_EQ(test::wait_exit(test::spawn_bp2d({"--resume", dir.str("cut"), "--quiet"})), 0);
   test::expect_same_files(dir.str("ref"), dir.str("cut"), "resumed");
+  EXPECT_NE(test::read_file(dir.str("ref/vtk/state_0003.vtp")).find("Name=\"damage\""), std::string::npos);
+}
+
+// bp2d calibrate on a case of the law: its strength knob moves the law's strengths (Eq. 7's eta
+// and xi are refused with it), and the calibrated case it writes runs as it is.
+TEST(CohesiveRun, CalibrateRunsWithTheLaw) {
+  test::TempDir dir("cohesive_calibrate");
+  test::write_file(dir.str("c.json"), R"({"name": "cal", "specimen": {"width": 0.02, "height": 0.02},
+      "failure": {"law": "cohesive"}, "loading": {"max_displacement": 6e-4}, "solver": {"dt": 1e-6}})");
+  const test::CliRun r = test::cli({"calibrate", dir.str("c.json"), "--target-strength", "30e6", "--max-runs", "3",
+                                    "--out", dir.str("cal")});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;  // matched, or the closest point within 3 runs
+  const nlohmann::json j = nlohmann::json::parse(test::read_file(dir.str("cal/calibrated.json")));
+  EXPECT_FALSE(j["materials"]["matrix"].contains("eta"));
+  EXPECT_NE(j["materials"]["matrix"]["tensile_strength"].get<double>(), 31e6);  // the knob moved it
+  const CaseSpec c = parse_case(j);
+  EXPECT_TRUE(c.failure.cohesive());
+  EXPECT_DOUBLE_EQ(c.materials[0].cohesive.cohesion / c.materials[0].tensile_strength, 2.0);  // scaled together
 }
 
 // The law's keys where they apply, and only there: one line naming the key.

@@ -16,6 +16,7 @@
 
 #include "engine/step/beam_kernel.h"
 #include "engine/step/beams.h"
+#include "engine/step/cohesive_law.h"
 #include "engine/step/failure.h"
 #include "engine/io/fractal.h"
 #include "engine/io/outputs.h"
@@ -109,11 +110,15 @@ void VtkWriter::stage(const State& s) {
 
   // cells: particles, intact beams, cracks, walls; their arrays in that order
   std::vector<int32_t> element, index, type, break_step, break_mode;
-  std::vector<double> N, Q, Mi, Mj, ratio;
+  std::vector<double> N, Q, Mi, Mj, ratio, damage;
+  // failure.law "cohesive": the forces are the damaged ones, failure_ratio the envelope's loading
+  // function r (cohesive_loading), and a `damage` array (Eq. 7's files are as they were)
+  const bool cohesive = !s.beam_damage.empty();
   auto cell = [&](int32_t e, int32_t i, int32_t t, int32_t step, int32_t mode, double n, double q, double mi,
-                  double mj, double r) {
+                  double mj, double r, double d = 0) {
     element.push_back(e), index.push_back(i), type.push_back(t), break_step.push_back(step), break_mode.push_back(mode);
     N.push_back(n), Q.push_back(q), Mi.push_back(mi), Mj.push_back(mj), ratio.push_back(r);
+    if (cohesive) damage.push_back(d);
   };
   for (int p = 0; p < np; ++p) cell(0, p, static_cast<int32_t>(m.p_type[p]), -1, 0, 0, 0, 0, 0, 0);
   std::vector<int64_t> line_conn, line_off;
@@ -131,11 +136,19 @@ void VtkWriter::stage(const State& s) {
     const BeamConstants bc = beam_constants(m, b);
     const BeamForces f = beam_forces(bc, s.ux[j] - s.ux[i], s.uy[j] - s.uy[i], s.theta[i], s.theta[j]);
     const BeamForces fcheck = checked ? beam_forces(bc, cux[j] - cux[i], cuy[j] - cuy[i], cth[i], cth[j]) : f;
+    line_conn.insert(line_conn.end(), {i, j});
+    line_off.push_back(static_cast<int64_t>(line_conn.size()));
+    if (cohesive) {
+      const double D = s.beam_damage[b], keep = 1.0 - D;
+      const CohesiveLoading L = cohesive_loading(cohesive_record(m, b), m.beam_area(b), m.beam_modulus(b), fcheck.N,
+                                                 fcheck.Q, fcheck.M_i, fcheck.M_j);
+      cell(1, b, static_cast<int32_t>(m.b_type[b]), -1, 0, f.N > 0 ? keep * f.N : f.N, keep * f.Q, keep * f.M_i,
+           keep * f.M_j, std::sqrt(L.a2 + L.b2), D);
+      continue;
+    }
     const FailureCheck fc = failure_check(c_.failure.criterion, fcheck.N, fcheck.M_i, fcheck.M_j, m.beam_area(b),
                                           m.beam_modulus(b), m.beam_eta(b), m.beam_xi(b), m.beam_tensile(b),
                                           m.beam_compressive(b));
-    line_conn.insert(line_conn.end(), {i, j});
-    line_off.push_back(static_cast<int64_t>(line_conn.size()));
     cell(1, b, static_cast<int32_t>(m.b_type[b]), -1, 0, f.N, f.Q, f.M_i, f.M_j, fc.ratio);
   }
   // the break step as cracks.csv has it: the dynamic solver breaks a beam in the force pass of
@@ -149,7 +162,8 @@ void VtkWriter::stage(const State& s) {
     pts.insert(pts.end(), {m.origin_x + g.x0, m.origin_y + g.y0, 0.0, m.origin_x + g.x1, m.origin_y + g.y1, 0.0});
     line_conn.insert(line_conn.end(), {first, first + 1});
     line_off.push_back(static_cast<int64_t>(line_conn.size()));
-    cell(2, b, static_cast<int32_t>(m.b_type[b]), step, static_cast<int32_t>(s.beam_status[b]), 0, 0, 0, 0, 0);
+    cell(2, b, static_cast<int32_t>(m.b_type[b]), step, static_cast<int32_t>(s.beam_status[b]), 0, 0, 0, 0, 0,
+         cohesive ? s.beam_damage[b] : 0.0);
   }
   // walls as contact_b2.cpp places them: a diameter thick, the platens a width wider each side
   std::vector<int64_t> poly_conn, poly_off;
@@ -188,11 +202,12 @@ void VtkWriter::stage(const State& s) {
       array_of("radius", "Float64", 1, radius), array_of("phase", "Int32", 1, phase),
       array_of("displacement", "Float64", 3, disp), array_of("velocity", "Float64", 3, vel),
       array_of("rotation", "Float64", 1, rot), array_of("angular_velocity", "Float64", 1, omega)};
-  const std::vector<Array> cell_data = {
+  std::vector<Array> cell_data = {
       array_of("element", "Int32", 1, element), array_of("index", "Int32", 1, index), array_of("type", "Int32", 1, type),
       array_of("N", "Float64", 1, N), array_of("Q", "Float64", 1, Q), array_of("M_i", "Float64", 1, Mi),
       array_of("M_j", "Float64", 1, Mj), array_of("failure_ratio", "Float64", 1, ratio),
       array_of("break_step", "Int32", 1, break_step), array_of("break_mode", "Int32", 1, break_mode)};
+  if (cohesive) cell_data.push_back(array_of("damage", "Float64", 1, damage));
   const std::vector<double> time_value{s.time};
 
   std::vector<uint8_t> appended;

@@ -123,7 +123,9 @@ void block_size(double n, int& nx, int& ny) {
 
 // The regimes: intact (loading from rest, nothing breaks within the run); mid (10 % of the
 // beams, at random, broken before the run: contacts live along them); post (every beam broken
-// before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens).
+// before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens);
+// damaged (with --laws): intact, but under failure.law "cohesive" every beam starts damaged a
+// little (D 0.01, kappa 1.01), so that each goes through the law's per-beam update every step.
 Result measure(const Options& o, const std::string& regime, double n, int steps, int threads, const std::string& law) {
   Result r;
   r.baseline_kb = peak_rss_kb();
@@ -148,6 +150,12 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   for (int b = 0; b < m.nb(); ++b)
     if (regime == "post" || (regime == "mid" && rng.uniform() < 0.1)) m.b_prebroken[b] = Prebroken::bond;
   Simulation sim(std::move(m), spec);
+  if (regime == "damaged" && !sim.state().beam_damage.empty()) {
+    // every beam softened a little and now inside its envelope: the cohesive law's slow path
+    // (each beam through cohesive_update and damage_forces) every step; Eq. 7's runs as intact
+    std::fill(sim.state().beam_damage.begin(), sim.state().beam_damage.end(), 0.01);
+    std::fill(sim.state().beam_kappa.begin(), sim.state().beam_kappa.end(), 1.01);
+  }
   if (sim.team()) sim.team()->set_profiling(true);
   r.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.built_peak_kb = peak_rss_kb();
@@ -324,7 +332,7 @@ int main(int argc, char** argv) {
     }
   }
   for (const std::string& g : o.regimes)
-    if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
+    if (g != "intact" && g != "mid" && g != "post" && g != "damaged") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
   if (o.vs_lammps && access(o.peer.c_str(), R_OK) != 0) {
     std::fprintf(stderr, "bench: --vs-lammps: no peer script at %s; give its path with --peer PATH (the shared "
                          "peers/run_lammps.sh)\n", o.peer.c_str());

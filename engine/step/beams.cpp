@@ -33,10 +33,9 @@ struct BeamRun {
   bool suspect[kSize];                        // Eq. 7 may break it by the one bound
   bool fibre_suspect[kSize];                  // and by each fibre's own: beam_breaks decides
   bool holds[kSize];                          // intact, and does not break now
-  // failure.law "cohesive": the rest of the effective forces, the chord's direction, the bending
-  // energy, and what the envelope's screen needs (gathered)
-  double Q[kSize], ex[kSize], ey[kSize], energy_bending[kSize];
-  double coh_c[kSize], coh_mu[kSize], damage[kSize];
+  // failure.law "cohesive": the effective shear force, the law's values (gathered) and damage
+  double Q[kSize], coh_c[kSize], coh_mu[kSize], damage[kSize];
+  double kappa[kSize];  // max(State::beam_kappa, 1): the loading function's bound so far
 };
 
 // Where the lanes find a beam's section depth and Eq. 7 values: gathered into the run (a random
@@ -51,6 +50,7 @@ struct BeamArrays {
   Model::Strength record;           // strengths[0]
   Eq7Source source;
   bool axial_sign;                  // FailureCriterion::axial_sign: N's sign picks the fibre
+  CohesiveMaterial cohesive;        // failure.law "cohesive": cohesive[0]
 };
 
 
@@ -66,6 +66,18 @@ template <Eq7Source source>
     const double factor = source == Eq7Source::uniform_scattered ? a.factor[b] : 1.0;
     h = 0.618 * R.length[k], eta = a.record.eta, xi = a.record.xi;
     ft = a.record.tensile * factor, fc = a.record.compressive * factor;
+  }
+}
+
+// Beam k's cohesion and friction coefficient (failure.law "cohesive"), as eq7_values.
+template <Eq7Source source>
+[[gnu::always_inline]] inline void cohesive_values(const BeamArrays& a, int b0, int k, const BeamRun& R, double& c,
+                                                   double& mu) {
+  if constexpr (source == Eq7Source::gathered) {
+    c = R.coh_c[k], mu = R.coh_mu[k];
+  } else {
+    const double factor = source == Eq7Source::uniform_scattered ? a.factor[b0 + k] : 1.0;
+    c = a.cohesive.cohesion * factor, mu = a.cohesive.friction;
   }
 }
 
@@ -93,8 +105,21 @@ template <bool failure, Eq7Source source, bool lanes, bool cohesive = false>
   R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
   if constexpr (cohesive) {
     R.N[k] = f.N, R.Q[k] = f.Q, R.M_i[k] = f.M_i, R.M_j[k] = f.M_j;
-    R.ex[k] = c.dx / c.L, R.ey[k] = c.dy / c.L;
-    R.energy_bending[k] = 0.5 * (f.M_i * ti + f.M_j * tj);
+    // cohesive_loading's r^2 > 1 and its cap, times (ft A h S)^2 and A h (S = (c + mu sigma_c) A):
+    // no division. A 2 % margin over their rounding; cohesive_update decides the suspects.
+    double h, eta, xi, ft, fc, coh, mu;
+    eq7_values<source>(a, b0, k, R, h, eta, xi, ft, fc);
+    cohesive_values<source>(a, b0, k, R, coh, mu);
+    const double A = a.thickness * h, ftAh = ft * A * h;
+    const double bending = 3.0 * std::abs(f.M_i - f.M_j), axial = f.N * h;  // 6 |M_mid| and N h
+    const double S = coh * A + mu * std::max(-f.N, 0.0);
+    const double st = std::max(axial + bending, 0.0) * S, sq = std::abs(f.Q) * ftAh, lim = ftAh * S * R.kappa[k];
+    // suspect: past (or near) the largest loading so far, or at the cap; cohesive_update decides
+    R.suspect[k] = (st * st + sq * sq > 0.96 * (lim * lim)) | (bending - axial >= 0.98 * fc * A * h);
+    // the beam's damage as it is: damage_forces, here in the lanes (a suspect's are redone after)
+    const double D = R.damage[k], keep = 1.0 - D, compressive = D * std::min(f.N, 0.0);
+    R.fx[k] = keep * f.fx + compressive * (c.dx / c.L), R.fy[k] = keep * f.fy + compressive * (c.dy / c.L);
+    R.tau_i[k] = keep * f.tau_i, R.tau_j[k] = keep * f.tau_j;
   }
   if constexpr (failure) {
     double h, eta, xi, ft, fc;
@@ -146,28 +171,29 @@ template <bool failure, Eq7Source source>
   return false;
 }
 
-// failure.law "cohesive": the effective forces in the lanes, then the envelope's screen
-// (cohesive_loading, without the square root): R.suspect for a beam past the envelope, at the
-// cap, or damaged already; cohesive_update decides those after the lanes. True: some suspect.
+// failure.law "cohesive": in the lanes the effective forces, the envelope's screen (cohesive_loading
+// against the beam's largest loading so far, without a division) and, for the beams it passes,
+// their damage's forces (damage_forces): R.suspect for a beam loading past its history or at the
+// cap, whose forces stay effective for cohesive_update to decide after the lanes. True: a suspect.
+template <Eq7Source source>
 [[gnu::always_inline]] inline bool beam_run_cohesive_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
-  for (int k = 0; k < n; ++k) beam_run_beam<false, Eq7Source::gathered, true, true>(a, b0, k, R);
+  for (int k = 0; k < n; ++k) beam_run_beam<false, source, true, true>(a, b0, k, R);
   for (int k = 0; k < n; ++k)
-    if (R.redo[k]) beam_run_beam<false, Eq7Source::gathered, false, true>(a, b0, k, R);
+    if (R.redo[k]) beam_run_beam<false, source, false, true>(a, b0, k, R);
   bool any = false;
-  for (int k = 0; k < n; ++k) {
-    const double h = R.depth[k], A = a.thickness * h, W = A * h / 6.0;
-    const CohesiveRecord r{R.ft[k], R.coh_c[k], R.coh_mu[k], R.fc[k], 0, 0, Softening::linear, 0};
-    const CohesiveLoading L = cohesive_loading(r, A, W, R.N[k], R.Q[k], R.M_i[k], R.M_j[k]);
-    R.suspect[k] = (L.a2 + L.b2 > 1.0) | (L.sigma_compressive >= R.fc[k]) | (R.damage[k] > 0);
-    any |= R.suspect[k];
-  }
+  for (int k = 0; k < n; ++k) any |= R.suspect[k];
   return any;
 }
+[[gnu::always_inline]] inline bool beam_run_cohesive_any(const BeamArrays& a, int b0, int n, BeamRun& R) {
+  if (a.source == Eq7Source::gathered) return beam_run_cohesive_with<Eq7Source::gathered>(a, b0, n, R);
+  if (a.source == Eq7Source::uniform) return beam_run_cohesive_with<Eq7Source::uniform>(a, b0, n, R);
+  return beam_run_cohesive_with<Eq7Source::uniform_scattered>(a, b0, n, R);
+}
 [[gnu::target("avx2")]] bool beam_run_cohesive_avx2(const BeamArrays& a, int b0, int n, BeamRun& R) {
-  return beam_run_cohesive_with(a, b0, n, R);
+  return beam_run_cohesive_any(a, b0, n, R);
 }
 bool beam_run_cohesive_baseline(const BeamArrays& a, int b0, int n, BeamRun& R) {
-  return beam_run_cohesive_with(a, b0, n, R);
+  return beam_run_cohesive_any(a, b0, n, R);
 }
 
 // The lanes' loop, built for AVX2 and for the baseline (engine/core/lanes.h: the same bits).
@@ -250,17 +276,22 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
     R.theta_i[k] = theta[i], R.theta_j[k] = theta[j];
   }
   for (int k = 0; k < n; ++k) {
-    const int b = b0 + k;
-    const Model::Section& c = m.beam_section(b);
+    const Model::Section& c = m.beam_section(b0 + k);
     R.length[k] = c.length, R.alpha[k] = c.alpha, R.s[k] = c.s, R.beta[k] = c.beta;
-    R.depth[k] = m.section_depth(bi[k], bj[k], c.length);
-    const uint8_t record = m.b_strength[b];
-    const Model::Strength& st = m.strengths[record];
-    const CohesiveMaterial& p = m.cohesive[record];
-    const double factor = a.factor ? a.factor[b] : 1.0;
-    R.ft[k] = st.tensile * factor, R.fc[k] = st.compressive * factor, R.coh_c[k] = p.cohesion * factor;
-    R.coh_mu[k] = p.friction;
-    R.damage[k] = s.beam_damage[b];
+  }
+  const double *damage = s.beam_damage.data() + b0, *kappa = s.beam_kappa.data() + b0;
+  for (int k = 0; k < n; ++k) R.damage[k] = damage[k], R.kappa[k] = std::max(kappa[k], 1.0);
+  if (a.source == Eq7Source::gathered) {  // Model::beam_depth, ..., beam_cohesive
+    for (int k = 0; k < n; ++k) {
+      const int b = b0 + k;
+      R.depth[k] = m.section_depth(bi[k], bj[k], R.length[k]);
+      const uint8_t record = m.b_strength[b];
+      const Model::Strength& st = m.strengths[record];
+      const CohesiveMaterial& p = m.cohesive[record];
+      const double factor = a.factor ? a.factor[b] : 1.0;
+      R.ft[k] = st.tensile * factor, R.fc[k] = st.compressive * factor, R.coh_c[k] = p.cohesion * factor;
+      R.coh_mu[k] = p.friction;
+    }
   }
   const bool suspects = lanes_use_avx2() ? beam_run_cohesive_avx2(a, b0, n, R) : beam_run_cohesive_baseline(a, b0, n, R);
   for (int k = 0; k < n; ++k) R.holds[k] = status[k] == BeamStatus::intact;
@@ -268,11 +299,10 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
   for (int k = 0; k < n; ++k) {
     if (!(R.holds[k] & R.suspect[k])) continue;
     const int b = b0 + k;
-    const CohesiveMaterial& p = m.cohesive[m.b_strength[b]];
-    const CohesiveRecord r{R.ft[k], R.coh_c[k], R.coh_mu[k], R.fc[k], p.fracture_energy, p.fracture_energy_shear,
-                           p.softening, softening_integral(p.softening)};
-    const double h = R.depth[k], A = a.thickness * h, W = A * h / 6.0, N = R.N[k];
-    const EffectiveForces f{N, R.Q[k], R.M_i[k], R.M_j[k], 0.5 * N * N / R.alpha[k], R.energy_bending[k]};
+    const CohesiveRecord r = cohesive_record(m, b);
+    const double A = m.beam_area(b), W = m.beam_modulus(b), N = R.N[k];
+    const EffectiveForces f{N, R.Q[k], R.M_i[k], R.M_j[k], 0.5 * N * N / R.alpha[k],
+                            bending_energy(R.s[k], R.beta[k], R.M_i[k], R.M_j[k])};
     const CohesiveStep st = cohesive_update(r, A, W, f, s.beam_damage[b], s.beam_kappa[b]);
     if (st.crushed) {
       broken.push_back({b, cohesive_loading(r, A, W, N, f.Q, f.M_i, f.M_j).sigma_compressive, BeamStatus::broken_compression});
@@ -285,7 +315,11 @@ bool beam_run_forces_baseline(const BeamArrays& a, int b0, int n, bool failure, 
       R.holds[k] = false;
       continue;
     }
-    if (st.D > 0) damage_forces(st.D, N, R.ex[k], R.ey[k], R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]);
+    // the effective forces again (beam_end_forces' expressions), then the new damage's
+    const double dx = R.dx0[k] + R.dux[k], dy = R.dy0[k] + R.duy[k], L = std::sqrt(dx * dx + dy * dy);
+    const double ex = dx / L, ey = dy / L;
+    R.fx[k] = N * ex + f.Q * ey, R.fy[k] = N * ey - f.Q * ex, R.tau_i[k] = -f.M_i, R.tau_j[k] = -f.M_j;
+    if (st.D > 0) damage_forces(st.D, N, ex, ey, R.fx[k], R.fy[k], R.tau_i[k], R.tau_j[k]);
   }
   return true;
 }
@@ -333,7 +367,7 @@ BeamArrays beam_arrays(const Model& m, const FailureSpec& failure) {
                                                                                                  : Eq7Source::uniform;
   return {factor, m.thickness,
           m.strengths.empty() ? Model::Strength{} : m.strengths[0], source,
-          failure.criterion == FailureCriterion::axial_sign};
+          failure.criterion == FailureCriterion::axial_sign, m.cohesive.empty() ? CohesiveMaterial{} : m.cohesive[0]};
 }
 
 }  // namespace

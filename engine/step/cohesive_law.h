@@ -41,11 +41,20 @@ inline double softening_curve(Softening s, double x) {
 }
 
 // Its integral over [0, 1], in closed form (Hordijk's: 1 / 5.136).
-inline double softening_integral(Softening s) {
-  if (s == Softening::linear) return 0.5;
+inline double hordijk_integral() {
   const double c = kHordijkC2, e = std::exp(-c), c3 = kHordijkC1 * kHordijkC1 * kHordijkC1;
   const double x3 = 6.0 / (c * c * c * c) - e * (1.0 / c + 3.0 / (c * c) + 6.0 / (c * c * c) + 6.0 / (c * c * c * c));
   return (1.0 - e) / c + c3 * x3 - 0.5 * (1.0 + c3) * e;
+}
+inline double softening_integral(Softening s) {
+  static const double hordijk = hordijk_integral();
+  return s == Softening::linear ? 0.5 : hordijk;
+}
+
+// The bending part of a beam's elastic energy from its end moments (Eq. 5-6 inverted):
+// (M_i t_i + M_j t_j) / 2 = ((4 + beta)(M_i^2 + M_j^2) - 2 (2 - beta) M_i M_j) / (24 s) [J].
+inline double bending_energy(double s, double beta, double M_i, double M_j) {
+  return ((4.0 + beta) * (M_i * M_i + M_j * M_j) - 2.0 * (2.0 - beta) * M_i * M_j) / (24.0 * s);
 }
 
 // One beam's parameters as the law reads them: the record's, its strengths times the beam's

@@ -15,6 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -24,6 +26,8 @@
 #include "engine/setup/case.h"
 #include "engine/step/beams.h"
 #include "engine/step/failure.h"
+#include "engine/step/simulation.h"
+#include "engine/setup/specimen.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/run_outputs.h"
@@ -354,6 +358,33 @@ TEST(CohesiveRun, ResumedMidSofteningWritesTheSameBytes) {
   ASSERT_EQ(test::wait_exit(test::spawn_bp2d({"--resume", dir.str("cut"), "--quiet"})), 0);
   test::expect_same_files(dir.str("ref"), dir.str("cut"), "resumed");
   EXPECT_NE(test::read_file(dir.str("ref/vtk/state_0003.vtp")).find("Name=\"damage\""), std::string::npos);
+}
+
+// Two threads give one thread's bits: the tension specimen stepped side by side on 1 and 2 threads
+// through its peak into the softening, every force, damage, history and dissipation equal.
+TEST(CohesiveRun, TwoThreadsGiveOneThreadsBits) {
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (int threads : {1, 2}) {
+    CaseSpec c = test::spec_from(kTension);
+    c.solver.threads = threads;
+    sims.push_back(std::make_unique<Simulation>(build_specimen(c), c));
+  }
+  auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  int damaged = 0;
+  for (int k = 0; k < 1200; ++k) {
+    for (auto& sim : sims) sim->step();
+    const State &a = sims[0]->state(), &b = sims[1]->state();
+    ASSERT_TRUE(same(a.fx, b.fx) && same(a.fy, b.fy) && same(a.tau, b.tau) && same(a.ux, b.ux)) << k;
+    ASSERT_TRUE(same(a.beam_damage, b.beam_damage) && same(a.beam_kappa, b.beam_kappa) &&
+                same(a.beam_dissipated, b.beam_dissipated) && a.beam_status == b.beam_status)
+        << k;
+  }
+  for (double D : sims[0]->state().beam_damage) damaged += D > 0;
+  EXPECT_GT(damaged, 20);  // past the peak: the process zone softening
+  const EnergyRow ea = sims[0]->energy(), eb = sims[1]->energy();
+  EXPECT_TRUE(std::memcmp(&ea.damage, &eb.damage, sizeof(double)) == 0);
 }
 
 // bp2d calibrate on a case of the law: its strength knob moves the law's strengths (Eq. 7's eta

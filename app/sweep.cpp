@@ -30,6 +30,7 @@
 #include "engine/core/rng.h"
 #include "engine/run/run_folder.h"
 #include "engine/run/run_control.h"
+#include "engine/io/write_atomic.h"
 
 extern char** environ;
 
@@ -97,28 +98,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-// whole or not at all: a sweep folder never holds a cut file. POSIX calls, so that errno is
-// the failed write's own (ENOSPC, EFBIG) when it is reported.
-void write_atomic(const fs::path& p, const std::string& text) {
-  const std::string tmp = p.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw WriteError(p.string(), errno);
-  size_t done = 0;
-  int err = 0;
-  while (done < text.size() && err == 0) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n > 0) done += static_cast<size_t>(n);
-    else if (n < 0 && errno != EINTR) err = errno;
-  }
-  if (err == 0 && ::fsync(fd) != 0) err = errno;
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err == 0 && ::rename(tmp.c_str(), p.c_str()) != 0) err = errno;
-  if (err != 0) {
-    ::unlink(tmp.c_str());
-    throw WriteError(p.string(), err);
-  }
 }
 
 // values of ranges and draws kept to 12 significant digits: what the case file shows is what ran

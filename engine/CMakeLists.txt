@@ -28,6 +28,7 @@ add_library(bp2d_engine STATIC
   io/events.cpp
   io/fractal.cpp
   io/hashed_file.cpp
+  io/write_atomic.cpp
   io/manifest.cpp
   io/outputs.cpp
   io/vtk_output.cpp

@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "render/format.h"
 
 namespace bp2d::render {
@@ -106,11 +108,24 @@ class Cursor {
     pos_ += n * sizeof(T);
   }
   void magic(const char* m, const char* kind) {
-    if (b_.size() < 8 || std::memcmp(b_.data(), m, 8) != 0)
+    if (b_.size() < run_format::kMagicBytes || std::memcmp(b_.data(), m, run_format::kMagicBytes) != 0)
       throw RunFileError(path_ + " is not a bp2d " + kind + " file (no " + m + " header)");
-    pos_ = 8;
+    pos_ = run_format::kMagicBytes;
   }
   size_t left() const { return b_.size() - pos_; }
+  // the reader's side of run_format's model_fields and snapshot_fields
+  template <class T>
+  void value(T& v, const char* what) {
+    v = get<T>(what);
+  }
+  void count(uint32_t& n, const char* what) { n = get<uint32_t>(what); }
+  // a snapshot's counts must be its model's (set by the caller; none: any)
+  void checked_counts(uint32_t np, uint32_t nb) const {
+    if (model_ && (np != model_->np() || nb != model_->nb()))
+      throw RunFileError(path_ + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
+                         " beams, but model.bin has " + std::to_string(model_->np()) + " and " + std::to_string(model_->nb()));
+  }
+  const RunModel* model_ = nullptr;
 
  private:
   const std::string& b_;
@@ -253,44 +268,32 @@ std::string read_run_file(const std::string& dir, const std::string& rel, uint64
 
 RunModel parse_model(const File& f, const std::string& path) {
   // the counts fix the file's size: check it before reading (or allocating) anything
+  namespace rf = run_format;
   char head[16] = {};
-  if (!f.read_at(0, head, 8) || std::memcmp(head, "BP2DMOD1", 8) != 0)
-    throw RunFileError(path + " is not a bp2d model file (no BP2DMOD1 header)");
+  if (!f.read_at(0, head, rf::kMagicBytes) || std::memcmp(head, rf::kModelMagic, rf::kMagicBytes) != 0)
+    throw RunFileError(path + " is not a bp2d model file (no " + rf::kModelMagic + " header)");
   uint32_t np = 0, nb = 0, nv = 0;
-  uint64_t size = 16;
-  if (f.read_at(8, head + 8, 8)) {
+  uint64_t size = rf::kModelCountsAt + 8;
+  if (f.read_at(rf::kModelCountsAt, head + 8, 8)) {
     std::memcpy(&np, head + 8, 4), std::memcpy(&nb, head + 12, 4);
     if (np > kMaxCount || nb > kMaxCount)
       throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
                          " beams; the renderer reads at most " + std::to_string(kMaxCount) + " of each");
-    size = 72 + 25ull * np + 9ull * nb;
+    size = rf::model_voids_at(np, nb);
     if (f.read_at(size, &nv, 4)) {
       if (nv > kMaxCount)
         throw RunFileError(path + ": " + std::to_string(nv) + " voids; the renderer reads at most " + std::to_string(kMaxCount));
-      size += 4 + 24ull * nv;
+      size = rf::model_bytes(np, nb, nv);
     } else {
-      size += 4;  // the file ends before nvoids: the cursor says so
+      size = rf::model_bytes(np, nb, 0);  // the file ends before nvoids: the cursor says so
     }
     if (f.size() > size) throw RunFileError(path + ": " + std::to_string(f.size() - size) + " bytes after the void list");
   }
   const std::string bytes = f.read_all(size);  // shorter: the cursor says where it is truncated
   Cursor c(bytes, path);
-  c.magic("BP2DMOD1", "model");
   RunModel m;
-  np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
-  for (double* v : {&m.thickness, &m.left, &m.right, &m.bottom, &m.top, &m.nominal_width, &m.nominal_height})
-    *v = c.get<double>("the specimen box");
-  c.array(m.x0, np, "x0");
-  c.array(m.y0, np, "y0");
-  c.array(m.radius, np, "radius");
-  c.array(m.particle_type, np, "particle_type");
-  c.array(m.beam_i, nb, "beam_i");
-  c.array(m.beam_j, nb, "beam_j");
-  c.array(m.beam_type, nb, "beam_type");
-  nv = c.get<uint32_t>("nvoids");
-  c.array(m.void_x, nv, "void_x");
-  c.array(m.void_y, nv, "void_y");
-  c.array(m.void_r, nv, "void_r");
+  run_format::model_fields(c, m);
+  np = static_cast<uint32_t>(m.np()), nb = static_cast<uint32_t>(m.nb()), nv = static_cast<uint32_t>(m.void_x.size());
   if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after the void list");
   for (double v : {m.thickness, m.left, m.right, m.bottom, m.top, m.nominal_width, m.nominal_height})
     if (!std::isfinite(v)) throw RunFileError(path + ": the specimen box has a value that is not finite");
@@ -333,12 +336,13 @@ RunModel parse_model(const File& f, const std::string& path) {
 
 RunSnapshot parse_snapshot(const File& f, const std::string& path, const RunModel& m) {
   // the counts must be the model's, and they fix the size: nothing past it is read
-  const uint64_t size = 48 + 48ull * m.np() + m.nb();
+  namespace rf = run_format;
+  const uint64_t size = rf::snapshot_bytes(m.np(), m.nb());
   if (f.size() > size) {
-    char head[48] = {};
+    char head[rf::kSnapshotHeadBytes] = {};
     uint32_t np = 0, nb = 0;
-    if (f.read_at(0, head, sizeof head) && std::memcmp(head, "BP2DSNP1", 8) == 0) {
-      std::memcpy(&np, head + 40, 4), std::memcpy(&nb, head + 44, 4);
+    if (f.read_at(0, head, sizeof head) && std::memcmp(head, rf::kSnapshotMagic, rf::kMagicBytes) == 0) {
+      std::memcpy(&np, head + rf::kSnapshotCountsAt, 4), std::memcpy(&nb, head + rf::kSnapshotCountsAt + 4, 4);
       if (np != m.np() || nb != m.nb())
         throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
                            " beams, but model.bin has " + std::to_string(m.np()) + " and " + std::to_string(m.nb()));
@@ -347,27 +351,14 @@ RunSnapshot parse_snapshot(const File& f, const std::string& path, const RunMode
   }
   const std::string bytes = f.read_all(size);
   Cursor c(bytes, path);
-  c.magic("BP2DSNP1", "snapshot");
+  c.model_ = &m;
   RunSnapshot s;
-  s.step = c.get<int64_t>("the header");
-  s.time = c.get<double>("the header");
-  s.platen_displacement = c.get<double>("the header");
-  s.load = c.get<double>("the header");
-  const uint32_t np = c.get<uint32_t>("the counts"), nb = c.get<uint32_t>("the counts");
-  if (np != m.np() || nb != m.nb())
-    throw RunFileError(path + ": " + std::to_string(np) + " particles and " + std::to_string(nb) +
-                       " beams, but model.bin has " + std::to_string(m.np()) + " and " + std::to_string(m.nb()));
+  uint32_t np = 0, nb = 0;
+  run_format::snapshot_fields(c, s, np, nb);
   if (s.step < 0 || s.step > kMaxStep) throw RunFileError(path + ": step " + std::to_string(s.step) + " is out of range");
   // the platen is drawn at top - displacement; the load of a blown-up state may be nan (text only)
   if (!std::isfinite(s.platen_displacement) || std::abs(s.platen_displacement) > 1e6 || !std::isfinite(s.time))
     throw RunFileError(path + ": the time or the platen displacement is not finite");
-  c.array(s.ux, np, "ux");
-  c.array(s.uy, np, "uy");
-  c.array(s.theta, np, "theta");
-  c.array(s.vx, np, "vx");
-  c.array(s.vy, np, "vy");
-  c.array(s.omega, np, "omega");
-  c.array(s.beam_status, nb, "beam_status");
   if (c.left() != 0) throw RunFileError(path + ": " + std::to_string(c.left()) + " bytes after beam_status");
   for (uint32_t b = 0; b < nb; ++b)
     if (s.beam_status[b] > 3)
@@ -483,33 +474,30 @@ std::vector<EventRow> parse_events(std::string text, const std::string& path) {
   return out;
 }
 
-std::string find_value(const std::string& text, const std::string& key) {
-  // "key": value   (value up to the next comma, brace or line end)
-  const std::string q = "\"" + key + "\"";
-  size_t p = text.find(q);
-  if (p == std::string::npos) return {};
-  p = text.find(':', p + q.size());
-  if (p == std::string::npos) return {};
-  ++p;
-  while (p < text.size() && (text[p] == ' ' || text[p] == '\t' || text[p] == '\n' || text[p] == '\r')) ++p;
-  if (p < text.size() && text[p] == '"') {
-    std::string out;
-    for (++p; p < text.size() && text[p] != '"'; ++p) {
-      if (text[p] == '\\' && p + 1 < text.size()) ++p;
-      out.push_back(text[p]);
-    }
-    return out;
+// summary.json or case.json of the run folder (see confine) as JSON; null when missing
+nlohmann::json read_run_json(const std::string& dir, const char* name) {
+  bool missing = false;
+  const std::string text = read_run_file(dir, name, kMaxJsonBytes, &missing);
+  if (missing) return nullptr;
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw RunFileError(dir + "/" + name + " is not JSON (" + e.what() + "); a run writes it whole");
   }
-  size_t e = p;
-  while (e < text.size() && text[e] != ',' && text[e] != '}' && text[e] != '\n' && text[e] != '\r') ++e;
-  return text.substr(p, e - p);
 }
 
-// the case name, cut to what a title can show (a case name is a plain file name)
-std::string case_name_of(const std::string& text, const char* key) {
-  std::string v = find_value(text, key);
-  if (v.size() > 255) v.resize(255);
-  return v;
+// j's member `key` (j an object); null when it is absent
+const nlohmann::json& member(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json none;
+  if (!j.is_object()) return none;
+  const auto it = j.find(key);
+  return it == j.end() ? none : *it;
+}
+
+// case.json's loading section (null when there is none)
+nlohmann::json loading_of(const std::string& run_dir) {
+  const nlohmann::json c = read_run_json(run_dir, "case.json");
+  return member(c, "loading");
 }
 
 }  // namespace
@@ -543,30 +531,32 @@ std::vector<EventRow> read_events(const std::string& run_dir, bool* missing) {
 
 std::string read_case_name(const std::string& run_dir) {
   for (const char* f : {"summary.json", "case.json"}) {
-    bool missing = false;
-    const std::string text = read_run_file(run_dir, f, kMaxJsonBytes, &missing);
-    const std::string v = case_name_of(text, f[0] == 's' ? "case" : "name");
-    if (!v.empty()) return v;
+    const nlohmann::json j = read_run_json(run_dir, f);
+    const nlohmann::json& v = member(j, f[0] == 's' ? "case" : "name");
+    if (!v.is_string()) continue;
+    std::string name = v.get<std::string>();
+    if (name.size() > 255) name.resize(255);  // cut to what a title can show (a case name is a plain file name)
+    if (!name.empty()) return name;
   }
   return {};
 }
 
 bool read_lateral_restraint(const std::string& run_dir) {
-  bool missing = false;
-  return find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "lateral_restraint") == "true";
+  const nlohmann::json loading = loading_of(run_dir);
+  const nlohmann::json& v = member(loading, "lateral_restraint");
+  return v.is_boolean() && v.get<bool>();
 }
 
 std::string read_test_type(const std::string& run_dir) {
-  bool missing = false;
-  const std::string v = find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "test");
-  return v.empty() ? "compression" : v;
+  const nlohmann::json loading = loading_of(run_dir);
+  const nlohmann::json& v = member(loading, "test");
+  return v.is_string() && !v.get<std::string>().empty() ? v.get<std::string>() : "compression";
 }
 
 double read_span(const std::string& run_dir) {
-  bool missing = false;
-  const std::string v = find_value(read_run_file(run_dir, "case.json", kMaxJsonBytes, &missing), "span");
-  char* end = nullptr;
-  const double span = v.empty() ? 0 : std::strtod(v.c_str(), &end);
+  const nlohmann::json loading = loading_of(run_dir);
+  const nlohmann::json& v = member(loading, "span");
+  const double span = v.is_number() ? v.get<double>() : 0;
   return std::isfinite(span) && span > 0 ? span : 0;
 }
 
@@ -589,9 +579,9 @@ RunData load_run(const std::string& dir) {
   run.dir = dir;
   {
     const File f(model, dir + "/model.bin", false);
-    char head[8] = {};
-    if (!f.read_at(0, head, 8) || std::memcmp(head, "BP2DMOD1", 8) != 0)
-      throw NotARunError(dir + "/model.bin is not a bp2d model file (no BP2DMOD1 header)");
+    char head[run_format::kMagicBytes] = {};
+    if (!f.read_at(0, head, sizeof head) || std::memcmp(head, run_format::kModelMagic, sizeof head) != 0)
+      throw NotARunError(dir + "/model.bin is not a bp2d model file (no " + run_format::kModelMagic + " header)");
     run.model = parse_model(f, dir + "/model.bin");
   }
   std::string text = read_run_file(dir, "snapshots/index.csv", kMaxCsvBytes, &missing);

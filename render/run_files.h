@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Readers for the files a bp2d run writes (docs/outputs.md). Self-contained: no engine code.
+// Readers for the files a bp2d run writes (docs/outputs.md). Of the engine only the binary files'
+// layout (engine/io/run_format.h).
 #pragma once
 
 #include <cmath>
@@ -7,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "engine/io/run_format.h"
 
 namespace bp2d::render {
 
@@ -16,27 +19,9 @@ struct RunFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// model.bin
-struct RunModel {
-  double thickness = 0, left = 0, right = 0, bottom = 0, top = 0, nominal_width = 0, nominal_height = 0;  // [m]
-  std::vector<double> x0, y0, radius;  // rest centres and radii [m]
-  std::vector<uint8_t> particle_type;  // 0 matrix, 1 reinforcing
-  std::vector<int32_t> beam_i, beam_j;
-  std::vector<uint8_t> beam_type;  // 0 matrix, 1 reinforcing, 2 bond
-  std::vector<double> void_x, void_y, void_r;
-  size_t np() const { return x0.size(); }
-  size_t nb() const { return beam_i.size(); }
-};
-
-// snapshots/snap_NNNN.bin
-struct RunSnapshot {
-  int64_t step = 0;
-  double time = 0, platen_displacement = 0, load = 0;
-  std::vector<double> ux, uy, theta, vx, vy, omega;
-  // 0 intact, 1 broken in tension, 2 broken in compression, 3 pre-broken (a defect broken before
-  // step 0: a void in mode "break", a notch, a pre-broken bond beam; not in cracks.csv)
-  std::vector<uint8_t> beam_status;
-};
+// model.bin and snapshots/snap_NNNN.bin, as engine/io/run_format.h defines them
+using RunModel = run_format::ModelFile;
+using RunSnapshot = run_format::SnapshotFile;
 
 // a row of snapshots/index.csv
 struct SnapshotEntry {
@@ -101,8 +86,9 @@ std::vector<CrackRow> read_cracks(const std::string& path);
 std::vector<BoxCountRow> read_box_counts(const std::string& run_dir);
 // events.csv of the run folder; *missing = true (and empty) when it has none
 std::vector<EventRow> read_events(const std::string& run_dir, bool* missing);
-// the "case" name and loading.lateral_restraint from summary.json / case.json, found by a plain
-// key search (no JSON library); empty / false when absent
+// summary.json's "case" (else case.json's "name"), cut to 255 bytes, and case.json's
+// loading.lateral_restraint, read as JSON (a file that is not JSON is a RunFileError); empty /
+// false when absent
 std::string read_case_name(const std::string& run_dir);
 bool read_lateral_restraint(const std::string& run_dir);
 // loading.test from case.json ("compression" when absent: a run from before the key)

@@ -34,6 +34,7 @@
 #include "engine/step/simulation.h"
 #include "engine/setup/specimen.h"
 #include "engine/core/thread_team.h"
+#include "engine/io/write_atomic.h"
 
 using namespace bp2d;
 
@@ -66,6 +67,7 @@ void out(const char* fmt, ...) {
   g_out += buf;
 }
 
+// false when the file has no bench section; a failed write throws OutputError
 bool replace_section(const std::string& path, const std::string& body) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -73,10 +75,8 @@ bool replace_section(const std::string& path, const std::string& body) {
   const std::string text = ss.str(), begin = "<!-- bench:begin -->\n", end = "<!-- bench:end -->";
   const size_t a = text.find(begin), b = text.find(end);
   if (!in || a == std::string::npos || b == std::string::npos || b < a) return false;
-  std::ofstream o(path + ".tmp");
-  o << text.substr(0, a + begin.size()) << body << text.substr(b);
-  o.close();
-  return o && std::rename((path + ".tmp").c_str(), path.c_str()) == 0;
+  bp2d::write_atomic(path, text.substr(0, a + begin.size()) + body + text.substr(b));
+  return true;
 }
 
 // what one child measures, written back through a pipe
@@ -411,8 +411,13 @@ int main(int argc, char** argv) {
     const double k = pts.size();
     out("| %s | %.2f |\n", regime.c_str(), (k * sxy - sx * sy) / (k * sxx - sx * sx));
   }
-  if (!o.markdown.empty() && !replace_section(o.markdown, g_out)) {
-    std::fprintf(stderr, "bench: %s has no <!-- bench:begin --> ... <!-- bench:end --> section\n", o.markdown.c_str());
+  try {
+    if (!o.markdown.empty() && !replace_section(o.markdown, g_out)) {
+      std::fprintf(stderr, "bench: %s has no <!-- bench:begin --> ... <!-- bench:end --> section\n", o.markdown.c_str());
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench: %s\n", e.what());
     return 1;
   }
   return 0;

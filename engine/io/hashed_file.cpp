@@ -14,7 +14,7 @@ namespace bp2d {
 bool HashedFile::Buf::drain() {
   const char* p = pbase();
   size_t n = pending();
-  hash = fnv1a(p, n, hash);
+  if (hashing) hash = fnv1a(p, n, hash);
   bytes += n;
   while (n > 0) {
     const ssize_t k = ::write(fd, p, n);
@@ -55,7 +55,15 @@ void HashedFile::create(const std::string& path) {
   path_ = path;
   buf_.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (buf_.fd < 0) throw OutputError(path, errno);
-  buf_.bytes = 0, buf_.hash = fnv1a(nullptr, 0);
+  buf_.bytes = 0, buf_.hash = fnv1a(nullptr, 0), buf_.hashing = true;
+  clear();
+}
+
+void HashedFile::create_new(const std::string& path, const std::string& shown) {
+  path_ = shown;
+  buf_.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (buf_.fd < 0) throw OutputError(shown, errno);
+  buf_.bytes = 0, buf_.hash = 0, buf_.hashing = false;
   clear();
 }
 
@@ -64,13 +72,18 @@ void HashedFile::reopen(const std::string& path, uint64_t bytes, uint64_t hash) 
   buf_.fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   if (buf_.fd < 0) throw OutputError(path, errno);
   if (::ftruncate(buf_.fd, static_cast<off_t>(bytes)) != 0 || ::lseek(buf_.fd, 0, SEEK_END) < 0) throw OutputError(path, errno);
-  buf_.bytes = bytes, buf_.hash = hash;
+  buf_.bytes = bytes, buf_.hash = hash, buf_.hashing = true;
   clear();
 }
 
 void HashedFile::flush_checked() {
   flush();
   if (!*this || buf_.error) throw OutputError(path_, buf_.error);
+}
+
+void HashedFile::sync_checked() {
+  flush_checked();
+  if (::fsync(buf_.fd) != 0) throw OutputError(path_, errno);
 }
 
 void HashedFile::close_checked() {

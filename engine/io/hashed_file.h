@@ -25,8 +25,13 @@ class HashedFile : public std::ostream {
   // An existing file cut back to `bytes`, writing on from there; `hash` is the FNV-1a of those
   // bytes (the checkpoint's, checked by the caller). Throws OutputError naming it.
   void reopen(const std::string& path, uint64_t bytes, uint64_t hash);
+  // A file that must not exist yet (O_EXCL: never one planted meanwhile), not hashed; errors
+  // name `shown` (write_atomic's temporary is reported under the file it stands for).
+  void create_new(const std::string& path, const std::string& shown);
   // Flushes and checks, while errno still holds the failed write's reason: throws OutputError.
   void flush_checked();
+  // flush_checked, then fsync: the bytes are on the disk
+  void sync_checked();
   void close_checked();
   uint64_t bytes() const { return buf_.bytes + buf_.pending(); }  // written so far, buffered included
   uint64_t hash();  // of every byte so far (flushes the buffer into the hash, not to the file)
@@ -36,6 +41,7 @@ class HashedFile : public std::ostream {
     int fd = -1;
     uint64_t bytes = 0, hash = 0;
     int error = 0;
+    bool hashing = true;  // off for write_atomic's files: no checkpoint records them
     std::vector<char> data = std::vector<char>(1 << 16);
     Buf() { reset(); }
     void reset() { setp(data.data(), data.data() + data.size()); }

@@ -14,21 +14,14 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/manifest.h"
+#include "engine/io/run_format.h"
 #include "engine/run/run_folder.h"
+#include "engine/io/write_atomic.h"
 
 namespace bp2d {
 namespace {
 
 const char* mode_name(BeamStatus s) { return s == BeamStatus::broken_compression ? "compression" : "tension"; }
-
-template <class T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void put_array(std::ostream& o, const std::vector<T>& v) {
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
 
 }  // namespace
 
@@ -204,21 +197,9 @@ void OutputWriter::snapshot(const Model& m, const State& s) {
   folder_.will_write(std::string("snapshots/") + name);
   HashedFile o;
   o.create(path);
-  o.write("BP2DSNP1", 8);
-  put(o, static_cast<int64_t>(s.step));
-  put(o, s.time);
-  put(o, s.platen_displacement);
-  put(o, s.load);
-  put(o, static_cast<uint32_t>(m.np()));
-  put(o, static_cast<uint32_t>(m.nb()));
-  put_array(o, s.ux);
-  put_array(o, s.uy);
-  put_array(o, s.theta);
-  put_array(o, s.vx);
-  put_array(o, s.vy);
-  put_array(o, s.omega);
   static_assert(sizeof(BeamStatus) == 1);
-  put_array(o, s.beam_status);
+  // State has the snapshot's fields, by their names
+  run_format::write_snapshot(o, s, static_cast<uint32_t>(m.np()), static_cast<uint32_t>(m.nb()));
   o.close_checked();
   snapshot_hash_.push_back(o.hash());
   // listed only once whole: the index never names a cut snapshot
@@ -236,16 +217,7 @@ void OutputWriter::fractal(double displacement, double load, const std::string& 
   fractal_boxes_.flush_checked();
 }
 
-void write_json_atomic(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = path + ".tmp";
-  HashedFile o;  // O_NOFOLLOW: never through a link planted under the temporary's name
-  o.create(tmp);
-  o << j.dump(2) << '\n';
-  o.close_checked();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw OutputError(path, ec.value());
-}
+void write_json_atomic(const std::string& path, const nlohmann::json& j) { write_atomic(path, j.dump(2) + '\n'); }
 
 void write_summary(const std::string& path, const nlohmann::json& j) {
   try {
@@ -268,30 +240,23 @@ void OutputWriter::write_json(const std::string& name, const nlohmann::json& j) 
 void OutputWriter::summary(const nlohmann::json& j) { write_summary(dir_ + "/summary.json", j); }
 
 uint64_t write_model_file(const std::string& path, const Model& m) {
-  HashedFile o;
-  o.create(path);
-  o.write("BP2DMOD1", 8);
-  put(o, static_cast<uint32_t>(m.np()));
-  put(o, static_cast<uint32_t>(m.nb()));
   const double ox = m.origin_x, oy = m.origin_y;
-  for (double v : {m.thickness, ox + m.left, ox + m.right, oy + m.bottom, oy + m.top, m.nominal_width, m.nominal_height})
-    put(o, v);
   auto shifted = [](const std::vector<double>& v, double by) {
     std::vector<double> w(v);
     for (double& x : w) x += by;
     return w;
   };
-  put_array(o, shifted(m.p_x0, ox));
-  put_array(o, shifted(m.p_y0, oy));
-  put_array(o, m.p_radius);
-  put_array(o, m.p_type);
-  put_array(o, m.b_i);
-  put_array(o, m.b_j);
-  put_array(o, m.b_type);
-  put(o, static_cast<uint32_t>(m.void_x.size()));
-  put_array(o, shifted(m.void_x, ox));
-  put_array(o, shifted(m.void_y, oy));
-  put_array(o, m.void_r);
+  run_format::ModelFile f;
+  f.thickness = m.thickness, f.left = ox + m.left, f.right = ox + m.right, f.bottom = oy + m.bottom, f.top = oy + m.top;
+  f.nominal_width = m.nominal_width, f.nominal_height = m.nominal_height;
+  f.x0 = shifted(m.p_x0, ox), f.y0 = shifted(m.p_y0, oy), f.radius = m.p_radius;
+  for (ParticleType t : m.p_type) f.particle_type.push_back(static_cast<uint8_t>(t));
+  f.beam_i = m.b_i, f.beam_j = m.b_j;
+  for (BeamType t : m.b_type) f.beam_type.push_back(static_cast<uint8_t>(t));
+  f.void_x = shifted(m.void_x, ox), f.void_y = shifted(m.void_y, oy), f.void_r = m.void_r;
+  HashedFile o;
+  o.create(path);
+  run_format::write_model(o, f);
   o.close_checked();
   return o.hash();
 }

@@ -19,6 +19,7 @@
 #include "engine/step/failure.h"
 #include "engine/io/fractal.h"
 #include "engine/io/outputs.h"
+#include "engine/io/write_atomic.h"
 
 namespace bp2d {
 namespace {
@@ -243,20 +244,15 @@ void VtkWriter::stage(const State& s) {
 }
 
 void VtkWriter::write_collection() const {
-  const std::string path = dir_ + "/vtk/states.pvd", tmp = path + ".tmp";
-  HashedFile o;
-  o.create(tmp);
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
-  for (size_t k = 0; k < times_.size(); ++k) {
-    char name[64];
-    std::snprintf(name, sizeof name, "state_%04zu.vtp", k);
-    o << "    <DataSet timestep=\"" << number(times_[k]) << "\" group=\"\" part=\"0\" file=\"" << name << "\"/>\n";
-  }
-  o << "  </Collection>\n</VTKFile>\n";
-  o.close_checked();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw OutputError(path, ec.value());
+  write_atomic(dir_ + "/vtk/states.pvd", [&](std::ostream& o) {
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+    for (size_t k = 0; k < times_.size(); ++k) {
+      char name[64];
+      std::snprintf(name, sizeof name, "state_%04zu.vtp", k);
+      o << "    <DataSet timestep=\"" << number(times_[k]) << "\" group=\"\" part=\"0\" file=\"" << name << "\"/>\n";
+    }
+    o << "  </Collection>\n</VTKFile>\n";
+  });
 }
 
 }  // namespace bp2d

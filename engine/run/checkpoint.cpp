@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/outputs.h"
+#include "engine/io/write_atomic.h"
 
 namespace bp2d {
 namespace {
@@ -37,19 +38,6 @@ uint64_t hash_beam_values(const Model& m, uint64_t h, Value value) {
     h = fnv1a(&v, sizeof v, h);
   }
   return h;
-}
-
-void write_all(int fd, const uint8_t* p, size_t n, const std::string& path) {
-  while (n > 0) {
-    const ssize_t k = ::write(fd, p, n);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) {
-      const int err = k < 0 ? errno : EIO;
-      ::close(fd);
-      throw OutputError(path, err);
-    }
-    p += k, n -= static_cast<size_t>(k);
-  }
 }
 
 }  // namespace
@@ -145,25 +133,12 @@ void write_checkpoint(const std::string& dir, const CheckpointHeader& h, const s
   put(static_cast<uint64_t>(payload.size()));
   const uint64_t sum = fnv1a(payload.data(), payload.size(), fnv1a(head.data(), head.size()));
 
-  const std::string path = dir + "/" + kCheckpointFiles[h.sequence % 2], tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw OutputError(tmp, errno);
-  write_all(fd, head.data(), head.size(), tmp);
-  write_all(fd, payload.data(), payload.size(), tmp);
-  write_all(fd, reinterpret_cast<const uint8_t*>(&sum), sizeof sum, tmp);
-  // on disk before it replaces anything: a power cut leaves the old file or the new, whole
-  if (::fsync(fd) != 0) {
-    const int err = errno;
-    ::close(fd);
-    throw OutputError(tmp, err);
-  }
-  if (::close(fd) != 0) throw OutputError(tmp, errno);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) throw OutputError(path, errno);
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);  // the rename itself
-    ::close(dfd);
-  }
+  // fsynced before it replaces the older of the two: a power cut leaves the old file or the new, whole
+  write_atomic(dir + "/" + kCheckpointFiles[h.sequence % 2], [&](std::ostream& o) {
+    o.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
+    o.write(reinterpret_cast<const char*>(payload.data()), static_cast<std::streamsize>(payload.size()));
+    o.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+  });
 }
 
 namespace {

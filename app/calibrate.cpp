@@ -19,7 +19,7 @@
 
 #include "engine/setup/case.h"
 #include "engine/run/run.h"
-#include "engine/run/run_control.h"
+#include "engine/run/exit_codes.h"
 
 namespace bp2d {
 namespace {

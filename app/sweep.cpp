@@ -29,8 +29,9 @@
 #include "engine/run/checkpoint.h"
 #include "engine/core/rng.h"
 #include "engine/run/run_folder.h"
-#include "engine/run/run_control.h"
+#include "engine/run/exit_codes.h"
 #include "engine/io/write_atomic.h"
+#include "engine/core/text.h"
 
 extern char** environ;
 
@@ -781,14 +782,6 @@ struct SignalGuard {
   }
 };
 
-std::string format_duration(double s) {
-  char buf[32];
-  if (s < 0) return "?";
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) % 3600 / 60);
-  return buf;
-}
 
 // The last line a member's latest attempt wrote to its log (logs are appended to, one part per
 // attempt, each opened by a kAttemptMark line); "" when it wrote none.
@@ -928,7 +921,7 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
     char buf[256];
     std::snprintf(buf, sizeof buf, "bp2d sweep %s: %zu/%zu done (%zu skipped), %zu running, %zu failed, %s left",
                   s.name.c_str(), skipped + done, s.members.size(), skipped, running.size(), failed + stuck,
-                  left == 0 ? "0s" : format_duration(eta).c_str());
+                  left == 0 ? "0s" : human_duration(eta).c_str());
     if ((!force || !tty) && buf == shown) return;
     shown = buf;
     if (tty) std::fprintf(stderr, "\r%s\033[K", buf);

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 add_library(bp2d_engine STATIC
   core/lanes.cpp
+  core/text.cpp
   core/model.cpp
   core/thread_team.cpp
   setup/case.cpp
@@ -21,7 +22,9 @@ add_library(bp2d_engine STATIC
   run/checkpoint.cpp
   run/dynamic_run.cpp
   run/run.cpp
-  run/run_control.cpp
+  run/provenance.cpp
+  run/step_estimate.cpp
+  run/stop_signals.cpp
   run/run_folder.cpp
   run/static_run.cpp
   run/static_solver.cpp
@@ -59,7 +62,7 @@ if(GIT_FOUND)
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${git_dir}/logs/HEAD)
   endif()
 endif()
-set_source_files_properties(run/run_control.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
+set_source_files_properties(run/provenance.cpp PROPERTIES COMPILE_DEFINITIONS "BP2D_GIT_HASH=\"${BP2D_GIT_HASH}\"")
 
 # the compressed ParaView files (vtk_output.cpp); zlib1g-dev comes with libpng-dev
 find_package(ZLIB REQUIRED)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/run/run_folder.cpp, engine/io/outputs.cpp and engine/run/run_control.cpp: bp2d never
+// Tests for engine/run/run_folder.cpp, engine/io/outputs.cpp and engine/run/stop_signals.cpp: bp2d never
 // destroys a folder it did not write, never says `completed` over cut files, refuses a second
 // run into a folder being written, keeps a killed run's summary current, and tells an
 // interrupted run from a completed one by its exit code.

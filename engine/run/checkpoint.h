@@ -47,7 +47,6 @@ class ByteWriter {
     const auto* p = reinterpret_cast<const uint8_t*>(v.data());
     bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
   }
-  void put_string(const std::string& s) { put_vector(std::vector<char>(s.begin(), s.end())); }
   std::vector<uint8_t>& bytes() { return bytes_; }
 
  private:
@@ -82,10 +81,6 @@ class ByteReader {
     if (n > 0) std::memcpy(v.data(), p_, n * sizeof(T));  // an empty vector's data() may be null
     p_ += n * sizeof(T);
     return v;
-  }
-  std::string get_string() {
-    const std::vector<char> v = get_vector<char>();
-    return std::string(v.begin(), v.end());
   }
   bool done() const { return p_ == end_; }
   [[noreturn]] void fail(const std::string& what) const {

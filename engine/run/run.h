@@ -33,7 +33,7 @@ struct RunOptions {
 };
 
 struct RunResult {
-  std::string status;        // completed | interrupted | failed: why (exit_code() in run_control.h)
+  std::string status;        // completed | interrupted | failed: why (exit_code() in exit_codes.h)
   double render_s = 0;       // wall time of the images [s]
   std::string stop_reason;
   int64_t steps = 0;

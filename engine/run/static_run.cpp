@@ -15,7 +15,6 @@
 #include "engine/step/failure.h"
 #include "engine/io/fractal.h"
 #include "engine/io/outputs.h"
-#include "engine/run/run_control.h"
 #include "engine/run/run_loop.h"
 #include "engine/setup/specimen.h"
 #include "engine/run/static_solver.h"

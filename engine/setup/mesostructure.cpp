@@ -11,6 +11,7 @@
 
 #include "engine/core/cell_grid.h"
 #include "engine/core/rng.h"
+#include "engine/core/text.h"
 
 namespace bp2d {
 namespace {
@@ -19,12 +20,6 @@ constexpr const char* kKey = "mesostructure.aggregates";
 // Aggregates a case may ask for, and random tries in all: a refusal stays well under a second
 constexpr double kMaxAggregates = 2e5;
 constexpr int64_t kMaxTotalTries = 5'000'000;
-
-std::string fmt(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
 
 double disc_area(double d) { return 0.25 * std::numbers::pi * d * d; }
 

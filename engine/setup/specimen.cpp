@@ -17,6 +17,7 @@
 #include "engine/setup/packing.h"
 #include "engine/core/rng.h"
 #include "engine/setup/strength_law.h"
+#include "engine/core/text.h"
 
 namespace bp2d {
 namespace {
@@ -24,12 +25,6 @@ namespace {
 BeamType beam_type(ParticleType a, ParticleType b) {
   if (a != b) return BeamType::bond;
   return a == ParticleType::matrix ? BeamType::matrix : BeamType::reinforcing;
-}
-
-std::string fmt(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
 }
 
 std::string fmt_bytes(double b) {

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "engine/core/text.h"
+
 namespace bp2d {
 
 double platen_velocity(const LoadingSpec& l, double t) {
@@ -47,6 +49,26 @@ double loading_progress(const LoadingSpec& l, const State& s) {
 
 bool history_done(const LoadingSpec& l, const State& s) {
   return !l.history.empty() && s.history_leg >= static_cast<int32_t>(l.history.size());
+}
+
+void check_platen_travel(const CaseSpec& c, double dt) {
+  // 1 % of a diameter per step already pushes the platen deeper than a contact's elastic overlap
+  // at the specimen's strength in one step (0.6 % of a diameter for Table 1); 100 steps is the
+  // least that can show a load ramp
+  constexpr double kMaxTravelPerStep = 0.01;
+  constexpr double kMinSteps = 100;
+  // the smallest disc's diameter (a random packing's spread below the mean)
+  const double spread = c.specimen.packing == PackingType::random ? c.specimen.diameter_spread : 0.0;
+  const double d = c.specimen.particle_diameter * (1 - spread), per_step = c.loading.velocity * dt;
+  if (per_step > kMaxTravelPerStep * d)
+    throw CaseError("loading.velocity: " + fmt(c.loading.velocity) + " m/s moves the platen " + fmt(per_step / d) +
+                    " of a particle diameter per step (dt = " + fmt(dt) + " s); make it at most " +
+                    fmt(kMaxTravelPerStep * d / dt) + " m/s (0.01 of a diameter per step)");
+  const double steps = c.loading.max_displacement / per_step + c.loading.ramp_time / dt;
+  if (steps < kMinSteps)
+    throw CaseError("loading.velocity: the platen reaches loading.max_displacement in " + fmt(std::ceil(steps)) +
+                    " steps (dt = " + fmt(dt) + " s); lower the velocity or raise loading.max_displacement so that it "
+                    "takes at least 100");
 }
 
 }  // namespace bp2d

@@ -19,5 +19,8 @@ double loading_travel(const LoadingSpec& l);
 double loading_progress(const LoadingSpec& l, const State& s);
 // Every target of the history visited.
 bool history_done(const LoadingSpec& l, const State& s);
+// Refuses (CaseError) a platen that would reach the stop in too few steps, or move more than a
+// small fraction of a particle per step: that is no displacement control, only a shock.
+void check_platen_travel(const CaseSpec& c, double dt);
 
 }  // namespace bp2d

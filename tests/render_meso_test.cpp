@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/io/run_format.h"
 #include "render/frame.h"
 #include "render/png_io.h"
 #include "render/render.h"
@@ -61,11 +62,6 @@ int beam(int i, int j) {
   return -1;
 }
 
-template <class T>
-void put(std::ofstream& o, T v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
 // the beams pre-broken (status 3) in every snapshot, and those the loading broke
 constexpr int kPre[] = {0, 1};                       // matrix beam 0-1 (a defect)
 struct Break {
@@ -83,19 +79,14 @@ void write_meso_run(const fs::path& dir, bool with_defect = true) {
   std::ofstream(dir / ".bp2d-run") << "bp2d run folder (written by bp2d 0.1.0); bp2d --overwrite replaces it\n";
   const auto b = beams();
   {
+    // through engine/io/run_format.h, the writer the engine uses
+    bp2d::run_format::ModelFile m;
+    m.thickness = 0.05, m.left = 0, m.right = 3 * kD, m.bottom = 0, m.top = 3 * kD, m.nominal_width = 3 * kD, m.nominal_height = 3 * kD;
+    for (int k = 0; k < kNp; ++k)
+      m.x0.push_back(px0(k)), m.y0.push_back(py0(k)), m.radius.push_back(kR), m.particle_type.push_back(reinforcing(k));
+    for (const Beam& x : b) m.beam_i.push_back(x.i), m.beam_j.push_back(x.j), m.beam_type.push_back(x.type);
     std::ofstream o(dir / "model.bin", std::ios::binary);
-    o.write("BP2DMOD1", 8);
-    put<uint32_t>(o, kNp);
-    put<uint32_t>(o, static_cast<uint32_t>(b.size()));
-    for (double v : {0.05, 0.0, 3 * kD, 0.0, 3 * kD, 3 * kD, 3 * kD}) put(o, v);
-    for (int k = 0; k < kNp; ++k) put(o, px0(k));
-    for (int k = 0; k < kNp; ++k) put(o, py0(k));
-    for (int k = 0; k < kNp; ++k) put(o, kR);
-    for (int k = 0; k < kNp; ++k) put<uint8_t>(o, reinforcing(k));
-    for (const Beam& x : b) put<int32_t>(o, x.i);
-    for (const Beam& x : b) put<int32_t>(o, x.j);
-    for (const Beam& x : b) put<uint8_t>(o, x.type);
-    put<uint32_t>(o, 0);
+    bp2d::run_format::write_model(o, m);
   }
   std::ofstream index(dir / "snapshots" / "index.csv"), curve(dir / "curve.csv"), cracks(dir / "cracks.csv");
   index << "index,step,time_s,displacement_m,load_N,broken_beams,file\n";
@@ -110,13 +101,14 @@ void write_meso_run(const fs::path& dir, bool with_defect = true) {
       if (s >= x.snap) status[beam(x.i, x.j)] = x.status, ++broken;
     char name[64];
     std::snprintf(name, sizeof name, "snap_%04d.bin", s);
-    std::ofstream o(dir / "snapshots" / name, std::ios::binary);
-    o.write("BP2DSNP1", 8);
-    put<int64_t>(o, 100 * s);
-    put(o, s * 1e-4), put(o, 1e-5 * s), put(o, 1000.0 * s);
-    put<uint32_t>(o, kNp), put<uint32_t>(o, static_cast<uint32_t>(b.size()));
-    for (int a = 0; a < 6 * kNp; ++a) put(o, 0.0);  // at rest: the pixels below are the rest positions
-    for (uint8_t v : status) put(o, v);
+    {
+      bp2d::run_format::SnapshotFile f;
+      f.step = 100 * s, f.time = s * 1e-4, f.platen_displacement = 1e-5 * s, f.load = 1000.0 * s;
+      for (auto* v : {&f.ux, &f.uy, &f.theta, &f.vx, &f.vy, &f.omega}) v->assign(kNp, 0.0);  // at rest: the pixels below are the rest positions
+      f.beam_status = status;
+      std::ofstream o(dir / "snapshots" / name, std::ios::binary);
+      bp2d::run_format::write_snapshot(o, f);
+    }
     index << s << ',' << 100 * s << ',' << s * 1e-4 << ',' << 1e-5 * s << ',' << 1000.0 * s << ',' << broken
           << ",snapshots/" << name << '\n';
     curve << 100 * s << ',' << s * 1e-4 << ',' << 1e-5 * s << ',' << 1000.0 * s << ',' << 1000.0 * s / 0.0015 << ','
@@ -196,7 +188,7 @@ TEST(RenderMeso, PreBrokenStatusIsReadAndFourIsRefused) {
   // status 4 is no status: refused, naming the file and the beam
   {
     std::fstream f(tmp.path() / "snapshots" / "snap_0001.bin", std::ios::binary | std::ios::in | std::ios::out);
-    f.seekp(48 + 48 * kNp + beam(1, 2));
+    f.seekp(static_cast<std::streamoff>(bp2d::run_format::snapshot_bytes(kNp, 0)) + beam(1, 2));  // its beam_status
     f.put(4);
   }
   try {

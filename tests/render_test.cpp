@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/io/run_format.h"
 #include "render/frame.h"
 #include "render/gl_context.h"
 #include "render/png_io.h"
@@ -59,25 +60,16 @@ struct TinyRun {
   }
 };
 
-template <class T>
-void put(std::ofstream& o, T v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
+// through engine/io/run_format.h, the writer the engine uses
 void write_model(const fs::path& dir, const TinyRun& t) {
+  bp2d::run_format::ModelFile m;
+  m.thickness = 0.05, m.left = 0, m.right = 3 * kD, m.bottom = 0, m.top = 3 * kD, m.nominal_width = 3 * kD, m.nominal_height = 3 * kD;
+  for (int k = 0; k < 9; ++k) m.x0.push_back(px0(k)), m.y0.push_back(py0(k)), m.radius.push_back(kR);
+  m.particle_type.assign(9, 0);
+  m.beam_i = t.bi, m.beam_j = t.bj;
+  m.beam_type.assign(t.bi.size(), 0);
   std::ofstream o(dir / "model.bin", std::ios::binary);
-  o.write("BP2DMOD1", 8);
-  put<uint32_t>(o, 9);
-  put<uint32_t>(o, static_cast<uint32_t>(t.bi.size()));
-  for (double v : {0.05, 0.0, 3 * kD, 0.0, 3 * kD, 3 * kD, 3 * kD}) put(o, v);  // thickness, left, right, bottom, top, ...
-  for (int k = 0; k < 9; ++k) put(o, px0(k));
-  for (int k = 0; k < 9; ++k) put(o, py0(k));
-  for (int k = 0; k < 9; ++k) put(o, kR);
-  for (int k = 0; k < 9; ++k) put<uint8_t>(o, 0);
-  for (int32_t v : t.bi) put(o, v);
-  for (int32_t v : t.bj) put(o, v);
-  for (size_t b = 0; b < t.bi.size(); ++b) put<uint8_t>(o, 0);
-  put<uint32_t>(o, 0);
+  bp2d::run_format::write_model(o, m);
 }
 
 void write_run(const fs::path& dir, const TinyRun& t, const std::vector<TinySnap>& snaps) {
@@ -96,24 +88,19 @@ void write_run(const fs::path& dir, const TinyRun& t, const std::vector<TinySnap
     const TinySnap& sn = snaps[s];
     char name[64];
     std::snprintf(name, sizeof name, "snap_%04zu.bin", s);
-    std::ofstream o(dir / "snapshots" / name, std::ios::binary);
-    o.write("BP2DSNP1", 8);
-    put<int64_t>(o, sn.step);
-    put(o, sn.step * 1e-6);
-    put(o, sn.disp);
-    put(o, sn.load);
-    put<uint32_t>(o, 9);
-    put<uint32_t>(o, static_cast<uint32_t>(t.bi.size()));
-    for (int k = 0; k < 9; ++k) put(o, 0.0);                 // ux
-    for (int k = 0; k < 9; ++k) put(o, -sn.disp * py0(k) / (3 * kD));  // uy
-    for (int k = 0; k < 9; ++k) put(o, 0.0);                 // theta
-    for (double v : sn.vx) put(o, v);
-    for (double v : sn.vy) put(o, v);
-    for (int k = 0; k < 9; ++k) put(o, 0.0);                 // omega
+    bp2d::run_format::SnapshotFile f;
+    f.step = sn.step, f.time = sn.step * 1e-6, f.platen_displacement = sn.disp, f.load = sn.load;
+    f.ux.assign(9, 0.0), f.theta.assign(9, 0.0), f.omega.assign(9, 0.0);
+    for (int k = 0; k < 9; ++k) f.uy.push_back(-sn.disp * py0(k) / (3 * kD));
+    f.vx = sn.vx, f.vy = sn.vy;
+    for (size_t b = 0; b < t.bi.size(); ++b) f.beam_status.push_back(sn.status.empty() ? 0 : sn.status[b]);
+    {
+      std::ofstream o(dir / "snapshots" / name, std::ios::binary);
+      bp2d::run_format::write_snapshot(o, f);
+    }
     int broken = 0;
     for (size_t b = 0; b < t.bi.size(); ++b) {
-      const uint8_t st = sn.status.empty() ? 0 : sn.status[b];
-      put(o, st);
+      const uint8_t st = f.beam_status[b];
       broken += st != 0;
       if (st && !seen[b]) {
         seen[b] = 1;

@@ -219,9 +219,20 @@ void OutputWriter::fractal(double displacement, double load, const std::string& 
 
 void write_json_atomic(const std::string& path, const nlohmann::json& j) { write_atomic(path, j.dump(2) + '\n'); }
 
+namespace {
+
+// a summary.json the run will write again (status running, or rendering): not fsynced
+Sync summary_sync(const nlohmann::json& j) {
+  const auto it = j.find("status");
+  const bool progress = it != j.end() && it->is_string() && (*it == "running" || *it == "rendering");
+  return progress ? Sync::none : Sync::file;
+}
+
+}  // namespace
+
 void write_summary(const std::string& path, const nlohmann::json& j) {
   try {
-    write_json_atomic(path, j);
+    write_atomic(path, j.dump(2) + '\n', summary_sync(j));
   } catch (const OutputError& first) {
     std::error_code ec;
     std::filesystem::remove(path + ".tmp", ec);

@@ -102,7 +102,8 @@ class OutputWriter {
 uint64_t write_model_file(const std::string& path, const Model& m);
 // Written whole to path.tmp, checked, then renamed over path: a reader sees the old or the new.
 void write_json_atomic(const std::string& path, const nlohmann::json& j);
-// summary.json: atomically where it can; on a full disk rewritten in place, since the blocks of
+// summary.json: atomically where it can (fsynced once it is final: a status other than running or
+// rendering, engine/io/write_atomic.h); on a full disk rewritten in place, since the blocks of
 // the file already there still take what fits in them (a few KB in a 4 KB block) where a new
 // file gets none, so a run that failed on a full disk can still say so.
 void write_summary(const std::string& path, const nlohmann::json& j);

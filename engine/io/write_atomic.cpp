@@ -11,20 +11,22 @@
 
 namespace bp2d {
 
-void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
+void write_atomic(const std::string& path, const std::function<void(std::ostream&)>& write, Sync sync) {
   const std::string tmp = path + ".tmp";
   if (::unlink(tmp.c_str()) != 0 && errno != ENOENT) throw OutputError(path, errno);
   try {
     HashedFile o;  // every write checked, errno kept
     o.create_new(tmp, path);
     write(o);
-    o.sync_checked();  // on the disk before it replaces anything
+    if (sync == Sync::none) o.flush_checked();
+    else o.sync_checked();  // on the disk before it replaces anything
     o.close_checked();
     if (::rename(tmp.c_str(), path.c_str()) != 0) throw OutputError(path, errno);
   } catch (...) {
     ::unlink(tmp.c_str());
     throw;
   }
+  if (sync != Sync::file_and_folder) return;
   // the rename itself on the disk too
   const size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
@@ -35,8 +37,8 @@ void write_atomic(const std::string& path, const std::function<void(std::ostream
   }
 }
 
-void write_atomic(const std::string& path, std::string_view bytes) {
-  write_atomic(path, [&](std::ostream& o) { o.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+void write_atomic(const std::string& path, std::string_view bytes, Sync sync) {
+  write_atomic(path, [&](std::ostream& o) { o.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, sync);
 }
 
 }  // namespace bp2d

@@ -138,7 +138,7 @@ void write_checkpoint(const std::string& dir, const CheckpointHeader& h, const s
     o.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
     o.write(reinterpret_cast<const char*>(payload.data()), static_cast<std::streamsize>(payload.size()));
     o.write(reinterpret_cast<const char*>(&sum), sizeof sum);
-  });
+  }, Sync::file_and_folder);
 }
 
 namespace {

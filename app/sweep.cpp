@@ -29,7 +29,9 @@
 #include "engine/run/checkpoint.h"
 #include "engine/core/rng.h"
 #include "engine/run/run_folder.h"
-#include "engine/run/run_control.h"
+#include "engine/run/exit_codes.h"
+#include "engine/io/write_atomic.h"
+#include "engine/core/text.h"
 
 extern char** environ;
 
@@ -97,28 +99,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-// whole or not at all: a sweep folder never holds a cut file. POSIX calls, so that errno is
-// the failed write's own (ENOSPC, EFBIG) when it is reported.
-void write_atomic(const fs::path& p, const std::string& text) {
-  const std::string tmp = p.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw WriteError(p.string(), errno);
-  size_t done = 0;
-  int err = 0;
-  while (done < text.size() && err == 0) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n > 0) done += static_cast<size_t>(n);
-    else if (n < 0 && errno != EINTR) err = errno;
-  }
-  if (err == 0 && ::fsync(fd) != 0) err = errno;
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err == 0 && ::rename(tmp.c_str(), p.c_str()) != 0) err = errno;
-  if (err != 0) {
-    ::unlink(tmp.c_str());
-    throw WriteError(p.string(), err);
-  }
 }
 
 // values of ranges and draws kept to 12 significant digits: what the case file shows is what ran
@@ -802,14 +782,6 @@ struct SignalGuard {
   }
 };
 
-std::string format_duration(double s) {
-  char buf[32];
-  if (s < 0) return "?";
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) % 3600 / 60);
-  return buf;
-}
 
 // The last line a member's latest attempt wrote to its log (logs are appended to, one part per
 // attempt, each opened by a kAttemptMark line); "" when it wrote none.
@@ -949,7 +921,7 @@ int run_local(const Sweep& s, const fs::path& dir, const std::string& exe, int j
     char buf[256];
     std::snprintf(buf, sizeof buf, "bp2d sweep %s: %zu/%zu done (%zu skipped), %zu running, %zu failed, %s left",
                   s.name.c_str(), skipped + done, s.members.size(), skipped, running.size(), failed + stuck,
-                  left == 0 ? "0s" : format_duration(eta).c_str());
+                  left == 0 ? "0s" : human_duration(eta).c_str());
     if ((!force || !tty) && buf == shown) return;
     shown = buf;
     if (tty) std::fprintf(stderr, "\r%s\033[K", buf);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/setup/case.h"
+#include "engine/setup/case_keys.h"
 #include "engine/io/outputs.h"
 #include "engine/run/run.h"
 #include "engine/run/run_control.h"
@@ -37,13 +38,15 @@ const char* kUsage =
     "                          (bp2d calibrate --help)\n"
     "       bp2d render OUTDIR [--frames N] [--video] ... (bp2d render --help)\n"
     "       bp2d sweep SWEEP.json [--out DIR] [-j N] [--slurm ...] | --collect DIR (bp2d sweep --help)\n"
+    "       bp2d keys          every case key, its type, default, unit, range and meaning (Markdown)\n"
+    "       bp2d schema        the same as a JSON Schema (draft 2020-12), for editors\n"
     "\n"
     "Simulates the progressive failure of a beam-particle specimen under displacement control, in the\n"
     "laboratory test its case names (loading.test): compression (uniaxial, between platens; the default),\n"
     "tension (direct, glued grips), brazilian (splitting of a disc), bending (three-point, loading.span),\n"
     "biaxial (compression between side walls, loading.lateral_restraint), and any load-unload history\n"
     "(loading.history, e.g. cases/cyclic.json). Shipped cases: cases/*.json. Every case key, its unit and\n"
-    "default: README.md, section \"Case files\".\n"
+    "default: bp2d keys (docs/case_reference.md).\n"
     "  --out DIR          output folder (default out/<case name>): new, empty, or an earlier bp2d run\n"
     "  --overwrite        replace the earlier bp2d run in the output folder (never anything else)\n"
     "  --set key=value    override a case value by its path, e.g. --set specimen.width=0.1\n"
@@ -69,9 +72,21 @@ int bad_input(const std::string& msg) {
   return 2;
 }
 
+// bp2d keys / bp2d schema: the case table (engine/setup/case_keys.h) on stdout
+int print_case_table(int argc, const char* const* argv) {
+  const std::string what = argv[1];
+  if (argc > 2)
+    return bad_input("bp2d " + what + " takes no arguments; it prints " +
+                     (what == "keys" ? "the case keys as Markdown" : "the case files' JSON Schema"));
+  const std::string text = what == "keys" ? case_reference_markdown() : case_json_schema().dump(2) + "\n";
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  return std::fflush(stdout) == 0 && !std::ferror(stdout) ? 0 : 1;
+}
+
 }  // namespace
 
 int cli_main(int argc, const char* const* argv) {
+  if (argc > 1 && (std::string(argv[1]) == "keys" || std::string(argv[1]) == "schema")) return print_case_table(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "sweep") return sweep_main(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "render") {

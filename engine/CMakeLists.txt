@@ -4,6 +4,9 @@ add_library(bp2d_engine STATIC
   core/model.cpp
   core/thread_team.cpp
   setup/case.cpp
+  setup/case_docs.cpp
+  setup/case_keys.cpp
+  setup/case_reader.cpp
   setup/lab_tests.cpp
   setup/mesostructure.cpp
   setup/packing.cpp

@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: MIT
-// Tests for engine/setup/case.cpp and engine/setup/specimen.cpp: defaults, overrides, the packing and voids.
+// Tests for engine/setup/case.cpp, case_keys.cpp and engine/setup/specimen.cpp: defaults, overrides, the
+// round trip through case.json, the key table against the parser, the packing and voids.
 #include "engine/setup/case.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/setup/case_keys.h"
 #include "engine/setup/specimen.h"
 #include "tests/fixture.h"
 
@@ -45,10 +50,131 @@ TEST(Case, OverridesByPath) {
   EXPECT_THROW(apply_override(j, "noequals"), CaseError);
 }
 
+// Cases that between them set every key of the case table away from its default (a and b: each
+// a section's alternatives, the others: the other tests and the static solver).
+const char* const kEveryKey[] = {
+    R"({"name": "every_a", "seed": 7, "$comment": "every key away from its default",
+ "specimen": {"width": 0.05, "height": 0.07, "thickness": 0.04, "particle_diameter": 0.004, "density": 2400,
+              "packing": "random", "diameter_spread": 0.2, "packing_fraction": 0.78, "bond_gap": 0.4,
+              "origin_x": 0.1, "origin_y": -0.2},
+ "materials": {"matrix": {"E": 30e9, "G": 12e9, "tensile_strength": 4e6, "compressive_strength": 40e6, "eta": 1.5,
+                          "xi": 1.2, "strength_law": "uniform", "strength_scatter": 0.1, "stiffness_cv": 0.05},
+               "reinforcing": {"E": 60e9, "strength_law": "gaussian", "strength_cv": 0.2},
+               "bond": {"E": 20e9, "strength_law": "weibull", "weibull_modulus": 6}},
+ "contact": {"friction_angle_deg": 30, "normal_stiffness": 3e8, "shear_stiffness": 1e8, "damping_ratio": 0.5, "skin": 0.3},
+ "defects": {"voids": {"count": 2, "radius_min": 0.002, "radius_max": 0.004, "mode": "break"},
+             "notches": [{"x0": 0, "y0": 0.03, "x1": 0.01, "y1": 0.03}, {"x0": 0.05, "y0": 0.01, "x1": 0.04, "y1": 0.02}],
+             "prebroken_bond_fraction": 0.1},
+ "mesostructure": {"aggregates": {"area_fraction": 0.3, "grading": {"type": "fuller", "d_min": 0.005, "d_max": 0.01,
+                                  "exponent": 0.4, "classes": 3}, "min_spacing": 0.0005, "max_tries": 5000}},
+ "loading": {"test": "biaxial", "span": 0.04, "velocity": 0.02, "ramp_time": 1e-4, "max_displacement": 1e-3,
+             "platen_friction": 0.3, "lateral_restraint": true, "restraint_friction": 0.1, "restraint_stiffness": 0.5,
+             "stop_load_fraction": 0.5, "lateral_ratio": 0.2, "history": [4e-4, 1e-4, 8e-4]},
+ "solver": {"type": "dynamic", "dt": 1e-7, "dt_fraction": 0.4, "damping_kind": "viscous", "damping": 2, "max_steps": 12345,
+            "max_wall_s": 60, "lock_rotation": true, "threads": 2},
+ "failure": {"enabled": false, "criterion": "axial_sign"},
+ "output": {"curve_every": 5, "snapshots": 7, "progress_interval": 1, "frames": 3, "video": true, "image_width": 800,
+            "magnification": 10, "crack_colour": "stage", "events_on_frames": true, "checkpoint_every": 60,
+            "checkpoint_every_steps": 1000, "vtk": true}})",
+    R"({"name": "every_b", "seed": 0, "specimen": {"packing": "hexagonal"},
+ "defects": {"voids": {"count": 3, "radius": 0.003}},
+ "mesostructure": {"aggregates": {"area_fraction": 0.2, "grading": {"type": "sieve", "fractions": [
+     {"d_min": 0.004, "d_max": 0.006, "fraction": 1}, {"d_min": 0.006, "d_max": 0.01, "fraction": 2}]}}},
+ "loading": {"test": "confined", "lateral_pressure": 1e6}, "solver": {"damping_kind": "none"},
+ "output": {"crack_colour": "type"}})",
+    R"({"name": "every_c", "solver": {"type": "static"}, "loading": {"lateral_restraint": true}})",
+    R"({"name": "every_d", "loading": {"test": "bending", "span": 0.05}})",
+    R"({"name": "every_e", "loading": {"test": "tension"}})",
+    R"({"name": "every_f", "loading": {"test": "brazilian"}, "materials": {"bond": {"strength_law": "gaussian", "strength_cv": 0.1}}})",
+};
+
+void expect_same_material(const Material& a, const Material& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.E, b.E);
+  EXPECT_EQ(a.G, b.G);
+  EXPECT_EQ(a.tensile_strength, b.tensile_strength);
+  EXPECT_EQ(a.compressive_strength, b.compressive_strength);
+  EXPECT_EQ(a.eta, b.eta);
+  EXPECT_EQ(a.xi, b.xi);
+  EXPECT_EQ(a.strength_law, b.strength_law);
+  EXPECT_EQ(a.strength_scatter, b.strength_scatter);
+  EXPECT_EQ(a.strength_cv, b.strength_cv);
+  EXPECT_EQ(a.weibull_modulus, b.weibull_modulus);
+  EXPECT_EQ(a.stiffness_cv, b.stiffness_cv);
+}
+
+// Every field of the case survives to_json and parsing again: a key to_json dropped would come
+// back as its default, which every case above differs from somewhere (next test).
 TEST(Case, RoundTripsThroughItsEffectiveJson) {
-  const CaseSpec c = test::spec_from(R"({"name": "rt", "loading": {"lateral_restraint": true}, "seed": 9})");
-  const CaseSpec d = parse_case(to_json(c));
-  EXPECT_EQ(to_json(c).dump(), to_json(d).dump());
+  for (const char* text : kEveryKey) {
+    const CaseSpec c = test::spec_from(text);
+    SCOPED_TRACE(c.name);
+    CaseSpec d = parse_case(to_json(c));
+    EXPECT_FALSE(to_json(c).contains("solver") && to_json(c)["solver"].contains("threads"));
+    d.solver.threads = c.solver.threads;  // a way of running the case, not part of it: never written
+    EXPECT_EQ(c.name, d.name);
+    EXPECT_EQ(c.seed, d.seed);
+    EXPECT_TRUE(c.specimen == d.specimen);
+    for (int t = 0; t < kBeamTypes; ++t) expect_same_material(c.materials[t], d.materials[t], to_string(static_cast<BeamType>(t)));
+    EXPECT_TRUE(c.contact == d.contact);
+    EXPECT_TRUE(c.voids == d.voids);
+    EXPECT_TRUE(c.defects == d.defects);
+    EXPECT_TRUE(c.mesostructure == d.mesostructure);
+    EXPECT_TRUE(c.loading == d.loading);
+    EXPECT_TRUE(c.solver == d.solver);
+    EXPECT_TRUE(c.failure == d.failure);
+    EXPECT_TRUE(c.output == d.output);
+    EXPECT_EQ(to_json(c).dump(), to_json(d).dump());
+  }
+}
+
+// The cases above between them move every key of the table off its default, so that the round
+// trip tests each one.
+TEST(Case, EveryKeyIsSetAwayFromItsDefaultAbove) {
+  const CaseSpec defaults;
+  std::vector<CaseSpec> cases;
+  for (const char* text : kEveryKey) cases.push_back(test::spec_from(text));
+  for (const CaseKey& k : case_keys()) {
+    if (!k.get) continue;  // sections and $comment hold no value
+    const std::string path = k.path;
+    bool moved = false;
+    for (const CaseSpec& c : cases) {
+      if (k.type == KeyType::object_list) {
+        moved = moved || k.count(c) > 0;
+      } else if (path.find("[]") != std::string::npos) {
+        const CaseKey& list = *find_case_key(path.substr(0, path.find("[]")));
+        for (size_t i = 0; i < list.count(c); ++i) moved = moved || k.get(c, i) != nlohmann::json(0.0);
+      } else {
+        for (size_t i = 0; i < (path.find("<type>") != std::string::npos ? size_t{kBeamTypes} : 1); ++i)
+          moved = moved || k.get(c, i) != k.get(defaults, i);
+      }
+    }
+    EXPECT_TRUE(moved) << path << " keeps its default in every case of kEveryKey; set it in one";
+  }
+}
+
+// The parser and the table name the same keys: a key read without a row throws on every parse
+// (a logic_error), and a row no parse reads is found here.
+TEST(Case, TheParserReadsEveryKeyOfTheTableAndNoOther) {
+  AcceptedKeys accepted;
+  for (const char* text : kEveryKey) (void)test::spec_from(text);
+  std::set<std::string> table;
+  for (const CaseKey& k : case_keys()) table.insert(k.path);
+  for (const std::string& k : accepted.patterns) EXPECT_TRUE(table.count(k)) << k << " is read but has no row";
+  for (const std::string& k : table) EXPECT_TRUE(accepted.patterns.count(k)) << k << " has a row the parser never reads";
+}
+
+// Each enum's names once (case_keys.h): to_json writes them, the parser reads them back, and the
+// engine's own names agree.
+TEST(Case, EnumNamesAreTheTables) {
+  for (const EnumName& n : kStrengthLaws) EXPECT_STREQ(to_string(static_cast<StrengthLaw>(n.value)), n.name);
+  for (const EnumName& n : kTestTypes) {
+    if (n.alias) continue;  // read, never written
+    EXPECT_STREQ(to_string(static_cast<TestType>(n.value)), n.name);
+  }
+  EXPECT_EQ(test::spec_from(R"({"loading": {"test": "confined", "lateral_ratio": 0.1}})").loading.test, TestType::biaxial);
+  EXPECT_EQ(to_json(test::spec_from(R"({"loading": {"test": "confined", "lateral_ratio": 0.1}})"))["loading"]["test"], "biaxial");
+  EXPECT_EQ(enum_list(kCrackColours, true), "\"mode\", \"stage\" or \"type\"");
 }
 
 TEST(Specimen, HexagonalPackingOfTheCube) {

@@ -12,6 +12,7 @@ cd "$(dirname "$0")/.."
 packages=(cmake ninja-build g++ pkg-config
           libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev libcgal-dev
           python3-numpy python3-matplotlib   # tools/validate, tools/study, tools/python (bp2d)
+          python3-jsonschema                 # tests/case_schema_test: bp2d schema against the shipped cases
           slurm-wlm munge)                   # bp2d sweep --slurm, tested on a localhost Slurm
 packages+=(zlib1g-dev python3-vtk9)  # the ParaView files; VTK's reader for tests/vtk_readback.py
 [ -f render/CMakeLists.txt ] && packages+=($(cat render/debian-packages.txt 2>/dev/null || true))

@@ -1,17 +1,16 @@
 // SPDX-License-Identifier: MIT
+// parse_case: one reader per section of the case file, then check_case for the rules that span
+// sections; to_json: the effective case, written from the case table (case_keys.h).
 #include "engine/setup/case.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <set>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "engine/setup/packing.h"
+#include "engine/setup/case_keys.h"
+#include "engine/setup/case_reader.h"
 #include "engine/setup/specimen.h"
 
 namespace bp2d {
@@ -19,530 +18,264 @@ namespace {
 
 using json = nlohmann::json;
 
-// a key path as written by the user: it can be any length and hold anything
-constexpr size_t kKeyChars = 100;
+[[noreturn]] void fail(const std::string& key, const std::string& what) { fail_key(key, what); }
 
-[[noreturn]] void fail(const std::string& key, const std::string& what) {
-  throw CaseError(clip(key, kKeyChars) + ": " + what);
-}
-
-// a newline or terminal control in a message would break the one-line rule
-std::string escape_controls(const std::string& s) {
-  std::string out;
-  for (unsigned char ch : s) {
-    if (ch < 0x20 || ch == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
-      out += buf;
-    } else {
-      out += static_cast<char>(ch);
-    }
-    if (out.size() > kMaxMessageChars) break;  // cut below anyway
-  }
-  return out;
-}
-
-// nlohmann's own check, so that what passes here never makes a later dump() throw
-bool valid_utf8(const std::string& s) {
-  try {
-    (void)json(s).dump();
-    return true;
-  } catch (const json::type_error&) {
-    return false;
-  }
-}
-
-// Walks one JSON object, reading known keys and rejecting the rest.
-class Reader {
- public:
-  Reader(const json& obj, std::string path) : obj_(obj), path_(std::move(path)) {
-    if (!obj_.is_object()) fail(path_.empty() ? "case" : path_, "must be a JSON object");
-  }
-  ~Reader() noexcept(false) {
-    if (std::uncaught_exceptions()) return;
-    for (auto it = obj_.begin(); it != obj_.end(); ++it) {
-      if (!known_.count(it.key())) {
-        std::string list;
-        for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
-        fail(key(it.key()), "unknown key; known keys here are: " + list);
-      }
-    }
-  }
-  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  bool has(const std::string& k) {
-    known_.insert(k);
-    return obj_.contains(k);
-  }
-  const json& sub(const std::string& k) {
-    known_.insert(k);
-    static const json empty = json::object();
-    return obj_.contains(k) ? obj_.at(k) : empty;
-  }
-  void number(const std::string& k, double& out, double lo, double hi, bool lo_open,
-              const std::string& unit) {
-    if (!has(k)) return;
-    const json& v = obj_.at(k);
-    if (!v.is_number()) fail(key(k), "must be a number" + unit_hint(unit) + ", got " + quote_value(v));
-    const double x = v.get<double>();
-    if (!std::isfinite(x) || x < lo || (lo_open && x == lo) || x > hi) {
-      std::ostringstream s;
-      s << "must be " << (lo_open ? "> " : ">= ") << lo;
-      if (std::isfinite(hi)) s << " and <= " << hi;
-      s << unit_hint(unit) << ", got " << quote_value(v);
-      fail(key(k), s.str());
-    }
-    out = x;
-  }
-  template <class Int>
-  void integer(const std::string& k, Int& out, int64_t lo, int64_t hi) {
-    if (!has(k)) return;
-    const json& v = obj_.at(k);
-    const std::string range = "must be between " + std::to_string(lo) + " and " + std::to_string(hi);
-    int64_t x = 0;
-    if (v.is_number_unsigned()) {
-      // above INT64_MAX a cast would wrap to a negative number
-      if (v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) fail(key(k), range + ", got " + quote_value(v));
-      x = static_cast<int64_t>(v.get<uint64_t>());
-    } else if (v.is_number_integer()) {
-      x = v.get<int64_t>();
-    } else if (v.is_number_float()) {
-      // 2e6 is a fine way to write an integer; past +-2^63 the cast would be undefined
-      const double f = v.get<double>();
-      if (!(std::floor(f) == f)) fail(key(k), "must be an integer, got " + quote_value(v));
-      if (!(f >= -0x1p63 && f < 0x1p63)) fail(key(k), range + ", got " + quote_value(v));
-      x = static_cast<int64_t>(f);
-    } else {
-      fail(key(k), "must be an integer, got " + quote_value(v));
-    }
-    if (x < lo || x > hi) fail(key(k), range + ", got " + quote_value(v));
-    out = static_cast<Int>(x);
-  }
-  void boolean(const std::string& k, bool& out) {
-    if (!has(k)) return;
-    const json& v = obj_.at(k);
-    if (!v.is_boolean()) fail(key(k), "must be true or false, got " + quote_value(v));
-    out = v.get<bool>();
-  }
-  void text(const std::string& k, std::string& out) {
-    if (!has(k)) return;
-    const json& v = obj_.at(k);
-    if (!v.is_string()) fail(key(k), "must be a string, got " + quote_value(v));
-    // it reaches file names and case.json, whose dump() throws on broken UTF-8
-    if (!valid_utf8(v.get_ref<const std::string&>())) fail(key(k), "is not valid UTF-8 text, got " + quote_value(v));
-    out = v.get<std::string>();
-  }
-  template <class Enum>
-  void choice(const std::string& k, Enum& out, std::initializer_list<std::pair<const char*, Enum>> opts) {
-    if (!has(k)) return;
-    const json& v = obj_.at(k);
-    std::string names;
-    for (auto& [n, e] : opts) names += (names.empty() ? "" : ", ") + std::string("\"") + n + "\"";
-    if (!v.is_string()) fail(key(k), "must be one of " + names + ", got " + quote_value(v));
-    for (auto& [n, e] : opts)
-      if (v.get<std::string>() == n) { out = e; return; }
-    fail(key(k), "must be one of " + names + ", got " + quote_value(v));
-  }
-
- private:
-  static std::string unit_hint(const std::string& unit) { return unit.empty() ? "" : " [" + unit + "]"; }
-  const json& obj_;
-  std::string path_;
-  std::set<std::string> known_;
-};
-
-constexpr double kInf = INFINITY;
-
-void read_material(const json& j, const std::string& path, Material& m) {
-  Reader r(j, path);
-  r.number("E", m.E, 0, kInf, true, "Pa");
-  r.number("G", m.G, 0, kInf, true, "Pa");
-  r.number("tensile_strength", m.tensile_strength, 0, kInf, true, "Pa");
-  r.number("compressive_strength", m.compressive_strength, 0, kInf, true, "Pa");
-  r.number("eta", m.eta, 0, kInf, false, "");
-  r.number("xi", m.xi, 0, kInf, false, "");
-  r.number("strength_scatter", m.strength_scatter, 0, 0.99, false, "");
-  r.choice("strength_law", m.strength_law,
-           {{"uniform", StrengthLaw::uniform}, {"gaussian", StrengthLaw::gaussian}, {"weibull", StrengthLaw::weibull}});
-  r.number("strength_cv", m.strength_cv, 0, 1, false, "");
-  r.number("weibull_modulus", m.weibull_modulus, 0, 1000, true, "");
-  r.number("stiffness_cv", m.stiffness_cv, 0, 0.5, false, "");
-  // a parameter of another law than the one in force would be silently ignored
-  const std::pair<const char*, StrengthLaw> params[] = {
-      {"strength_scatter", StrengthLaw::uniform}, {"strength_cv", StrengthLaw::gaussian},
-      {"weibull_modulus", StrengthLaw::weibull}};
-  for (auto [k, law] : params)
-    if (j.contains(k) && m.strength_law != law)
-      fail(path + "." + k, std::string("is a parameter of strength_law \"") + to_string(law) + "\", but the law here is \"" +
-                               to_string(m.strength_law) + "\"; remove it or set strength_law to \"" + to_string(law) + "\"");
-}
-
-// The law's own parameter, once the material is complete (inherited from materials.matrix or not).
-void check_material(const std::string& path, const Material& m) {
-  if (m.strength_law == StrengthLaw::weibull && !(m.weibull_modulus > 0))
-    fail(path + ".weibull_modulus", "is needed with strength_law \"weibull\" (a modulus m > 0, e.g. 6)");
-}
-
-// A list of objects at `key`, each read by `each(reader, path)`.
-template <class F>
-void read_list(Reader& parent, const std::string& k, size_t most, F each) {
-  if (!parent.has(k)) return;
-  const json& list = parent.sub(k);
-  if (!list.is_array()) fail(parent.key(k), "must be a list of objects, got " + quote_value(list));
-  if (list.size() > most) fail(parent.key(k), "has " + std::to_string(list.size()) + " entries, at most " + std::to_string(most) + " are taken");
-  for (size_t n = 0; n < list.size(); ++n) {
-    const std::string path = parent.key(k) + "[" + std::to_string(n) + "]";
-    Reader r(list[n], path);
-    each(r, path);
-  }
-}
-
-// "line L, column C" of a byte offset into text
-std::string line_column(const std::string& text, size_t pos) {
-  pos = std::min(pos, text.size());
-  size_t line = 1, col = 1;
-  for (size_t i = 0; i < pos; ++i) text[i] == '\n' ? (++line, col = 1) : ++col;
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
-
-// Builds the json as json::parse does, refusing what a case never needs and what would hurt
-// later: nesting past kMaxJsonDepth (nlohmann's dump(), copy and == recurse, so a 1e5-deep array
-// overflows the stack) and duplicate keys (nlohmann keeps the last one silently). Stops at the
-// first problem and records where it is; never throws.
-class CheckedJsonBuilder {
- public:
-  using number_integer_t = json::number_integer_t;
-  using number_unsigned_t = json::number_unsigned_t;
-  using number_float_t = json::number_float_t;
-  using string_t = json::string_t;
-  using binary_t = json::binary_t;
-
-  enum class Problem { none, syntax, overflow, depth, duplicate };
-  json root;
-  Problem problem = Problem::none;
-  std::string where;     // key path of the problem, e.g. specimen.width or x[0][1]
-  std::string token;     // the offending text (overflow)
-  std::string detail;    // nlohmann's description (syntax)
-  size_t position = 0;   // byte offset of the problem (syntax, overflow)
-
-  bool null() { return put(nullptr); }
-  bool boolean(bool v) { return put(v); }
-  bool number_integer(number_integer_t v) { return put(v); }
-  bool number_unsigned(number_unsigned_t v) { return put(v); }
-  bool number_float(number_float_t v, const string_t&) { return put(v); }
-  bool string(string_t& v) { return put(std::move(v)); }
-  bool binary(binary_t& v) { return put(json::binary(std::move(v))); }
-  bool start_object(size_t) { return open(json::object()); }
-  bool start_array(size_t) { return open(json::array()); }
-  bool end_object() { return close(); }
-  bool end_array() { return close(); }
-  bool key(string_t& k) {
-    Frame& f = open_.back();
-    const std::string at = (open_.size() > 1 ? "." : "") + k;
-    if (!f.keys.insert(k).second) {
-      f.at = at;
-      return refuse(Problem::duplicate);
-    }
-    f.at = at;
-    f.key = std::move(k);
-    return true;
-  }
-  bool parse_error(size_t pos, const std::string& last_token, const json::exception& e) {
-    position = pos;
-    token = last_token;
-    if (e.id == 406) return refuse(Problem::overflow);  // out_of_range.406: number overflow
-    // "[json.exception.parse_error.101] parse error at line 1, column 9: ...; last read: '...'":
-    // keep from "parse error", and cut what it quotes
-    std::string what = e.what();
-    what = what.substr(std::min(what.size(), what.find("] ") + 2));
-    const size_t quoted = what.find("; last read: '");
-    if (quoted != std::string::npos) what = what.substr(0, quoted) + "; last read: '" + clip(token) + "'";
-    detail = clip(what, 300);
-    return refuse(Problem::syntax);
-  }
-
- private:
-  struct Frame {
-    json* node;
-    std::string key;              // object: the key whose value comes next
-    std::string at;               // path component of the element being read: ".key" or "[i]"
-    std::set<std::string> keys;   // object: the keys seen
-  };
-  std::vector<Frame> open_;
-
-  bool refuse(Problem p) {
-    problem = p;
-    where.clear();
-    for (const Frame& f : open_) where += f.at;
-    return false;
-  }
-  json* slot() {
-    if (open_.empty()) return &root;
-    Frame& f = open_.back();
-    if (f.node->is_object()) return &(*f.node)[f.key];
-    f.node->push_back(nullptr);
-    return &f.node->back();
-  }
-  void next_element() {
-    if (!open_.empty() && open_.back().node->is_array()) open_.back().at = "[" + std::to_string(open_.back().node->size()) + "]";
-  }
-  bool put(json&& v) {
-    *slot() = std::move(v);
-    next_element();
-    return true;
-  }
-  bool open(json&& container) {
-    if (open_.size() >= static_cast<size_t>(kMaxJsonDepth)) return refuse(Problem::depth);
-    json* s = slot();
-    *s = std::move(container);
-    open_.push_back({s, "", s->is_array() ? "[0]" : "", {}});
-    return true;
-  }
-  bool close() {
-    open_.pop_back();
-    next_element();
-    return true;
-  }
-};
-
-}  // namespace
-
-CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}
-
-std::string clip(const std::string& text, size_t n) {
-  if (text.size() <= n) return text;
-  size_t cut = n >= 3 ? n - 3 : 0;
-  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;  // not inside a UTF-8 sequence
-  return text.substr(0, cut) + "...";
-}
-
-std::string quote_value(const json& v) {
-  if (v.is_object()) return "an object of " + std::to_string(v.size()) + " keys";
-  if (v.is_array()) return "an array of " + std::to_string(v.size()) + " values";
-  // a string is cut before dump(), so that a 50 MB one is never copied whole
-  if (v.is_string()) return json(clip(v.get_ref<const std::string&>())).dump(-1, ' ', false, json::error_handler_t::replace);
-  return clip(v.dump(-1, ' ', false, json::error_handler_t::replace));
-}
-
-CaseSpec parse_case(const json& j) {
-  CaseSpec c;
-  Reader root(j, "");
-  root.text("name", c.name);
+void read_case_keys(Reader& root, CaseSpec& c) {
+  root.read("name", c.name);
   // the name is the default output folder's: a plain file name, never a path
   const bool control = std::any_of(c.name.begin(), c.name.end(), [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; });
   if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of("/\\") != std::string::npos || control ||
       c.name.size() > 200)
     fail("name", "must be a plain file name (no slashes or control characters, not . or .., at most 200 characters), got " +
                      quote_value(c.name));
-  root.integer("seed", c.seed, 0, INT64_MAX);
+  root.read("seed", c.seed);
   root.has("$comment");  // free text for humans, ignored
+}
 
-  {
-    Reader r(root.sub("specimen"), "specimen");
-    SpecimenSpec& s = c.specimen;
-    r.number("width", s.width, 0, kInf, true, "m");
-    r.number("height", s.height, 0, kInf, true, "m");
-    r.number("thickness", s.thickness, 0, kInf, true, "m");
-    r.number("particle_diameter", s.particle_diameter, 0, kInf, true, "m");
-    r.number("density", s.density, 0, kInf, true, "kg/m^3");
-    r.choice("packing", s.packing, {{"hexagonal", PackingType::hexagonal}, {"random", PackingType::random}});
-    // the random packing's own keys mean nothing to the hexagonal one: refused there, not ignored
-    for (const char* k : {"diameter_spread", "packing_fraction", "bond_gap"})
-      if (s.packing == PackingType::hexagonal && r.has(k))
-        fail(std::string("specimen.") + k, "applies to a random packing only; set specimen.packing to \"random\" or drop it");
-    r.number("diameter_spread", s.diameter_spread, 0, 0.9, false, "");
-    r.number("packing_fraction", s.packing_fraction, 0.3, kMaxPackingFraction, false, "");
-    r.number("bond_gap", s.bond_gap, 0, 2, false, "");
-    r.number("origin_x", s.origin_x, -kInf, kInf, false, "m");
-    r.number("origin_y", s.origin_y, -kInf, kInf, false, "m");
-    for (auto [k, x] : {std::pair{"origin_x", s.origin_x}, std::pair{"origin_y", s.origin_y}})
-      if (std::abs(x) > kMaxOrigin)
-        fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
-                                           "motion to well below a micrometre in world coordinates), got " + quote_value(x));
-    if (s.width < s.particle_diameter)
-      fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
-    if (s.height < s.particle_diameter)
-      fail("specimen.height", "is smaller than one particle (specimen.particle_diameter); make it at least that");
+void read_specimen(Reader& r, SpecimenSpec& s) {
+  r.read("width", s.width);
+  r.read("height", s.height);
+  r.read("thickness", s.thickness);
+  r.read("particle_diameter", s.particle_diameter);
+  r.read("density", s.density);
+  r.read("packing", s.packing);
+  // the random packing's own keys mean nothing to the hexagonal one: refused there, not ignored
+  for (const char* k : {"diameter_spread", "packing_fraction", "bond_gap"})
+    if (s.packing == PackingType::hexagonal && r.has(k))
+      fail(std::string("specimen.") + k, "applies to a random packing only; set specimen.packing to \"random\" or drop it");
+  r.read("diameter_spread", s.diameter_spread);
+  r.read("packing_fraction", s.packing_fraction);
+  r.read("bond_gap", s.bond_gap);
+  for (auto [k, x] : {std::pair{"origin_x", &s.origin_x}, std::pair{"origin_y", &s.origin_y}}) {
+    if (r.has(k) && r.at(k).is_number() && std::abs(r.at(k).get<double>()) > kMaxOrigin)
+      fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
+                                         "motion to well below a micrometre in world coordinates), got " +
+                                             quote_value(r.at(k).get<double>()));
+    r.read(k, *x);
   }
-  {
-    // "matrix" sets all three beam types unless "reinforcing" or "bond" say otherwise.
-    Reader r(root.sub("materials"), "materials");
-    Material base;
-    if (r.has("matrix")) read_material(r.sub("matrix"), "materials.matrix", base);
-    c.materials.fill(base);
-    if (r.has("reinforcing")) read_material(r.sub("reinforcing"), "materials.reinforcing", c.materials[1]);
-    if (r.has("bond")) read_material(r.sub("bond"), "materials.bond", c.materials[2]);
-    for (int t = 0; t < kBeamTypes; ++t)
-      check_material(std::string("materials.") + to_string(static_cast<BeamType>(t)), c.materials[t]);
-  }
-  {
-    Reader r(root.sub("contact"), "contact");
-    ContactSpec& s = c.contact;
-    r.number("friction_angle_deg", s.friction_angle_deg, 0, 89.9, false, "deg");
-    r.number("normal_stiffness", s.normal_stiffness, 0, kInf, true, "N/m");
-    r.number("shear_stiffness", s.shear_stiffness, 0, kInf, false, "N/m");
-    r.number("damping_ratio", s.damping_ratio, 0, 10, false, "");
-    r.number("skin", s.skin, 0.001, 0.5, false, "");
-  }
-  {
-    Reader r(root.sub("defects"), "defects");
-    {
-      Reader v(r.sub("voids"), "defects.voids");
-      VoidsSpec& vs = c.voids;
-      v.integer("count", vs.count, 0, 1'000'000);
-      v.number("radius", vs.radius, 0, kInf, true, "m");
-      v.number("radius_min", vs.radius_min, 0, kInf, true, "m");
-      v.number("radius_max", vs.radius_max, 0, kInf, true, "m");
-      v.choice("mode", vs.mode, {{"remove", VoidMode::remove}, {"break", VoidMode::break_beams}});
-      const bool lo = v.has("radius_min"), hi = v.has("radius_max");
-      if (lo != hi) fail(std::string("defects.voids.") + (lo ? "radius_max" : "radius_min"), "must be given with the other one (radii uniform between them)");
-      if (lo && v.has("radius"))
-        fail("defects.voids.radius", "is a fixed size, radius_min and radius_max a range: give one or the other");
-      if (lo && vs.radius_min > vs.radius_max) fail("defects.voids.radius_min", "is larger than defects.voids.radius_max");
+  if (s.width < s.particle_diameter)
+    fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
+  if (s.height < s.particle_diameter)
+    fail("specimen.height", "is smaller than one particle (specimen.particle_diameter); make it at least that");
+}
+
+void read_material(const json& j, const std::string& path, Material& m) {
+  Reader r(j, path);
+  r.read("E", m.E);
+  r.read("G", m.G);
+  r.read("tensile_strength", m.tensile_strength);
+  r.read("compressive_strength", m.compressive_strength);
+  r.read("eta", m.eta);
+  r.read("xi", m.xi);
+  r.read("strength_scatter", m.strength_scatter);
+  r.read("strength_law", m.strength_law);
+  r.read("strength_cv", m.strength_cv);
+  r.read("weibull_modulus", m.weibull_modulus);
+  r.read("stiffness_cv", m.stiffness_cv);
+  // a parameter of another law than the one in force would be silently ignored
+  const std::pair<const char*, StrengthLaw> params[] = {
+      {"strength_scatter", StrengthLaw::uniform}, {"strength_cv", StrengthLaw::gaussian},
+      {"weibull_modulus", StrengthLaw::weibull}};
+  const std::string here = enum_name(kStrengthLaws, m.strength_law);
+  for (auto [k, law] : params)
+    if (j.contains(k) && m.strength_law != law) {
+      const std::string own = enum_name(kStrengthLaws, law);
+      fail(path + "." + k, "is a parameter of strength_law \"" + own + "\", but the law here is \"" + here +
+                               "\"; remove it or set strength_law to \"" + own + "\"");
     }
-    read_list(r, "notches", 10000, [&](Reader& n, const std::string& path) {
-      NotchSpec s;
-      for (auto [k, x] : {std::pair{"x0", &s.x0}, std::pair{"y0", &s.y0}, std::pair{"x1", &s.x1}, std::pair{"y1", &s.y1}}) {
-        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m]");
-        n.number(k, *x, -kMaxOrigin, kMaxOrigin, false, "m");
-      }
-      if (s.x0 == s.x1 && s.y0 == s.y1) fail(path, "has both ends at one point; give a segment");
-      c.defects.notches.push_back(s);
-    });
-    r.number("prebroken_bond_fraction", c.defects.prebroken_bond_fraction, 0, 1, false, "");
-  }
+}
+
+// "matrix" sets all three beam types unless "reinforcing" or "bond" say otherwise.
+void read_materials(Reader& r, std::array<Material, kBeamTypes>& materials) {
+  Material base;
+  if (r.has("matrix")) read_material(r.sub("matrix"), "materials.matrix", base);
+  materials.fill(base);
+  if (r.has("reinforcing")) read_material(r.sub("reinforcing"), "materials.reinforcing", materials[1]);
+  if (r.has("bond")) read_material(r.sub("bond"), "materials.bond", materials[2]);
+  // the law's own parameter, once the material is complete (inherited from materials.matrix or not)
+  for (int t = 0; t < kBeamTypes; ++t)
+    if (materials[t].strength_law == StrengthLaw::weibull && !(materials[t].weibull_modulus > 0))
+      fail(std::string("materials.") + to_string(static_cast<BeamType>(t)) + ".weibull_modulus",
+           "is needed with strength_law \"weibull\" (a modulus m > 0, e.g. 6)");
+}
+
+void read_contact(Reader& r, ContactSpec& s) {
+  r.read("friction_angle_deg", s.friction_angle_deg);
+  r.read("normal_stiffness", s.normal_stiffness);
+  r.read("shear_stiffness", s.shear_stiffness);
+  r.read("damping_ratio", s.damping_ratio);
+  r.read("skin", s.skin);
+}
+
+void read_voids(Reader& v, VoidsSpec& vs) {
+  v.read("count", vs.count);
+  v.read("radius", vs.radius);
+  v.read("radius_min", vs.radius_min);
+  v.read("radius_max", vs.radius_max);
+  v.read("mode", vs.mode);
+  const bool lo = v.has("radius_min"), hi = v.has("radius_max");
+  if (lo != hi) fail(std::string("defects.voids.") + (lo ? "radius_max" : "radius_min"), "must be given with the other one (radii uniform between them)");
+  if (lo && v.has("radius"))
+    fail("defects.voids.radius", "is a fixed size, radius_min and radius_max a range: give one or the other");
+  if (lo && vs.radius_min > vs.radius_max) fail("defects.voids.radius_min", "is larger than defects.voids.radius_max");
+}
+
+void read_defects(Reader& r, CaseSpec& c) {
   {
-    Reader r(root.sub("mesostructure"), "mesostructure");
-    Reader a(r.sub("aggregates"), "mesostructure.aggregates");
-    AggregatesSpec& s = c.mesostructure.aggregates;
-    a.number("area_fraction", s.area_fraction, 0, 0.8, false, "");
-    a.number("min_spacing", s.min_spacing, 0, kInf, false, "m");
-    a.integer("max_tries", s.max_tries, 1, 1'000'000);
-    if (a.has("grading")) {
-      Reader g(a.sub("grading"), "mesostructure.aggregates.grading");
-      g.choice("type", s.grading, {{"fuller", GradingType::fuller}, {"sieve", GradingType::sieve}});
-      const std::string at = "mesostructure.aggregates.grading";
-      if (s.grading == GradingType::fuller) {
-        g.number("d_min", s.d_min, 0, kInf, true, "m");
-        g.number("d_max", s.d_max, 0, kInf, true, "m");
-        g.number("exponent", s.exponent, 0, 10, true, "");
-        g.integer("classes", s.classes, 1, 100);
-        if (!(s.d_min < s.d_max)) fail(at + ".d_min", "must be smaller than d_max");
-        if (g.has("fractions")) fail(at + ".fractions", "belongs to grading type \"sieve\"; this one is \"fuller\"");
-      } else {
-        for (const char* k : {"d_min", "d_max", "exponent", "classes"})
-          if (g.has(k)) fail(at + "." + k, "belongs to grading type \"fuller\"; a sieve grading is its list of fractions");
-        if (!g.has("fractions")) fail(at + ".fractions", "is needed with type \"sieve\": a list of {\"d_min\", \"d_max\", \"fraction\"}");
-        read_list(g, "fractions", 100, [&](Reader& f, const std::string& path) {
-          GradingFraction gf;
-          for (const char* k : {"d_min", "d_max", "fraction"})
-            if (!f.has(k)) fail(path + "." + k, "is missing: a fraction is {\"d_min\", \"d_max\", \"fraction\"}");
-          f.number("d_min", gf.d_min, 0, kInf, true, "m");
-          f.number("d_max", gf.d_max, 0, kInf, true, "m");
-          f.number("fraction", gf.fraction, 0, 1e6, false, "");
-          if (gf.d_min > gf.d_max) fail(path + ".d_min", "is larger than d_max");
-          s.fractions.push_back(gf);
-        });
-        double total = 0;
-        for (const GradingFraction& f : s.fractions) total += f.fraction;
-        if (s.fractions.empty() || !(total > 0)) fail(at + ".fractions", "must hold at least one fraction above 0");
-        s.d_min = INFINITY, s.d_max = 0;
-        for (const GradingFraction& f : s.fractions)
-          if (f.fraction > 0) s.d_min = std::min(s.d_min, f.d_min), s.d_max = std::max(s.d_max, f.d_max);
-      }
+    Reader v(r.sub("voids"), "defects.voids");
+    read_voids(v, c.voids);
+  }
+  read_list(r, "notches", r.row_of("notches").most, [&](Reader& n, const std::string& path) {
+    NotchSpec s;
+    for (auto [k, x] : {std::pair{"x0", &s.x0}, std::pair{"y0", &s.y0}, std::pair{"x1", &s.x1}, std::pair{"y1", &s.y1}}) {
+      if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m]");
+      n.read(k, *x);
     }
+    if (s.x0 == s.x1 && s.y0 == s.y1) fail(path, "has both ends at one point; give a segment");
+    c.defects.notches.push_back(s);
+  });
+  r.read("prebroken_bond_fraction", c.defects.prebroken_bond_fraction);
+}
+
+void read_grading(Reader& g, AggregatesSpec& s) {
+  const std::string at = "mesostructure.aggregates.grading";
+  g.read("type", s.grading);
+  if (s.grading == GradingType::fuller) {
+    g.read("d_min", s.d_min);
+    g.read("d_max", s.d_max);
+    g.read("exponent", s.exponent);
+    g.read("classes", s.classes);
+    if (!(s.d_min < s.d_max)) fail(at + ".d_min", "must be smaller than d_max");
+    if (g.has("fractions")) fail(at + ".fractions", "belongs to grading type \"sieve\"; this one is \"fuller\"");
+    return;
   }
-  {
-    Reader r(root.sub("loading"), "loading");
-    LoadingSpec& s = c.loading;
-    r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
-                              {"brazilian", TestType::brazilian}, {"bending", TestType::bending},
-                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial}});
-    r.number("span", s.span, 0, kInf, false, "m");
-    if (s.span > c.specimen.width)
-      fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
-    r.number("velocity", s.velocity, 0, kInf, true, "m/s");
-    r.number("ramp_time", s.ramp_time, 0, kInf, false, "s");
-    r.number("max_displacement", s.max_displacement, 0, kInf, true, "m");
-    r.number("platen_friction", s.platen_friction, 0, 100, false, "");
-    r.boolean("lateral_restraint", s.lateral_restraint);
-    r.number("restraint_friction", s.restraint_friction, 0, 100, false, "");
-    r.number("restraint_stiffness", s.restraint_stiffness, 0, 1, true, "");
-    r.number("stop_load_fraction", s.stop_load_fraction, 0, 1, false, "");
-    const bool pressure_given = r.has("lateral_pressure"), ratio_given = r.has("lateral_ratio");
-    r.number("lateral_pressure", s.lateral_pressure, 0, kInf, true, "Pa");
-    r.number("lateral_ratio", s.lateral_ratio, 0, 100, false, "");
-    if (s.test != TestType::biaxial && (pressure_given || ratio_given))
-      fail(pressure_given ? "loading.lateral_pressure" : "loading.lateral_ratio",
-           "applies to loading.test \"biaxial\" only (the servo-held side walls); remove it or set the test");
-    if (s.test == TestType::biaxial) {
-      if (pressure_given && ratio_given)
-        fail("loading.lateral_ratio", "is given with loading.lateral_pressure; keep one (sigma2 = k sigma1, or a constant pressure)");
-      if (!pressure_given && !ratio_given)
-        fail("loading.lateral_pressure", "is missing: loading.test \"biaxial\" needs it [Pa] or loading.lateral_ratio (sigma2 = k sigma1)");
-      if (r.has("lateral_restraint") && !s.lateral_restraint)
-        fail("loading.lateral_restraint", "is false, but loading.test \"biaxial\" needs its side walls; remove it");
-      s.lateral_restraint = true;  // the walls the servo moves
-    }
-    if (s.max_displacement >= c.specimen.height)
-      fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
-    if (r.has("history")) {
-      const json& h = r.sub("history");
-      if (!h.is_array() || h.empty())
-        fail("loading.history", "must be a nonempty list of platen displacements [m], e.g. [4e-4, 1e-4, 8e-4]");
-      double previous = 0;
-      for (size_t k = 0; k < h.size(); ++k) {
-        const std::string at = "loading.history[" + std::to_string(k) + "]";
-        if (!h[k].is_number()) fail(at, "must be a number (a platen displacement in m), got " + quote_value(h[k]));
-        const double v = h[k].get<double>();
-        if (!std::isfinite(v) || v < 0 || v > s.max_displacement)
-          fail(at, "must be between 0 and loading.max_displacement (" + quote_value(s.max_displacement) + " m), got " + quote_value(h[k]));
-        if (v == previous) fail(at, "repeats the displacement before it; leave it out");
-        s.history.push_back(v);
-        previous = v;
-      }
-    }
+  for (const char* k : {"d_min", "d_max", "exponent", "classes"})
+    if (g.has(k)) fail(at + "." + k, "belongs to grading type \"fuller\"; a sieve grading is its list of fractions");
+  if (!g.has("fractions")) fail(at + ".fractions", "is needed with type \"sieve\": a list of {\"d_min\", \"d_max\", \"fraction\"}");
+  read_list(g, "fractions", g.row_of("fractions").most, [&](Reader& f, const std::string& path) {
+    GradingFraction gf;
+    for (const char* k : {"d_min", "d_max", "fraction"})
+      if (!f.has(k)) fail(path + "." + k, "is missing: a fraction is {\"d_min\", \"d_max\", \"fraction\"}");
+    f.read("d_min", gf.d_min);
+    f.read("d_max", gf.d_max);
+    f.read("fraction", gf.fraction);
+    if (gf.d_min > gf.d_max) fail(path + ".d_min", "is larger than d_max");
+    s.fractions.push_back(gf);
+  });
+  double total = 0;
+  for (const GradingFraction& f : s.fractions) total += f.fraction;
+  if (s.fractions.empty() || !(total > 0)) fail(at + ".fractions", "must hold at least one fraction above 0");
+  s.d_min = INFINITY, s.d_max = 0;
+  for (const GradingFraction& f : s.fractions)
+    if (f.fraction > 0) s.d_min = std::min(s.d_min, f.d_min), s.d_max = std::max(s.d_max, f.d_max);
+}
+
+void read_mesostructure(Reader& r, MesostructureSpec& m) {
+  Reader a(r.sub("aggregates"), "mesostructure.aggregates");
+  AggregatesSpec& s = m.aggregates;
+  a.read("area_fraction", s.area_fraction);
+  a.read("min_spacing", s.min_spacing);
+  a.read("max_tries", s.max_tries);
+  if (a.has("grading")) {
+    Reader g(a.sub("grading"), "mesostructure.aggregates.grading");
+    read_grading(g, s);
   }
-  {
-    Reader r(root.sub("solver"), "solver");
-    SolverSpec& s = c.solver;
-    r.choice("type", s.type, {{"dynamic", SolverType::dynamic}, {"static", SolverType::static_lattice}});
-    r.number("dt", s.dt, 0, kInf, false, "s");
-    r.number("dt_fraction", s.dt_fraction, 0, 10, true, "");
-    r.choice("damping_kind", s.damping_kind,
-             {{"local", DampingKind::local}, {"viscous", DampingKind::viscous}, {"none", DampingKind::none}});
-    r.number("damping", s.damping, 0, kInf, false, "");
-    if (s.damping_kind == DampingKind::local && s.damping >= 1)
-      fail("solver.damping", "local damping must be < 1 (0.7 is the usual quasi-static value)");
-    r.integer("max_steps", s.max_steps, 1, INT64_MAX);
-    r.number("max_wall_s", s.max_wall_s, 0, kInf, false, "s");
-    r.boolean("lock_rotation", s.lock_rotation);
-    r.integer("threads", s.threads, 1, kMaxThreads);
+}
+
+// the platen displacements of a cyclic run, each within [0, max_displacement]
+void read_history(Reader& r, LoadingSpec& s) {
+  if (!r.has("history")) return;
+  const json& h = r.sub("history");
+  if (!h.is_array() || h.empty())
+    fail("loading.history", "must be a nonempty list of platen displacements [m], e.g. [4e-4, 1e-4, 8e-4]");
+  double previous = 0;
+  for (size_t k = 0; k < h.size(); ++k) {
+    const std::string at = "loading.history[" + std::to_string(k) + "]";
+    if (!h[k].is_number()) fail(at, "must be a number (a platen displacement in m), got " + quote_value(h[k]));
+    const double v = h[k].get<double>();
+    if (!std::isfinite(v) || v < r.row_of("history").lo || v > s.max_displacement)
+      fail(at, "must be between 0 and loading.max_displacement (" + quote_value(s.max_displacement) + " m), got " + quote_value(h[k]));
+    if (v == previous) fail(at, "repeats the displacement before it; leave it out");
+    s.history.push_back(v);
+    previous = v;
   }
-  {
-    Reader r(root.sub("failure"), "failure");
-    r.boolean("enabled", c.failure.enabled);
-    r.choice("criterion", c.failure.criterion,
-             {{"fibre", FailureCriterion::fibre}, {"axial_sign", FailureCriterion::axial_sign}});
+}
+
+void read_loading(Reader& r, LoadingSpec& s, double specimen_height) {
+  r.read("test", s.test);
+  r.read("span", s.span);
+  r.read("velocity", s.velocity);
+  r.read("ramp_time", s.ramp_time);
+  r.read("max_displacement", s.max_displacement);
+  r.read("platen_friction", s.platen_friction);
+  r.read("lateral_restraint", s.lateral_restraint);
+  r.read("restraint_friction", s.restraint_friction);
+  r.read("restraint_stiffness", s.restraint_stiffness);
+  r.read("stop_load_fraction", s.stop_load_fraction);
+  const bool pressure_given = r.has("lateral_pressure"), ratio_given = r.has("lateral_ratio");
+  r.read("lateral_pressure", s.lateral_pressure);
+  r.read("lateral_ratio", s.lateral_ratio);
+  if (s.test != TestType::biaxial && (pressure_given || ratio_given))
+    fail(pressure_given ? "loading.lateral_pressure" : "loading.lateral_ratio",
+         "applies to loading.test \"biaxial\" only (the servo-held side walls); remove it or set the test");
+  if (s.test == TestType::biaxial) {
+    if (pressure_given && ratio_given)
+      fail("loading.lateral_ratio", "is given with loading.lateral_pressure; keep one (sigma2 = k sigma1, or a constant pressure)");
+    if (!pressure_given && !ratio_given)
+      fail("loading.lateral_pressure", "is missing: loading.test \"biaxial\" needs it [Pa] or loading.lateral_ratio (sigma2 = k sigma1)");
+    if (r.has("lateral_restraint") && !s.lateral_restraint)
+      fail("loading.lateral_restraint", "is false, but loading.test \"biaxial\" needs its side walls; remove it");
+    s.lateral_restraint = true;  // the walls the servo moves
   }
-  {
-    Reader r(root.sub("output"), "output");
-    r.integer("curve_every", c.output.curve_every, 1, 1'000'000'000);
-    r.integer("snapshots", c.output.snapshots, 0, 100'000);
-    r.number("progress_interval", c.output.progress_interval, 0, kInf, true, "s");
-    r.integer("frames", c.output.frames, 0, 1000);
-    r.boolean("video", c.output.video);
-    r.integer("image_width", c.output.image_width, 64, 16384);
-    r.number("magnification", c.output.magnification, 0, 1e6, true, "");
-    r.text("crack_colour", c.output.crack_colour);
-    r.boolean("events_on_frames", c.output.events_on_frames);
-    r.number("checkpoint_every", c.output.checkpoint_every, 0, kInf, false, "s");
-    r.integer("checkpoint_every_steps", c.output.checkpoint_every_steps, 0, INT64_MAX);
-    r.boolean("vtk", c.output.vtk);
-    if (c.output.crack_colour != "mode" && c.output.crack_colour != "stage" && c.output.crack_colour != "type")
-      fail("output.crack_colour", "must be \"mode\", \"stage\" or \"type\", got " + quote_value(c.output.crack_colour));
-    if ((c.output.frames > 0 || c.output.video) && c.output.snapshots == 0)
-      fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
-  }
+  // before the history, whose displacements it bounds
+  if (s.max_displacement >= specimen_height)
+    fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
+  read_history(r, s);
+}
+
+void read_solver(Reader& r, SolverSpec& s) {
+  r.read("type", s.type);
+  r.read("dt", s.dt);
+  r.read("dt_fraction", s.dt_fraction);
+  r.read("damping_kind", s.damping_kind);
+  r.read("damping", s.damping);
+  if (s.damping_kind == DampingKind::local && s.damping >= 1)
+    fail("solver.damping", "local damping must be < 1 (0.7 is the usual quasi-static value)");
+  r.read("max_steps", s.max_steps);
+  r.read("max_wall_s", s.max_wall_s);
+  r.read("lock_rotation", s.lock_rotation);
+  r.read("threads", s.threads);
+}
+
+void read_failure(Reader& r, FailureSpec& s) {
+  r.read("enabled", s.enabled);
+  r.read("criterion", s.criterion);
+}
+
+void read_output(Reader& r, OutputSpec& s) {
+  r.read("curve_every", s.curve_every);
+  r.read("snapshots", s.snapshots);
+  r.read("progress_interval", s.progress_interval);
+  r.read("frames", s.frames);
+  r.read("video", s.video);
+  r.read("image_width", s.image_width);
+  r.read("magnification", s.magnification);
+  r.read("crack_colour", s.crack_colour);
+  r.read("events_on_frames", s.events_on_frames);
+  r.read("checkpoint_every", s.checkpoint_every);
+  r.read("checkpoint_every_steps", s.checkpoint_every_steps);
+  r.read("vtk", s.vtk);
+  const EnumTable colours = r.row_of("crack_colour").choices;
+  if (std::none_of(colours.begin(), colours.end(), [&](const EnumName& n) { return s.crack_colour == n.name; }))
+    fail("output.crack_colour", "must be " + enum_list(colours, true) + ", got " + quote_value(s.crack_colour));
+  if ((s.frames > 0 || s.video) && s.snapshots == 0)
+    fail("output.snapshots", "is 0 but images are asked for (output.frames or output.video): they are drawn from snapshots; set it to at least output.frames");
+}
+
+// The rules that span sections (each section's own rules are in its reader).
+void check_case(const CaseSpec& c) {
+  if (c.loading.span > c.specimen.width)
+    fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
   if (c.solver.type == SolverType::static_lattice && (c.loading.test != TestType::compression || !c.loading.history.empty()))
     fail(c.loading.test != TestType::compression ? "loading.test" : "loading.history",
          "the static solver runs monotonic compression only; use solver.type \"dynamic\"");
@@ -551,6 +284,61 @@ CaseSpec parse_case(const json& j) {
                                "cannot hold; use \"remove\" with solver.type \"static\"");
   // what cannot be built, or would not fit this machine, is refused before anything is allocated
   check_specimen(c);
+}
+
+// "defects.notches[].x0", item 2 -> "/defects/notches/2/x0"; "materials.<type>.E", bond -> "/materials/bond/E"
+std::string pointer_of(std::string path, const std::string& part) {
+  for (const char* mark : {"<type>", "[]"})
+    if (const size_t at = path.find(mark); at != std::string::npos)
+      path = path.substr(0, at) + (mark[0] == '[' ? "." : "") + part + path.substr(at + std::string(mark).size());
+  std::string p = "/" + path;
+  std::replace(p.begin(), p.end(), '.', '/');
+  return p;
+}
+
+}  // namespace
+
+CaseSpec parse_case(const json& j) {
+  CaseSpec c;
+  Reader root(j, "");
+  read_case_keys(root, c);
+  {
+    Reader r(root.sub("specimen"), "specimen");
+    read_specimen(r, c.specimen);
+  }
+  {
+    Reader r(root.sub("materials"), "materials");
+    read_materials(r, c.materials);
+  }
+  {
+    Reader r(root.sub("contact"), "contact");
+    read_contact(r, c.contact);
+  }
+  {
+    Reader r(root.sub("defects"), "defects");
+    read_defects(r, c);
+  }
+  {
+    Reader r(root.sub("mesostructure"), "mesostructure");
+    read_mesostructure(r, c.mesostructure);
+  }
+  {
+    Reader r(root.sub("loading"), "loading");
+    read_loading(r, c.loading, c.specimen.height);
+  }
+  {
+    Reader r(root.sub("solver"), "solver");
+    read_solver(r, c.solver);
+  }
+  {
+    Reader r(root.sub("failure"), "failure");
+    read_failure(r, c.failure);
+  }
+  {
+    Reader r(root.sub("output"), "output");
+    read_output(r, c.output);
+  }
+  check_case(c);
   return c;
 }
 
@@ -598,182 +386,23 @@ std::string unit_slip(const CaseSpec& c) {
   return {};
 }
 
-json parse_json_text(const std::string& text, const std::string& source) {
-  // the parser would stop at a NUL and take the text before it for the whole file
-  if (const size_t nul = text.find('\0'); nul != std::string::npos)
-    throw CaseError(source + ": a NUL byte at " + line_column(text, nul) + "; a case file is text: remove it");
-  CheckedJsonBuilder b;
-  try {
-    if (json::sax_parse(text, &b, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/true)) return std::move(b.root);
-  } catch (const json::exception& e) {  // not expected from sax_parse with this builder; never exit 1 for it
-    throw CaseError(source + ": not valid JSON (" + clip(e.what(), 200) + ")");
-  }
-  const std::string at = b.where.empty() ? "" : clip(b.where, kKeyChars) + ": ";
-  switch (b.problem) {
-    case CheckedJsonBuilder::Problem::overflow:
-      throw CaseError(source + ": " + at + "number " + clip(b.token) + " at " + line_column(text, b.position) +
-                      " is out of the range of a double (about 1.8e308); write a finite number");
-    case CheckedJsonBuilder::Problem::depth:
-      throw CaseError(source + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels at " +
-                      clip(b.where, kKeyChars) + "; a case file needs three");
-    case CheckedJsonBuilder::Problem::duplicate:
-      throw CaseError(source + ": " + clip(b.where, kKeyChars) +
-                      " appears twice in one object; keep one (JSON readers silently take the last)");
-    default:
-      throw CaseError(source + ": not valid JSON (" + b.detail + ")");
-  }
-}
-
-json read_json_file(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file; give the .json file");
-  // a FIFO would block the open below for good, a device never end
-  if (const fs::file_status st = fs::status(path, ec); fs::exists(st) && !fs::is_regular_file(st))
-    throw CaseError(path + ": is not a regular file (a FIFO, a device or a socket); give the .json file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CaseError(path + ": cannot open the case file; check the path");
-  // a case file is a few KB: refuse a huge one before reading it into memory
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size < 0 || static_cast<uint64_t>(size) > kMaxCaseFileBytes)
-    throw CaseError(path + ": " + (size < 0 ? std::string("cannot tell its size") : std::to_string(size) + " bytes") +
-                    ", over the " + std::to_string(kMaxCaseFileBytes >> 20) + " MiB a case file may have; give a case file");
-  std::string text(static_cast<size_t>(size), '\0');
-  in.read(text.data(), size);
-  if (in.gcount() != size) throw CaseError(path + ": cannot read the case file; check the path");
-  return parse_json_text(text, path);
-}
-
-void apply_override(json& j, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw CaseError("--set " + clip(assignment) + ": expected key.path=value, e.g. --set specimen.width=0.1");
-  const std::string path = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
-  std::vector<std::string> keys;
-  for (size_t start = 0;;) {
-    const size_t dot = path.find('.', start);
-    keys.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  for (const std::string& k : keys)
-    if (k.empty())
-      throw CaseError("--set " + clip(assignment) + ": empty key in the path (a leading, trailing or doubled dot); "
-                      "write it as e.g. specimen.width=0.1");
-  if (keys.size() > 8)
-    throw CaseError("--set " + clip(assignment) + ": the path has " + std::to_string(keys.size()) +
-                    " keys; a case is three levels deep, e.g. defects.voids.count=3");
-  // the value: JSON if it reads as JSON (comments not taken), else the text as a string
-  CheckedJsonBuilder b;
-  bool parsed = false;
-  try {
-    parsed = json::sax_parse(text, &b, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
-  } catch (const json::exception&) {
-  }
-  const std::string key = clip(path, kKeyChars);
-  using Problem = CheckedJsonBuilder::Problem;
-  if (b.problem == Problem::overflow)
-    throw CaseError(key + ": --set value " + clip(text) + " is out of the range of a double (about 1.8e308); write a finite number");
-  // too deep or with a duplicate key, it is an object or array: refused below like any
-  const bool structured = parsed ? b.root.is_structured() : b.problem == Problem::depth || b.problem == Problem::duplicate;
-  if (structured)
-    throw CaseError(key + ": --set sets one value (a number, true/false or a string), got " +
-                    (parsed ? quote_value(b.root) : clip(text)) +
-                    "; set the keys inside one at a time, e.g. --set specimen.width=0.1");
-  json value = parsed ? std::move(b.root) : json(text);  // a bare word is a string
-  json* node = &j;
-  std::string done;
-  for (size_t k = 0; k < keys.size(); ++k) {
-    done += (done.empty() ? "" : ".") + keys[k];
-    if (node->is_null()) *node = json::object();  // a section the file left out
-    if (!node->is_object()) throw CaseError(clip(done, kKeyChars) + ": --set goes through a value that is not an object");
-    if (k + 1 == keys.size()) (*node)[keys[k]] = std::move(value);
-    else node = &(*node)[keys[k]];
-  }
-}
-
 json to_json(const CaseSpec& c) {
-  auto material = [](const Material& m) {
-    json j{{"E", m.E}, {"G", m.G}, {"tensile_strength", m.tensile_strength},
-           {"compressive_strength", m.compressive_strength}, {"eta", m.eta}, {"xi", m.xi},
-           {"strength_law", to_string(m.strength_law)}, {"stiffness_cv", m.stiffness_cv}};
-    // only the law's own parameter: the others are not read with it
-    switch (m.strength_law) {
-      case StrengthLaw::uniform: j["strength_scatter"] = m.strength_scatter; break;
-      case StrengthLaw::gaussian: j["strength_cv"] = m.strength_cv; break;
-      case StrengthLaw::weibull: j["weibull_modulus"] = m.weibull_modulus; break;
+  json out = json::object();
+  for (const CaseKey& k : case_keys()) {
+    if (!k.get) continue;  // a section, or a key never written ($comment)
+    auto put = [&](const std::string& part, size_t i) {
+      if (!k.echo || k.echo(c, i)) out[json::json_pointer(pointer_of(k.path, part))] = k.get(c, i);
+    };
+    const std::string path = k.path;
+    if (path.find("<type>") != std::string::npos) {
+      for (int t = 0; t < kBeamTypes; ++t) put(to_string(static_cast<BeamType>(t)), static_cast<size_t>(t));
+    } else if (const size_t at = path.find("[]"); at != std::string::npos) {
+      const CaseKey& list = *find_case_key(path.substr(0, at));
+      if (!list.echo || list.echo(c, 0))
+        for (size_t n = 0; n < list.count(c); ++n) put(std::to_string(n), n);
+    } else {
+      put("", 0);
     }
-    return j;
-  };
-  json voids = {{"count", c.voids.count}, {"mode", c.voids.mode == VoidMode::remove ? "remove" : "break"}};
-  if (c.voids.sized()) voids["radius_min"] = c.voids.radius_min, voids["radius_max"] = c.voids.radius_max;
-  else voids["radius"] = c.voids.radius;
-  json notches = json::array();
-  for (const NotchSpec& n : c.defects.notches) notches.push_back({{"x0", n.x0}, {"y0", n.y0}, {"x1", n.x1}, {"y1", n.y1}});
-  const AggregatesSpec& ag = c.mesostructure.aggregates;
-  json grading;
-  if (ag.grading == GradingType::fuller) {
-    grading = {{"type", "fuller"}, {"d_min", ag.d_min}, {"d_max", ag.d_max}, {"exponent", ag.exponent}, {"classes", ag.classes}};
-  } else {
-    json fr = json::array();
-    for (const GradingFraction& f : ag.fractions) fr.push_back({{"d_min", f.d_min}, {"d_max", f.d_max}, {"fraction", f.fraction}});
-    grading = {{"type", "sieve"}, {"fractions", fr}};
-  }
-  const char* kinds[] = {"local", "viscous", "none"};
-  json specimen = {{"width", c.specimen.width}, {"height", c.specimen.height},
-                   {"thickness", c.specimen.thickness}, {"particle_diameter", c.specimen.particle_diameter},
-                   {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
-                   {"origin_y", c.specimen.origin_y}};
-  if (c.specimen.packing == PackingType::random) {  // a hexagonal case echoes as it always has
-    specimen["packing"] = "random";
-    specimen["diameter_spread"] = c.specimen.diameter_spread;
-    specimen["packing_fraction"] = c.specimen.packing_fraction;
-    specimen["bond_gap"] = c.specimen.bond_gap;
-  }
-  json out{
-      {"name", c.name},
-      {"seed", c.seed},
-      {"specimen", specimen},
-      {"materials", {{"matrix", material(c.materials[0])}, {"reinforcing", material(c.materials[1])},
-                     {"bond", material(c.materials[2])}}},
-      {"contact", {{"friction_angle_deg", c.contact.friction_angle_deg},
-                   {"normal_stiffness", c.contact.normal_stiffness},
-                   {"shear_stiffness", c.contact.shear_stiffness},
-                   {"damping_ratio", c.contact.damping_ratio}, {"skin", c.contact.skin}}},
-      {"defects", {{"voids", voids}, {"notches", notches}, {"prebroken_bond_fraction", c.defects.prebroken_bond_fraction}}},
-      {"mesostructure", {{"aggregates", {{"area_fraction", ag.area_fraction}, {"grading", grading},
-                                         {"min_spacing", ag.min_spacing}, {"max_tries", ag.max_tries}}}}},
-      {"loading", {{"test", to_string(c.loading.test)}, {"span", c.loading.span}, {"velocity", c.loading.velocity}, {"ramp_time", c.loading.ramp_time},
-                   {"max_displacement", c.loading.max_displacement},
-                   {"platen_friction", c.loading.platen_friction},
-                   {"lateral_restraint", c.loading.lateral_restraint},
-                   {"restraint_friction", c.loading.restraint_friction},
-                   {"restraint_stiffness", c.loading.restraint_stiffness},
-                   {"stop_load_fraction", c.loading.stop_load_fraction}}},
-      {"solver", {{"type", c.solver.type == SolverType::dynamic ? "dynamic" : "static"}, {"dt", c.solver.dt}, {"dt_fraction", c.solver.dt_fraction},
-                  {"damping_kind", kinds[static_cast<int>(c.solver.damping_kind)]},
-                  {"damping", c.solver.damping}, {"max_steps", c.solver.max_steps},
-                  {"max_wall_s", c.solver.max_wall_s},
-                  {"lock_rotation", c.solver.lock_rotation}}},
-      {"failure", {{"enabled", c.failure.enabled},
-                   {"criterion", c.failure.criterion == FailureCriterion::fibre ? "fibre" : "axial_sign"}}},
-      {"output", {{"curve_every", c.output.curve_every}, {"snapshots", c.output.snapshots},
-                  {"progress_interval", c.output.progress_interval}, {"frames", c.output.frames},
-                  {"video", c.output.video}, {"image_width", c.output.image_width},
-                  {"magnification", c.output.magnification}, {"crack_colour", c.output.crack_colour},
-                  {"events_on_frames", c.output.events_on_frames},
-                  {"checkpoint_every", c.output.checkpoint_every},
-                  {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
-  };
-  // a monotonic run has no history (an empty one is refused on reading)
-  if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
-  // the servo's target, the one given (other tests echo as they always have)
-  if (c.loading.test == TestType::biaxial) {
-    if (c.loading.lateral_ratio >= 0) out["loading"]["lateral_ratio"] = c.loading.lateral_ratio;
-    else out["loading"]["lateral_pressure"] = c.loading.lateral_pressure;
   }
   return out;
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Case files: JSON (SI units) -> a validated CaseSpec with every default in one place.
+// Case files: JSON (SI units) -> a validated CaseSpec with every default in one place (the keys
+// themselves, with their ranges, units and meanings: engine/setup/case_keys.h).
 // Any error is a CaseError whose message is one line naming the key and the fix.
 #pragma once
 
@@ -52,6 +53,7 @@ struct SpecimenSpec {
   double bond_gap = 0.5;             // random: a triangulation edge is a beam if its gap <= bond_gap (r_i + r_j) [-]
   double density = 7845;             // [kg/m^3]
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
+  bool operator==(const SpecimenSpec&) const = default;
 };
 
 struct ContactSpec {
@@ -60,6 +62,7 @@ struct ContactSpec {
   double shear_stiffness = 2.6e8;    // kt [N/m]
   double damping_ratio = 1.0;        // normal dashpot, fraction of critical (1: no rebound) [-]
   double skin = 0.5;                 // the neighbour list's margin, fraction of the radius [-] (README "Box2D coupling")
+  bool operator==(const ContactSpec&) const = default;
 };
 
 enum class VoidMode { remove, break_beams };
@@ -74,23 +77,27 @@ struct VoidsSpec {
   bool sized() const { return radius_max > 0; }
   double largest() const { return sized() ? radius_max : radius; }
   double smallest() const { return sized() ? radius_min : radius; }
+  bool operator==(const VoidsSpec&) const = default;
 };
 
 // A straight cut in the specimen frame ((0, 0) the specimen's lower-left corner): every beam
 // whose rest segment (centre to centre) meets it is broken before the run [m].
 struct NotchSpec {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool operator==(const NotchSpec&) const = default;
 };
 
 struct DefectsSpec {
   std::vector<NotchSpec> notches;
   double prebroken_bond_fraction = 0;  // this fraction of the bond beams, picked at random, broken before the run [-]
+  bool operator==(const DefectsSpec&) const = default;
 };
 
 // One fraction of a grading: aggregates of diameters in [d_min, d_max] make up `fraction` of the
 // aggregates' area (fractions are normalised to sum to 1).
 struct GradingFraction {
   double d_min = 0, d_max = 0, fraction = 0;  // [m], [m], [-]
+  bool operator==(const GradingFraction&) const = default;
 };
 enum class GradingType { fuller, sieve };
 
@@ -106,10 +113,12 @@ struct AggregatesSpec {
   std::vector<GradingFraction> fractions;  // sieve: the fractions themselves
   double min_spacing = 0.001;        // clear distance between two aggregates [m]
   int max_tries = 20000;             // random positions tried per aggregate before refusing [-]
+  bool operator==(const AggregatesSpec&) const = default;
 };
 
 struct MesostructureSpec {
   AggregatesSpec aggregates;
+  bool operator==(const MesostructureSpec&) const = default;
 };
 
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
@@ -138,6 +147,7 @@ struct LoadingSpec {
   // pressure [Pa], or k x the current axial stress (proportional loading sigma2 = k sigma1)
   double lateral_pressure = 0;       // [Pa]; 0: not given
   double lateral_ratio = -1;         // k [-]; negative: not given
+  bool operator==(const LoadingSpec&) const = default;
 };
 
 inline constexpr int kMaxThreads = 64;  // solver.threads' upper bound
@@ -157,11 +167,13 @@ struct SolverSpec {
   // a way of running the case, not part of it: to_json (case.json, the checkpoints' case hash)
   // leaves it out, and a run may be resumed with another count
   int threads = 1;
+  bool operator==(const SolverSpec&) const = default;
 };
 
 struct FailureSpec {
   bool enabled = true;
   FailureCriterion criterion = FailureCriterion::fibre;
+  bool operator==(const FailureSpec&) const = default;
 };
 
 struct OutputSpec {
@@ -181,6 +193,7 @@ struct OutputSpec {
   double checkpoint_every = 300;     // [s]
   int64_t checkpoint_every_steps = 0;  // [-]
   bool vtk = false;                  // vtk/state_NNNN.vtp at every snapshot, vtk/states.pvd (ParaView)
+  bool operator==(const OutputSpec&) const = default;
 };
 
 struct CaseSpec {
@@ -198,14 +211,11 @@ struct CaseSpec {
   OutputSpec output;
 };
 
-// Parses and validates; throws CaseError. Also refuses a specimen too big for this machine
+// Parses and validates; throws CaseError. Every key is read through its row in the case table
+// (engine/setup/case_keys.h), which is also what to_json writes and what `bp2d keys` and `bp2d
+// schema` print. Also refuses a specimen too big for this machine
 // (check_specimen_size in engine/setup/specimen.h).
 CaseSpec parse_case(const nlohmann::json& j);
-// A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
-// a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
-// under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable
-// meaning, or empty. The command line refuses such a case (exit 2) unless --force.
-std::string unit_slip(const CaseSpec& c);
 // A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
 // a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
 // under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable

@@ -8,17 +8,6 @@
 
 namespace bp2d {
 
-const char* to_string(TestType t) {
-  switch (t) {
-    case TestType::compression: return "compression";
-    case TestType::tension: return "tension";
-    case TestType::brazilian: return "brazilian";
-    case TestType::bending: return "bending";
-    case TestType::biaxial: return "biaxial";
-  }
-  return "?";
-}
-
 Disc brazilian_disc(const CaseSpec& c) {
   const SpecimenSpec& s = c.specimen;
   const double side = std::min(s.width, s.height);

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/setup/case.h"
+#include "engine/setup/case_reader.h"
 #include "engine/run/checkpoint.h"
 #include "engine/core/rng.h"
 #include "engine/run/run_folder.h"
@@ -136,20 +137,23 @@ uint64_t key_hash(const std::string& s) {
 
 bool is_int(const ojson& v) { return v.is_number_integer() || v.is_number_unsigned(); }
 
-double number_at(const ojson& spec, const char* field, const std::string& where) {
-  if (!spec.contains(field) || !spec[field].is_number())
-    refuse(where + "." + field + ": needs a number, e.g. {\"from\": 0.1, \"to\": 0.3, \"count\": 3}");
-  const double v = spec[field].get<double>();
-  if (!std::isfinite(v)) refuse(where + "." + field + ": needs a finite number");
+using SweepReader = BasicReader<ojson>;  // the case files' reader (engine/setup/case_reader.h)
+
+// a range's bound or step: needed, a number
+double number_at(SweepReader& r, const char* field) {
+  const std::string what = "needs a number, e.g. {\"from\": 0.1, \"to\": 0.3, \"count\": 3}";
+  if (!r.has(field)) refuse(r.key(field) + ": " + what);
+  double v = 0;
+  r.number(field, v, -INFINITY, INFINITY, false, "", what);
   return v;
 }
 
-int count_at(const ojson& spec, const std::string& where) {
-  if (!spec.contains("count") || !is_int(spec["count"]) || spec["count"].get<long long>() < 1 ||
-      spec["count"].get<long long>() > static_cast<long long>(kMaxMembers))
-    refuse(where + ".count: needs a whole number of values from 1 to " + std::to_string(kMaxMembers) +
-           ", e.g. \"count\": 5");
-  return spec["count"].get<int>();
+int count_at(SweepReader& r) {
+  const std::string what = "needs a whole number of values from 1 to " + std::to_string(kMaxMembers) + ", e.g. \"count\": 5";
+  if (!r.has("count")) refuse(r.key("count") + ": " + what);
+  int n = 0;
+  r.integer("count", n, 1, static_cast<int64_t>(kMaxMembers), what);
+  return n;
 }
 
 std::pair<double, double> interval_at(const ojson& spec, const char* field, const std::string& where) {
@@ -158,18 +162,6 @@ std::pair<double, double> interval_at(const ojson& spec, const char* field, cons
       !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || v[0].get<double>() > v[1].get<double>())
     refuse(where + "." + field + ": needs [low, high] with low <= high, e.g. \"" + field + "\": [0.1, 0.3]");
   return {v[0].get<double>(), v[1].get<double>()};
-}
-
-void only_keys(const ojson& spec, std::initializer_list<const char*> allowed, const std::string& where) {
-  for (auto it = spec.begin(); it != spec.end(); ++it) {
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || it.key() == a;
-    if (!ok) {
-      std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      refuse(where + "." + clip(it.key()) + ": unknown key; expected one of " + list);
-    }
-  }
 }
 
 // One varied key's values, as drawn. lhs: true for a Latin hypercube key (they form one joint design).
@@ -191,18 +183,18 @@ std::vector<ojson> draw_values(const std::string& key, const ojson& spec, uint64
                    "or {\"lhs\": [lo, hi], \"count\"}");
   Rng rng(draw_seed ^ key_hash(key));
   if (spec.contains("from") || spec.contains("to")) {
-    only_keys(spec, {"from", "to", "count", "step", "scale"}, where);
-    const double from = number_at(spec, "from", where), to = number_at(spec, "to", where);
-    if (spec.contains("scale") && !spec["scale"].is_string())
-      refuse(where + ".scale: \"linear\" or \"log\", got " + clip(spec["scale"].dump()));
-    const std::string scale = spec.value("scale", std::string("linear"));
-    if (scale != "linear" && scale != "log") refuse(where + ".scale: \"linear\" or \"log\", got " + clip(scale));
+    SweepReader r(spec, where);
+    r.only({"from", "to", "count", "step", "scale"});
+    const double from = number_at(r, "from"), to = number_at(r, "to");
+    std::string scale = "linear";
+    r.text("scale", scale, "\"linear\" or \"log\"");
+    if (scale != "linear" && scale != "log") refuse(where + ".scale: \"linear\" or \"log\", got " + quote_value(scale));
     if (scale == "log" && (from <= 0 || to <= 0)) refuse(where + ": a log range needs from and to > 0");
     if (spec.contains("step") == spec.contains("count"))
       refuse(where + ": give either \"count\" (values from..to inclusive) or \"step\", not both nor neither");
     if (spec.contains("step")) {
       if (scale == "log") refuse(where + ".step: a log range takes \"count\", not \"step\"");
-      const double step = number_at(spec, "step", where);
+      const double step = number_at(r, "step");
       if (!(step > 0) || to < from) refuse(where + ".step: needs step > 0 and from <= to");
       const double n = std::floor((to - from) / step + 1e-9) + 1;
       if (n > kMaxMembers) refuse(where + ".step: more than " + std::to_string(kMaxMembers) + " values; a larger step");
@@ -214,7 +206,7 @@ std::vector<ojson> draw_values(const std::string& key, const ojson& spec, uint64
       }
       return out;
     }
-    const int n = count_at(spec, where);
+    const int n = count_at(r);
     if (n == 1) return {ojson(tidy(from))};
     for (int i = 0; i < n; ++i) {
       const double t = static_cast<double>(i) / (n - 1);
@@ -224,11 +216,12 @@ std::vector<ojson> draw_values(const std::string& key, const ojson& spec, uint64
   }
   if (spec.contains("uniform") || spec.contains("integers")) {
     const bool ints = spec.contains("integers");
-    only_keys(spec, {ints ? "integers" : "uniform", "count"}, where);
+    SweepReader r(spec, where);
+    r.only({ints ? "integers" : "uniform", "count"});
     const auto [lo, hi] = interval_at(spec, ints ? "integers" : "uniform", where);
     if (ints && (std::fabs(lo) > kMaxExactInt || std::fabs(hi) > kMaxExactInt || lo != std::floor(lo) || hi != std::floor(hi)))
       refuse(where + ".integers: needs whole numbers [low, high] within +-2^53, e.g. \"integers\": [1, 6]");
-    const int n = count_at(spec, where);
+    const int n = count_at(r);
     for (int i = 0; i < n; ++i) {
       if (ints) {
         const long long a = std::llround(lo), b = std::llround(hi);
@@ -240,9 +233,10 @@ std::vector<ojson> draw_values(const std::string& key, const ojson& spec, uint64
     return out;
   }
   if (spec.contains("lhs")) {
-    only_keys(spec, {"lhs", "count"}, where);
+    SweepReader r(spec, where);
+    r.only({"lhs", "count"});
     const auto [lo, hi] = interval_at(spec, "lhs", where);
-    const int n = count_at(spec, where);
+    const int n = count_at(r);
     // one stratum of [lo, hi] per sample, strata in a random order of its own for every key
     std::vector<int> perm(n);
     for (int i = 0; i < n; ++i) perm[i] = i;
@@ -290,15 +284,14 @@ std::string param_text(const ojson& params) {
 
 Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std::string& file_name) {
   if (!sw.is_object()) refuse("sweep " + file_name + ": needs a JSON object with \"base\" (a case file) and \"vary\"");
-  only_keys(sw, {"$comment", "name", "base", "set", "vary", "zip", "seeds", "first_seed", "draw_seed", "plots", "slurm"},
-            "sweep");
+  SweepReader r(sw, "sweep");
+  r.only({"$comment", "name", "base", "set", "vary", "zip", "seeds", "first_seed", "draw_seed", "plots", "slurm"});
   Sweep out;
   out.name = file_name;
-  if (sw.contains("name")) {
-    if (!sw["name"].is_string() || sw["name"].get<std::string>().empty() ||
-        sw["name"].get<std::string>().find('/') != std::string::npos)
-      refuse("sweep.name: needs a non-empty string without '/', e.g. \"name\": \"fractal_band\"");
-    out.name = sw["name"].get<std::string>();
+  if (r.has("name")) {
+    const std::string what = "needs a non-empty string without '/', e.g. \"name\": \"fractal_band\"";
+    r.text("name", out.name, what);
+    if (out.name.empty() || out.name.find('/') != std::string::npos) refuse("sweep.name: " + what + ", got " + quote_value(out.name));
   }
 
   // the base case files, relative to the sweep file
@@ -326,10 +319,9 @@ Sweep expand_sweep_json(const ojson& sw, const std::string& sweep_dir, const std
 
   auto whole = [&](const char* key, long long lo, long long dflt) -> long long {
     constexpr long long hi = 1ll << 53;  // first_seed + seeds stays far from overflow
-    if (!sw.contains(key)) return dflt;
-    if (!is_int(sw[key]) || sw[key].get<long long>() < lo || sw[key].get<long long>() > hi)
-      refuse(std::string("sweep.") + key + ": needs a whole number from " + std::to_string(lo) + " to 2^53");
-    return sw[key].get<long long>();
+    long long v = dflt;
+    r.integer(key, v, lo, hi, "needs a whole number from " + std::to_string(lo) + " to 2^53");
+    return v;
   };
   const long long seeds = whole("seeds", 1, 0);
   const long long first_seed = whole("first_seed", 0, 1);
@@ -463,14 +455,8 @@ Sweep parse_sweep_text(const std::string& text, const std::string& source, const
   if (text.size() > kMaxCaseFileBytes)
     refuse("sweep file " + clip(source, 200) + ": over the " + std::to_string(kMaxCaseFileBytes >> 20) +
            " MiB a sweep file may have; give a sweep file");
-  (void)parse_json_text(text, source);  // the case files' checks: depth, duplicate keys, position of an error
-  ojson sw;
-  try {
-    sw = ojson::parse(text, nullptr, true, /*ignore_comments=*/true);
-  } catch (const ojson::exception& e) {
-    refuse("sweep file " + clip(source, 200) + ": " + e.what());
-  }
-  return expand_sweep_json(sw, sweep_dir, name);
+  // the case files' reading: depth, duplicate keys, the position of an error; the keys in the file's order
+  return expand_sweep_json(parse_ordered_json_text(text, source), sweep_dir, name);
 }
 
 Sweep expand_sweep(const std::string& sweep_path) {

@@ -119,7 +119,11 @@ class CheckedJsonBuilder {
     return &f.node->back();
   }
   void next_element() {
-    if (!open_.empty() && open_.back().node->is_array()) open_.back().at = "[" + std::to_string(open_.back().node->size()) + "]";
+    if (open_.empty() || !open_.back().node->is_array()) return;
+    std::string& at = open_.back().at;  // "[i]", built in place (operator+ here trips GCC 12's -Wrestrict)
+    at = "[";
+    at += std::to_string(open_.back().node->size());
+    at += ']';
   }
   bool put(Json&& v) {
     *slot() = std::move(v);

@@ -39,7 +39,12 @@ class BasicReader {
     if (!obj_.is_object()) fail_key(path_.empty() ? (table_ ? "case" : "file") : path_, "must be a JSON object");
   }
   ~BasicReader() noexcept(false) {
-    if (std::uncaught_exceptions()) return;
+    if (!std::uncaught_exceptions()) finish();
+  }
+  // refuses a key not asked about (the destructor does it at the latest)
+  void finish() {
+    if (finished_) return;
+    finished_ = true;
     for (auto it = obj_.begin(); it != obj_.end(); ++it) {
       if (!known_.count(it.key())) {
         std::string list;
@@ -47,6 +52,11 @@ class BasicReader {
         fail_key(key(it.key()), "unknown key; known keys here are: " + list);
       }
     }
+  }
+  // the keys an object may hold, asked about at once, and any other refused
+  void only(std::initializer_list<const char*> keys) {
+    for (const char* k : keys) (void)has(k);
+    finish();
   }
   BasicReader(const BasicReader&) = delete;
   BasicReader& operator=(const BasicReader&) = delete;
@@ -67,10 +77,12 @@ class BasicReader {
   }
 
   // ---- typed reads: nothing happens when k is not given ----
-  void number(const std::string& k, double& out, double lo, double hi, bool lo_open, const std::string& unit) {
+  // `what`: the refusal's own words for a value that is not a number ("" the usual)
+  void number(const std::string& k, double& out, double lo, double hi, bool lo_open, const std::string& unit,
+              const std::string& what = "") {
     if (!has(k)) return;
     const Json& v = obj_.at(k);
-    if (!v.is_number()) fail_key(key(k), "must be a number" + unit_hint(unit) + ", got " + quote(v));
+    if (!v.is_number()) fail_key(key(k), (what.empty() ? "must be a number" + unit_hint(unit) : what) + ", got " + quote(v));
     const double x = v.template get<double>();
     if (!std::isfinite(x) || x < lo || (lo_open && x == lo) || x > hi) {
       std::ostringstream s;
@@ -188,6 +200,7 @@ public:
   const Json& obj_;
   std::string path_;
   bool table_;
+  bool finished_ = false;
   std::set<std::string> known_;
 };
 

@@ -46,7 +46,7 @@ const char* kUsage =
     "tension (direct, glued grips), brazilian (splitting of a disc), bending (three-point, loading.span),\n"
     "biaxial (compression between side walls, loading.lateral_restraint), and any load-unload history\n"
     "(loading.history, e.g. cases/cyclic.json). Shipped cases: cases/*.json. Every case key, its unit and\n"
-    "default: bp2d keys (docs/case_reference.md).\n"
+    "default: bp2d keys (docs/case_reference.md, \"Case files\").\n"
     "  --out DIR          output folder (default out/<case name>): new, empty, or an earlier bp2d run\n"
     "  --overwrite        replace the earlier bp2d run in the output folder (never anything else)\n"
     "  --set key=value    override a case value by its path, e.g. --set specimen.width=0.1\n"

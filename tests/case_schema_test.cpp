@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Tests for engine/setup/case_docs.cpp: `bp2d keys` is docs/case_reference.md, and `bp2d schema`
-// is a JSON Schema (draft 2020-12) that every shipped case passes and wrong cases fail, checked
+// is a JSON Schema (draft 2020-12) that every shipped case (and sweep member) passes and wrong
+// cases fail, checked
 // with Debian's python3-jsonschema (tools/bootstrap.sh installs it).
 #include <gtest/gtest.h>
 
@@ -116,8 +117,18 @@ std::vector<std::string> validate(const test::TestDir& dir, const std::vector<fs
 
 TEST(CaseSchema, EveryShippedCaseValidates) {
   const test::TestDir dir("case_schema");
-  const std::vector<fs::path> files = shipped_cases();
+  std::vector<fs::path> files = shipped_cases();
   ASSERT_GE(files.size(), 17u);
+  // and every member case of the shipped sweeps (their bases with the sweep's values set)
+  for (const auto& e : fs::directory_iterator(kSource / "cases" / "sweeps")) {
+    if (e.path().extension() != ".json") continue;
+    const fs::path out = dir.path() / ("sweep_" + e.path().stem().string());
+    ASSERT_EQ(run(std::string(BP2D_EXE) + " sweep '" + e.path().string() + "' --dry-run --quiet --out '" + out.string() + "' >/dev/null").code, 0)
+        << e.path();
+    size_t members = 0;
+    for (const auto& m : fs::directory_iterator(out / "cases")) files.push_back(m.path()), ++members;
+    EXPECT_GT(members, 0u) << e.path();
+  }
   for (const std::string& line : validate(dir, files)) EXPECT_EQ(line.rfind("valid ", 0), 0u) << line;
 }
 

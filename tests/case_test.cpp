@@ -86,6 +86,9 @@ const char* const kEveryKey[] = {
     R"({"name": "every_d", "loading": {"test": "bending", "span": 0.05}})",
     R"({"name": "every_e", "loading": {"test": "tension"}})",
     R"({"name": "every_f", "loading": {"test": "brazilian"}, "materials": {"bond": {"strength_law": "gaussian", "strength_cv": 0.1}}})",
+    R"({"name": "every_g", "failure": {"law": "cohesive"},
+        "materials": {"matrix": {"cohesion": 8e6, "friction_coefficient": 0.3, "fracture_energy": 90,
+                                 "fracture_energy_shear": 900, "softening": "linear"}}})",
 };
 
 void expect_same_material(const Material& a, const Material& b, const std::string& what) {
@@ -101,6 +104,12 @@ void expect_same_material(const Material& a, const Material& b, const std::strin
   EXPECT_EQ(a.strength_cv, b.strength_cv);
   EXPECT_EQ(a.weibull_modulus, b.weibull_modulus);
   EXPECT_EQ(a.stiffness_cv, b.stiffness_cv);
+  EXPECT_EQ(a.cohesive.enabled, b.cohesive.enabled);
+  EXPECT_EQ(a.cohesive.cohesion, b.cohesive.cohesion);
+  EXPECT_EQ(a.cohesive.friction, b.cohesive.friction);
+  EXPECT_EQ(a.cohesive.fracture_energy, b.cohesive.fracture_energy);
+  EXPECT_EQ(a.cohesive.fracture_energy_shear, b.cohesive.fracture_energy_shear);
+  EXPECT_EQ(a.cohesive.softening, b.cohesive.softening);
 }
 
 // Every field of the case survives to_json and parsing again: a key to_json dropped would come

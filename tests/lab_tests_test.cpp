@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -324,6 +325,61 @@ TEST(LabTests, BiaxialCaseRunsFromTheCommandLineWithItsLateralColumns) {
   EXPECT_NEAR(last_ratio, 1.0, 0.05);
 }
 
+// The failure peak stress of a case as the run reports it (the largest load before the first 10 %
+// fall with beams broken, dynamic_run.cpp's failure_peak) [Pa], or 0 if the load never falls
+// within `travel` [m]. Rows every 10 steps, as curve_every.
+double failure_peak_stress(CaseSpec c, double travel) {
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  const State& s = sim.state();
+  double best = 0;
+  while (s.platen_displacement < travel) {
+    for (int k = 0; k < 10; ++k) sim.step();
+    const double stress = s.load / (m.nominal_width * m.thickness);
+    best = std::max(best, stress);
+    if (s.broken_beams > 0 && stress < 0.9 * best) return best;
+  }
+  return 0;
+}
+
+// Biaxial with sigma2 = 0 x sigma1 is the uniaxial test: its side walls hold nothing. Before
+// issue 27 their servo retreated at most at the platen's speed and lagged a dilating broken
+// specimen, confining it: no failure peak, 90 (84-103) MPa at 1.2 mm. Over seeds 1-3 on the
+// laboratory material (cases/biaxial.json): every run has a failure peak and their median lies
+// within the uniaxial cube's range over the same seeds (measured 29.0, 32.3, 28.8 MPa against
+// 29.3, 32.5, 29.0 MPa). The pressure 0 is the same walls.
+TEST(LabTests, BiaxialAtLateralRatioZeroIsTheUniaxialCube) {
+  const nlohmann::json base = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/biaxial.json");
+  std::vector<double> biaxial, cube;
+  for (int seed = 1; seed <= 3; ++seed) {
+    nlohmann::json j = base;
+    j["seed"] = seed;
+    j["loading"]["lateral_ratio"] = 0;
+    biaxial.push_back(failure_peak_stress(parse_case(j), 6e-4));
+    j["loading"].erase("lateral_ratio");
+    j["loading"]["test"] = "compression";
+    cube.push_back(failure_peak_stress(parse_case(j), 6e-4));
+    std::printf("  seed %d: biaxial k = 0 failure peak %.2f MPa, uniaxial %.2f MPa\n", seed, biaxial.back() / 1e6,
+                cube.back() / 1e6);
+  }
+  for (double b : biaxial) EXPECT_GT(b, 0) << "a biaxial run at k = 0 has no failure peak";
+  std::vector<double> sorted = biaxial;
+  std::sort(sorted.begin(), sorted.end());
+  const auto [lo, hi] = std::minmax_element(cube.begin(), cube.end());
+  EXPECT_GE(sorted[1], *lo);
+  EXPECT_LE(sorted[1], *hi);
+  // a constant pressure of 0 is accepted and holds nothing either
+  nlohmann::json j = base;
+  j["loading"].erase("lateral_ratio");
+  j["loading"]["lateral_pressure"] = 0;
+  j["loading"]["max_displacement"] = 1e-4;
+  CaseSpec c = parse_case(j);
+  Simulation sim(build_specimen(c), c);
+  double most = 0;
+  while (sim.state().platen_displacement < 1e-4) sim.step(), most = std::max(most, std::abs(lateral_stress(sim.model(), sim.state())));
+  EXPECT_LT(most, 1e3);  // [Pa]
+}
+
 // The bending supports stand on bottom particles: cases/bending.json asks for 0.29 m, which falls
 // between two of them, and gets 0.285 m. summary.json says which (span_used_m) and one warning
 // line says so on stderr, with --quiet too; a span that is the particles' own gives no warning.
@@ -375,7 +431,8 @@ TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
             std::string::npos);
   EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": 1e6, "lateral_ratio": 1})").find("loading.lateral_ratio: is given with loading.lateral_pressure"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": 0})").find("loading.lateral_pressure: must be > 0"),
+  // 0 is accepted: walls that hold nothing (BiaxialAtLateralRatioZeroIsTheUniaxialCube)
+  EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": -1})").find("loading.lateral_pressure: must be >= 0"),
             std::string::npos);
   EXPECT_NE(refused(R"({"test": "biaxial", "lateral_ratio": -1})").find("loading.lateral_ratio: must be >= 0"),
             std::string::npos);

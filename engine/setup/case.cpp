@@ -469,7 +469,7 @@ CaseSpec parse_case(const json& j) {
     r.number("restraint_stiffness", s.restraint_stiffness, 0, 1, true, "");
     r.number("stop_load_fraction", s.stop_load_fraction, 0, 1, false, "");
     const bool pressure_given = r.has("lateral_pressure"), ratio_given = r.has("lateral_ratio");
-    r.number("lateral_pressure", s.lateral_pressure, 0, kInf, true, "Pa");
+    r.number("lateral_pressure", s.lateral_pressure, 0, kInf, false, "Pa");  // 0: walls that hold nothing (= uniaxial)
     r.number("lateral_ratio", s.lateral_ratio, 0, 100, false, "");
     if (s.test != TestType::biaxial && (pressure_given || ratio_given))
       fail(pressure_given ? "loading.lateral_pressure" : "loading.lateral_ratio",

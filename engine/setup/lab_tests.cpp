@@ -151,14 +151,41 @@ double lateral_strain(const Model& m, const State& s) {
   return (s.side_advance[0] + s.side_advance[1]) / (m.right - m.left);
 }
 
+// How far wall w (0 left, 1 right) may advance before it touches a particle [m]: where the wall
+// exerts nothing. A wall that retreats past it only loses its contacts.
+double free_advance(const Model& m, const State& s, int w) {
+  double clear = INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
+    const double x = m.p_x0[p] + s.ux[p];
+    clear = std::min(clear, w == 0 ? x - m.p_radius[p] - m.left : m.right - x - m.p_radius[p]);
+  }
+  return clear;
+}
+
 void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s) {
-  const double target = lateral_target(m, l, s) * current_height(m, s) * m.thickness;
+  const double stress = lateral_target(m, l, s);
+  const double target = stress * current_height(m, s) * m.thickness;
   for (int w = 0; w < 2; ++w) {
-    // the move that would close kServoFraction of the force error on the wall's contacts alone
-    const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
-    const double move = std::clamp(kServoFraction * (target - s.side_load[w]) / stiffness, -cap, cap);
-    s.side_advance[w] += move;
-    s.side_velocity[w] = move / dt;
+    const double before = s.side_advance[w], free = free_advance(m, s, w);
+    double advance;
+    if (!(stress > 0)) {
+      // nothing to hold: the wall follows the specimen's outermost particle, touching it without
+      // pushing (a capped, lagging retreat confined a dilating broken specimen: issue 27); a
+      // millionth of its radius clear, else a rounding-sized overlap let the dashpot push
+      double r_min = INFINITY;
+      for (double r : m.p_radius) r_min = std::min(r_min, r);
+      advance = free - 1e-6 * r_min;
+    } else {
+      // the move that would close kServoFraction of the force error on the wall's contacts alone;
+      // capped inwards only (the first touch), out as fast as the specimen dilates, but not past
+      // where the wall would leave its last contact
+      const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
+      const double move = std::min(kServoFraction * (target - s.side_load[w]) / stiffness, cap);
+      advance = before + move;
+      if (move < 0) advance = std::max(advance, std::min(before, free));
+    }
+    s.side_advance[w] = advance;
+    s.side_velocity[w] = (advance - before) / dt;
   }
 }
 

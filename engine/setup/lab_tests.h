@@ -54,11 +54,15 @@ void measure_grip_loads(const Model& m, State& s);
 // within a step: its spring and its dashpot, kn + c / dt (the default critical dashpot is ten
 // times the spring at the cube's step; with the spring alone the walls chattered at the cap).
 // Below 1 it cannot overshoot even with the particles behind held rigid, and the specimen behind
-// only makes it softer, so it closes less. The move is capped at kServoSpeedCap x the case's
-// platen speed (loading.velocity, also once the platen is held): at equal biaxial strains each
-// wall needs half the platen's, so the cap lets it keep up and keeps the first touch (no
-// contacts yet, N taken as 1) from hammering the specimen. The target force is the target
-// stress over the current height times the thickness.
+// only makes it softer, so it closes less. The inward move is capped at kServoSpeedCap x the
+// case's platen speed (loading.velocity, also once the platen is held): at equal biaxial strains
+// each wall needs half the platen's, so the cap lets it keep up and keeps the first touch (no
+// contacts yet, N taken as 1) from hammering the specimen. Outwards it is not capped (a broken
+// specimen dilates faster than the platen moves: capped, the walls lagged it and confined it,
+// 90 MPa at k = 0 against the cube's 30, issue 27), but stops where the wall would leave its
+// last contact. At a target of 0 (k = 0, a pressure of 0, or no axial load yet) the wall holds
+// nothing: it follows the outermost particle, clear of it, and the test is the uniaxial one.
+// The target force is the target stress over the current height times the thickness.
 inline constexpr double kServoFraction = 0.5, kServoSpeedCap = 1.0;
 // `cap`: the largest move per step [m]
 void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s);

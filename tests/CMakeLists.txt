@@ -53,6 +53,9 @@ foreach(bp2d_python /usr/bin/python3 python3)
   if(bp2d_python_rc EQUAL 0)
     add_test(NAME validate_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --self-test)
     set_tests_properties(validate_self_test PROPERTIES TIMEOUT 60)
+    # the laboratory suite's measures on exact synthetic curves (issue 27), through the dispatch
+    add_test(NAME validate_lab_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --lab --self-test)
+    set_tests_properties(validate_lab_self_test PROPERTIES TIMEOUT 60)
     # the Python package (tools/python/bp2d) against runs of this build's bp2d
     add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -v)
     set_tests_properties(python_package PROPERTIES TIMEOUT 300 ENVIRONMENT

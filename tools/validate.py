@@ -690,6 +690,9 @@ def seed_table(w, case, rows, partner):
 
 
 def main():
+    if "--lab" in sys.argv[1:]:  # the laboratory suite (issue 27): tools/validate_lab.py
+        lab = os.path.join(os.path.dirname(os.path.abspath(__file__)), "validate_lab.py")
+        os.execv(sys.executable, [sys.executable, lab] + [x for x in sys.argv[1:] if x != "--lab"])
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "validation"))
     ap.add_argument("--seeds", type=int, default=10)

@@ -483,6 +483,15 @@ CaseSpec parse_case(const json& j) {
         fail("loading.lateral_restraint", "is false, but loading.test \"biaxial\" needs its side walls; remove it");
       s.lateral_restraint = true;  // the walls the servo moves
     }
+    // ---- issue 27, laboratory tests (engine/setup/lab_tests.h) ----
+    if (r.has("bearing_strip_width")) {
+      r.number("bearing_strip_width", s.bearing_strip_width, 0, kInf, false, "m");
+      if (s.test != TestType::brazilian)
+        fail("loading.bearing_strip_width", "applies to loading.test \"brazilian\" only (the strips between platen and disc); remove it or set the test");
+      if (s.bearing_strip_width >= std::min(c.specimen.width, c.specimen.height))
+        fail("loading.bearing_strip_width", "is not narrower than the disc; ASTM C496 and EN 12390-6 use about D/12");
+    }
+    // ---- end issue 27 ----
     if (s.max_displacement >= c.specimen.height)
       fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
     if (r.has("history")) {
@@ -775,6 +784,8 @@ json to_json(const CaseSpec& c) {
     if (c.loading.lateral_ratio >= 0) out["loading"]["lateral_ratio"] = c.loading.lateral_ratio;
     else out["loading"]["lateral_pressure"] = c.loading.lateral_pressure;
   }
+  // ---- issue 27: echoed when given (flat platens echo as they always have) ----
+  if (c.loading.bearing_strip_width > 0) out["loading"]["bearing_strip_width"] = c.loading.bearing_strip_width;
   return out;
 }
 

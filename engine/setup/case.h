@@ -138,6 +138,10 @@ struct LoadingSpec {
   // pressure [Pa], or k x the current axial stress (proportional loading sigma2 = k sigma1)
   double lateral_pressure = 0;       // [Pa]; 0: not given
   double lateral_ratio = -1;         // k [-]; negative: not given
+  // ---- issue 27, laboratory tests (engine/setup/lab_tests.h) ----
+  // brazilian: bearing strips (ASTM C496, EN 12390-6: about D/12) [m]; 0: flat platens
+  double bearing_strip_width = 0;
+  // ---- end issue 27 ----
 };
 
 inline constexpr int kMaxThreads = 64;  // solver.threads' upper bound

@@ -57,6 +57,31 @@ int nearest_in(const Model& m, const std::vector<int>& row, double x) {
   return best;
 }
 
+// Whether no other particle lies beyond p (above it for sense +1, below for -1) within its
+// column: one whose centre is nearer p's in x than half their diameters' sum.
+bool outermost_in_column(const Model& m, int p, int sense) {
+  for (int q = 0; q < m.np(); ++q)
+    if (q != p && (m.p_y0[q] - m.p_y0[p]) * sense > 0 &&
+        std::abs(m.p_x0[q] - m.p_x0[p]) < 0.5 * (m.p_radius[p] + m.p_radius[q]))
+      return false;
+  return true;
+}
+
+// Bearing strips: the particles under each strip (centre within half_width of the loaded
+// diameter, the outermost of their column) held to their platen in y, free to slide and turn (a
+// compliant plywood strip: it spreads the platen's load over its width and carries no shear), as
+// the grips of bending's loading point; the top strip moves with the platen.
+void bearing_strips(Model& m, double cx, double half_width) {
+  m.grip_bottom.clear();
+  m.grip_top.clear();
+  for (int p = 0; p < m.np(); ++p) {
+    if (std::abs(m.p_x0[p] - cx) > half_width + 1e-9 * m.p_radius[p]) continue;
+    if (outermost_in_column(m, p, 1)) m.grip_top.push_back(p), m.p_fixed[p] |= kFixY;
+    else if (outermost_in_column(m, p, -1)) m.grip_bottom.push_back(p), m.p_fixed[p] |= kFixY;
+  }
+  m.grip_sense = -1;
+}
+
 }  // namespace
 
 double bending_span(const CaseSpec& c) {
@@ -66,7 +91,9 @@ double bending_span(const CaseSpec& c) {
 void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.lateral_columns = c.loading.test == TestType::biaxial;
   if (c.loading.test == TestType::brazilian) {
-    m.nominal_width = 0.5 * std::numbers::pi * brazilian_disc(c).diameter;
+    const Disc disc = brazilian_disc(c);
+    m.nominal_width = 0.5 * std::numbers::pi * disc.diameter;
+    if (c.loading.bearing_strip_width > 0) bearing_strips(m, disc.cx, 0.5 * c.loading.bearing_strip_width);
     return;
   }
   if (c.loading.test != TestType::tension && c.loading.test != TestType::bending) return;
@@ -132,8 +159,10 @@ void measure_grip_loads(const Model& m, State& s) {
   double top = 0, bottom = 0;
   for (int p : m.grip_top) top -= m.grip_sense * s.fy[p];
   for (int p : m.grip_bottom) bottom += m.grip_sense * s.fy[p];
-  s.load = top;
-  s.load_bottom = bottom;
+  // the Brazilian strips' grips carry the load with the platens' contacts (which touch the disc
+  // wherever it bulges past the strips); the other grips' tests have no platens (their loads 0)
+  s.load = s.load == 0 ? top : s.load + top;
+  s.load_bottom = s.load_bottom == 0 ? bottom : s.load_bottom + bottom;
 }
 
 double current_height(const Model& m, const State& s) { return (m.top - m.bottom) - s.platen_displacement; }

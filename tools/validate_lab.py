@@ -1,0 +1,625 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""Runs the laboratory suite (issue 27) over several seeds and writes docs/validation/concrete.md:
+each row's median (min-max) over the seeds against concrete's reference, with a verdict.
+
+  tools/validate --lab [--seeds N] [--materials paper,concrete] [--only ROWS] [--size-effect]
+                       [--jobs 2] [--out DIR] [--doc FILE] [--reuse]
+  tools/validate --lab --self-test     the measuring code on exact synthetic curves (no run, < 5 s)
+
+Materials: `paper` is the shipped laboratory cases as they stand (the paper's brittle Eq. 7 with
+the laboratory eta 7.645, xi 1.201; the cube loaded on that material at dt 0.5 us); `concrete`
+is cases/concrete/ (one material block shared by every test, checked here). Each test runs once
+per seed 1..N (`--set seed=S`), two runs at a time under `nice`. The size-effect series
+(cases/sweeps/size_effect_bending.json, size_effect_tension.json) costs most; it runs with
+--size-effect only (its seeds: --size-seeds, default 5). Needs a built build/bp2d, python3-numpy
+and python3-matplotlib."""
+
+import argparse
+import copy
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "python"))
+from bp2d import read_csv  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BP2D = os.path.join(ROOT, "build", "bp2d")
+CASES = os.path.join(ROOT, "cases")
+
+# Hordijk (1991): sigma/ft = h(w/wc), wc = 5.136 G_F / ft
+C1, C2 = 3.0, 6.93
+HORDIJK_WC = 5.136
+
+
+# ---- the measures (pure functions of the outputs; checked by --self-test) --------------------
+
+def hordijk(x):
+    x = np.clip(np.asarray(x, dtype=float), 0, None)
+    h = (1 + (C1 * x) ** 3) * np.exp(-C2 * x) - x * (1 + C1 ** 3) * math.exp(-C2)
+    return np.where(x < 1, h, 0.0)
+
+
+def failure_peak(disp, load, broken):
+    """The engine's failure peak (engine/run/dynamic_run.cpp): the largest load before the load
+    first falls 10 % below its running maximum with beams broken, on the envelope. Index or -1."""
+    best, farthest = -1, -math.inf
+    for k in range(len(load)):
+        if best < 0 or load[k] > load[best]:
+            best = k
+        envelope = disp[k] >= farthest
+        farthest = max(farthest, disp[k])
+        if envelope and broken[k] > 0 and load[k] < 0.9 * load[best]:
+            return best
+    return -1
+
+
+def fracture_energy(disp, load, area):
+    """G_F = integral of the load over the opening, per section area [N/m]; the load's negative
+    part (the end's rebound) counts as nothing."""
+    f = np.clip(np.asarray(load, dtype=float), 0, None)
+    d = np.asarray(disp, dtype=float)
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(d))) / area
+
+
+def elastic_slope(disp, stress, peak):
+    """The initial slope of stress against displacement: a line through the rows between 10 % and
+    50 % of the peak stress before it."""
+    d, s = np.asarray(disp[:peak + 1], float), np.asarray(stress[:peak + 1], float)
+    top = s[peak]
+    sel = (s >= 0.1 * top) & (s <= 0.5 * top)
+    if sel.sum() < 2:
+        return top / d[peak] if d[peak] > 0 else math.nan
+    return float(np.polyfit(d[sel], s[sel], 1)[0])
+
+
+def softening_curve(disp, stress, peak):
+    """Past the peak, the opening w = displacement - stress / elastic slope (the elastic part
+    recovered) and stress: the tension softening curve [m], [Pa]."""
+    k = elastic_slope(disp, stress, peak)
+    d, s = np.asarray(disp[peak:], float), np.asarray(stress[peak:], float)
+    w = d - s / k
+    w = w - w[0]
+    return w, s
+
+
+def hordijk_misfit(w, s, ft, gf):
+    """RMS of sigma/ft - h(w/wc) over w/wc in [0, 1] (wc = 5.136 G_F/ft), sampled on 50 points."""
+    wc = HORDIJK_WC * gf / ft
+    x = np.linspace(0, 1, 51)
+    got = np.interp(x * wc, w, s / ft, right=0.0)
+    return float(np.sqrt(np.mean((got - hordijk(x)) ** 2))), wc
+
+
+def dilation_onset(axial_strain, lateral_strain, stress, peak):
+    """The stress at which the volumetric strain (compression positive: axial + lateral, plane)
+    turns, i.e. reaches its largest value before the peak, over the peak stress."""
+    ev = np.asarray(axial_strain[:peak + 1], float) + np.asarray(lateral_strain[:peak + 1], float)
+    k = int(np.argmax(ev))
+    return float(stress[k]) / float(stress[peak])
+
+
+def cycles(disp, load):
+    """The unloading legs of a cyclic history: for each, (stiffness loss 1 - k/k0, permanent
+    displacement over the displacement the leg started at), where k is the secant from the leg's
+    top to its bottom, k0 the first loading's slope, and the permanent displacement where that
+    secant meets zero load."""
+    d, f = np.asarray(disp, float), np.asarray(load, float)
+    turns = [0]
+    for k in range(1, len(d) - 1):
+        if (d[k] - d[k - 1]) * (d[k + 1] - d[k]) < 0:
+            turns.append(k)
+    turns.append(len(d) - 1)
+    first = turns[1]
+    sel = (f[:first] > 0.1 * f[first]) & (f[:first] < 0.5 * f[first])
+    k0 = float(np.polyfit(d[:first][sel], f[:first][sel], 1)[0]) if sel.sum() >= 2 else f[first] / d[first]
+    out = []
+    for a, b in zip(turns[1:-1], turns[2:]):
+        if d[b] >= d[a]:
+            continue  # a reloading leg
+        k = (f[a] - f[b]) / (d[a] - d[b])
+        permanent = d[a] - f[a] / k if k > 0 else math.nan
+        out.append((1 - k / k0, max(permanent, 0.0) / d[a]))
+    return out
+
+
+def bazant_fit(D, sigma, ft):
+    """Bazant's size effect law sigma_N = B ft / sqrt(1 + D/D0), fitted as the usual linear
+    regression of (ft/sigma_N)^2 = 1/B^2 + D/(B^2 D0). Returns B, D0, R^2 (of that regression)."""
+    D, y = np.asarray(D, float), (ft / np.asarray(sigma, float)) ** 2
+    slope, icpt = np.polyfit(D, y, 1)
+    fit = icpt + slope * D
+    r2 = 1 - np.sum((y - fit) ** 2) / np.sum((y - y.mean()) ** 2) if np.ptp(y) > 0 else math.nan
+    B = 1 / math.sqrt(icpt) if icpt > 0 else math.nan
+    D0 = icpt / slope if slope > 0 and icpt > 0 else math.nan
+    return B, D0, float(r2)
+
+
+def self_test():
+    ok = True
+
+    def check(name, got, want, tol):
+        nonlocal ok
+        good = abs(got - want) <= tol
+        ok &= good
+        print("  %-60s %s (got %.6g, want %.6g)" % (name, "ok" if good else "FAIL", got, want))
+
+    # Hordijk's integral: 1/5.136
+    x = np.linspace(0, 1, 200001)
+    check("Hordijk's curve: h(0) = 1", float(hordijk(0.0)), 1.0, 1e-12)
+    check("Hordijk's curve: its integral is 1/5.136", float(np.trapz(hordijk(x), x)), 1 / 5.136, 2e-4)
+    # a synthetic tension test: linear to ft at d0, then Hordijk's curve in the opening
+    E_slope, ft, gf, area = 1e12, 3e6, 100.0, 1.0  # stress per displacement [Pa/m]
+    wc = HORDIJK_WC * gf / ft
+    d0 = ft / E_slope
+    up = np.linspace(0, d0, 200)
+    w = np.linspace(0, 1.2 * wc, 4000)[1:]
+    s_soft = ft * hordijk(w / wc)
+    disp = np.concatenate([up, w + s_soft / E_slope])
+    stress = np.concatenate([up * E_slope, s_soft])
+    broken = np.concatenate([np.zeros(len(up)), np.ones(len(w))])
+    peak = failure_peak(disp, stress, broken)
+    check("failure peak of the synthetic tension curve = ft", stress[peak], ft, 1e-9 * ft)
+    # the whole area: the elastic energy stored to the peak is given back as the stress falls
+    check("G_F of it: the area under the whole curve", fracture_energy(disp, stress * area, area), gf, 2e-3 * gf)
+    wm, sm = softening_curve(disp, stress, peak)
+    misfit, wc_got = hordijk_misfit(wm, sm, ft, gf)
+    check("its softening curve against Hordijk's: misfit", misfit, 0.0, 2e-3)
+    check("  and a linear softening's misfit is large (> 0.05)", float(hordijk_misfit(
+        np.linspace(0, wc, 100), ft * (1 - np.linspace(0, 1, 100)), ft, gf)[0] > 0.05), 1.0, 0)
+    # the failure peak ignores a cyclic unloading, and a jammed specimen climbing past it later
+    d = np.array([0, 1, 2, 1, 2, 3, 4, 5, 6.0])
+    f = np.array([0, 1, 2, 1, 2, 3, 2.5, 2.0, 9.0])
+    check("failure peak: unloading is no failure; the later climb is not the peak", failure_peak(d, f, np.ones(9)), 5, 0)
+    # dilation: axial eps, lateral = -nu eps until the onset at 0.8 of the peak, then fast
+    eps = np.linspace(0, 1e-3, 1001)
+    stress_c = 30e6 * (1 - (1 - eps / 1e-3) ** 2)
+    onset_eps = eps[np.argmin(np.abs(stress_c - 0.8 * 30e6))]
+    lat = np.where(eps < onset_eps, -0.2 * eps, -0.2 * onset_eps - 3.0 * (eps - onset_eps))
+    check("dilation onset at 0.8 of the peak", dilation_onset(eps, lat, stress_c, len(eps) - 1), 0.8, 2e-3)
+    # cycles: unloading at secant k = k0 (1 - D) towards the permanent displacement p
+    k0 = 1e8
+    legs = [(1e-4, 0.0, 0.0), (2e-4, 0.25, 0.3), (3e-4, 0.5, 0.5)]  # top, stiffness loss, permanent share
+    d, f = [0.0], [0.0]
+    for top, D, share in legs:
+        ftop = k0 * (1 - D) * (top - share * top)
+        d += list(np.linspace(d[-1], top, 50)[1:]); f += list(np.linspace(f[-1], ftop, 50)[1:])
+        bottom = share * top + 0.2 * (top - share * top)
+        d += list(np.linspace(top, bottom, 50)[1:]); f += list(np.linspace(ftop, k0 * (1 - D) * (bottom - share * top), 50)[1:])
+    d += [d[-1] + 1e-5]; f += [f[-1] + 1.0]
+    got = cycles(np.array(d), np.array(f))
+    check("cycles: three unloading legs", len(got), 3, 0)
+    for (top, D, share), (loss, perm) in zip(legs, got):
+        check("  stiffness loss at top %.0e" % top, loss, D, 1e-9)
+        check("  permanent share at top %.0e" % top, perm, share, 1e-9)
+    # Bazant's law on exact points
+    Ds = np.array([0.03, 0.06, 0.12, 0.24])
+    sig = 1.3 * 3e6 / np.sqrt(1 + Ds / 0.08)
+    B, D0, r2 = bazant_fit(Ds, sig, 3e6)
+    check("Bazant fit: B", B, 1.3, 1e-9)
+    check("Bazant fit: D0", D0, 0.08, 1e-9)
+    check("Bazant fit: R^2", r2, 1.0, 1e-9)
+    print("validate_lab self-test:", "passed" if ok else "FAILED")
+    return ok
+
+
+# ---- the suite -----------------------------------------------------------------------------
+
+def load_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def lab_material():
+    """The shipped laboratory cases (the paper's brittle law, eta 7.645, xi 1.201)."""
+    cube = load_json(os.path.join(CASES, "cube.json"))
+    cube["materials"]["matrix"].update({"eta": 7.645, "xi": 1.201})
+    cube["solver"]["dt"] = 5e-7
+    cube["name"] = "compression"
+    return {
+        "compression": cube,
+        "tension": load_json(os.path.join(CASES, "tension.json")),
+        "brazilian": load_json(os.path.join(CASES, "brazilian.json")),
+        "bending": load_json(os.path.join(CASES, "bending.json")),
+        "biaxial": load_json(os.path.join(CASES, "biaxial.json")),
+        "cyclic": load_json(os.path.join(CASES, "cyclic.json")),
+    }
+
+
+def concrete_material():
+    d = os.path.join(CASES, "concrete")
+    names = ["compression", "tension", "brazilian", "bending", "biaxial", "cyclic"]
+    if not all(os.path.exists(os.path.join(d, n + ".json")) for n in names):
+        return None
+    return {n: load_json(os.path.join(d, n + ".json")) for n in names}
+
+
+def variants(base):
+    """The suite's runs from a material's six case files: name -> case json."""
+    v = {}
+    v["compression"] = base["compression"]
+    v["tension"] = base["tension"]
+    br = base["brazilian"]
+    v["brazilian_flat"] = copy.deepcopy(br)
+    v["brazilian_flat"]["loading"].pop("bearing_strip_width", None)
+    v["brazilian_strips"] = copy.deepcopy(br)
+    D = min(br["specimen"]["width"], br["specimen"]["height"])
+    v["brazilian_strips"]["loading"]["bearing_strip_width"] = D / 12
+    b = base["bending"]
+    v["bending_notched"] = copy.deepcopy(b)
+    if not b.get("defects", {}).get("notches"):
+        n = v["bending_notched"].setdefault("defects", {})
+        w, h = b["specimen"]["width"], b["specimen"]["height"]
+        n["notches"] = [{"x0": w / 2, "y0": 0, "x1": w / 2, "y1": 0.2 * h}]
+    v["bending_unnotched"] = copy.deepcopy(b)
+    v["bending_unnotched"].get("defects", {}).pop("notches", None)
+    for k, name in [(0, "biaxial_0"), (0.5, "biaxial_0.5"), (1, "biaxial_1")]:
+        c = copy.deepcopy(base["biaxial"])
+        c["loading"].pop("lateral_pressure", None)
+        c["loading"]["lateral_ratio"] = k
+        v[name] = c
+    v["cyclic"] = base["cyclic"]
+    return v
+
+
+class Pool:
+    """Runs bp2d, `jobs` at a time, under nice."""
+
+    def __init__(self, jobs):
+        self.jobs, self.running = jobs, []
+
+    def wait(self, limit):
+        while len(self.running) > limit:
+            for p in list(self.running):
+                if p[0].poll() is not None:
+                    self.running.remove(p)
+                    if p[0].returncode != 0:
+                        print("validate_lab: %s failed (exit %d), see %s" % (p[1], p[0].returncode, p[2]),
+                              file=sys.stderr)
+            time.sleep(0.2)
+
+    def run(self, case, out, seed, reuse):
+        os.makedirs(out, exist_ok=True)
+        path = os.path.join(out, "input.json")
+        text = json.dumps(case, indent=1, sort_keys=True)
+        done = os.path.join(out, "run", "summary.json")
+        if reuse and os.path.exists(done) and os.path.exists(path) and open(path).read() == text:
+            try:
+                if load_json(done).get("stage") == "done":
+                    return
+            except (ValueError, OSError):
+                pass
+        with open(path, "w") as f:
+            f.write(text)
+        self.wait(self.jobs - 1)
+        log = open(os.path.join(out, "log.txt"), "w")
+        cmd = ["nice", BP2D, path, "--out", os.path.join(out, "run"), "--overwrite", "--quiet",
+               "--set", "seed=%d" % seed, "--set", "output.frames=0"]
+        self.running.append((subprocess.Popen(cmd, stdout=log, stderr=log), " ".join(cmd[1:]), log.name))
+
+    def finish(self):
+        self.wait(0)
+
+
+def read_run(d):
+    s = os.path.join(d, "run", "summary.json")
+    if not os.path.exists(s):
+        return None
+    r = {"summary": load_json(s), "curve": read_csv(os.path.join(d, "run", "curve.csv")),
+         "case": load_json(os.path.join(d, "run", "case.json"))}
+    cp = os.path.join(d, "run", "cracks.csv")
+    r["cracks"] = read_csv(cp) if os.path.exists(cp) else {}
+    return r
+
+
+def stress_peak(r):
+    c = r["curve"]
+    k = failure_peak(c["displacement_m"], c["load_N"], c["broken_beams"])
+    return k, (float(c["stress_Pa"][k]) if k >= 0 else math.nan)
+
+
+def measure(name, r):
+    """The numbers each run gives its rows."""
+    if r is None:
+        return {}
+    c, s = r["curve"], r["summary"]
+    k, peak = stress_peak(r)
+    m = {"peak": peak, "end_stress": float(c["stress_Pa"][-1])}
+    h = r["case"]["specimen"]["height"]
+    if name == "compression" or name.startswith("biaxial"):
+        if k >= 0:
+            m["strain_at_peak"] = float(c["displacement_m"][k]) / h
+            m["broken_at_peak"] = float(c["broken_beams"][k]) / s["beams"]
+            cr = r["cracks"]
+            if len(cr.get("mode", [])):
+                pre = cr["displacement_m"] <= c["displacement_m"][k]
+                m["compressive_pre_peak"] = float(np.mean(cr["mode"][pre] == "compression")) if pre.any() else 0.0
+            after = (c["displacement_m"] > c["displacement_m"][k]) & (c["displacement_m"] <= 2 * c["displacement_m"][k])
+            m["post_peak_at_2eps"] = float(np.min(c["stress_Pa"][after])) / peak if after.any() else math.nan
+            if "lateral_strain" in c:
+                m["dilation_onset"] = dilation_onset(c["displacement_m"] / h, c["lateral_strain"], c["stress_Pa"], k)
+    if name == "tension":
+        area = r["case"]["specimen"]["width"] * r["case"]["specimen"]["thickness"]
+        m["G_F"] = fracture_energy(c["displacement_m"], c["load_N"], area)
+        m["end_over_ft"] = float(c["stress_Pa"][-1]) / peak if k >= 0 else math.nan
+        if k >= 0:
+            w, st = softening_curve(c["displacement_m"], c["stress_Pa"], k)
+            m["w"], m["sigma"] = w, st
+            m["hordijk_misfit"], m["wc"] = hordijk_misfit(w, st, peak, m["G_F"])
+            m["w_tenth"] = float(w[np.argmax(st < 0.1 * peak)]) if (st < 0.1 * peak).any() else math.nan
+    if name == "cyclic":
+        m["cycles"] = cycles(c["displacement_m"], c["load_N"])
+    return m
+
+
+def med(values):
+    v = [x for x in values if x is not None and not (isinstance(x, float) and math.isnan(x))]
+    if not v:
+        return None
+    return float(np.median(v)), float(min(v)), float(max(v)), len(v)
+
+
+def fmt(stat, scale=1.0, digits=2, unit=""):
+    if stat is None:
+        return "—"
+    m, lo, hi, n = stat
+    f = "%%.%df" % digits
+    return (f % (m * scale)) + " (" + (f % (lo * scale)) + "–" + (f % (hi * scale)) + ")" + unit + \
+        ("" if n == 0 else "")
+
+
+def verdict(stat, lo=None, hi=None):
+    if stat is None:
+        return "**no value**"
+    m = stat[0]
+    if (lo is None or m >= lo) and (hi is None or m <= hi):
+        return "met"
+    return "**missed**"
+
+
+def ratios(a, b):
+    return [x / y if (x == x and y == y and y) else math.nan for x, y in zip(a, b)]
+
+
+def suite_rows(M, seeds):
+    """The table of one material: (property, reference, bp2d, verdict)."""
+    get = lambda run, key: [M[run][s].get(key, math.nan) for s in range(seeds)]
+    fc, ft = get("compression", "peak"), get("tension", "peak")
+    rows = []
+    R = rows.append
+    st = med(fc); R(("compressive strength fc (failure peak)", "30 MPa (calibration target)", fmt(st, 1e-6, 1, " MPa"), "—"))
+    st = med(ft); R(("tensile strength ft (direct tension)", "3 MPa (calibration target)", fmt(st, 1e-6, 2, " MPa"), "—"))
+    st = med(ratios(ft, fc)); R(("ft / fc", "0.08–0.12", fmt(st, 1, 3), verdict(st, 0.08, 0.12)))
+    st = med(get("compression", "compressive_pre_peak"))
+    R(("compression: share of the pre-peak breaks compressive", "≤ 20 %", fmt(st, 100, 0, " %"), verdict(st, None, 0.20)))
+    st = med(get("compression", "broken_at_peak"))
+    R(("compression: beams broken at the peak", "≤ 40 %", fmt(st, 100, 0, " %"), verdict(st, None, 0.40)))
+    st = med(get("compression", "strain_at_peak"))
+    R(("compression: strain at the peak", "0.15–0.35 %", fmt(st, 100, 3, " %"), verdict(st, 0.0015, 0.0035)))
+    st = med(get("biaxial_0", "dilation_onset"))
+    R(("onset of dilation (σ at the volumetric strain's turn / peak; biaxial k = 0's walls follow the outermost particles)",
+       "≥ 0.7 fc (concrete 0.75–0.9)", fmt(st, 1, 2), verdict(st, 0.7, None)))
+    st = med(get("compression", "post_peak_at_2eps"))
+    R(("compression post-peak: lowest σ between ε_peak and 2 ε_peak / peak", "a softening branch (< 0.9)",
+       fmt(st, 1, 2), verdict(st, None, 0.9)))
+    st = med(get("tension", "G_F"))
+    R(("G_F = ∫σ dδ in direct tension", "60–150 N/m", fmt(st, 1, 1, " N/m"), verdict(st, 60, 150)))
+    st = med(get("tension", "end_over_ft"))
+    R(("  σ / ft at the end of the tension run (is the tail in G_F?)", "≈ 0", fmt(st, 1, 2), "—"))
+    st = med(get("tension", "w_tenth"))
+    R(("tension softening: opening w where σ falls to 0.1 ft", "Hordijk: 0.58 wc (0.1 mm at G_F 100, ft 3)",
+       fmt(st, 1e6, 1, " µm"), "—"))
+    st = med(get("tension", "hordijk_misfit"))
+    R(("tension softening: RMS of σ/ft − h(w/wc), w/wc in [0, 1]", "Hordijk's shape (≤ 0.10)", fmt(st, 1, 3),
+       verdict(st, None, 0.10)))
+    for run, label in [("brazilian_flat", "flat platens"), ("brazilian_strips", "bearing strips D/12")]:
+        st = med(ratios(get(run, "peak"), ft))
+        R(("Brazilian / direct tension, %s" % label, "0.8–1.3 (codes 0.9–1.1)", fmt(st, 1, 3), verdict(st, 0.8, 1.3)))
+    st = med(ratios(get("bending_unnotched", "peak"), ft))
+    R(("flexural (unnotched) / direct tension", "1.4–2.2", fmt(st, 1, 2), verdict(st, 1.4, 2.2)))
+    st = med(ratios(get("bending_notched", "peak"), ft))
+    R(("flexural (notched a/D 0.2, over the full depth) / direct tension", "— (no goal; < unnotched)", fmt(st, 1, 2), "—"))
+    for k, lo, hi in [("0", 0.9, 1.1), ("0.5", 1.1, 1.4), ("1", 1.0, 1.35)]:
+        peaks = get("biaxial_" + k, "peak")
+        n_none = sum(1 for p in peaks if p != p)
+        st = med(ratios(peaks, fc))
+        ref = {"0": "1 (= uniaxial)", "0.5": "1.25 (goal 1.1–1.4)", "1": "1.16 (goal 1.0–1.35)"}[k]
+        txt = fmt(st, 1, 2) + ("" if not n_none else "; %d of %d runs without a failure peak" % (n_none, seeds))
+        if n_none == seeds:
+            ends = med(ratios(get("biaxial_" + k, "end_stress"), fc))
+            txt = "no failure peak; σ1 at the end / fc " + fmt(ends, 1, 2)
+        R(("Kupfer σ2/σ1 = %s: σ1 at the failure peak / fc" % k, ref, txt, verdict(st, lo, hi) if n_none < seeds else "**missed**"))
+    cyc = [M["cyclic"][s].get("cycles", []) for s in range(seeds)]
+    for j in range(max((len(c) for c in cyc), default=0)):
+        loss = med([c[j][0] for c in cyc if len(c) > j])
+        perm = med([c[j][1] for c in cyc if len(c) > j])
+        R(("cyclic, unloading %d: stiffness loss; permanent / unloading displacement" % (j + 1),
+           "permanent strain grows with the stiffness loss",
+           fmt(loss, 100, 0, " %") + "; " + fmt(perm, 100, 0, " %"), "—"))
+    # verdict for cyclic: at the first unloading with >= 20 % stiffness loss, permanent >= 10 %
+    first = []
+    for c in cyc:
+        hit = [p for (l, p) in c if l >= 0.2]
+        first.append(hit[0] if hit else math.nan)
+    st = med(first)
+    R(("cyclic: permanent share at the first unloading past 20 % stiffness loss", "≥ 10 % (concrete: 30–50 %)",
+       fmt(st, 100, 0, " %"), verdict(st, 0.10, None)))
+    return rows
+
+
+def size_series(sweep_path, seeds, out, pool, reuse):
+    sw = load_json(sweep_path)
+    d = os.path.dirname(sweep_path)
+    bases = sw["base"] if isinstance(sw["base"], list) else [sw["base"]]
+    members = []
+    for b in bases:
+        c = load_json(os.path.join(d, b))
+        for k, v in sw.get("set", {}).items():
+            node = c
+            ks = k.split(".")
+            for kk in ks[:-1]:
+                node = node.setdefault(kk, {})
+            node[ks[-1]] = v
+        vary = sw.get("vary", {})
+        n = len(next(iter(vary.values()))) if vary else 1
+        for i in range(n):
+            ci = copy.deepcopy(c)
+            for k, vals in vary.items():
+                node = ci
+                ks = k.split(".")
+                for kk in ks[:-1]:
+                    node = node.setdefault(kk, {})
+                node[ks[-1]] = vals[i]
+            members.append(ci)
+    runs = []
+    for j, ci in enumerate(members):
+        for s in range(1, seeds + 1):
+            o = os.path.join(out, sw["name"], "m%d" % j, "seed%d" % s)
+            pool.run(ci, o, s, reuse)
+            runs.append((ci["specimen"]["height"], o))
+    return runs
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "validation_lab"))
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--materials", default="paper,concrete")
+    ap.add_argument("--size-effect", action="store_true", help="also the size series (costly)")
+    ap.add_argument("--size-seeds", type=int, default=5)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "validation", "concrete.md"))
+    ap.add_argument("--reuse", action="store_true", help="keep a completed run of the same input and seed")
+    ap.add_argument("--self-test", action="store_true", help="the measures on exact synthetic curves, then exit")
+    a = ap.parse_args()
+    if a.self_test:
+        sys.exit(0 if self_test() else 1)
+    if a.seeds < 1 or a.jobs < 1:
+        sys.exit("validate --lab: --seeds and --jobs must be at least 1")
+    if not os.access(BP2D, os.X_OK):
+        sys.exit("validate --lab: build bp2d first (tools/bootstrap.sh build)")
+    t0 = time.time()
+    pool = Pool(a.jobs)
+    mats = {}
+    for name in a.materials.split(","):
+        base = {"paper": lab_material, "concrete": concrete_material}.get(name)
+        if base is None:
+            sys.exit("validate --lab: --materials takes paper and/or concrete, got %r" % name)
+        b = base()
+        if b is None:
+            print("validate --lab: no cases/concrete/ on this branch; skipping that material", file=sys.stderr)
+            continue
+        mats[name] = b
+    shared = {}
+    for name, b in mats.items():
+        blocks = {json.dumps(c.get("materials"), sort_keys=True) for c in b.values()}
+        fails = {json.dumps(c.get("failure", {}), sort_keys=True) for c in b.values()}
+        shared[name] = len(blocks) == 1 and len(fails) == 1
+        for run, case in variants(b).items():
+            for s in range(1, a.seeds + 1):
+                pool.run(case, os.path.join(a.out, name, run, "seed%d" % s), s, a.reuse)
+    size = {}
+    if a.size_effect:
+        for name in mats:
+            for kind in ["bending", "tension"]:
+                p = os.path.join(CASES, "sweeps", "size_effect_%s%s.json" % (kind, "" if name == "concrete" else "_paper"))
+                if os.path.exists(p):
+                    size[(name, kind)] = size_series(p, a.size_seeds, os.path.join(a.out, name), pool, a.reuse)
+    pool.finish()
+    wall = time.time() - t0
+
+    lines = []
+    w = lines.append
+    w("# Laboratory validation: one concrete, every test (issue 27)\n")
+    w("Produced by `tools/validate --lab --seeds %d%s` (%s, %.0f s on this machine; every number below from "
+      "these runs, median (min–max) over seeds 1–%d; the verdict is on the median). Materials: %s.\n" %
+      (a.seeds, " --size-effect" if a.size_effect else "", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), wall,
+       a.seeds, ", ".join("`%s`%s" % (n, " (one material block shared by all its tests: checked)" if shared[n] else
+                                      " (**material blocks differ between its tests**)") for n in mats)))
+    tables = {}
+    for name, b in mats.items():
+        M = {}
+        for run in variants(b):
+            M[run] = [measure(run, read_run(os.path.join(a.out, name, run, "seed%d" % s))) for s in range(1, a.seeds + 1)]
+        tables[name] = (M, suite_rows(M, a.seeds))
+    names = list(tables)
+    w("| property | reference | " + " | ".join("%s | verdict" % n for n in names) + " |")
+    w("|---|---|" + "---|---|" * len(names))
+    for i, row in enumerate(tables[names[0]][1]):
+        cells = []
+        for n in names:
+            r = tables[n][1][i]
+            cells += [r[2], r[3]]
+        w("| %s | %s | %s |" % (row[0], row[1], " | ".join(cells)))
+    w("")
+    # the softening curves against Hordijk's
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 4))
+        x = np.linspace(0, 1.2, 200)
+        ax.plot(x, hordijk(x), "k-", lw=2, label="Hordijk (1991)")
+        for n in names:
+            for s, m in enumerate(tables[n][0]["tension"]):
+                if "w" in m:
+                    ax.plot(m["w"] / m["wc"], m["sigma"] / m["peak"], lw=0.8, alpha=0.7,
+                            label="%s" % n if s == 0 else None, color="C%d" % names.index(n))
+        ax.set_xlim(0, 1.2)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel("w / wc  (wc = 5.136 G_F / ft, G_F and ft measured)")
+        ax.set_ylabel("σ / ft")
+        ax.legend()
+        img = os.path.join(os.path.dirname(a.doc), "concrete_softening.png")
+        fig.tight_layout()
+        fig.savefig(img, dpi=100)
+        w("![tension softening against Hordijk's curve](concrete_softening.png)\n")
+        w("Every seed's direct-tension softening curve (the opening w = δ − σ/k, k the initial slope) in "
+          "Hordijk's coordinates, against his curve.\n")
+    except ImportError:
+        w("(matplotlib missing: no softening plot)\n")
+    if size:
+        w("## Size effect\n")
+        w("| material | series | D [mm] : σN median (min–max) [MPa] | Bažant B | D0 [mm] | R² | verdict |")
+        w("|---|---|---|---|---|---|---|")
+        for (n, kind), runs in size.items():
+            by = {}
+            for D, o in runs:
+                r = read_run(o)
+                if r is not None:
+                    by.setdefault(D, []).append(stress_peak(r)[1])
+            ft_med = med(tables[n][0] and [m.get("peak", math.nan) for m in tables[n][0]["tension"]])
+            Ds = sorted(by)
+            meds = [med(by[D]) for D in Ds]
+            pts = [(D, m[0]) for D, m in zip(Ds, meds) if m]
+            if len(pts) >= 3 and ft_med:
+                B, D0, r2 = bazant_fit([p[0] for p in pts], [p[1] for p in pts], ft_med[0])
+            else:
+                B = D0 = r2 = math.nan
+            good = kind == "bending" and D0 == D0 and D0 > 0 and r2 >= 0.8
+            w("| %s | %s | %s | %.2f | %.0f | %.2f | %s |" % (
+                n, kind, "; ".join("%.0f: %s" % (D * 1e3, fmt(m, 1e-6, 2)) for D, m in zip(Ds, meds)), B,
+                D0 * 1e3 if D0 == D0 else math.nan, r2,
+                ("met" if good else "**missed**") if kind == "bending" else "—"))
+        w("")
+    w("Rows: strengths are failure peaks (the largest load before the load first falls 10 % with beams "
+      "broken: a jammed broken specimen can climb past it later). ft/fc, Brazilian/direct, flexural/direct "
+      "and Kupfer pair the runs of the same seed. The measuring code is checked on exact synthetic curves "
+      "by `tools/validate --lab --self-test` (CTest `validate_lab_self_test`).\n")
+    notes = os.path.join(os.path.dirname(a.doc), "concrete_notes.md")
+    if os.path.exists(notes):
+        w(open(notes).read())
+    os.makedirs(os.path.dirname(a.doc), exist_ok=True)
+    with open(a.doc, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("validate --lab: wrote %s (%.0f s)" % (a.doc, wall), file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

@@ -31,6 +31,7 @@ const char* kUsage =
     "                      [--target-fractal D]\n"
     "                      [--target-tensile FT [--tension-case FILE] [--tensile-knob xi-eta|bond]\n"
     "                      [--tensile-tolerance 0.05]] [--target-ratio ft/fc] [--seeds N] [--out DIR]\n"
+    "                      [--target-fracture-energy GF [--fracture-tolerance 0.1]]\n"
     "                      [--tolerance 0.02] [--fractal-tolerance 0.05] [--max-runs R]\n"
     "Inverse analysis on real runs. Every material (matrix, reinforcing, bond) is scaled by common\n"
     "factors: the ratios between the materials and each one's own G/E and xi/eta are kept.\n"
@@ -56,6 +57,15 @@ const char* kUsage =
     "                          the homogeneous lattice's ft/fc follows it) or bond (the bond beams'\n"
     "                          strengths by one factor: the ITZ of a meso-structure, materials.bond)\n"
     "  --tensile-tolerance T   relative, for FT (default 0.05: the tension peak is noisier over seeds)\n"
+    "  --target-fracture-energy GF  with --target-tensile and failure.law \"cohesive\": the specimen's\n"
+    "                          fracture energy in direct tension, the area under its load-displacement\n"
+    "                          curve over its section [N/m], by every material's fracture_energy and\n"
+    "                          fracture_energy_shear (one factor, their ratio kept), fitted first at the\n"
+    "                          case's strengths by proportional steps (G_F follows the beams' nearly in\n"
+    "                          proportion, the peaks hardly), then held while the strengths are fitted;\n"
+    "                          the tension run must pull to the end of the softening (--tension-case\n"
+    "                          with a long enough loading.max_displacement, e.g. cases/concrete/tension.json)\n"
+    "  --fracture-tolerance T  relative, for GF (default 0.1)\n"
     "  --target-ratio ft/fc    the beams' compressive strengths set first, the matrix's to\n"
     "                          tensile_strength / ratio, the others' by the same factor (a beam-level\n"
     "                          ratio, not the specimens' ft/fc: for that give --target-tensile)\n"
@@ -80,7 +90,29 @@ struct Eval {
   double E0 = 0, S = 0, D = 0;
   double S_lo = 0, S_hi = 0, D_lo = 0, D_hi = 0;
   double T = 0, T_lo = 0, T_hi = 0;  // the direct-tension peak, when measured (T > 0)
+  double G = 0, G_lo = 0, G_hi = 0;  // the direct-tension fracture energy [N/m], with it
 };
+
+// The fracture energy of a direct-tension run in `dir`: the area under curve.csv's load against
+// displacement (the load's negative part counted as none) over the section width x thickness
+// [N/m]; the elastic energy stored to the peak is given back as the load falls.
+double fracture_energy_of(const std::string& dir, double area) {
+  std::ifstream in(dir + "/curve.csv");
+  std::string line;
+  std::getline(in, line);  // step,time_s,displacement_m,load_N,...
+  double work = 0, d_prev = 0, f_prev = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string cell;
+    double v[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4 && std::getline(cells, cell, ','); ++k) v[k] = std::strtod(cell.c_str(), nullptr);
+    const double d = v[2], f = std::max(0.0, v[3]);
+    if (!first) work += 0.5 * (f + f_prev) * (d - d_prev);
+    d_prev = d, f_prev = f, first = false;
+  }
+  return work / area;
+}
 
 struct Calibrator {
   json base;
@@ -93,6 +125,7 @@ struct Calibrator {
   bool q_is_bond = false;       // the second knob scales the bond's strengths instead of xi
   bool interior = false;        // --modulus interior: E0 is summary.json's interior_modulus_Pa
   json tension_base;            // --tension-case as read (null: the case itself, pulled)
+  double g = 1;                 // --target-fracture-energy: every cohesive material's G_F and G_II x g
 
   // The case with every material scaled: E and G by fm, eta by fs, xi by fs x q (or, with the
   // bond knob, xi by fs and the bond's two strengths by q). A material the file leaves out
@@ -105,10 +138,14 @@ struct Calibrator {
       const Material& m = mat0[t];
       j["materials"][key]["E"] = m.E * fm;
       j["materials"][key]["G"] = m.G * fm;
-      if (m.cohesive.enabled) {  // failure.law "cohesive" has no eta, xi: its strengths / fs, its ft / q too
-        j["materials"][key]["tensile_strength"] = m.tensile_strength / (fs * (q_is_bond ? 1 : q));
+      if (m.cohesive.enabled) {  // failure.law "cohesive" has no eta, xi: its strengths / fs, its ft x q too
+        j["materials"][key]["tensile_strength"] = m.tensile_strength * (q_is_bond ? 1 : q) / fs;  // ft rises with q, as FT with xi/eta
         j["materials"][key]["compressive_strength"] = m.compressive_strength / fs;
         j["materials"][key]["cohesion"] = m.cohesive.cohesion / fs;
+        if (g != 1) {
+          j["materials"][key]["fracture_energy"] = m.cohesive.fracture_energy * g;
+          j["materials"][key]["fracture_energy_shear"] = m.cohesive.fracture_energy_shear * g;
+        }
       } else {
         j["materials"][key]["eta"] = m.eta * fs;
         j["materials"][key]["xi"] = m.xi * fs * (q_is_bond ? 1 : q);
@@ -204,10 +241,15 @@ struct Calibrator {
   void eval_tension(Eval& e) {
     const json j = tension_case(scaled(e.fm, e.fs, e.q));
     e.T = 0, e.T_lo = INFINITY, e.T_hi = -INFINITY;
+    e.G = 0, e.G_lo = INFINITY, e.G_hi = -INFINITY;
+    const CaseSpec spec = parse_case(j);
+    const double area = spec.specimen.width * spec.specimen.thickness;
     for (int i = 0; i < seeds; ++i) {
       const uint64_t s = seed0 <= uint64_t(INT64_MAX) - uint64_t(seeds) ? seed0 + i : seed0 - i;
       const double T = run_one(j, true, s, "/run_tension")[1];
       e.T += T / seeds, e.T_lo = std::min(e.T_lo, T), e.T_hi = std::max(e.T_hi, T);
+      const double G = fracture_energy_of(dir + "/run_tension", area);
+      e.G += G / seeds, e.G_lo = std::min(e.G_lo, G), e.G_hi = std::max(e.G_hi, G);
     }
   }
 
@@ -253,7 +295,7 @@ int calibrate_main(int argc, const char* const* argv) {
   };
   std::string case_path, out_dir, tension_path, knob = "xi-eta", modulus = "apparent";
   double target_E = 0, target_S = 0, target_D = 0, target_T = 0, ratio = 0, tol = 0.02, tol_D = 0.05, tol_T = 0.05,
-         max_runs = 0, seeds = 1;
+         max_runs = 0, seeds = 1, target_G = 0, tol_G = 0.1;
   const NumberFlag flags[] = {
       {"--target-modulus", &target_E, 0, INFINITY, false, "a number > 0 [Pa]", "12.8e9"},
       {"--target-strength", &target_S, 0, INFINITY, false, "a number > 0 [Pa]", "30e6"},
@@ -265,6 +307,8 @@ int calibrate_main(int argc, const char* const* argv) {
       {"--fractal-tolerance", &tol_D, 0, 1, false, "a number > 0 and <= 1", "0.05"},
       {"--max-runs", &max_runs, 0, 1000, true, "a whole number from 1 to 1000", "30"},
       {"--seeds", &seeds, 0, 100, true, "a whole number from 1 to 100", "3"},
+      {"--target-fracture-energy", &target_G, 0, INFINITY, false, "a number > 0 [N/m]", "100"},
+      {"--fracture-tolerance", &tol_G, 0, 0.5, false, "a number > 0 and <= 0.5", "0.1"},
   };
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -314,6 +358,11 @@ int calibrate_main(int argc, const char* const* argv) {
     return bad("--target-tensile and --target-fractal both need the second knob; give one of them");
   if (!fit_T && (!tension_path.empty() || knob != "xi-eta"))
     return bad("--tension-case and --tensile-knob go with --target-tensile FT, e.g. --target-tensile 3e6");
+  const bool fit_G = target_G > 0;
+  if (fit_G && !fit_T)
+    return bad("--target-fracture-energy is measured in the direct-tension runs of --target-tensile; give --target-tensile FT too");
+  if (!fit_G && tol_G != 0.1)
+    return bad("--fracture-tolerance goes with --target-fracture-energy GF, e.g. --target-fracture-energy 100");
   if (!fit_E && modulus != "apparent")
     return bad("--modulus goes with --target-modulus E, e.g. --target-modulus 22e9 --modulus interior");
   if (max_runs == 0) max_runs = (fit_D || fit_T ? 60 : 30) * seeds;
@@ -376,6 +425,23 @@ int calibrate_main(int argc, const char* const* argv) {
       spec0 = parse_case(c.base);
     }
     c.mat0 = spec0.materials;
+    if (fit_G && !m0.cohesive.enabled)
+      throw CaseError("--target-fracture-energy: the case's beams have no fracture energy (Eq. 7 is brittle); give "
+                      "failure.law \"cohesive\"");
+    // 1'. the fracture energy first, at the strengths as given: the specimen's G_F follows the beams'
+    //     nearly in proportion and the peaks hardly, so proportional steps, then held
+    if (fit_G) {
+      for (int k = 0; k < 4 && c.runs + c.seeds <= max_runs; ++k) {
+        Eval e{1, 1, 1};
+        c.eval_tension(e);
+        std::fprintf(stderr, "calibrate: run %2d  fracture_energy = %.4g N/m -> direct tension G_F %.4g N/m (%.2f%% off)%s\n",
+                     c.runs, m0.cohesive.fracture_energy * c.g, e.G, 100 * (e.G / target_G - 1),
+                     spread(c, e.G_lo, e.G_hi, "%.4g").c_str());
+        if (!(e.G > 0)) throw CaseError("--target-fracture-energy: the tension run dissipates nothing; check the tension case");
+        if (std::abs(e.G / target_G - 1) <= tol_G / 2) break;
+        c.g *= target_G / e.G;
+      }
+    }
     // the second knob's value as given: the matrix's xi/eta, or 1 (the bond's strengths as given)
     const double r0 = c.q_is_bond ? 1 : (fit_D || fit_T) ? m0.xi / m0.eta : 0;
     const char* knob_name = c.q_is_bond ? "bond strength factor" : "xi/eta";
@@ -651,7 +717,13 @@ int calibrate_main(int argc, const char* const* argv) {
     const bool ok_E = !fit_E || std::abs(best.E0 / target_E - 1) <= tol, ok_S = peak_ok(best, tol);
     const bool ok_D = !fit_D || std::abs(best.D - target_D) <= tol_D;
     const bool ok_T = !fit_T || tensile_ok(best);
-    const bool ok = ok_E && ok_S && ok_D && ok_T;
+    const bool ok_G = !fit_G || std::abs(best.G / target_G - 1) <= tol_G;
+    if (!ok_G && why.empty()) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "G_F %.4g N/m at the fitted strengths is more than %.0f%% off %.4g", best.G, 100 * tol_G, target_G);
+      why = buf;
+    }
+    const bool ok = ok_E && ok_S && ok_D && ok_T && ok_G;
     if (!ok && why.empty()) why = "the run budget (--max-runs) ran out";
 
     json out = c.scaled(best.fm, best.fs, best.q);
@@ -666,6 +738,7 @@ int calibrate_main(int argc, const char* const* argv) {
       if (fit_T)
         s << ", " << knob_name << " " << r0 * best.q << ", direct-tension peak " << best.T << " Pa (ft/fc " << best.T / best.S
           << ")";
+      if (fit_G) s << ", fracture_energy x " << c.g << ", direct-tension G_F " << best.G << " N/m";
       if (c.seeds > 1) s << " (mean over " << c.seeds << " seeds)";
       if (!ok) s << "; NOT matched: " << why;
       out["$comment"] = s.str();
@@ -707,6 +780,11 @@ int calibrate_main(int argc, const char* const* argv) {
       tail = buf + spread(c, best.T_lo, best.T_hi, "%.4g");
       std::snprintf(buf, sizeof buf, ", ft/fc %.4f (target %.4f)", best.T / best.S, target_T / target_S);
       tail += buf;
+      if (fit_G) {
+        std::snprintf(buf, sizeof buf, "; fracture_energy = %.4g N/m: direct-tension G_F %.4g N/m (%+.2f%%, target %.4g +- %.0f%%)",
+                      c.mat0[0].cohesive.fracture_energy * c.g, best.G, 100 * (best.G / target_G - 1), target_G, 100 * tol_G);
+        tail += buf + spread(c, best.G_lo, best.G_hi, "%.4g");
+      }
     }
     std::fprintf(stderr,
                  "calibrate: %s after %d runs, %.1f s: E = %.4g Pa, G = %.4g Pa, eta = %.4g, xi = %.4g (materials.matrix; every "

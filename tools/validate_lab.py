@@ -222,13 +222,17 @@ def lab_material():
     cube["materials"]["matrix"].update({"eta": 7.645, "xi": 1.201})
     cube["solver"]["dt"] = 5e-7
     cube["name"] = "compression"
+    # at the shipped 1 us seed 3 blows up once the crushed packing is reloaded (energy residual -10 %):
+    # the cube's 0.5 us, as the compression runs
+    cyclic = load_json(os.path.join(CASES, "cyclic.json"))
+    cyclic["solver"]["dt"] = 5e-7
     return {
         "compression": cube,
         "tension": load_json(os.path.join(CASES, "tension.json")),
         "brazilian": load_json(os.path.join(CASES, "brazilian.json")),
         "bending": load_json(os.path.join(CASES, "bending.json")),
         "biaxial": load_json(os.path.join(CASES, "biaxial.json")),
-        "cyclic": load_json(os.path.join(CASES, "cyclic.json")),
+        "cyclic": cyclic,
     }
 
 
@@ -413,7 +417,7 @@ def suite_rows(M, seeds):
     st = med(get("tension", "end_over_ft"))
     R(("  σ / ft at the end of the tension run (is the tail in G_F?)", "≈ 0", fmt(st, 1, 2), "—"))
     st = med(get("tension", "w_tenth"))
-    R(("tension softening: opening w where σ falls to 0.1 ft", "Hordijk: 0.58 wc (0.1 mm at G_F 100, ft 3)",
+    R(("tension softening: opening w where σ falls to 0.1 ft", "Hordijk: 0.57 wc (0.098 mm at G_F 100, ft 3)",
        fmt(st, 1e6, 1, " µm"), "—"))
     st = med(get("tension", "hordijk_misfit"))
     R(("tension softening: RMS of σ/ft − h(w/wc), w/wc in [0, 1]", "Hordijk's shape (≤ 0.10)", fmt(st, 1, 3),

@@ -480,8 +480,13 @@ int calibrate_main(int argc, const char* const* argv) {
       char buf[400];
       if (fit_D || fit_T)
         std::snprintf(buf, sizeof buf, "%s = %.4g, ", knob_name, r0 * e.q), line += buf;
-      std::snprintf(buf, sizeof buf, "eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)", c.eta(e), c.xi(e), e.S,
-                    100 * (e.S / target_S - 1));
+      if (m0.cohesive.enabled)  // the cohesive law's knobs are its strengths (the matrix's, as written)
+        std::snprintf(buf, sizeof buf, "ft = %.4g Pa, cohesion = %.4g Pa -> peak %.4g Pa (%.2f%% off)",
+                      m0.tensile_strength * (c.q_is_bond ? 1 : e.q) / e.fs, m0.cohesive.cohesion / e.fs, e.S,
+                      100 * (e.S / target_S - 1));
+      else
+        std::snprintf(buf, sizeof buf, "eta = %.4g, xi = %.4g -> peak %.4g Pa (%.2f%% off)", c.eta(e), c.xi(e), e.S,
+                      100 * (e.S / target_S - 1));
       line += buf + spread(c, e.S_lo, e.S_hi, "%.4g");
       if (fit_D) {
         std::snprintf(buf, sizeof buf, ", D %.3f (target %.3f)", e.D, target_D);

@@ -380,6 +380,35 @@ TEST(LabTests, BiaxialAtLateralRatioZeroIsTheUniaxialCube) {
   EXPECT_LT(most, 1e3);  // [Pa]
 }
 
+// Bearing strips (ASTM C496, EN 12390-6: D/12 wide): on the 100 mm disc of 5 mm rods the strips
+// hold the pole and its two neighbours a row in (centres 2.5 mm off the loaded diameter, within
+// the 4.2 mm half-width), top and bottom; none of them lies beneath another; the stress stays
+// 2P/(pi D t). Spreading the load, they lift the laboratory material's splitting peak off the
+// crushed poles': measured 0.565 against 0.385 of the direct tension over seeds 1-5
+// (docs/validation/concrete.md); here seed 1 by at least 20 %.
+TEST(LabTests, BearingStripsHoldTheParticlesUnderThemAndRaiseTheSplittingPeak) {
+  nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/brazilian.json");
+  j["loading"]["bearing_strip_width"] = 0.1 / 12;
+  const CaseSpec c = parse_case(j);
+  const Model m = build_specimen(c);
+  const Disc disc = brazilian_disc(c);
+  ASSERT_EQ(m.grip_top.size(), 3u);
+  ASSERT_EQ(m.grip_bottom.size(), 3u);
+  for (int p : m.grip_top) {
+    EXPECT_LE(std::abs(m.p_x0[p] - disc.cx), 0.5 * c.loading.bearing_strip_width);
+    EXPECT_GT(m.p_y0[p], disc.cy);
+    EXPECT_EQ(m.p_fixed[p], kFixY);  // free to slide and turn
+  }
+  for (int p : m.grip_bottom) EXPECT_LT(m.p_y0[p], disc.cy);
+  EXPECT_NEAR(m.nominal_width, 0.5 * std::numbers::pi * disc.diameter, 1e-12);
+  const double strips = failure_peak_stress(c, 5e-4);
+  j["loading"].erase("bearing_strip_width");
+  const double flat = failure_peak_stress(parse_case(j), 5e-4);
+  std::printf("  brazilian seed 1: failure peak %.3f MPa with strips, %.3f MPa flat\n", strips / 1e6, flat / 1e6);
+  EXPECT_GT(flat, 0);
+  EXPECT_GT(strips, 1.2 * flat);
+}
+
 // The bending supports stand on bottom particles: cases/bending.json asks for 0.29 m, which falls
 // between two of them, and gets 0.285 m. summary.json says which (span_used_m) and one warning
 // line says so on stderr, with --quiet too; a span that is the particles' own gives no warning.
@@ -433,6 +462,12 @@ TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
             std::string::npos);
   // 0 is accepted: walls that hold nothing (BiaxialAtLateralRatioZeroIsTheUniaxialCube)
   EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": -1})").find("loading.lateral_pressure: must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"bearing_strip_width": 0.008})").find("loading.bearing_strip_width: applies to loading.test \"brazilian\" only"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "brazilian", "bearing_strip_width": 1})").find("loading.bearing_strip_width: is not narrower than the disc"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"test": "brazilian", "bearing_strip_width": -1})").find("loading.bearing_strip_width: must be >= 0"),
             std::string::npos);
   EXPECT_NE(refused(R"({"test": "biaxial", "lateral_ratio": -1})").find("loading.lateral_ratio: must be >= 0"),
             std::string::npos);

@@ -3,8 +3,9 @@
 """Runs the laboratory suite (issue 27) over several seeds and writes docs/validation/concrete.md:
 each row's median (min-max) over the seeds against concrete's reference, with a verdict.
 
-  tools/validate --lab [--seeds N] [--materials paper,concrete] [--only ROWS] [--size-effect]
-                       [--jobs 2] [--out DIR] [--doc FILE] [--reuse]
+  tools/validate --lab [--seeds N] [--materials paper,concrete] [--size-effect [--size-seeds N]]
+                       [--ablation [--ablation-seeds N]] [--jobs 2] [--out DIR] [--doc FILE]
+                       [--reuse] [--report]
   tools/validate --lab --self-test     the measuring code on exact synthetic curves (no run, < 5 s)
 
 Materials: `paper` is the shipped laboratory cases as they stand (the paper's brittle Eq. 7 with
@@ -275,8 +276,8 @@ def variants(base):
 class Pool:
     """Runs bp2d, `jobs` at a time, under nice."""
 
-    def __init__(self, jobs):
-        self.jobs, self.running = jobs, []
+    def __init__(self, jobs, no_run=False):
+        self.jobs, self.running, self.no_run = jobs, [], no_run
 
     def wait(self, limit):
         while len(self.running) > limit:
@@ -299,6 +300,8 @@ class Pool:
                     return
             except (ValueError, OSError):
                 pass
+        if self.no_run:  # --report: what is there, as it is
+            return
         with open(path, "w") as f:
             f.write(text)
         self.wait(self.jobs - 1)
@@ -314,6 +317,11 @@ class Pool:
 def read_run(d):
     s = os.path.join(d, "run", "summary.json")
     if not os.path.exists(s):
+        return None
+    try:
+        if load_json(s).get("stage") != "done":
+            return None  # running, or stopped
+    except ValueError:
         return None
     r = {"summary": load_json(s), "curve": read_csv(os.path.join(d, "run", "curve.csv")),
          "case": load_json(os.path.join(d, "run", "case.json"))}
@@ -343,7 +351,10 @@ def measure(name, r):
             cr = r["cracks"]
             if len(cr.get("mode", [])):
                 pre = cr["displacement_m"] <= c["displacement_m"][k]
+                m["pre_peak_breaks"] = int(pre.sum())
                 m["compressive_pre_peak"] = float(np.mean(cr["mode"][pre] == "compression")) if pre.any() else 0.0
+            else:
+                m["pre_peak_breaks"], m["compressive_pre_peak"] = 0, 0.0
             after = (c["displacement_m"] > c["displacement_m"][k]) & (c["displacement_m"] <= 2 * c["displacement_m"][k])
             m["post_peak_at_2eps"] = float(np.min(c["stress_Pa"][after])) / peak if after.any() else math.nan
             if "lateral_strain" in c:
@@ -388,12 +399,13 @@ def verdict(stat, lo=None, hi=None):
 
 
 def ratios(a, b):
-    return [x / y if (x == x and y == y and y) else math.nan for x, y in zip(a, b)]
+    return [None if x is None or y is None else x / y if (x == x and y == y and y) else math.nan for x, y in zip(a, b)]
 
 
 def suite_rows(M, seeds):
     """The table of one material: (property, reference, bp2d, verdict)."""
-    get = lambda run, key: [M[run][s].get(key, math.nan) for s in range(seeds)]
+    # a missing run (not completed) is None, a run without the value NaN
+    get = lambda run, key: [M[run][s].get(key, math.nan) if M[run][s] else None for s in range(seeds)]
     fc, ft = get("compression", "peak"), get("tension", "peak")
     rows = []
     R = rows.append
@@ -401,9 +413,11 @@ def suite_rows(M, seeds):
     st = med(ft); R(("tensile strength ft (direct tension)", "3 MPa (calibration target)", fmt(st, 1e-6, 2, " MPa"), "—"))
     st = med(ratios(ft, fc)); R(("ft / fc", "0.08–0.12", fmt(st, 1, 3), verdict(st, 0.08, 0.12)))
     st = med(get("compression", "compressive_pre_peak"))
-    R(("compression: share of the pre-peak breaks compressive", "≤ 20 %", fmt(st, 100, 0, " %"), verdict(st, None, 0.20)))
+    nb = med(get("compression", "pre_peak_breaks"))
+    R(("compression: share of the pre-peak breaks compressive (beams removed before the peak)", "≤ 20 %",
+       fmt(st, 100, 0, " %") + " of " + fmt(nb, 1, 0), verdict(st, None, 0.20) + (" (none removed)" if nb and nb[2] == 0 else "")))
     st = med(get("compression", "broken_at_peak"))
-    R(("compression: beams broken at the peak", "≤ 40 %", fmt(st, 100, 0, " %"), verdict(st, None, 0.40)))
+    R(("compression: beams broken (removed) at the peak", "≤ 40 %", fmt(st, 100, 0, " %"), verdict(st, None, 0.40)))
     st = med(get("compression", "strain_at_peak"))
     R(("compression: strain at the peak", "0.15–0.35 %", fmt(st, 100, 3, " %"), verdict(st, 0.0015, 0.0035)))
     st = med(get("biaxial_0", "dilation_onset"))
@@ -431,16 +445,18 @@ def suite_rows(M, seeds):
     R(("flexural (notched a/D 0.2, over the full depth) / direct tension", "— (no goal; < unnotched)", fmt(st, 1, 2), "—"))
     for k, lo, hi in [("0", 0.9, 1.1), ("0.5", 1.1, 1.4), ("1", 1.0, 1.35)]:
         peaks = get("biaxial_" + k, "peak")
-        n_none = sum(1 for p in peaks if p != p)
+        n_none = sum(1 for p in peaks if p is not None and p != p)
+        n_have = sum(1 for p in peaks if p is not None)
         st = med(ratios(peaks, fc))
         ref = {"0": "1 (= uniaxial)", "0.5": "1.25 (goal 1.1–1.4)", "1": "1.16 (goal 1.0–1.35)"}[k]
-        txt = fmt(st, 1, 2) + ("" if not n_none else "; %d of %d runs without a failure peak" % (n_none, seeds))
-        if n_none == seeds:
+        txt = fmt(st, 1, 2) + ("" if not n_none else "; %d of %d runs without a failure peak" % (n_none, n_have))
+        if n_none and n_none == n_have:
             ends = med(ratios(get("biaxial_" + k, "end_stress"), fc))
             txt = "no failure peak; σ1 at the end / fc " + fmt(ends, 1, 2)
-        R(("Kupfer σ2/σ1 = %s: σ1 at the failure peak / fc" % k, ref, txt, verdict(st, lo, hi) if n_none < seeds else "**missed**"))
-    cyc = [M["cyclic"][s].get("cycles", []) for s in range(seeds)]
-    for j in range(max((len(c) for c in cyc), default=0)):
+        R(("Kupfer σ2/σ1 = %s: σ1 at the failure peak / fc" % k, ref, txt,
+           "**missed**" if n_none and n_none == n_have else verdict(st, lo, hi)))
+    cyc = [M["cyclic"][s]["cycles"] for s in range(seeds) if M["cyclic"][s]]
+    for j in range(4):  # the shipped histories unload four times
         loss = med([c[j][0] for c in cyc if len(c) > j])
         perm = med([c[j][1] for c in cyc if len(c) > j])
         R(("cyclic, unloading %d: stiffness loss; permanent / unloading displacement" % (j + 1),
@@ -455,6 +471,28 @@ def suite_rows(M, seeds):
     R(("cyclic: permanent share at the first unloading past 20 % stiffness loss", "≥ 10 % (concrete: 30–50 %)",
        fmt(st, 100, 0, " %"), verdict(st, 0.10, None)))
     return rows
+
+
+# Ablations of the concrete: one ingredient changed in every test's materials (or packing), the
+# rest as calibrated, no refit; the runs of ABLATION_RUNS only.
+ABLATIONS = [
+    ("no friction on the section (envelope: mu = 0)", lambda c: c["materials"]["matrix"].update({"friction_coefficient": 0})),
+    ("softening 10x shorter (G_F, G_II / 10)", lambda c: c["materials"]["matrix"].update(
+        {"fracture_energy": c["materials"]["matrix"]["fracture_energy"] / 10,
+         "fracture_energy_shear": c["materials"]["matrix"]["fracture_energy_shear"] / 10})),
+    ("linear softening in place of Hordijk's", lambda c: c["materials"]["matrix"].update({"softening": "linear"})),
+    ("random packing (irregular lattice, cube_random's diameter spread 0.3; dt 0.5 us)",
+     lambda c: (c["specimen"].update({"packing": "random", "diameter_spread": 0.3}), c["solver"].update({"dt": 5e-7}))),
+]
+ABLATION_RUNS = ["compression", "tension", "brazilian_strips", "biaxial_0.5"]
+
+
+def ablation_rows(M, seeds):
+    get = lambda run, key: [M[run][s].get(key, math.nan) if M[run][s] else None for s in range(seeds)]
+    fc, ft = get("compression", "peak"), get("tension", "peak")
+    return [fmt(med(fc), 1e-6, 1), fmt(med(ft), 1e-6, 2), fmt(med(get("tension", "G_F")), 1, 0),
+            fmt(med(get("compression", "strain_at_peak")), 100, 2), fmt(med(ratios(get("brazilian_strips", "peak"), ft)), 1, 2),
+            fmt(med(ratios(get("biaxial_0.5", "peak"), fc)), 1, 2)]
 
 
 def size_series(sweep_path, seeds, out, pool, reuse):
@@ -498,8 +536,11 @@ def main():
     ap.add_argument("--size-effect", action="store_true", help="also the size series (costly)")
     ap.add_argument("--size-seeds", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--ablation", action="store_true", help="also the concrete's ablations (--ablation-seeds each)")
+    ap.add_argument("--ablation-seeds", type=int, default=3)
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "validation", "concrete.md"))
     ap.add_argument("--reuse", action="store_true", help="keep a completed run of the same input and seed")
+    ap.add_argument("--report", action="store_true", help="run nothing: write the doc from the runs in --out")
     ap.add_argument("--self-test", action="store_true", help="the measures on exact synthetic curves, then exit")
     a = ap.parse_args()
     if a.self_test:
@@ -509,7 +550,7 @@ def main():
     if not os.access(BP2D, os.X_OK):
         sys.exit("validate --lab: build bp2d first (tools/bootstrap.sh build)")
     t0 = time.time()
-    pool = Pool(a.jobs)
+    pool = Pool(a.jobs, a.report)
     mats = {}
     for name in a.materials.split(","):
         base = {"paper": lab_material, "concrete": concrete_material}.get(name)
@@ -535,6 +576,16 @@ def main():
                 p = os.path.join(CASES, "sweeps", "size_effect_%s%s.json" % (kind, "" if name == "concrete" else "_paper"))
                 if os.path.exists(p):
                     size[(name, kind)] = size_series(p, a.size_seeds, os.path.join(a.out, name), pool, a.reuse)
+    abl = []
+    if a.ablation and "concrete" in mats:
+        base_v = variants(mats["concrete"])
+        for j, (label, change) in enumerate(ABLATIONS):
+            for run in ABLATION_RUNS:
+                c = copy.deepcopy(base_v[run])
+                change(c)
+                for s in range(1, a.ablation_seeds + 1):
+                    pool.run(c, os.path.join(a.out, "ablation%d" % j, run, "seed%d" % s), s, a.reuse)
+            abl.append((label, os.path.join(a.out, "ablation%d" % j)))
     pool.finish()
     wall = time.time() - t0
 
@@ -553,6 +604,11 @@ def main():
             M[run] = [measure(run, read_run(os.path.join(a.out, name, run, "seed%d" % s))) for s in range(1, a.seeds + 1)]
         tables[name] = (M, suite_rows(M, a.seeds))
     names = list(tables)
+    missing = [(n, run, s) for n in names for run in tables[n][0] for s, m in enumerate(tables[n][0][run], 1) if not m]
+    if missing:
+        w("**%d of %d runs missing** (not completed when this was written; their cells count without them): %s.\n" % (
+            len(missing), sum(len(v) for n in names for v in tables[n][0].values()),
+            ", ".join("%s %s seed %d" % m for m in missing[:20]) + (" …" if len(missing) > 20 else "")))
     w("| property | reference | " + " | ".join("%s | verdict" % n for n in names) + " |")
     w("|---|---|" + "---|---|" * len(names))
     for i, row in enumerate(tables[names[0]][1]):
@@ -611,6 +667,17 @@ def main():
                 n, kind, "; ".join("%.0f: %s" % (D * 1e3, fmt(m, 1e-6, 2)) for D, m in zip(Ds, meds)), B,
                 D0 * 1e3 if D0 == D0 else math.nan, r2,
                 ("met" if good else "**missed**") if kind == "bending" else "—"))
+        w("")
+    if abl:
+        w("## Ablation: which ingredient moves which row (concrete, seeds 1–%d, no refit)\n" % a.ablation_seeds)
+        w("| variant | fc [MPa] | ft [MPa] | G_F [N/m] | strain at peak [%] | Brazilian (strips) / direct | Kupfer 0.5 / fc |")
+        w("|---|---|---|---|---|---|---|")
+        Mc = {r: tables["concrete"][0][r][:a.ablation_seeds] for r in ABLATION_RUNS}
+        w("| as calibrated | " + " | ".join(ablation_rows(Mc, a.ablation_seeds)) + " |")
+        for label, d in abl:
+            Ma = {r: [measure(r, read_run(os.path.join(d, r, "seed%d" % s))) for s in range(1, a.ablation_seeds + 1)]
+                  for r in ABLATION_RUNS}
+            w("| %s | " % label + " | ".join(ablation_rows(Ma, a.ablation_seeds)) + " |")
         w("")
     w("Rows: strengths are failure peaks (the largest load before the load first falls 10 % with beams "
       "broken: a jammed broken specimen can climb past it later). ft/fc, Brazilian/direct, flexural/direct "

@@ -331,8 +331,15 @@ def read_run(d):
 
 
 def stress_peak(r):
+    """The failure peak's row and stress. With failure.law "cohesive" a beam softens before it is
+    removed, so a specimen can soften with none removed yet: a fall counts without a removal"""
     c = r["curve"]
-    k = failure_peak(c["displacement_m"], c["load_N"], c["broken_beams"])
+    cohesive = r["case"].get("failure", {}).get("law") == "cohesive"
+    # (but not the ring of the dynamic start: a fall counts once the load has passed half its
+    # largest of the run)
+    load = np.asarray(c["load_N"], float)
+    broken = np.maximum.accumulate(load) >= 0.5 * load.max() if cohesive else c["broken_beams"]
+    k = failure_peak(c["displacement_m"], c["load_N"], broken)
     return k, (float(c["stress_Pa"][k]) if k >= 0 else math.nan)
 
 

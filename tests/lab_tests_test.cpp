@@ -384,14 +384,16 @@ TEST(LabTests, BiaxialAtLateralRatioZeroIsTheUniaxialCube) {
 // hold the pole and its two neighbours a row in (centres 2.5 mm off the loaded diameter, within
 // the 4.2 mm half-width), top and bottom; none of them lies beneath another; the stress stays
 // 2P/(pi D t). Spreading the load, they lift the laboratory material's splitting peak off the
-// crushed poles': measured 0.565 against 0.385 of the direct tension over seeds 1-5
-// (docs/validation/concrete.md); here seed 1 by at least 20 %.
+// crushed poles' (seed 1: 2.35 against 1.13 MPa; docs/validation/concrete.md over seeds 1-5):
+// here by at least 20 %.
 TEST(LabTests, BearingStripsHoldTheParticlesUnderThemAndRaiseTheSplittingPeak) {
   nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/brazilian.json");
   j["loading"]["bearing_strip_width"] = 0.1 / 12;
   const CaseSpec c = parse_case(j);
   const Model m = build_specimen(c);
   const Disc disc = brazilian_disc(c);
+  for (int p : m.grip_top) std::printf("  top strip: x %+.4f mm, y %.4f mm\n", (m.p_x0[p] - disc.cx) * 1e3, (m.p_y0[p] - disc.cy) * 1e3);
+  for (int p : m.grip_bottom) std::printf("  bottom strip: x %+.4f mm, y %.4f mm\n", (m.p_x0[p] - disc.cx) * 1e3, (m.p_y0[p] - disc.cy) * 1e3);
   ASSERT_EQ(m.grip_top.size(), 3u);
   ASSERT_EQ(m.grip_bottom.size(), 3u);
   for (int p : m.grip_top) {

@@ -58,11 +58,12 @@ int nearest_in(const Model& m, const std::vector<int>& row, double x) {
 }
 
 // Whether no other particle lies beyond p (above it for sense +1, below for -1) within its
-// column: one whose centre is nearer p's in x than half their diameters' sum.
+// column: one whose centre is nearer p's in x than half their diameters' sum (by more than a
+// millionth of a radius: a hexagonal row's neighbours half a diameter off are not beneath).
 bool outermost_in_column(const Model& m, int p, int sense) {
   for (int q = 0; q < m.np(); ++q)
     if (q != p && (m.p_y0[q] - m.p_y0[p]) * sense > 0 &&
-        std::abs(m.p_x0[q] - m.p_x0[p]) < 0.5 * (m.p_radius[p] + m.p_radius[q]))
+        std::abs(m.p_x0[q] - m.p_x0[p]) < 0.5 * (m.p_radius[p] + m.p_radius[q]) * (1 - 1e-6))
       return false;
   return true;
 }

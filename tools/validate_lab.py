@@ -497,9 +497,10 @@ ABLATION_RUNS = ["compression", "tension", "brazilian_strips", "biaxial_0.5"]
 def ablation_rows(M, seeds):
     get = lambda run, key: [M[run][s].get(key, math.nan) if M[run][s] else None for s in range(seeds)]
     fc, ft = get("compression", "peak"), get("tension", "peak")
+    kupfer = med(ratios(get("biaxial_0.5", "peak"), fc))
     return [fmt(med(fc), 1e-6, 1), fmt(med(ft), 1e-6, 2), fmt(med(get("tension", "G_F")), 1, 0),
             fmt(med(get("compression", "strain_at_peak")), 100, 2), fmt(med(ratios(get("brazilian_strips", "peak"), ft)), 1, 2),
-            fmt(med(ratios(get("biaxial_0.5", "peak"), fc)), 1, 2)]
+            fmt(kupfer, 1, 2) if kupfer else "no failure peak"]
 
 
 def size_series(sweep_path, seeds, out, pool, reuse):
@@ -599,9 +600,11 @@ def main():
     lines = []
     w = lines.append
     w("# Laboratory validation: one concrete, every test (issue 27)\n")
-    w("Produced by `tools/validate --lab --seeds %d%s` (%s, %.0f s on this machine; every number below from "
+    w("Produced by `tools/validate --lab --seeds %d%s` (%s, %s; every number below from "
       "these runs, median (min–max) over seeds 1–%d; the verdict is on the median). Materials: %s.\n" %
-      (a.seeds, " --size-effect" if a.size_effect else "", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), wall,
+      (a.seeds, (" --size-effect" if a.size_effect else "") +
+       (" --ablation --ablation-seeds %d" % a.ablation_seeds if a.ablation else ""), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+       "%.0f s on this machine" % wall if not (a.reuse or a.report) else "--reuse/--report: completed runs of the same input read from --out",
        a.seeds, ", ".join("`%s`%s" % (n, " (one material block shared by all its tests: checked)" if shared[n] else
                                       " (**material blocks differ between its tests**)") for n in mats)))
     tables = {}

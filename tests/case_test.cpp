@@ -85,7 +85,7 @@ const char* const kEveryKey[] = {
     R"({"name": "every_c", "solver": {"type": "static"}, "loading": {"lateral_restraint": true}})",
     R"({"name": "every_d", "loading": {"test": "bending", "span": 0.05}})",
     R"({"name": "every_e", "loading": {"test": "tension"}})",
-    R"({"name": "every_f", "loading": {"test": "brazilian"}, "materials": {"bond": {"strength_law": "gaussian", "strength_cv": 0.1}}})",
+    R"({"name": "every_f", "loading": {"test": "brazilian", "bearing_strip_width": 0.005}, "materials": {"bond": {"strength_law": "gaussian", "strength_cv": 0.1}}})",
     R"({"name": "every_g", "failure": {"law": "cohesive"},
         "materials": {"matrix": {"cohesion": 8e6, "friction_coefficient": 0.3, "fracture_energy": 90,
                                  "fracture_energy_shear": 900, "softening": "linear"}}})",

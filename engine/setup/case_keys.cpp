@@ -258,13 +258,17 @@ const CaseKey kCaseKeys[] = {
      .meaning = "Stop once past the peak the load falls below this x the peak; 0: never.", .lo = 0, .hi = 1,
      .get = GET(c.loading.stop_load_fraction)},
     {.path = "loading.lateral_pressure", .type = K::number,
-     .meaning = "biaxial (this or lateral_ratio): the side walls' constant stress.", .unit = "Pa", .lo = 0,
-     .lo_open = true, .no_default = true, .get = GET(c.loading.lateral_pressure),
+     .meaning = "biaxial (this or lateral_ratio): the side walls' constant stress; 0: walls that hold nothing (the uniaxial test).",
+     .unit = "Pa", .lo = 0, .no_default = true, .get = GET(c.loading.lateral_pressure),
      .echo = IF(c.loading.test == TestType::biaxial && c.loading.lateral_ratio < 0)},
     {.path = "loading.lateral_ratio", .type = K::number,
      .meaning = "biaxial (this or lateral_pressure): k of sigma2 = k sigma1, the current axial stress.", .lo = 0,
      .hi = 100, .no_default = true, .get = GET(c.loading.lateral_ratio),
      .echo = IF(c.loading.test == TestType::biaxial && c.loading.lateral_ratio >= 0)},
+    {.path = "loading.bearing_strip_width", .type = K::number,
+     .meaning = "brazilian: bearing strips of this width (ASTM C496, EN 12390-6: about D/12) hold the particles under "
+                "them to the platens; 0: flat platens.", .unit = "m", .lo = 0,
+     .get = GET(c.loading.bearing_strip_width), .echo = IF(c.loading.bearing_strip_width > 0)},
     {.path = "loading.history", .type = K::number_list,
      .meaning = "Cyclic loading: platen displacements visited in turn at velocity (load, unload, reload), each in "
                 "[0, max_displacement] and none repeating the one before; the run ends on the last. Not given: "

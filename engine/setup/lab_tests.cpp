@@ -46,6 +46,32 @@ int nearest_in(const Model& m, const std::vector<int>& row, double x) {
   return best;
 }
 
+// Whether no other particle lies beyond p (above it for sense +1, below for -1) within its
+// column: one whose centre is nearer p's in x than half their diameters' sum (by more than a
+// millionth of a radius: a hexagonal row's neighbours half a diameter off are not beneath).
+bool outermost_in_column(const Model& m, int p, int sense) {
+  for (int q = 0; q < m.np(); ++q)
+    if (q != p && (m.p_y0[q] - m.p_y0[p]) * sense > 0 &&
+        std::abs(m.p_x0[q] - m.p_x0[p]) < 0.5 * (m.p_radius[p] + m.p_radius[q]) * (1 - 1e-6))
+      return false;
+  return true;
+}
+
+// Bearing strips: the particles under each strip (centre within half_width of the loaded
+// diameter, the outermost of their column) held to their platen in y, free to slide and turn (a
+// compliant plywood strip: it spreads the platen's load over its width and carries no shear), as
+// the grips of bending's loading point; the top strip moves with the platen.
+void bearing_strips(Model& m, double cx, double half_width) {
+  m.grip_bottom.clear();
+  m.grip_top.clear();
+  for (int p = 0; p < m.np(); ++p) {
+    if (std::abs(m.p_x0[p] - cx) > half_width + 1e-9 * m.p_radius[p]) continue;
+    if (outermost_in_column(m, p, 1)) m.grip_top.push_back(p), m.p_fixed[p] |= kFixY;
+    else if (outermost_in_column(m, p, -1)) m.grip_bottom.push_back(p), m.p_fixed[p] |= kFixY;
+  }
+  m.grip_sense = -1;
+}
+
 }  // namespace
 
 double bending_span(const CaseSpec& c) {
@@ -55,7 +81,9 @@ double bending_span(const CaseSpec& c) {
 void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.lateral_columns = c.loading.test == TestType::biaxial;
   if (c.loading.test == TestType::brazilian) {
-    m.nominal_width = 0.5 * std::numbers::pi * brazilian_disc(c).diameter;
+    const Disc disc = brazilian_disc(c);
+    m.nominal_width = 0.5 * std::numbers::pi * disc.diameter;
+    if (c.loading.bearing_strip_width > 0) bearing_strips(m, disc.cx, 0.5 * c.loading.bearing_strip_width);
     return;
   }
   if (c.loading.test != TestType::tension && c.loading.test != TestType::bending) return;
@@ -121,8 +149,10 @@ void measure_grip_loads(const Model& m, State& s) {
   double top = 0, bottom = 0;
   for (int p : m.grip_top) top -= m.grip_sense * s.fy[p];
   for (int p : m.grip_bottom) bottom += m.grip_sense * s.fy[p];
-  s.load = top;
-  s.load_bottom = bottom;
+  // the Brazilian strips' grips carry the load with the platens' contacts (which touch the disc
+  // wherever it bulges past the strips); the other grips' tests have no platens (their loads 0)
+  s.load = s.load == 0 ? top : s.load + top;
+  s.load_bottom = s.load_bottom == 0 ? bottom : s.load_bottom + bottom;
 }
 
 double current_height(const Model& m, const State& s) { return (m.top - m.bottom) - s.platen_displacement; }
@@ -140,14 +170,41 @@ double lateral_strain(const Model& m, const State& s) {
   return (s.side_advance[0] + s.side_advance[1]) / (m.right - m.left);
 }
 
+// How far wall w (0 left, 1 right) may advance before it touches a particle [m]: where the wall
+// exerts nothing. A wall that retreats past it only loses its contacts.
+double free_advance(const Model& m, const State& s, int w) {
+  double clear = INFINITY;
+  for (int p = 0; p < m.np(); ++p) {
+    const double x = m.p_x0[p] + s.ux[p];
+    clear = std::min(clear, w == 0 ? x - m.p_radius[p] - m.left : m.right - x - m.p_radius[p]);
+  }
+  return clear;
+}
+
 void servo_side_walls(const Model& m, const LoadingSpec& l, double contact_stiffness, double cap, double dt, State& s) {
-  const double target = lateral_target(m, l, s) * current_height(m, s) * m.thickness;
+  const double stress = lateral_target(m, l, s);
+  const double target = stress * current_height(m, s) * m.thickness;
   for (int w = 0; w < 2; ++w) {
-    // the move that would close kServoFraction of the force error on the wall's contacts alone
-    const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
-    const double move = std::clamp(kServoFraction * (target - s.side_load[w]) / stiffness, -cap, cap);
-    s.side_advance[w] += move;
-    s.side_velocity[w] = move / dt;
+    const double before = s.side_advance[w], free = free_advance(m, s, w);
+    double advance;
+    if (!(stress > 0)) {
+      // nothing to hold: the wall follows the specimen's outermost particle, touching it without
+      // pushing (a capped, lagging retreat confined a dilating broken specimen: issue 27); a
+      // millionth of its radius clear, else a rounding-sized overlap let the dashpot push
+      double r_min = INFINITY;
+      for (double r : m.p_radius) r_min = std::min(r_min, r);
+      advance = free - 1e-6 * r_min;
+    } else {
+      // the move that would close kServoFraction of the force error on the wall's contacts alone;
+      // capped inwards only (the first touch), out as fast as the specimen dilates, but not past
+      // where the wall would leave its last contact
+      const double stiffness = contact_stiffness * std::max(1, s.side_contacts[w]);
+      const double move = std::min(kServoFraction * (target - s.side_load[w]) / stiffness, cap);
+      advance = before + move;
+      if (move < 0) advance = std::max(advance, std::min(before, free));
+    }
+    s.side_advance[w] = advance;
+    s.side_velocity[w] = (advance - before) / dt;
   }
 }
 

@@ -23,6 +23,7 @@ add_library(bp2d_engine STATIC
   run/run.cpp
   run/run_control.cpp
   run/run_folder.cpp
+  run/run_loop.cpp
   run/static_run.cpp
   run/static_solver.cpp
   io/events.cpp

@@ -4,7 +4,8 @@
 // signal, solver.max_wall_s), writes checkpoints and summary.json, and resumes from a
 // checkpoint. A solver (engine/run/dynamic_run.cpp, engine/run/static_run.cpp) knows only its own
 // stepping, its stop conditions and its part of the summary and of the checkpoint; what every
-// run records as it goes (curve rows, cracks, snapshots, peaks) is in RunRecord, written once.
+// run records as it goes (curve rows, cracks, snapshots, peaks) is in RunRecord, written once
+// (engine/run/run_loop.cpp).
 #pragma once
 
 #include <cstdint>

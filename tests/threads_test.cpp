@@ -107,13 +107,19 @@ TEST(Threads, BrokenPackingInLockstepEqualToTheBit) {
   EXPECT_GT(contacts, 200);
 }
 
-// the biaxial test's servo-held side walls, and the tension test's glued rows
+// the biaxial test's servo-held side walls, and the tension test's glued rows, each run past its
+// first breaks (biaxial's first at step 2868) with contacts live, so that the threaded failure and
+// contact stages are compared at work, not idle
 TEST(Threads, BiaxialAndTensionInLockstepEqualToTheBit) {
-  for (const char* name : {"biaxial", "tension"}) {
-    SCOPED_TRACE(name);
-    CaseSpec c = parse_case(read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + name + ".json"));
+  struct Run { const char* name; int steps, min_breaks, min_contacts; };
+  for (const Run& run : {Run{"biaxial", 3500, 10, 30}, Run{"tension", 2500, 25, 5}}) {
+    SCOPED_TRACE(run.name);
+    CaseSpec c = parse_case(read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/" + run.name + ".json"));
     int breaks = 0, contacts = 0;
-    expect_lockstep(c, false, 2500, &breaks, &contacts);
+    expect_lockstep(c, false, run.steps, &breaks, &contacts);
+    std::printf("  %s: %d beams broken, at most %d contacts in %d steps\n", run.name, breaks, contacts, run.steps);
+    EXPECT_GE(breaks, run.min_breaks);
+    EXPECT_GE(contacts, run.min_contacts);
   }
 }
 

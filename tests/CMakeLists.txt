@@ -3,9 +3,11 @@ include(GoogleTest)
 
 # one executable per engine topic, each headed with the file it tests
 foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference
-              output_folder hostile_input contact_frame mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate)
+              output_folder hostile_input contact_frame mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate
+              public_api)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
-    continue()
+    message(FATAL_ERROR "tests/CMakeLists.txt lists the topic ${topic}, but tests/${topic}_test.cpp is missing: "
+                        "restore the file or take ${topic} off the list")
   endif()
   add_executable(${topic}_test ${topic}_test.cpp)
   target_link_libraries(${topic}_test PRIVATE bp2d_cli GTest::gtest_main)
@@ -23,6 +25,9 @@ foreach(topic beam_kernel failure static_solver dynamics stability case cli dete
   endif()
   gtest_discover_tests(${topic}_test DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
+
+# the public header set against the version project() gives
+target_compile_definitions(public_api_test PRIVATE BP2D_PROJECT_VERSION="${PROJECT_VERSION}")
 
 # bp2d sweep; its Slurm test runs against a Slurm of one node on this machine, started for it by
 # tests/slurm_localhost.sh (and stopped after); where Slurm cannot start, the test says why and
@@ -78,3 +83,17 @@ add_test(NAME bench_vs_lammps_needs_its_peer
          COMMAND sh -c "$<TARGET_FILE:bench> --vs-lammps --peer /nonexistent/run_lammps.sh --sizes 1e3 2>&1; echo \"exit $?\"")
 set_tests_properties(bench_vs_lammps_needs_its_peer PROPERTIES TIMEOUT 30
                      PASS_REGULAR_EXPRESSION "^bench: --vs-lammps: no peer script at /nonexistent/run_lammps.sh; give its path with --peer PATH[^\n]*\nexit 2\n$")
+
+# cmake --install into a temporary prefix, then the installed bp2d, its cases and its Python
+# package on their own (tests/install_test.sh)
+if(BP2D_PYTHON3)
+  set(bp2d_no_source_path "")
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    set(bp2d_no_source_path ${PROJECT_SOURCE_DIR})  # no debug information, so no path at all
+  endif()
+  add_test(NAME install_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/install_work ${BP2D_PYTHON3} ${BP2D_INSTALL_PYTHONDIR} ${PROJECT_VERSION}
+                   ${bp2d_no_source_path})
+  set_tests_properties(install_test PROPERTIES TIMEOUT 300)
+endif()

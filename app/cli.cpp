@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bp2d/version.h"
 #include "engine/setup/case.h"
 #include "engine/io/outputs.h"
 #include "engine/run/run.h"

@@ -33,8 +33,11 @@ add_library(bp2d_engine STATIC
   io/outputs.cpp
   io/vtk_output.cpp
 )
-target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(bp2d_engine PUBLIC BP2D_VERSION="${PROJECT_VERSION}")
+# include/bp2d/ is the public set (bp2d/bp2d.h) and build/generated/bp2d/version.h; the engine's
+# own headers (engine/...) stay reachable from the source root, as the public set includes them
+# and the command line, the renderer and the tests use the stages' headers directly.
+target_include_directories(bp2d_engine PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
+                                              ${PROJECT_SOURCE_DIR})
 target_link_libraries(bp2d_engine
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE box2d::box2d CGAL::CGAL)

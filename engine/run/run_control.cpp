@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bp2d/version.h"
 #include "engine/step/loading.h"
 
 #ifndef BP2D_GIT_HASH

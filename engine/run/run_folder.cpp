@@ -15,6 +15,7 @@
 #include <optional>
 #include <system_error>
 
+#include "bp2d/version.h"
 #include "engine/setup/case.h"
 #include "engine/io/outputs.h"
 

@@ -19,4 +19,4 @@ from . import plot
 __all__ = ["Run", "SweepResult", "RunError", "bp2d_executable", "collect", "read_case", "read_cracks", "read_csv",
            "read_curve", "read_fractal", "read_fractal_boxes", "read_model", "read_rows", "read_run",
            "read_snapshot", "read_snapshot_index", "read_summary", "read_sweep", "run", "sweep", "median_range"]
-__version__ = "0.1.0"
+from ._version import __version__  # project(bp2d VERSION ...) in CMakeLists.txt

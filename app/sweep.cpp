@@ -748,16 +748,27 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+std::string self_exe();
+
+// The folder holding the Python package (bp2d/), found from this executable (no path compiled
+// in): installed, <bin>/BP2D_PYTHON_FROM_BIN (app/CMakeLists.txt: BP2D_INSTALL_PYTHONDIR from
+// bin/); in the build tree, the folder named in bp2d-python-path, the one-line file the build
+// writes beside the binary. "" when neither is there (PYTHONPATH may still have it).
+std::string python_package_dir() {
+  const fs::path bin = fs::path(self_exe()).parent_path();
+  if (const fs::path installed = bin / BP2D_PYTHON_FROM_BIN; is_dir(installed / "bp2d")) return installed.lexically_normal().string();
+  std::string dir = read_text(bin / "bp2d-python-path");
+  while (!dir.empty() && (dir.back() == '\n' || dir.back() == '\r')) dir.pop_back();
+  return !dir.empty() && is_dir(fs::path(dir) / "bp2d") ? dir : std::string();
+}
+
 // The plots of the sweep file's "plots", drawn by the Python package (tools/python/bp2d); a
 // machine without it keeps sweep.csv and is told how to draw them.
 void draw_plots(const fs::path& dir, const Recorded& r, bool quiet) {
   if (r.plots.empty()) return;
   std::string python = std::getenv("BP2D_PYTHON") ? std::getenv("BP2D_PYTHON") : "";
   if (python.empty()) python = path_exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::string pythonpath;
-#ifdef BP2D_PYTHON_DIR
-  if (is_dir(BP2D_PYTHON_DIR)) pythonpath = BP2D_PYTHON_DIR;
-#endif
+  std::string pythonpath = python_package_dir();
   if (const char* pp = std::getenv("PYTHONPATH"); pp && *pp) pythonpath += (pythonpath.empty() ? "" : ":") + std::string(pp);
   const std::string cmd = (pythonpath.empty() ? "" : "PYTHONPATH=" + shell_quote(pythonpath) + " ") + shell_quote(python) +
                           " -m bp2d plot " + shell_quote(dir.string()) + " >" +

@@ -20,10 +20,11 @@ class RunError(RuntimeError):
 
 def bp2d_executable(exe=None):
     """The bp2d binary: `exe`, else $BP2D_EXE, else build/bp2d of the source tree this package
-    sits in (tools/python/bp2d), else bp2d on the PATH."""
+    sits in (tools/python/bp2d), else the bin/bp2d that cmake --install put beside it
+    (<prefix>/lib/python3.X/dist-packages/bp2d), else bp2d on the PATH."""
     here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [exe, os.environ.get("BP2D_EXE"),
-                  os.path.join(here, "..", "..", "..", "build", "bp2d"), shutil.which("bp2d")]
+    candidates = [exe, os.environ.get("BP2D_EXE"), os.path.join(here, "..", "..", "..", "build", "bp2d"),
+                  os.path.join(here, "..", "..", "..", "..", "bin", "bp2d"), shutil.which("bp2d")]
     for c in candidates:
         if c and os.path.isfile(c) and os.access(c, os.X_OK):
             return os.path.abspath(c)

@@ -31,29 +31,29 @@ fi
 what="${1:-run}"
 [ $# -gt 0 ] && shift
 
+# The builds are CMakePresets.json's: release (build/) and asan (build-asan/). BP2D_WERROR=ON
+# (the default of `test`, so CI's) makes bp2d's warnings errors.
+werror="${BP2D_WERROR:-OFF}"
+[ "$what" = test ] && werror="${BP2D_WERROR:-ON}"
+
 # the suite again with AddressSanitizer and UndefinedBehaviorSanitizer (float-cast-overflow
-# included), every report fatal; the one leak exempted is Mesa's, inside OSMesaCreateContextAttribs
-# (render/gl_context.cpp)
+# included), every report fatal (the asan presets); the one leak exempted is Mesa's, inside
+# OSMesaCreateContextAttribs (render/gl_context.cpp)
 sanitize() {
-  local flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$flags" \
-        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-  cmake --build build-asan
-  (cd build-asan &&
-   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 \
-   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-   ctest --output-on-failure -j2 "$@")
+  cmake --preset asan -DBP2D_WERROR="$werror" >/dev/null
+  cmake --build --preset asan
+  ctest --preset asan "$@"
 }
 
 if [ "$what" != sanitize ]; then
-  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build build
+  cmake --preset release -DBP2D_WERROR="$werror" >/dev/null
+  cmake --build --preset release
 fi
 
 case "$what" in
   build) ;;
   run)  exec ./build/bp2d cases/prism_voids.json --overwrite "$@" ;;
-  test) (cd build && ctest --output-on-failure -j2 "$@"); sanitize "$@" ;;
+  test) ctest --preset release "$@"; sanitize "$@" ;;
   sanitize) sanitize "$@" ;;
   *)    echo "usage: tools/bootstrap.sh run|test|sanitize|build" >&2; exit 2 ;;
 esac

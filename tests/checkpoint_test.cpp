@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/setup/case.h"
+#include "bp2d/bp2d.h"
 #include "tests/cli_runner.h"
 #include "tests/fixture.h"
 #include "tests/run_outputs.h"

@@ -749,7 +749,9 @@ void expect_whole_images(const fs::path& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     EXPECT_FALSE(name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) << e.path();
-    if (e.path().extension() == ".png") EXPECT_TRUE(whole_png(e.path())) << "cut: " << e.path();
+    if (e.path().extension() == ".png") {
+      EXPECT_TRUE(whole_png(e.path())) << "cut: " << e.path();
+    }
   }
 }
 

@@ -198,7 +198,7 @@ TEST_F(RunSafety, ASignalWhileTheCaseIsReadOrTheSpecimenBuiltIsACleanStopThatWri
 
 TEST_F(RunSafety, AFifoOrADeviceAsTheCaseFileIsRefusedWithoutWaiting) {
   ASSERT_EQ(mkfifo(path("fifo.json").c_str(), 0644), 0);
-  for (const std::string f : {path("fifo.json"), std::string("/dev/zero")}) {
+  for (const std::string& f : {path("fifo.json"), std::string("/dev/zero")}) {
     const Exe r = exe({f, "--out", path("fifo"), "--quiet"}, 20);
     EXPECT_EQ(r.code, 2) << f << ": " << r.err;
     EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;

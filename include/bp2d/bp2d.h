@@ -27,6 +27,8 @@
 // Link bp2d_engine (CMake) for all of it.
 #pragma once
 
+#include <nlohmann/json.hpp>  // a case is JSON: parse_case(read_json_file(...)), to_json, apply_override
+
 #include "bp2d/version.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"

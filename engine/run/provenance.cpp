@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bp2d/version.h"
+
 #ifndef BP2D_GIT_HASH
 #define BP2D_GIT_HASH "unknown"
 #endif

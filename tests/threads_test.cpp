@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -208,6 +209,22 @@ TEST_F(ThreadsRun, CubePastItsPeakWritesTheSameFiles) {
   for (const char* dir : {"two", "set"})
     EXPECT_EQ(read_json_file(path(dir) + "/summary.json")["threads"], 2) << dir;
   EXPECT_EQ(read_json_file(path("one") + "/summary.json")["threads"], 1);
+}
+
+// More threads than the machine's cores: a one-line note, the run on the cores, the files of one
+// thread (app/cli.cpp)
+TEST_F(ThreadsRun, MoreThreadsThanCoresRunOnTheCoresWithTheSameFiles) {
+  write_case("cube.json");
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  ASSERT_GT(cores, 0);
+  ASSERT_EQ(run("one"), 0);
+  ASSERT_EQ(test::wait_exit(test::spawn_bp2d({path("c.json"), "--out", path("more"), "--quiet", "--threads",
+                                              std::to_string(cores + 1)}, path("more.err"))), 0);
+  const std::string err = test::read_file(path("more.err"));
+  EXPECT_NE(err.find(std::to_string(cores) + " cores"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  expect_same_outputs(path("one"), path("more"), "--threads cores + 1");
+  EXPECT_EQ(read_json_file(path("more") + "/summary.json")["threads"], cores);
 }
 
 // the random-packing meso cube (polydisperse discs, aggregates) through its break avalanche

@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: MIT
-// tools/bench: throughput of the engine's step over three regimes and a range of sizes, by stage,
+// tools/bench: throughput of the engine's step over four regimes and a range of sizes, by stage,
 // with peak memory, the cost exponent in N, and (--vs-lammps) the LAMMPS BPM peer run on the same
 // particle count and steps in the same invocation. Each measurement runs in its own child process
 // so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
-//   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] [--vs-lammps]
+//   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken] [--steps N] [--reps R] [--vs-lammps]
 //         [--threads 1,2] [--laws brittle,cohesive] [--peer PATH] [--case cases/cube.json]
-//         [--markdown docs/performance.md]
+//         [--run cases/cube.json,...] [--markdown docs/performance.md]
+// --run CASES: the run mode, each shipped case end to end as a user runs it (the bp2d beside
+// this tool: build, steps, every output, images), its wall time against the peer's whole script
+// on the nearest block it runs (bonded, the case's particle count and steps); --vs-lammps adds
+// cases/cube.json to it unless --run names others ("--run none": no run mode).
 // --threads 1,2: each measurement on each thread count (solver.threads), alternating within every
 // repetition, one row per count, and a table of the speed-ups with the machine's load.
 // --laws brittle,cohesive: each measurement with each failure.law (the case's materials then lose
@@ -46,7 +50,9 @@ namespace {
 
 struct Options {
   std::vector<double> sizes = {1e3, 1e4, 1e5};
-  std::vector<std::string> regimes = {"intact", "mid", "post"};
+  std::vector<std::string> regimes = {"intact", "mid", "post", "broken"};
+  std::vector<std::string> run_cases;  // --run: shipped cases timed end to end
+  bool run_given = false;
   int steps = 0;        // 0: about 2e7 particle-steps per run, at least 200 and at most 2000 steps
   int reps = 3;
   std::vector<int> threads = {1};
@@ -123,7 +129,10 @@ void block_size(double n, int& nx, int& ny) {
 
 // The regimes: intact (loading from rest, nothing breaks within the run); mid (10 % of the
 // beams, at random, broken before the run: contacts live along them); post (every beam broken
-// before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens).
+// before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens);
+// broken (strengths of 1 Pa and half the time step: the loading's stress wave breaks every beam
+// during the measured run, the first ~200 steps at 1e4, as a post-peak run does, and the run
+// then pays for what stays of them).
 Result measure(const Options& o, const std::string& regime, double n, int steps, int threads, const std::string& law) {
   Result r;
   r.baseline_kb = peak_rss_kb();
@@ -136,6 +145,10 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   j["specimen"]["height"] = (ny - 1) * d * std::sqrt(3.0) / 2 + d;
   j["loading"]["max_displacement"] = 0.5 * j["specimen"]["height"].get<double>();
   j["solver"]["threads"] = threads;
+  if (regime == "broken") {
+    for (auto& [name, mat] : j["materials"].items()) mat["tensile_strength"] = 1.0, mat["compressive_strength"] = 1.0;
+    j["solver"]["dt"] = 5e-7;
+  }
   if (law == "cohesive") {  // Eq. 7's own keys are refused with it
     for (auto& [name, mat] : j["materials"].items()) mat.erase("eta"), mat.erase("xi");
     j["failure"]["law"] = "cohesive";
@@ -213,7 +226,7 @@ bool run_lammps(const Options& o, const std::string& regime, double n, int steps
   int nx, ny;
   block_size(n, nx, ny);
   std::ostringstream cmd;
-  cmd << (regime == "post" ? "BONDS=0 " : "") << "bash " << o.peer << " " << nx << "x" << ny << " " << steps
+  cmd << (regime == "post" || regime == "broken" ? "BONDS=0 " : "") << "bash " << o.peer << " " << nx << "x" << ny << " " << steps
       << " 2>/dev/null | tail -n 1";
   auto failed = [&](const std::string& why) {  // the row says "(peer failed)"; this says why
     std::fprintf(stderr, "bench: the peer failed (%s): %s\n", cmd.str().c_str(), why.c_str());
@@ -230,6 +243,39 @@ bool run_lammps(const Options& o, const std::string& regime, double n, int steps
   if (!ps || !np) return failed("its last line has no particle_steps_per_s= and particles=");
   rate = std::atof(ps + std::strlen("particle_steps_per_s="));
   particles = std::atoi(np + std::strlen("particles="));
+  return true;
+}
+
+// The run mode: one shipped case run end to end by the bp2d executable beside this tool, as a
+// user runs it (its outputs and images into a scratch folder, removed after).
+struct WholeRun {
+  int particles = 0, beams = 0, broken = 0;
+  int64_t steps = 0;
+  double wall_s = 0, steps_s = 0, output_s = 0;  // the process's; its stages'; its output stage's
+};
+
+bool run_case(const std::string& case_file, WholeRun& w) {
+  char self[4096] = {};
+  const ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (len <= 0) return false;
+  std::string exe(self, static_cast<size_t>(len));
+  exe = exe.substr(0, exe.rfind('/')) + "/../bp2d";
+  const std::string dir = "/tmp/bp2d_bench_run_" + std::to_string(getpid());
+  const std::string cmd = "'" + exe + "' '" + case_file + "' --out '" + dir + "' --overwrite --quiet > /dev/null 2>&1";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  w.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ifstream in(dir + "/summary.json");
+  if (rc != 0 || !in) {
+    std::fprintf(stderr, "bench: the run of %s failed (%s)\n", case_file.c_str(), cmd.c_str());
+    return false;
+  }
+  const nlohmann::json j = nlohmann::json::parse(in);
+  w.particles = j.value("particles", 0), w.beams = j.value("beams", 0), w.broken = j.value("broken_beams", 0);
+  w.steps = j.value("steps", int64_t(0));
+  for (const char* stage : {"beams", "failure", "contact", "integration"}) w.steps_s += j["stage_wall_s"].value(stage, 0.0);
+  w.output_s = j["stage_wall_s"].value("output", 0.0);
+  std::system(("rm -rf '" + dir + "'").c_str());
   return true;
 }
 
@@ -292,6 +338,11 @@ int main(int argc, char** argv) {
       for (const std::string& s : split(value())) o.sizes.push_back(std::atof(s.c_str()));
     } else if (arg == "--regimes") {
       o.regimes = split(value());
+      if (o.regimes == std::vector<std::string>{"none"}) o.regimes.clear();
+    } else if (arg == "--run") {
+      o.run_given = true;
+      o.run_cases = split(value());
+      if (o.run_cases == std::vector<std::string>{"none"}) o.run_cases.clear();
     } else if (arg == "--steps") {
       o.steps = std::atoi(value().c_str());
     } else if (arg == "--reps") {
@@ -318,13 +369,22 @@ int main(int argc, char** argv) {
     } else if (arg == "--markdown") {
       o.markdown = value();
     } else {
-      std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post] [--steps N] [--reps R] "
-                           "[--threads 1,2] [--laws brittle,cohesive] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] [--markdown FILE]\n");
+      std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken|none] [--steps N] [--reps R] "
+                           "[--threads 1,2] [--laws brittle,cohesive] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] "
+                           "[--run CASE.json,...|none] [--markdown FILE]\n"
+                           "regimes: intact (nothing breaks), mid (10 %% of the beams broken before), post (all broken before), "
+                           "broken (the loading breaks them all during the run); --run: shipped cases end to end\n");
       return arg == "--help" ? 0 : 2;
     }
   }
   for (const std::string& g : o.regimes)
-    if (g != "intact" && g != "mid" && g != "post") { std::fprintf(stderr, "bench: unknown regime %s\n", g.c_str()); return 2; }
+    if (g != "intact" && g != "mid" && g != "post" && g != "broken") {
+      std::fprintf(stderr, "bench: unknown regime %s (--regimes takes intact, mid, post, broken or none)\n", g.c_str());
+      return 2;
+    }
+  if (o.vs_lammps && !o.run_given) o.run_cases = {std::string(BP2D_SOURCE_DIR) + "/cases/cube.json"};
+  for (const std::string& c : o.run_cases)
+    if (access(c.c_str(), R_OK) != 0) { std::fprintf(stderr, "bench: --run: no case file %s\n", c.c_str()); return 2; }
   if (o.vs_lammps && access(o.peer.c_str(), R_OK) != 0) {
     std::fprintf(stderr, "bench: --vs-lammps: no peer script at %s; give its path with --peer PATH (the shared "
                          "peers/run_lammps.sh)\n", o.peer.c_str());
@@ -422,6 +482,46 @@ int main(int argc, char** argv) {
         }
       }
       }
+    }
+  }
+  if (!o.run_cases.empty()) {
+    // the run mode: whole runs, bp2d's and the peer's, alternating, median of the repetitions
+    out("\n| run (end to end) | particles | steps | broken beams | bp2d wall s | of it: steps s | output s | particle-steps/s end to end |%s\n",
+        o.vs_lammps ? " LAMMPS deck | LAMMPS wall s (script) | LAMMPS loop particle-steps/s | bp2d / LAMMPS end to end |" : "");
+    out("|---|---|---|---|---|---|---|---|%s\n", o.vs_lammps ? "---|---|---|---|" : "");
+    for (const std::string& c : o.run_cases) {
+      std::vector<WholeRun> runs;
+      std::vector<double> peer_wall, peer_rate;
+      int nx = 0, ny = 0, peer_particles = 0;
+      for (int rep = 0; rep < o.reps; ++rep) {
+        WholeRun w;
+        if (!run_case(c, w)) return 1;
+        runs.push_back(w);
+        if (!o.vs_lammps) continue;
+        block_size(w.particles, nx, ny);
+        double rate = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        if (run_lammps(o, "run", w.particles, static_cast<int>(w.steps), rate, peer_particles)) {
+          peer_wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          peer_rate.push_back(rate);
+        }
+      }
+      std::sort(runs.begin(), runs.end(), [](const WholeRun& a, const WholeRun& b) { return a.wall_s < b.wall_s; });
+      const WholeRun& w = runs[runs.size() / 2];
+      const double ps = double(w.particles) * w.steps;
+      std::string name = c.substr(c.rfind('/') + 1);
+      out("| %s | %d | %lld | %d of %d | %.2f | %.2f | %.2f | %.3g |", name.c_str(), w.particles, static_cast<long long>(w.steps),
+          w.broken, w.beams, w.wall_s, w.steps_s, w.output_s, ps / w.wall_s);
+      if (o.vs_lammps) {
+        if (peer_wall.empty()) out(" (peer failed) | | | |");
+        else {
+          // the peer's particle-steps per second end to end, scaled to its own count
+          const double peer_ps = double(peer_particles) * w.steps / median(peer_wall);
+          out(" %dx%d bonded (%d), %lld steps | %.2f | %.3g | %.2f |", nx, ny, peer_particles, static_cast<long long>(w.steps),
+              median(peer_wall), median(peer_rate), (ps / w.wall_s) / peer_ps);
+        }
+      }
+      out("\n");
     }
   }
   if (laws)

@@ -3,7 +3,7 @@
 // with peak memory, the cost exponent in N, and (--vs-lammps) the LAMMPS BPM peer run on the same
 // particle count and steps in the same invocation. Each measurement runs in its own child process
 // so that its peak RSS is its own. Prints markdown (docs/performance.md holds one run of it).
-//   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken] [--steps N] [--reps R] [--vs-lammps]
+//   bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken,damaged] [--steps N] [--reps R] [--vs-lammps]
 //         [--threads 1,2] [--laws brittle,cohesive] [--peer PATH] [--case cases/cube.json]
 //         [--run cases/cube.json,...] [--markdown docs/performance.md]
 // --run CASES: the run mode, each shipped case end to end as a user runs it (the bp2d beside
@@ -132,7 +132,9 @@ void block_size(double n, int& nx, int& ny) {
 // before the run: the dense packing without bonds, as the peer's BONDS=0, under the platens);
 // broken (strengths of 1 Pa and half the time step: the loading's stress wave breaks every beam
 // during the measured run, the first ~200 steps at 1e4, as a post-peak run does, and the run
-// then pays for what stays of them).
+// then pays for what stays of them); damaged (with --laws): intact, but under failure.law
+// "cohesive" every beam starts damaged a little (D 0.01, kappa 1.01), so that each goes through
+// the law's per-beam update every step.
 Result measure(const Options& o, const std::string& regime, double n, int steps, int threads, const std::string& law) {
   Result r;
   r.baseline_kb = peak_rss_kb();
@@ -161,6 +163,12 @@ Result measure(const Options& o, const std::string& regime, double n, int steps,
   for (int b = 0; b < m.nb(); ++b)
     if (regime == "post" || (regime == "mid" && rng.uniform() < 0.1)) m.b_prebroken[b] = Prebroken::bond;
   Simulation sim(std::move(m), spec);
+  if (regime == "damaged" && !sim.state().beam_damage.empty()) {
+    // every beam softened a little and now inside its envelope: the cohesive law's slow path
+    // (each beam through cohesive_update and damage_forces) every step; Eq. 7's runs as intact
+    std::fill(sim.state().beam_damage.begin(), sim.state().beam_damage.end(), 0.01);
+    std::fill(sim.state().beam_kappa.begin(), sim.state().beam_kappa.end(), 1.01);
+  }
   if (sim.team()) sim.team()->set_profiling(true);
   r.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.built_peak_kb = peak_rss_kb();
@@ -369,7 +377,7 @@ int main(int argc, char** argv) {
     } else if (arg == "--markdown") {
       o.markdown = value();
     } else {
-      std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken|none] [--steps N] [--reps R] "
+      std::fprintf(stderr, "usage: bench [--sizes 1e3,1e4,1e5] [--regimes intact,mid,post,broken,damaged|none] [--steps N] [--reps R] "
                            "[--threads 1,2] [--laws brittle,cohesive] [--memory] [--vs-lammps] [--peer run_lammps.sh] [--case CASE.json] "
                            "[--run CASE.json,...|none] [--markdown FILE]\n"
                            "regimes: intact (nothing breaks), mid (10 %% of the beams broken before), post (all broken before), "
@@ -378,8 +386,8 @@ int main(int argc, char** argv) {
     }
   }
   for (const std::string& g : o.regimes)
-    if (g != "intact" && g != "mid" && g != "post" && g != "broken") {
-      std::fprintf(stderr, "bench: unknown regime %s (--regimes takes intact, mid, post, broken or none)\n", g.c_str());
+    if (g != "intact" && g != "mid" && g != "post" && g != "broken" && g != "damaged") {
+      std::fprintf(stderr, "bench: unknown regime %s (--regimes takes intact, mid, post, broken, damaged or none)\n", g.c_str());
       return 2;
     }
   if (o.vs_lammps && !o.run_given) o.run_cases = {std::string(BP2D_SOURCE_DIR) + "/cases/cube.json"};

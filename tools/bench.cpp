@@ -551,7 +551,8 @@ int main(int argc, char** argv) {
     }
   }
   // cost exponent: cost per step ~ N^k, so ns per particle-step ~ N^(k-1); least squares in logs
-  out("\n| regime | cost exponent in N (%g to %g particles) |\n|---|---|\n", o.sizes.front(), o.sizes.back());
+  if (!o.regimes.empty() && o.sizes.size() > 1)
+    out("\n| regime | cost exponent in N (%g to %g particles) |\n|---|---|\n", o.sizes.front(), o.sizes.back());
   for (const auto& [regime, pts] : scaling) {
     if (pts.size() < 2) continue;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;

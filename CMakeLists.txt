@@ -11,6 +11,7 @@ endif()
 
 option(BP2D_TESTS "Build the GoogleTest suites" ON)
 option(BP2D_RENDER "Build the OSMesa renderer (images and video)" ON)
+option(BP2D_PYTHON "Build bp2d._core, the engine in process for Python (pybind11-dev)" ON)
 
 # Reproducibility: no fused multiply-add contraction, so the same binary gives the same bytes
 # whatever the optimiser decides.
@@ -27,6 +28,9 @@ if(BP2D_RENDER)
 endif()
 add_subdirectory(app)
 add_subdirectory(tools)
+if(BP2D_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(BP2D_TESTS)
   enable_testing()

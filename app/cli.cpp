@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <cstring>
 #include <exception>
@@ -70,6 +71,47 @@ int bad_input(const std::string& msg) {
 }
 
 }  // namespace
+
+// the case as the command line runs it (app/cli.h)
+CaseSpec case_to_run(nlohmann::json j, const std::vector<std::string>& sets, bool force, bool resume, int threads) {
+  for (const std::string& s : sets) apply_override(j, s);
+  CaseSpec spec = parse_case(j);
+  // a unit slip runs into a blow-up or a run where nothing breaks; a resumed run already started
+  if (!force && !resume)
+    if (const std::string slip = unit_slip(spec); !slip.empty()) throw CaseError(slip);
+  if (threads > 0) spec.solver.threads = threads;  // not part of the case: a resume may change it
+  // more threads than cores only take turns (64 on 2 cores ran 140x slower): the same bytes on fewer
+  if (const int cores = static_cast<int>(std::thread::hardware_concurrency()); cores > 0 && spec.solver.threads > cores) {
+    std::fprintf(stderr, "bp2d: warning: %d threads asked for, this machine has %d cores; running on %d (the same outputs)\n",
+                 spec.solver.threads, cores, cores);
+    spec.solver.threads = cores;
+  }
+  return spec;
+}
+
+std::function<int(RunFolder&, std::string&)> image_stage(const CaseSpec& spec, bool quiet) {
+  if (spec.output.frames <= 0 && !spec.output.video) return {};
+#ifdef BP2D_HAVE_RENDER
+  // drawn by the run from the snapshots it wrote, under its lock and its signal handlers
+  return [out = spec.output, quiet](RunFolder& folder, std::string& error) {
+    RenderOptions ro;
+    ro.frames = out.frames;
+    ro.video = out.video;
+    ro.width = out.image_width;
+    ro.magnification = out.magnification;
+    ro.crack_colour = out.crack_colour;
+    ro.events = out.events_on_frames;
+    ro.quiet = quiet;
+    ro.folder = &folder;
+    ro.stop_requested = [] { return StopSignals::requested(); };
+    return render_outputs(folder.dir(), ro, &error);
+  };
+#else
+  (void)quiet;
+  std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
+  return {};
+#endif
+}
 
 int cli_main(int argc, const char* const* argv) {
   if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
@@ -178,39 +220,8 @@ int cli_main(int argc, const char* const* argv) {
   if (opts.test_signal != 0 && opts.test_signal_at == -4) std::raise(opts.test_signal);  // tests only
   try {
     if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
-    nlohmann::json j = read_json_file(case_path);
-    for (const std::string& s : sets) apply_override(j, s);
-    CaseSpec spec = parse_case(j);
-    // a unit slip runs into a blow-up or a run where nothing breaks; a resumed run already started
-    if (!opts.force && !opts.resume)
-      if (const std::string slip = unit_slip(spec); !slip.empty()) return bad_input(slip);
-    if (threads > 0) spec.solver.threads = threads;  // not part of the case: a resume may change it
-    // more threads than cores only take turns (64 on 2 cores ran 140x slower): the same bytes on fewer
-    if (const int cores = static_cast<int>(std::thread::hardware_concurrency()); cores > 0 && spec.solver.threads > cores) {
-      std::fprintf(stderr, "bp2d: warning: %d threads asked for, this machine has %d cores; running on %d (the same outputs)\n",
-                   spec.solver.threads, cores, cores);
-      spec.solver.threads = cores;
-    }
-    if (spec.output.frames > 0 || spec.output.video) {
-#ifdef BP2D_HAVE_RENDER
-      // drawn by the run from the snapshots it wrote, under its lock and its signal handlers
-      opts.draw_images = [&spec, quiet = opts.quiet](RunFolder& folder, std::string& error) {
-        RenderOptions ro;
-        ro.frames = spec.output.frames;
-        ro.video = spec.output.video;
-        ro.width = spec.output.image_width;
-        ro.magnification = spec.output.magnification;
-        ro.crack_colour = spec.output.crack_colour;
-        ro.events = spec.output.events_on_frames;
-        ro.quiet = quiet;
-        ro.folder = &folder;
-        ro.stop_requested = [] { return StopSignals::requested(); };
-        return render_outputs(folder.dir(), ro, &error);
-      };
-#else
-      std::fprintf(stderr, "bp2d: warning: images asked for, but this bp2d was built without the renderer\n");
-#endif
-    }
+    const CaseSpec spec = case_to_run(read_json_file(case_path), sets, opts.force, opts.resume, threads);
+    opts.draw_images = image_stage(spec, opts.quiet);
     const RunResult r = run_case(spec, opts);
     const int code = exit_code(r.status);
     if (r.render_s > 0 && !opts.quiet) std::fprintf(stderr, "bp2d %s: stages: render %.2f s\n", spec.name.c_str(), r.render_s);

@@ -54,9 +54,17 @@ foreach(bp2d_python /usr/bin/python3 python3)
     add_test(NAME validate_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --self-test)
     set_tests_properties(validate_self_test PROPERTIES TIMEOUT 60)
     # the Python package (tools/python/bp2d) against runs of this build's bp2d
-    add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -v)
+    add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -p test_bp2d.py -v)
     set_tests_properties(python_package PROPERTIES TIMEOUT 300 ENVIRONMENT
       "BP2D_EXE=$<TARGET_FILE:bp2d>;PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;MPLBACKEND=Agg")
+    if(TARGET bp2d_core)
+      # bp2d.Simulation (python/bp2d_module.cpp) against this build's bp2d; the tutorial's every command
+      set(bp2d_python_env "BP2D_EXE=$<TARGET_FILE:bp2d>;BP2D_CORE_DIR=$<TARGET_FILE_DIR:bp2d_core>;BP2D_REQUIRE_CORE=1;PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;MPLBACKEND=Agg")
+      add_test(NAME python_simulation COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -p test_simulation.py -v)
+      set_tests_properties(python_simulation PROPERTIES TIMEOUT 300 ENVIRONMENT "${bp2d_python_env}")
+      add_test(NAME tutorial_test COMMAND ${bp2d_python} ${CMAKE_CURRENT_SOURCE_DIR}/tutorial_test.py ${PROJECT_SOURCE_DIR}/docs/tutorial.md)
+      set_tests_properties(tutorial_test PROPERTIES TIMEOUT 300 ENVIRONMENT "${bp2d_python_env}")
+    endif()
     break()
   endif()
 endforeach()

@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
-          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev libcgal-dev
+          libbox2d-dev libeigen3-dev nlohmann-json3-dev libpng-dev libgtest-dev libcgal-dev pybind11-dev python3-dev
           python3-numpy python3-matplotlib   # tools/validate, tools/studies/study, tools/python (bp2d)
           slurm-wlm munge)                   # bp2d sweep --slurm, tested on a localhost Slurm
 packages+=(zlib1g-dev python3-vtk9)  # the ParaView files; VTK's reader for tests/vtk_readback.py

@@ -165,6 +165,12 @@ class Run {
           r.stop_reason = why;
           break;
         }
+        if (o_.after_step && !o_.after_step(solver_->model(), solver_->state(), solver_->counter())) {
+          rec.status = "interrupted";
+          r.stop_reason = "stopped by the caller (RunOptions::after_step)";
+          checkpoint(rec);
+          break;
+        }
         // tests only: a signal at a chosen step, after its outputs and before its checkpoint
         if (o_.test_signal != 0 && solver_->counter() == o_.test_signal_at) std::raise(o_.test_signal);
       }

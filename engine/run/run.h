@@ -11,6 +11,8 @@
 namespace bp2d {
 
 class RunFolder;
+struct Model;
+struct State;
 
 struct RunOptions {
   std::string out_dir;       // empty: out/<case name>
@@ -30,6 +32,10 @@ struct RunOptions {
   // are whole, while it holds the folder's lock: returns 0, 3 when a signal stopped it, or 1
   // with `error` set ("<file>: <reason>"). Empty: the case asks for none (or no renderer).
   std::function<int(RunFolder& folder, std::string& error)> draw_images;
+  // Called after every step (beam removal, static solver) the run takes, with the state the run's
+  // outputs see (bp2d's Python callbacks, python/bp2d_module.cpp); false stops the run there as a
+  // signal would: `interrupted`, a checkpoint written, bp2d --resume continues it.
+  std::function<bool(const Model& m, const State& s, int64_t counter)> after_step;
 };
 
 struct RunResult {

@@ -52,6 +52,9 @@ class Simulation {
   void step_motion();
   // Stops the top platen where it is (tests, relaxation studies).
   void hold_platen() { spec_.loading.velocity = 0; }
+  // The top platen's speed for the steps to come, in the loading sense (bp2d's Python module,
+  // between steps) [m/s]; loading.ramp_time still scales it at the start.
+  void set_platen_speed(double v) { spec_.loading.velocity = v; }
 
   const Model& model() const { return model_; }
   const CaseSpec& spec() const { return spec_; }

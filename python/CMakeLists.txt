@@ -25,3 +25,7 @@ target_link_libraries(bp2d_core PRIVATE bp2d_cli)
 # beside a copy of nothing: tools/python/bp2d finds it here (bp2d/__init__.py, $BP2D_CORE_DIR)
 set(BP2D_PYTHON_CORE_DIR ${PROJECT_BINARY_DIR}/python/bp2d CACHE INTERNAL "where bp2d._core is built")
 set_target_properties(bp2d_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${BP2D_PYTHON_CORE_DIR})
+
+# cmake --install: beside the package (BP2D_INSTALL_PYTHONDIR/bp2d, the top CMakeLists.txt), where
+# `import bp2d` finds it first
+install(TARGETS bp2d_core LIBRARY DESTINATION ${BP2D_INSTALL_PYTHONDIR}/bp2d)

@@ -17,15 +17,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli.h"
-#include "engine/core/model.h"
-#include "engine/core/state.h"
-#include "engine/io/outputs.h"
-#include "engine/run/run.h"
-#include "engine/run/run_control.h"
-#include "engine/setup/case.h"
-#include "engine/setup/specimen.h"
-#include "engine/step/simulation.h"
+#include "app/cli.h"                  // the command line's case preparation and image stage
+#include "bp2d/bp2d.h"                 // the public set: the case, the specimen, a run, stepping
+#include "engine/io/outputs.h"         // OutputError
+#include "engine/run/run_control.h"    // check_platen_travel, as the run checks it
 
 namespace py = pybind11;
 

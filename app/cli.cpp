@@ -180,7 +180,7 @@ int cli_main(int argc, const char* const* argv) {
     if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
     nlohmann::json j = read_json_file(case_path);
     for (const std::string& s : sets) apply_override(j, s);
-    CaseSpec spec = parse_case(j);
+    CaseSpec spec = parse_case(j, std::filesystem::path(case_path).parent_path().string());
     // a unit slip runs into a blow-up or a run where nothing breaks; a resumed run already started
     if (!opts.force && !opts.resume)
       if (const std::string slip = unit_slip(spec); !slip.empty()) return bad_input(slip);

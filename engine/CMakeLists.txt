@@ -7,6 +7,8 @@ add_library(bp2d_engine STATIC
   setup/lab_tests.cpp
   setup/mesostructure.cpp
   setup/packing.cpp
+  setup/shape.cpp
+  setup/svg_path.cpp
   setup/specimen.cpp
   setup/strength_law.cpp
   step/beams.cpp

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # one executable per engine topic, each headed with the file it tests
 foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference
-              output_folder hostile_input contact_frame mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate)
+              output_folder hostile_input contact_frame mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate
+              shapes)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
     continue()
   endif()

@@ -13,6 +13,7 @@
 
 #include "engine/setup/packing.h"
 #include "engine/setup/specimen.h"
+#include "engine/setup/svg_path.h"
 
 namespace bp2d {
 namespace {
@@ -304,6 +305,105 @@ class CheckedJsonBuilder {
   }
 };
 
+
+// ---- shapes (issue 28): specimen.shape and defects.notches' polylines --------------------------
+// (engine/setup/shape.h, engine/setup/svg_path.h)
+
+// [[x, y], ...] at `key` [m]
+ShapePolygon read_points(const json& v, const std::string& key) {
+  if (!v.is_array()) fail(key, "must be a list of points [[x, y], ...] [m], got " + quote_value(v));
+  if (v.size() > kMaxShapePoints)
+    fail(key, "has " + std::to_string(v.size()) + " points, at most " + std::to_string(kMaxShapePoints) + " are taken");
+  ShapePolygon out;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const json& q = v[k];
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number())
+      fail(key + "[" + std::to_string(k) + "]", "must be a point [x, y] of two numbers [m], got " + quote_value(q));
+    out.push_back({q[0].get<double>(), q[1].get<double>()});
+  }
+  return out;
+}
+
+void read_shape(Reader& specimen, SpecimenSpec& s, const std::string& base_dir) {
+  if (!specimen.has("shape")) return;
+  for (const char* k : {"width", "height"})
+    if (specimen.has(k))
+      fail(std::string("specimen.") + k, "is set by specimen.shape (the box its outline spans); remove it");
+  Reader r(specimen.sub("shape"), "specimen.shape");
+  ShapeSpec& sh = s.shape;
+  sh.given = true;
+  r.text("svg", sh.svg);
+  r.number("svg_scale", sh.svg_scale, 0, kInf, true, "m per SVG unit");
+  r.number("svg_tolerance", sh.svg_tolerance, 0, kInf, true, "m");
+  const bool svg = r.has("svg");
+  if (!svg)
+    for (const char* k : {"svg_scale", "svg_tolerance"})
+      if (r.has(k)) fail(std::string("specimen.shape.") + k, "applies to specimen.shape.svg only; give svg or drop it");
+  if (svg) {
+    if (r.has("outline") || r.has("holes"))
+      fail("specimen.shape.svg", "is given with outline/holes; give the drawing or the polygons, not both");
+    const double tolerance = sh.svg_tolerance > 0 ? sh.svg_tolerance : 0.1 * s.particle_diameter;
+    namespace fs = std::filesystem;
+    const fs::path file = fs::path(sh.svg).is_absolute() || base_dir.empty() ? fs::path(sh.svg) : fs::path(base_dir) / sh.svg;
+    read_svg_shape(file.string(), sh.svg_scale, tolerance, "specimen.shape.svg", sh);
+  } else {
+    if (!r.has("outline")) fail("specimen.shape.outline", "is missing: a shape is {\"outline\": [[x, y], ...], \"holes\": [...]} [m] or {\"svg\": \"file.svg\"}");
+    sh.outline = read_points(r.sub("outline"), "specimen.shape.outline");
+    if (r.has("holes")) {
+      const json& holes = r.sub("holes");
+      if (!holes.is_array()) fail("specimen.shape.holes", "must be a list of polygons [[x, y], ...] or {\"circle\": [x, y, r]}");
+      if (holes.size() > kMaxShapeHoles) fail("specimen.shape.holes", "has more than " + std::to_string(kMaxShapeHoles) + " holes");
+      for (size_t k = 0; k < holes.size(); ++k) {
+        const std::string at = "specimen.shape.holes[" + std::to_string(k) + "]";
+        ShapeHole h;
+        if (holes[k].is_object()) {
+          Reader c(holes[k], at);
+          if (!c.has("circle")) fail(at + ".circle", "is missing: a round hole is {\"circle\": [x, y, r]} [m]");
+          const json& v = c.sub("circle");
+          if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+            fail(at + ".circle", "must be [x, y, r], three numbers [m], got " + quote_value(v));
+          h.circle = true;
+          h.cx = v[0].get<double>(), h.cy = v[1].get<double>(), h.r = v[2].get<double>();
+        } else {
+          h.polygon = read_points(holes[k], at);
+        }
+        sh.holes.push_back(std::move(h));
+      }
+    }
+  }
+  check_shape(sh, "specimen.shape");
+  shape_extent(sh, s.width, s.height);
+}
+
+// {"polyline": [[x, y], ...]}: its consecutive segments, each a notch
+void read_notch_polyline(Reader& n, const std::string& path, std::vector<NotchSpec>& out) {
+  for (const char* k : {"x0", "y0", "x1", "y1"})
+    if (n.has(k)) fail(path + "." + k, "is given with polyline; a notch is a segment (x0, y0, x1, y1) or a polyline, not both");
+  const ShapePolygon p = read_points(n.sub("polyline"), path + ".polyline");
+  if (p.size() < 2) fail(path + ".polyline", "needs at least two points [[x, y], ...] [m]");
+  for (size_t k = 0; k < p.size(); ++k)
+    if (!std::isfinite(p[k].x) || !std::isfinite(p[k].y) || std::abs(p[k].x) > kMaxOrigin || std::abs(p[k].y) > kMaxOrigin)
+      fail(path + ".polyline[" + std::to_string(k) + "]", "must be finite and within 1e6 m");
+  for (size_t k = 0; k + 1 < p.size(); ++k) {
+    if (p[k].x == p[k + 1].x && p[k].y == p[k + 1].y)
+      fail(path + ".polyline[" + std::to_string(k + 1) + "]", "repeats the point before it; leave it out");
+    out.push_back({p[k].x, p[k].y, p[k + 1].x, p[k + 1].y});
+  }
+}
+
+json shape_json(const ShapeSpec& sh) {
+  auto points = [](const ShapePolygon& p) {
+    json a = json::array();
+    for (const ShapePoint& q : p) a.push_back({q.x, q.y});
+    return a;
+  };
+  json holes = json::array();
+  for (const ShapeHole& h : sh.holes) holes.push_back(h.circle ? json{{"circle", {h.cx, h.cy, h.r}}} : points(h.polygon));
+  // the polygons as read (an SVG's flattened): case.json stands alone
+  return {{"outline", points(sh.outline)}, {"holes", holes}};
+}
+// ---- end of shapes ------------------------------------------------------------------------------
+
 }  // namespace
 
 CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}
@@ -323,7 +423,7 @@ std::string quote_value(const json& v) {
   return clip(v.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
-CaseSpec parse_case(const json& j) {
+CaseSpec parse_case(const json& j, const std::string& base_dir) {
   CaseSpec c;
   Reader root(j, "");
   root.text("name", c.name);
@@ -358,6 +458,7 @@ CaseSpec parse_case(const json& j) {
       if (std::abs(x) > kMaxOrigin)
         fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
                                            "motion to well below a micrometre in world coordinates), got " + quote_value(x));
+    read_shape(r, s, base_dir);  // shapes: width and height from the outline
     if (s.width < s.particle_diameter)
       fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
     if (s.height < s.particle_diameter)
@@ -400,9 +501,10 @@ CaseSpec parse_case(const json& j) {
       if (lo && vs.radius_min > vs.radius_max) fail("defects.voids.radius_min", "is larger than defects.voids.radius_max");
     }
     read_list(r, "notches", 10000, [&](Reader& n, const std::string& path) {
+      if (n.has("polyline")) return read_notch_polyline(n, path, c.defects.notches);
       NotchSpec s;
       for (auto [k, x] : {std::pair{"x0", &s.x0}, std::pair{"y0", &s.y0}, std::pair{"x1", &s.x1}, std::pair{"y1", &s.y1}}) {
-        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m]");
+        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m], or {\"polyline\": [[x, y], ...]}");
         n.number(k, *x, -kMaxOrigin, kMaxOrigin, false, "m");
       }
       if (s.x0 == s.x1 && s.y0 == s.y1) fail(path, "has both ends at one point; give a segment");
@@ -457,6 +559,8 @@ CaseSpec parse_case(const json& j) {
     r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
                               {"brazilian", TestType::brazilian}, {"bending", TestType::bending},
                               {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial}});
+    if (s.test == TestType::brazilian && c.specimen.shape.given)
+      fail("loading.test", "\"brazilian\" cuts its own disc from the rectangle; drop specimen.shape (or draw the disc as the shape with another test)");
     r.number("span", s.span, 0, kInf, false, "m");
     if (s.span > c.specimen.width)
       fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
@@ -727,6 +831,7 @@ json to_json(const CaseSpec& c) {
                    {"thickness", c.specimen.thickness}, {"particle_diameter", c.specimen.particle_diameter},
                    {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
                    {"origin_y", c.specimen.origin_y}};
+  if (c.specimen.shape.given) specimen["shape"] = shape_json(c.specimen.shape), specimen.erase("width"), specimen.erase("height");
   if (c.specimen.packing == PackingType::random) {  // a hexagonal case echoes as it always has
     specimen["packing"] = "random";
     specimen["diameter_spread"] = c.specimen.diameter_spread;

@@ -13,6 +13,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/core/model.h"
+#include "engine/setup/shape.h"
 
 namespace bp2d {
 
@@ -52,6 +53,8 @@ struct SpecimenSpec {
   double bond_gap = 0.5;             // random: a triangulation edge is a beam if its gap <= bond_gap (r_i + r_j) [-]
   double density = 7845;             // [kg/m^3]
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
+  // --- shapes (issue 28): the outline and holes; not given: the width x height rectangle ---
+  ShapeSpec shape;                   // engine/setup/shape.h; width and height become its extent
 };
 
 struct ContactSpec {
@@ -200,7 +203,9 @@ struct CaseSpec {
 
 // Parses and validates; throws CaseError. Also refuses a specimen too big for this machine
 // (check_specimen_size in engine/setup/specimen.h).
-CaseSpec parse_case(const nlohmann::json& j);
+// `base_dir`: the folder files named in the case (specimen.shape.svg) are relative to; empty: the
+// working directory.
+CaseSpec parse_case(const nlohmann::json& j, const std::string& base_dir = "");
 // A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
 // a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
 // under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable

@@ -72,15 +72,18 @@ double mean_square_radius(const RandomPackingSpec& s) {
 
 }  // namespace
 
+// the area the discs fill: the rectangle's, or the shape's
+double packed_area(const RandomPackingSpec& s) { return s.shape ? shape_area(*s.shape) : s.width * s.height; }
+
 double estimate_packing_count(const RandomPackingSpec& s) {
-  return std::ceil(s.fraction * s.width * s.height / (std::numbers::pi * mean_square_radius(s)));
+  return std::ceil(s.fraction * packed_area(s) / (std::numbers::pi * mean_square_radius(s)));
 }
 
 DiscPacking random_packing(const RandomPackingSpec& s) {
   DiscPacking out;
   Rng rng(s.seed ^ 0x9ac4ed15c0ffee11ull);  // its own stream: voids and aggregates do not move
   const double d_lo = s.mean_diameter * (1 - s.spread), d_hi = s.mean_diameter * (1 + s.spread);
-  const double target_area = s.fraction * s.width * s.height;
+  const double target_area = s.fraction * packed_area(s);
   // diameters first, until their area reaches the target; then the centres
   double area = 0;
   std::vector<double>& r = out.r;
@@ -97,7 +100,25 @@ DiscPacking random_packing(const RandomPackingSpec& s) {
   for (int p = 0; p < n; ++p) {
     x[p] = rng.uniform(r[p], s.width - r[p]);
     y[p] = rng.uniform(r[p], s.height - r[p]);
+    // a shape: drawn again until the centre falls inside it (its area is a fair share of the box's)
+    for (int tries = 0; s.shape && !shape_contains(*s.shape, x[p], y[p]) && tries < 100000; ++tries) {
+      x[p] = rng.uniform(r[p], s.width - r[p]);
+      y[p] = rng.uniform(r[p], s.height - r[p]);
+    }
   }
+  // a shape's walls: a disc whose centre is outside, or nearer a wall than its radius, moves
+  // along the normal of the nearest wall point until it lies inside at its radius (twice, for
+  // the corners)
+  auto shape_walls = [&](int p, double rp) {
+    for (int pass = 0; pass < 2; ++pass) {
+      double tx, ty;
+      const double dist = shape_boundary_distance(*s.shape, x[p], y[p], &tx, &ty);
+      const bool inside = shape_contains(*s.shape, x[p], y[p]);
+      if (inside && dist >= rp) return;
+      const double move = inside ? dist - rp : dist + rp;  // along t: toward the wall (< 0: away)
+      x[p] += move * tx, y[p] += move * ty;
+    }
+  };
 
   // radius expansion: Gauss-Seidel sweeps push every overlapping pair apart, each disc by its
   // share (the larger disc moves less), then back inside the walls
@@ -126,6 +147,7 @@ DiscPacking random_packing(const RandomPackingSpec& s) {
       const double rp = scale * r[p];
       x[p] = std::clamp(x[p], rp, s.width - rp);
       y[p] = std::clamp(y[p], rp, s.height - rp);
+      if (s.shape) shape_walls(p, rp);
     }
     ++out.sweeps;
     return worst;
@@ -187,6 +209,12 @@ DiscPacking random_packing(const RandomPackingSpec& s) {
     x[p] += t * nx, y[p] += t * ny;
   };
   for (int p = 0; p < n; ++p) {
+    if (s.shape) {  // onto the nearest wall of the shape
+      double tx, ty;
+      const double dist = shape_boundary_distance(*s.shape, x[p], y[p], &tx, &ty);
+      snap(p, tx, ty, dist - r[p]);
+      continue;
+    }
     snap(p, 0, -1, y[p] - r[p]);
     snap(p, 0, 1, s.height - (y[p] + r[p]));
     snap(p, -1, 0, x[p] - r[p]);
@@ -212,7 +240,7 @@ DiscPacking random_packing(const RandomPackingSpec& s) {
   }
   double disc_area = 0;
   for (double rp : sorted.r) disc_area += std::numbers::pi * rp * rp;
-  sorted.fraction = disc_area / (s.width * s.height);
+  sorted.fraction = disc_area / packed_area(s);
   sorted.residual_overlap = out.residual_overlap;
   sorted.sweeps = out.sweeps;
   return sorted;

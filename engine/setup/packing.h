@@ -19,6 +19,8 @@
 #include <utility>
 #include <vector>
 
+#include "engine/setup/shape.h"
+
 namespace bp2d {
 
 struct RandomPackingSpec {
@@ -27,6 +29,9 @@ struct RandomPackingSpec {
   double spread = 0;             // relative half-width of the uniform diameter range [-]
   double fraction = 0.80;        // target area fraction of the discs [-]
   uint64_t seed = 1;
+  // a specimen.shape: the discs are dropped inside it and pushed back inside its walls (outline
+  // and holes) at every sweep, as the rectangle's walls are; the fraction is of its area
+  const ShapeSpec* shape = nullptr;
 };
 
 struct DiscPacking {

@@ -66,6 +66,7 @@ RandomPackingSpec random_packing_spec(const CaseSpec& c) {
   r.spread = c.specimen.diameter_spread;
   r.fraction = c.specimen.packing_fraction;
   r.seed = c.seed;
+  r.shape = c.specimen.shape.given ? &c.specimen.shape : nullptr;
   return r;
 }
 
@@ -217,6 +218,18 @@ void add_beams(Model& m, const CaseSpec& c, const std::vector<std::pair<int, int
   m.finish();
 }
 
+// A shape: no beam across a re-entrant corner or a hole (a rectangle keeps every pair). Calls
+// dropped(i, j) for each pair left out.
+template <class F>
+void keep_inside_shape(const Model& m, const CaseSpec& c, std::vector<std::pair<int, int>>& pairs, F dropped) {
+  if (!c.specimen.shape.given) return;
+  std::erase_if(pairs, [&](const std::pair<int, int>& q) {
+    const bool out = !shape_holds_segment(c.specimen.shape, m.p_x0[q.first], m.p_y0[q.first], m.p_x0[q.second], m.p_y0[q.second]);
+    if (out) dropped(q.first, q.second);
+    return out;
+  });
+}
+
 }  // namespace
 
 void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
@@ -249,6 +262,7 @@ void link_nearest_neighbours(Model& m, const CaseSpec& c, double spacing) {
     for (int j : near)
       if (std::abs(std::hypot(m.p_x0[j] - m.p_x0[i], m.p_y0[j] - m.p_y0[i]) - spacing) <= tol) pairs.emplace_back(i, j);
   }
+  keep_inside_shape(m, c, pairs, [](int, int) {});  // a hexagonal particle short of six beams is open anyway
   add_beams(m, c, pairs);
 }
 
@@ -277,10 +291,11 @@ int drop_rattlers(const DiscPacking& sites, std::vector<uint8_t>& keep, double b
 }  // namespace
 
 void link_triangulation(Model& m, const CaseSpec& c) {
-  const TriangulationNeighbours t = triangulation_neighbours(m.p_x0, m.p_y0, m.p_radius, c.specimen.bond_gap);
+  TriangulationNeighbours t = triangulation_neighbours(m.p_x0, m.p_y0, m.p_radius, c.specimen.bond_gap);
   // the paper's h = 0.618 l with l the pair's diameter r_i + r_j: the same for touching discs,
   // and a beam across a gap no deeper than one between touching discs of the same sizes
   m.beam_depth_rule = Model::Depth::radii;
+  keep_inside_shape(m, c, t.pairs, [&](int i, int j) { t.enclosed[i] = t.enclosed[j] = 0; });  // their ring is open
   add_beams(m, c, t.pairs);
   m.p_enclosing_beams.resize(m.np());
   for (int p = 0; p < m.np(); ++p)
@@ -451,6 +466,7 @@ Model build_specimen(const CaseSpec& c) {
     site_in_void[k] = !m.void_x.empty() && grid.any(x, y, [&](int v) { return std::hypot(x - m.void_x[v], y - m.void_y[v]) < m.void_r[v]; });
     if (site_in_void[k] && carve) keep[k] = 0;
     if (!in_test_shape(c, x, y, sites.r[k])) keep[k] = 0;  // the Brazilian disc
+    if (s.shape.given && !random && !shape_contains(s.shape, x, y)) keep[k] = 0;  // a shape: centres inside
   }
   if (random) m.rattlers_removed = drop_rattlers(sites, keep, s.bond_gap);
   std::vector<uint8_t> in_void;  // mode "break": the particles inside a void, kept
@@ -471,7 +487,8 @@ Model build_specimen(const CaseSpec& c) {
   m.origin_y = s.origin_y;
   m.voids_placed = static_cast<int>(m.void_x.size());
   if (m.np() == 0)
-    throw CaseError("defects.voids: the voids remove every particle; lower defects.voids.count or radius");
+    throw CaseError(s.shape.given ? "specimen.shape: no particle centre lies inside it; make it larger than specimen.particle_diameter"
+                                  : "defects.voids: the voids remove every particle; lower defects.voids.count or radius");
 
   if (random) link_triangulation(m, c);
   else link_nearest_neighbours(m, c, d);
@@ -496,7 +513,7 @@ Model build_specimen(const CaseSpec& c) {
     for (int p = 0; p < m.np(); ++p) sum += 2 * m.p_radius[p], area += std::numbers::pi * m.p_radius[p] * m.p_radius[p];
     m.nominal_diameter = sum / m.np();
     m.random_packing = true;
-    m.packing_fraction = area / (s.width * s.height);
+    m.packing_fraction = area / (s.shape.given ? shape_area(s.shape) : s.width * s.height);
   }
   return m;
 }

@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: MIT
+// Tests for issue 28's own specimens: engine/setup/shape.cpp (specimen.shape, its checks), the
+// SVG reader (engine/setup/svg_path.cpp), both packings filling a shape (engine/setup/specimen.cpp,
+// engine/setup/packing.cpp), polyline notches, and the shipped shape cases run from the command line.
+#include "engine/setup/shape.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "engine/setup/specimen.h"
+#include "engine/setup/svg_path.h"
+#include "tests/cli_runner.h"
+#include "tests/fixture.h"
+
+namespace bp2d {
+namespace {
+
+using test::spec_from;
+
+// the message of the CaseError parsing `text` throws, or "" if it parses
+std::string refusal(const std::string& text) {
+  try {
+    (void)spec_from(text);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string with_shape(const std::string& shape, const std::string& extra = "") {
+  return R"({"specimen": {"particle_diameter": 0.004, "shape": )" + shape + "}" + extra + "}";
+}
+
+constexpr const char* kPlateWithHole =
+    R"({"outline": [[0, 0], [0.06, 0], [0.06, 0.08], [0, 0.08]], "holes": [{"circle": [0.03, 0.04, 0.01]}]})";
+constexpr const char* kLPanel = R"({"outline": [[0, 0], [0.03, 0], [0.03, 0.03], [0.06, 0.03], [0.06, 0.06], [0, 0.06]]})";
+
+TEST(Shape, ExtentSetsWidthAndHeight) {
+  const CaseSpec c = spec_from(with_shape(kPlateWithHole));
+  EXPECT_TRUE(c.specimen.shape.given);
+  EXPECT_DOUBLE_EQ(c.specimen.width, 0.06);
+  EXPECT_DOUBLE_EQ(c.specimen.height, 0.08);
+  EXPECT_NEAR(shape_area(c.specimen.shape), 0.06 * 0.08 - std::numbers::pi * 1e-4, 1e-12);
+}
+
+TEST(Shape, RefusesBadPolygonsWithTheKey) {
+  // self-intersecting (a bow tie), too few points, below the origin, a hole outside or crossing,
+  // two holes overlapping, width given beside the shape
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[0, 0], [0.06, 0.04], [0.06, 0], [0, 0.05]]})")).find("specimen.shape.outline: edges"),
+            std::string::npos);
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[0, 0], [0.05, 0]]})")).find("at least 3"), std::string::npos);
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[-0.01, 0], [0.05, 0], [0.05, 0.05]]})")).find("below 0"), std::string::npos);
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[0, 0], [0.05, 0], [0.05, 0.05], [0, 0.05]], "holes": [{"circle": [0.1, 0.1, 0.01]}]})"))
+                .find("specimen.shape.holes[0]"),
+            std::string::npos);
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[0, 0], [0.05, 0], [0.05, 0.05], [0, 0.05]],
+                                   "holes": [[[0.01, 0.01], [0.07, 0.01], [0.07, 0.02]]]})"))
+                .find("crosses or touches the outline"),
+            std::string::npos);
+  EXPECT_NE(refusal(with_shape(R"({"outline": [[0, 0], [0.05, 0], [0.05, 0.05], [0, 0.05]],
+                                   "holes": [{"circle": [0.02, 0.02, 0.008]}, {"circle": [0.03, 0.02, 0.008]}]})"))
+                .find("overlaps"),
+            std::string::npos);
+  EXPECT_NE(refusal(R"({"specimen": {"width": 0.05, "shape": {"outline": [[0, 0], [0.05, 0], [0.05, 0.05]]}}})").find("specimen.width"),
+            std::string::npos);
+  EXPECT_NE(refusal(with_shape(kPlateWithHole, R"(, "loading": {"test": "brazilian"})")).find("loading.test"), std::string::npos);
+  // and the command line's exit 2
+  test::TempDir dir("shape_refusal");
+  test::write_file(dir.str("bad.json"), with_shape(R"({"outline": [[0, 0], [0.06, 0.04], [0.06, 0], [0, 0.05]]})"));
+  const test::CliRun r = test::cli({dir.str("bad.json"), "--out", dir.str("out")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("specimen.shape.outline"), std::string::npos) << r.err;
+}
+
+TEST(Shape, HexagonalKeepsTheCentresInsideAndNoBeamLeavesTheShape) {
+  for (const char* shape : {kPlateWithHole, kLPanel}) {
+    const CaseSpec c = spec_from(with_shape(shape));
+    CaseSpec rect = c;
+    rect.specimen.shape = {};
+    const Model m = build_specimen(c), full = build_specimen(rect);
+    ASSERT_GT(m.np(), 20);
+    int inside = 0;
+    for (int p = 0; p < full.np(); ++p) inside += shape_contains(c.specimen.shape, full.p_x0[p], full.p_y0[p]);
+    EXPECT_EQ(m.np(), inside);  // exactly the rectangle's sites whose centre is inside
+    for (int p = 0; p < m.np(); ++p) EXPECT_TRUE(shape_contains(c.specimen.shape, m.p_x0[p], m.p_y0[p]));
+    for (int b = 0; b < m.nb(); ++b)
+      EXPECT_TRUE(shape_holds_segment(c.specimen.shape, m.p_x0[m.b_i[b]], m.p_y0[m.b_i[b]], m.p_x0[m.b_j[b]], m.p_y0[m.b_j[b]]));
+  }
+}
+
+TEST(Shape, RandomPackingFillsTheShapeAgainstItsWalls) {
+  const CaseSpec c = spec_from(R"({"specimen": {"particle_diameter": 0.004, "packing": "random", "diameter_spread": 0.3, "shape": )" +
+                               std::string(kPlateWithHole) + "}}");
+  const Model m = build_specimen(c);
+  ASSERT_GT(m.np(), 100);
+  int on_wall = 0;
+  for (int p = 0; p < m.np(); ++p) {
+    const double d = shape_boundary_distance(c.specimen.shape, m.p_x0[p], m.p_y0[p]);
+    EXPECT_TRUE(shape_contains(c.specimen.shape, m.p_x0[p], m.p_y0[p]));
+    EXPECT_GE(d, m.p_radius[p] * (1 - 1e-6)) << "disc " << p << " crosses a wall";
+    on_wall += d < m.p_radius[p] * 1.01;
+    for (int q = p + 1; q < m.np(); ++q)
+      EXPECT_GE(std::hypot(m.p_x0[q] - m.p_x0[p], m.p_y0[q] - m.p_y0[p]), (m.p_radius[p] + m.p_radius[q]) * (1 - 1e-9));
+  }
+  EXPECT_GT(on_wall, 30);  // the walls are met by a face of discs, hole included
+  EXPECT_GT(m.packing_fraction, 0.7);  // of the shape's area, not the box's
+  EXPECT_LT(m.packing_fraction, 0.86);
+  // the same seed, the same lattice
+  const Model again = build_specimen(c);
+  EXPECT_EQ(again.p_x0, m.p_x0);
+  EXPECT_EQ(again.b_i, m.b_i);
+}
+
+TEST(Shape, SvgPathsFlattenToTheOutlineAndHoles) {
+  // a 60 x 40 mm rectangle drawn with H/V and a relative line, a circular hole of radius 5 mm
+  // drawn as two arcs, and a quadratic-curve bump: y turned up, in metres
+  const std::string svg = R"(<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 H 60 V 40 l -60 0 Z" />
+    <path d='M25,20 A5,5 0 1,0 35,20 A5 5 0 1 0 25 20 z'/></svg>)";
+  ShapeSpec s;
+  parse_svg_shape(svg, 1e-3, 1e-5, "specimen.shape.svg", s);
+  check_shape(s, "specimen.shape");
+  ASSERT_EQ(s.outline.size(), 4u);
+  ASSERT_EQ(s.holes.size(), 1u);
+  double w, h;
+  shape_extent(s, w, h);
+  EXPECT_NEAR(w, 0.06, 1e-12);
+  EXPECT_NEAR(h, 0.04, 1e-12);
+  const double hole = 0.06 * 0.04 - shape_area(s);
+  EXPECT_NEAR(hole, std::numbers::pi * 25e-6, 2 * std::numbers::pi * 5e-3 * 1e-5);  // within the tolerance's band
+  for (const ShapePoint& p : s.holes[0].polygon)  // every vertex on the circle
+    EXPECT_NEAR(std::hypot(p.x - 0.03, p.y - 0.02), 0.005, 1e-12);
+  // a cubic and a quadratic: every chord's midpoint within the tolerance of the curve
+  ShapeSpec c;
+  parse_svg_shape(R"(<path d="M0 0 L100 0 C100 50 0 50 0 100 Q -50 50 0 0 Z"/>)", 1e-3, 2e-5, "k", c);
+  EXPECT_GT(c.outline.size(), 20u);
+  EXPECT_NO_THROW(check_shape(c, "k"));
+  EXPECT_THROW(parse_svg_shape(R"x(<path transform="rotate(3)" d="M0 0 H1 V1 Z"/>)x", 1, 0.1, "k", c), CaseError);
+  EXPECT_THROW(parse_svg_shape(R"(<path d="M0 0 X 1 1"/>)", 1, 0.1, "k", c), CaseError);
+  EXPECT_THROW(parse_svg_shape(R"(<rect width="1"/>)", 1, 0.1, "k", c), CaseError);
+  // from a case file, relative to it
+  test::TempDir dir("shape_svg");
+  test::write_file(dir.str("part.svg"), svg);
+  const nlohmann::json j = nlohmann::json::parse(R"({"specimen": {"particle_diameter": 0.004, "shape": {"svg": "part.svg"}}})");
+  const CaseSpec fromfile = parse_case(j, dir.str());
+  EXPECT_NEAR(fromfile.specimen.width, 0.06, 1e-12);
+  EXPECT_EQ(fromfile.specimen.shape.holes.size(), 1u);
+  // case.json holds the polygons read: parsed again without the drawing, the same case
+  const CaseSpec echoed = parse_case(to_json(fromfile));
+  EXPECT_EQ(to_json(echoed), to_json(fromfile));
+  EXPECT_NE(refusal(R"({"specimen": {"shape": {"svg": "/nonexistent.svg"}}})").find("specimen.shape.svg"), std::string::npos);
+}
+
+TEST(Shape, PolylineNotchIsItsSegments) {
+  const std::string base = R"({"specimen": {"width": 0.06, "height": 0.04}, "defects": {"notches": )";
+  const CaseSpec poly = spec_from(base + R"([{"polyline": [[0.03, 0], [0.03, 0.01], [0.035, 0.015]]}]}})");
+  const CaseSpec segs = spec_from(base + R"([{"x0": 0.03, "y0": 0, "x1": 0.03, "y1": 0.01}, {"x0": 0.03, "y0": 0.01, "x1": 0.035, "y1": 0.015}]}})");
+  ASSERT_EQ(poly.defects.notches.size(), 2u);
+  const Model a = build_specimen(poly), b = build_specimen(segs);
+  EXPECT_EQ(a.b_prebroken, b.b_prebroken);
+  int cut = 0;
+  for (Prebroken p : a.b_prebroken) cut += p == Prebroken::notch;
+  EXPECT_GT(cut, 3);
+  EXPECT_NE(refusal(base + R"([{"polyline": [[0.03, 0]]}]}})").find("defects.notches[0].polyline"), std::string::npos);
+  EXPECT_NE(refusal(base + R"([{"polyline": [[0.03, 0], [0.03, 0.01]], "x0": 1}]}})").find("defects.notches[0].x0"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bp2d

@@ -7,6 +7,7 @@ add_library(bp2d_engine STATIC
   setup/lab_tests.cpp
   setup/mesostructure.cpp
   setup/packing.cpp
+  setup/groups.cpp
   setup/shape.cpp
   setup/svg_path.cpp
   setup/specimen.cpp
@@ -18,6 +19,7 @@ add_library(bp2d_engine STATIC
   step/health.cpp
   step/integrator.cpp
   step/loading.cpp
+  step/group_loads.cpp
   step/simulation.cpp
   step/stability.cpp
   run/checkpoint.cpp

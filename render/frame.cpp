@@ -370,7 +370,7 @@ Image draw_frame(GlContext& gl, const RunData& run, const RunSnapshot& snap, siz
     const int q = run.load_point;
     const double x = f.px(X[q]), y = f.py(Y[q] + m.radius[q]);
     push_rect(sc.triangles, x - 0.6 * r, y - 1.6 * r, x + 0.6 * r, y, kPlaten);
-  } else {
+  } else if (run.test != "groups") {  // groups: no platens (their particles are the grips)
     push_rect(sc.triangles, f.px(m.left) - over, top_face - t, f.px(m.right) + over, top_face, kPlaten);
     push_rect(sc.triangles, f.px(m.left) - over, bottom_face, f.px(m.right) + over, bottom_face + t, kPlaten);
   }

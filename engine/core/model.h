@@ -69,6 +69,7 @@ struct Model {
   std::vector<int32_t> grip_bottom, grip_top;
   int grip_sense = 1;                  // the top grip moves up (tension, +1) or down (bending, -1)
   bool lateral_columns = false;  // biaxial: curve.csv's lateral_stress_Pa and lateral_strain
+  std::vector<std::string> curve_groups;  // loading.groups: the loaded groups' names, curve.csv's group columns
   int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
   double span_used = 0;                // bending: between the pin and the roller at rest [m]
 

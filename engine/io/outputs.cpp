@@ -47,7 +47,9 @@ OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder),
   };
   open(curve_, "curve.csv");
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J" << (m.cmod_left >= 0 ? ",cmod_m" : "")
-         << (m.lateral_columns ? ",lateral_stress_Pa,lateral_strain" : "") << '\n';
+         << (m.lateral_columns ? ",lateral_stress_Pa,lateral_strain" : "");
+  for (const std::string& g : m.curve_groups) curve_ << ',' << g << "_fx_N," << g << "_fy_N," << g << "_ux_m," << g << "_uy_m";
+  curve_ << '\n';
   curve_.flush_checked();
   open(energy_, "energy.csv");
   energy_ << "step,time_s,work_J,beam_elastic_J,contact_elastic_J,kinetic_J,damping_J,friction_J,dashpot_J,"
@@ -167,6 +169,7 @@ void OutputWriter::curve(const CurveRow& r) {
          << r.broken_beams << ',' << r.kinetic_energy_J;
   if (!std::isnan(r.cmod_m)) curve_ << ',' << r.cmod_m;
   if (!std::isnan(r.lateral_stress_Pa)) curve_ << ',' << r.lateral_stress_Pa << ',' << r.lateral_strain;
+  for (double v : r.groups) curve_ << ',' << v;
   curve_ << '\n';
   curve_.flush_checked();
   if (!r.energy.valid) return;

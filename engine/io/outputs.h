@@ -34,6 +34,7 @@ struct CurveRow {
   double cmod_m = NAN;  // bending: the crack mouth opening, curve.csv's last column [m]
   // biaxial: the side walls' mean stress [Pa] and the lateral strain, curve.csv's last columns
   double lateral_stress_Pa = NAN, lateral_strain = NAN;
+  std::vector<double> groups;  // loading.groups: per loaded group fx, fy [N], ux, uy [m] (GroupLoads::values)
 };
 
 // a write that failed: what() is "<file>: <reason>"

@@ -277,7 +277,7 @@ class DynamicSolver final : public RunSolver {
       pending.push_back(*pending_peak_);
       if (pending_mark_) with_energy(pending[0], sim_.energy());
     }
-    put_rows(w, pending);
+    put_rows(w, pending, 4 * sim_.model().curve_groups.size());
     w.put(wall_expected_);
     events_.save(w);
   }
@@ -286,7 +286,7 @@ class DynamicSolver final : public RunSolver {
     sim_.restore(r);
     work_in_ = r.get<double>();
     peak_step_ = r.get<int64_t>();
-    const std::vector<CurveRow> pending = get_rows(r);
+    const std::vector<CurveRow> pending = get_rows(r, 4 * sim_.model().curve_groups.size());
     if (pending.size() > 1) r.fail("two pending peak rows");
     pending_peak_.reset();
     pending_mark_.reset();
@@ -306,6 +306,7 @@ class DynamicSolver final : public RunSolver {
     CurveRow row{s.step, s.time, s.load_displacement, s.load, s.load / (m.nominal_width * m.thickness),
                  s.broken_beams, 0, {}, m.cmod_left >= 0 ? cmod(m, s) : NAN};
     if (m.lateral_columns) row.lateral_stress_Pa = lateral_stress(m, s), row.lateral_strain = lateral_strain(m, s);
+    row.groups = sim_.group_values();
     if (energy) with_energy(row, sim_.energy());
     return row;
   }

@@ -86,7 +86,7 @@ void RunRecord::snapshot(const State& s, int64_t cracks_up_to_step) {
   if (refresh_summary) refresh_summary();
 }
 
-void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
+void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows, size_t group_values) {
   std::vector<int64_t> step(rows.size());
   std::vector<double> t(rows.size()), d(rows.size()), load(rows.size()), stress(rows.size()), ke(rows.size());
   std::vector<int32_t> broken(rows.size());
@@ -117,9 +117,13 @@ void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows) {
   std::vector<double> lateral(2 * rows.size());
   for (size_t k = 0; k < rows.size(); ++k) lateral[2 * k] = rows[k].lateral_stress_Pa, lateral[2 * k + 1] = rows[k].lateral_strain;
   w.put_vector(lateral);
+  if (group_values == 0) return;
+  std::vector<double> groups;
+  for (const CurveRow& row : rows) groups.insert(groups.end(), row.groups.begin(), row.groups.end());
+  w.put_vector(groups);
 }
 
-std::vector<CurveRow> get_rows(ByteReader& r) {
+std::vector<CurveRow> get_rows(ByteReader& r, size_t group_values) {
   const std::vector<int64_t> step = r.get_vector<int64_t>();
   const auto n = static_cast<int64_t>(step.size());
   const std::vector<double> t = r.get_vector<double>(n), d = r.get_vector<double>(n), load = r.get_vector<double>(n),
@@ -130,9 +134,11 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
   const std::vector<double> terms = r.get_vector<double>(9 * n);
   const std::vector<double> cmod = r.get_vector<double>(n);
   const std::vector<double> lateral = r.get_vector<double>(2 * n);
+  const std::vector<double> groups = group_values ? r.get_vector<double>(static_cast<int64_t>(group_values) * n) : std::vector<double>{};
   std::vector<CurveRow> rows(step.size());
   for (size_t k = 0; k < rows.size(); ++k) {
     rows[k] = {step[k], t[k], d[k], load[k], stress[k], broken[k], ke[k]};
+    if (group_values) rows[k].groups.assign(groups.begin() + group_values * k, groups.begin() + group_values * (k + 1));
     rows[k].cmod_m = cmod[k];
     rows[k].lateral_stress_Pa = lateral[2 * k], rows[k].lateral_strain = lateral[2 * k + 1];
     EnergyRow& e = rows[k].energy;
@@ -146,7 +152,7 @@ std::vector<CurveRow> get_rows(ByteReader& r) {
 
 void RunRecord::save(ByteWriter& w) const {
   for (double v : {r.peak_load_N, r.peak_stress_Pa, r.displacement_at_peak_m, r.young_modulus_Pa}) w.put(v);
-  put_rows(w, rows);
+  put_rows(w, rows, 4 * m.curve_groups.size());
   std::vector<double> seg(4 * crack_segments.size());
   for (size_t k = 0; k < crack_segments.size(); ++k) {
     const Segment& g = crack_segments[k];
@@ -161,7 +167,7 @@ void RunRecord::save(ByteWriter& w) const {
 
 void RunRecord::restore(ByteReader& in) {
   for (double* v : {&r.peak_load_N, &r.peak_stress_Pa, &r.displacement_at_peak_m, &r.young_modulus_Pa}) *v = in.get<double>();
-  rows = get_rows(in);
+  rows = get_rows(in, 4 * m.curve_groups.size());
   if (rows.empty()) in.fail("no curve rows");
   marks = {};
   for (const CurveRow& row : rows) marks.pass(row, mark_start_stress());  // the marks passed so far

@@ -75,8 +75,9 @@ struct RunRecord {
 };
 
 // curve rows field by field (the struct has padding, whose bytes are not the state's)
-void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows);
-std::vector<CurveRow> get_rows(ByteReader& r);
+// `group_values`: CurveRow::groups' length (4 per loaded group; 0 writes what it always has)
+void put_rows(ByteWriter& w, const std::vector<CurveRow>& rows, size_t group_values = 0);
+std::vector<CurveRow> get_rows(ByteReader& r, size_t group_values = 0);
 
 class RunSolver {
  public:

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -404,6 +405,179 @@ json shape_json(const ShapeSpec& sh) {
 }
 // ---- end of shapes ------------------------------------------------------------------------------
 
+// ---- boundary groups (issue 28): `groups` and loading.groups (engine/setup/groups.h) -----------
+
+constexpr size_t kMaxGroups = 100;
+
+void check_group_name(const std::string& name, const std::string& at) {
+  const bool ok = !name.empty() && name.size() <= 40 &&
+                  std::all_of(name.begin(), name.end(), [](unsigned char ch) { return std::isalnum(ch) || ch == '_' || ch == '-'; });
+  if (!ok) fail(at, "a group name is 1 to 40 letters, digits, _ or - (it names curve.csv's columns), got " + quote_value(name));
+}
+
+std::vector<GroupSpec> read_groups(const json& j) {
+  std::vector<GroupSpec> out;
+  if (!j.is_object()) fail("groups", "must be an object of named groups, e.g. {\"top\": {\"edge\": \"top\"}}, got " + quote_value(j));
+  if (j.size() > kMaxGroups) fail("groups", "has more than " + std::to_string(kMaxGroups) + " groups");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string at = "groups." + clip(it.key(), 40);
+    check_group_name(it.key(), at);
+    Reader r(it.value(), at);
+    GroupSpec g;
+    g.name = it.key();
+    int selectors = 0;
+    for (const char* k : {"box", "polygon", "circle", "edge"}) selectors += r.has(k);
+    if (selectors != 1)
+      fail(at, "needs exactly one of box [x0, y0, x1, y1], polygon [[x, y], ...], circle [x, y, r] or edge "
+               "(\"top\", \"bottom\", \"left\", \"right\") [m]");
+    auto numbers = [&](const char* k, size_t n) {
+      const json& v = r.sub(k);
+      if (!v.is_array() || v.size() != n || !std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); }))
+        fail(at + "." + k, "must be " + std::to_string(n) + " numbers [m], got " + quote_value(v));
+      std::vector<double> out;
+      for (const json& x : v) {
+        if (!std::isfinite(x.get<double>())) fail(at + "." + k, "must be finite numbers [m]");
+        out.push_back(x.get<double>());
+      }
+      return out;
+    };
+    if (r.has("box")) {
+      const std::vector<double> b = numbers("box", 4);
+      g.select = GroupSelect::box, g.x0 = b[0], g.y0 = b[1], g.x1 = b[2], g.y1 = b[3];
+      if (!(g.x0 <= g.x1 && g.y0 <= g.y1)) fail(at + ".box", "must be [x0, y0, x1, y1] with x0 <= x1 and y0 <= y1 [m]");
+    } else if (r.has("circle")) {
+      const std::vector<double> b = numbers("circle", 3);
+      g.select = GroupSelect::circle, g.cx = b[0], g.cy = b[1], g.r = b[2];
+      if (!(g.r > 0)) fail(at + ".circle", "must be [x, y, r] with r > 0 [m]");
+    } else if (r.has("polygon")) {
+      g.select = GroupSelect::polygon;
+      g.polygon = read_points(r.sub("polygon"), at + ".polygon");
+      if (g.polygon.size() < 3) fail(at + ".polygon", "needs at least 3 points [[x, y], ...] [m]");
+    } else {
+      g.select = GroupSelect::edge;
+      r.choice("edge", g.edge, {{"top", GroupEdge::top}, {"bottom", GroupEdge::bottom}, {"left", GroupEdge::left}, {"right", GroupEdge::right}});
+    }
+    if (r.has("within")) {
+      if (g.select != GroupSelect::edge) fail(at + ".within", "applies to an edge group only; drop it");
+      r.number("within", g.within, 0, kInf, false, "m");
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+// a number, or [[t, v], ...] with t increasing [s]
+TimeSeries read_series(const json& v, const std::string& at, const char* unit) {
+  TimeSeries s;
+  if (v.is_number()) {
+    if (!std::isfinite(v.get<double>())) fail(at, std::string("must be finite [") + unit + "]");
+    s.t = {0.0}, s.v = {v.get<double>()};
+    return s;
+  }
+  if (!v.is_array() || v.empty() || v.size() > 100000)
+    fail(at, std::string("must be a number [") + unit + "] or a time history [[t, value], ...] [s, " + unit + "], got " + quote_value(v));
+  for (size_t k = 0; k < v.size(); ++k) {
+    const json& q = v[k];
+    const std::string here = at + "[" + std::to_string(k) + "]";
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number() || !std::isfinite(q[0].get<double>()) ||
+        !std::isfinite(q[1].get<double>()))
+      fail(here, std::string("must be a point [t, value] of two finite numbers [s, ") + unit + "], got " + quote_value(q));
+    const double t = q[0].get<double>();
+    if (t < 0) fail(here, "has a negative time; a history starts at t >= 0 [s]");
+    if (!s.t.empty() && !(t > s.t.back())) fail(here, "is not later than the point before it; give the times in increasing order");
+    s.t.push_back(t), s.v.push_back(q[1].get<double>());
+  }
+  return s;
+}
+
+std::vector<GroupLoadSpec> read_group_loads(const json& j, const std::vector<GroupSpec>& groups) {
+  std::vector<GroupLoadSpec> out;
+  if (!j.is_object() || j.empty())
+    fail("loading.groups", "must be an object of loads by group name, e.g. {\"top\": {\"velocity\": [0, 0.05]}}, got " + quote_value(j));
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string at = "loading.groups." + clip(it.key(), 40);
+    if (std::none_of(groups.begin(), groups.end(), [&](const GroupSpec& g) { return g.name == it.key(); })) {
+      std::string names;
+      for (const GroupSpec& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+      fail(at, "names no group of `groups` (" + (names.empty() ? std::string("none defined") : names) + "); define it there");
+    }
+    Reader r(it.value(), at);
+    GroupLoadSpec l;
+    l.group = it.key();
+    for (auto [k, given, series, unit] : {std::tuple{"velocity", l.velocity_given, l.velocity, "m/s"},
+                                          std::tuple{"force", l.force_given, l.force, "N"}}) {
+      if (!r.has(k)) continue;
+      const json& v = r.sub(k);
+      if (!v.is_array() || v.size() != 2)
+        fail(at + "." + k, std::string("must be [x, y]: each a number [") + unit + "], a time history [[t, value], ...] or null (free), got " +
+                               quote_value(v));
+      for (int a = 0; a < 2; ++a) {
+        if (v[a].is_null()) continue;
+        given[a] = true;
+        series[a] = read_series(v[a], at + "." + k + "[" + std::to_string(a) + "]", unit);
+      }
+    }
+    for (int a = 0; a < 2; ++a)
+      if (l.velocity_given[a] && l.force_given[a])
+        fail(at + ".force[" + std::to_string(a) + "]", "is given where the velocity is prescribed; a component is either moved or pushed (set one to null)");
+    if (r.has("rotation")) {
+      bool held = false;
+      r.choice("rotation", held, {{"held", true}, {"free", false}});
+      l.hold_rotation = held;
+    }
+    if (!l.velocity_given[0] && !l.velocity_given[1] && !l.force_given[0] && !l.force_given[1] && !l.hold_rotation)
+      fail(at, "prescribes nothing; give a velocity [vx, vy], a force [fx, fy] or \"rotation\": \"held\"");
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+json series_json(const TimeSeries& s) {
+  if (s.t.size() == 1 && s.t[0] == 0) return s.v[0];
+  json a = json::array();
+  for (size_t k = 0; k < s.t.size(); ++k) a.push_back({s.t[k], s.v[k]});
+  return a;
+}
+
+void groups_json(const CaseSpec& c, json& out) {
+  if (c.groups.empty()) return;
+  const char* edges[] = {"top", "bottom", "left", "right"};
+  json g = json::object();
+  for (const GroupSpec& s : c.groups) {
+    json e;
+    switch (s.select) {
+      case GroupSelect::box: e["box"] = {s.x0, s.y0, s.x1, s.y1}; break;
+      case GroupSelect::circle: e["circle"] = {s.cx, s.cy, s.r}; break;
+      case GroupSelect::polygon: {
+        json a = json::array();
+        for (const ShapePoint& q : s.polygon) a.push_back({q.x, q.y});
+        e["polygon"] = a;
+        break;
+      }
+      case GroupSelect::edge:
+        e["edge"] = edges[static_cast<int>(s.edge)];
+        if (s.within >= 0) e["within"] = s.within;
+        break;
+    }
+    g[s.name] = e;
+  }
+  out["groups"] = g;
+  if (c.loading.groups.empty()) return;
+  json l = json::object();
+  for (const GroupLoadSpec& s : c.loading.groups) {
+    json e;
+    if (s.velocity_given[0] || s.velocity_given[1])
+      e["velocity"] = {s.velocity_given[0] ? series_json(s.velocity[0]) : json(nullptr), s.velocity_given[1] ? series_json(s.velocity[1]) : json(nullptr)};
+    if (s.force_given[0] || s.force_given[1])
+      e["force"] = {s.force_given[0] ? series_json(s.force[0]) : json(nullptr), s.force_given[1] ? series_json(s.force[1]) : json(nullptr)};
+    e["rotation"] = s.hold_rotation ? "held" : "free";
+    l[s.group] = e;
+  }
+  out["loading"]["groups"] = l;
+  if (!c.loading.control.empty()) out["loading"]["control"] = c.loading.control;
+}
+// ---- end of boundary groups ---------------------------------------------------------------------
+
 }  // namespace
 
 CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}
@@ -553,12 +727,27 @@ CaseSpec parse_case(const json& j, const std::string& base_dir) {
       }
     }
   }
+  if (root.has("groups")) c.groups = read_groups(root.sub("groups"));  // before loading.groups names them
   {
     Reader r(root.sub("loading"), "loading");
     LoadingSpec& s = c.loading;
+    // groups: loading.groups makes the test "groups" (and only that test takes it)
+    if (r.has("groups")) {
+      s.groups = read_group_loads(r.sub("groups"), c.groups);
+      s.test = TestType::groups;
+      const json& t = r.sub("test");
+      if (r.has("test") && !(t.is_string() && t.get<std::string>() == "groups"))
+        fail("loading.test", "is " + quote_value(t) + ", but loading.groups loads the groups instead of a shipped test; set it to \"groups\" or drop it");
+    }
+    r.text("control", s.control);
+    if (r.has("control") && std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupLoadSpec& l) { return l.group == s.control; }))
+      fail("loading.control", "names no group of loading.groups, got " + quote_value(s.control));
     r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
                               {"brazilian", TestType::brazilian}, {"bending", TestType::bending},
-                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial}});
+                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial},
+                              {"groups", TestType::groups}});
+    if (s.test == TestType::groups && s.groups.empty())
+      fail("loading.groups", "is missing: loading.test \"groups\" loads the groups given there, e.g. {\"top\": {\"velocity\": [0, 0.05]}}");
     if (s.test == TestType::brazilian && c.specimen.shape.given)
       fail("loading.test", "\"brazilian\" cuts its own disc from the rectangle; drop specimen.shape (or draw the disc as the shape with another test)");
     r.number("span", s.span, 0, kInf, false, "m");
@@ -873,6 +1062,7 @@ json to_json(const CaseSpec& c) {
                   {"checkpoint_every", c.output.checkpoint_every},
                   {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };
+  groups_json(c, out);
   // a monotonic run has no history (an empty one is refused on reading)
   if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
   // the servo's target, the one given (other tests echo as they always have)

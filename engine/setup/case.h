@@ -13,6 +13,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/core/model.h"
+#include "engine/setup/groups.h"
 #include "engine/setup/shape.h"
 
 namespace bp2d {
@@ -118,7 +119,9 @@ struct MesostructureSpec {
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
 // apart; brazilian: the packing cut to a disc, split between flat platens; bending: three-point
 // bending on two supports (engine/setup/lab_tests.h)
-enum class TestType { compression, tension, brazilian, bending, biaxial };
+// groups: no platens, the loads of loading.groups on the particle groups of `groups`
+// (engine/setup/groups.h)
+enum class TestType { compression, tension, brazilian, bending, biaxial, groups };
 const char* to_string(TestType t);
 
 struct LoadingSpec {
@@ -141,6 +144,9 @@ struct LoadingSpec {
   // pressure [Pa], or k x the current axial stress (proportional loading sigma2 = k sigma1)
   double lateral_pressure = 0;       // [Pa]; 0: not given
   double lateral_ratio = -1;         // k [-]; negative: not given
+  // --- boundary groups (issue 28): the loads of test "groups", in the order of their names ---
+  std::vector<GroupLoadSpec> groups;
+  std::string control;               // the group whose reaction is curve.csv's load_N; empty: group_control's pick
 };
 
 inline constexpr int kMaxThreads = 64;  // solver.threads' upper bound
@@ -199,6 +205,7 @@ struct CaseSpec {
   SolverSpec solver;
   FailureSpec failure;
   OutputSpec output;
+  std::vector<GroupSpec> groups;     // named particle sets (engine/setup/groups.h), in the order of their names
 };
 
 // Parses and validates; throws CaseError. Also refuses a specimen too big for this machine

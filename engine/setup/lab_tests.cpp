@@ -15,6 +15,7 @@ const char* to_string(TestType t) {
     case TestType::brazilian: return "brazilian";
     case TestType::bending: return "bending";
     case TestType::biaxial: return "biaxial";
+    case TestType::groups: return "groups";
   }
   return "?";
 }

@@ -507,6 +507,7 @@ Model build_specimen(const CaseSpec& c) {
   m.nominal_height = m.top - m.bottom;
   m.lattice_neighbours = 6;
   finish_test_specimen(m, c);  // grips, gauge length, the disc's stress width
+  finish_group_specimen(m, c);  // groups: the loaded ones' held degrees of freedom
   m.nominal_diameter = random ? 0 : d;
   if (random) {
     double sum = 0, area = 0;

@@ -23,7 +23,8 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   state_.reset(model_);
   ContactSetup setup = contact_setup(spec_);
   // tension: the end rows are glued to the platens, which touch nothing; bending: no platens
-  setup.platens = options.platens && spec_.loading.test != TestType::tension && spec_.loading.test != TestType::bending;
+  setup.platens = options.platens && spec_.loading.test != TestType::tension && spec_.loading.test != TestType::bending &&
+                  spec_.loading.test != TestType::groups;
   setup.lazy_bodies = options.lazy_bodies;
   setup.audit_every = options.audit_every;
   setup.threaded_min_pairs = options.threaded_min_pairs;
@@ -51,6 +52,7 @@ Simulation::Simulation(Model model, const CaseSpec& spec, const SimulationOption
   }
   if (spec_.solver.lock_rotation)
     for (uint8_t& f : model_.p_fixed) f |= kFixTheta;
+  if (!spec_.loading.groups.empty()) groups_ = std::make_unique<GroupLoads>(model_, spec_);
   if (spec_.solver.threads > 1) team_ = std::make_unique<ThreadTeam>(spec_.solver.threads);
 }
 
@@ -64,6 +66,7 @@ void Simulation::save(ByteWriter& w) const {
   if (spec_.loading.test == TestType::biaxial)  // the servo's walls (other tests write as they always have)
     for (int k = 0; k < 2; ++k) w.put(state_.side_advance[k]), w.put(state_.side_velocity[k]), w.put(state_.side_load[k]),
         w.put(state_.side_contacts[k]);
+  if (groups_) w.put_vector(groups_->values()), w.put_vector(groups_->travel());
 }
 
 void Simulation::restore(ByteReader& r) {
@@ -78,6 +81,10 @@ void Simulation::restore(ByteReader& r) {
       state_.side_load[k] = r.get<double>();
       state_.side_contacts[k] = r.get<int>();
     }
+  if (groups_) {
+    groups_->values() = r.get_vector<double>(static_cast<int64_t>(groups_->values().size()));
+    groups_->travel() = r.get_vector<double>(static_cast<int64_t>(groups_->travel().size()));
+  }
 }
 
 void Simulation::step_forces() {
@@ -88,6 +95,7 @@ void Simulation::step_forces() {
   // what Eq. 7 sees, kept for the ParaView files' failure_ratio only (three arrays copied a step:
   // a run without output.vtk does not pay for them)
   if (spec_.failure.enabled && spec_.output.vtk) s.check_ux = s.ux, s.check_uy = s.uy, s.check_theta = s.theta;
+  if (groups_) groups_->apply_forces(s);                        // loading.groups' forces, at this time
   if (team_) {
     accumulate_beam_forces_threaded(m, s, spec_.failure, broken_, beam_pass_, *team_);  // the same sums
   } else {
@@ -107,6 +115,7 @@ void Simulation::step_forces() {
   contacts_->accumulate_contact_forces(s, dt_, team_.get());   // Eq. 8-9 on the neighbour list
   energy_.on_contacts(contacts_->stats());                      // friction and dashpots
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
+  if (groups_) groups_->measure(s);                             // loading.groups: their reactions
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
   times_.beams += seconds(t0, t1);
@@ -145,7 +154,8 @@ void Simulation::step_motion() {
   energy_.on_damping(power, dt_);                               // what the damping took
   const double platen_before = s.platen_displacement;
   advance_platen(spec_.loading, s, dt_);                        // displacement control
-  energy_.on_platen(s.load, s.platen_displacement - platen_before);
+  if (groups_) groups_->move(s, dt_, energy_);                  // loading.groups: the prescribed motion, its work
+  else energy_.on_platen(s.load, s.platen_displacement - platen_before);
   move_grips(m, s);                                             // tension: the top row with its platen
   if (spec_.loading.test == TestType::biaxial) {                // the side walls' servo, and their work
     const double before[2] = {s.side_advance[0], s.side_advance[1]};

@@ -10,6 +10,7 @@
 #include "engine/step/contact_b2.h"
 #include "engine/step/energy.h"
 #include "engine/step/failure.h"
+#include "engine/step/group_loads.h"
 #include "engine/step/integrator.h"
 #include "engine/core/model.h"
 #include "engine/step/stability.h"
@@ -63,6 +64,8 @@ class Simulation {
   const std::vector<BreakEvent>& breaks() const { return broken_; }  // of the last step
   const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
+  // loading.groups: per loaded group fx, fy [N], ux, uy [m] of the last force pass (empty without)
+  const std::vector<double>& group_values() const { static const std::vector<double> none; return groups_ ? groups_->values() : none; }
   const StageTimes& times() const { return times_; }
   // The integration stage's look at the particles it moved, per block of particle_block()
   // particles (engine/step/integrator.h): what check_health reads instead of another pass over them.
@@ -101,6 +104,7 @@ class Simulation {
   StabilityEstimate stability_;
   StepLimit limit_;
   std::unique_ptr<ContactWorld> contacts_;
+  std::unique_ptr<GroupLoads> groups_;  // loading.groups (engine/step/group_loads.h)
   std::vector<BreakEvent> broken_;
   std::vector<double> break_energy_;
   EnergyBudget energy_;

@@ -44,6 +44,20 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
 endif()
 
+# the shipped shape cases (cases/shapes, docs/shapes.md), each run from the command line for a few
+# hundred steps with its images: it must complete and draw its crack history
+foreach(shape_case dogbone l_panel plate_hole notched_beam den_tension)
+  set(shape_out ${CMAKE_CURRENT_BINARY_DIR}/shape_cases/${shape_case})
+  if(TARGET bp2d_render)
+    set(shape_images "--set output.frames=2 && test -s ${shape_out}/crack_history.png")
+  else()
+    set(shape_images "--set output.frames=0")
+  endif()
+  add_test(NAME shape_case_${shape_case}
+           COMMAND sh -c "$<TARGET_FILE:bp2d> ${PROJECT_SOURCE_DIR}/cases/shapes/${shape_case}.json --out ${shape_out} --overwrite --quiet --set solver.max_steps=1500 ${shape_images} && grep -q '\"status\": \"completed\"' ${shape_out}/summary.json")
+  set_tests_properties(shape_case_${shape_case} PROPERTIES TIMEOUT 120)
+endforeach()
+
 # fuzz targets: their corpora (seeds and every crash found) replayed as regression tests
 add_subdirectory(fuzz)
 

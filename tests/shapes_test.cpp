@@ -8,6 +8,7 @@
 
 #include <numbers>
 
+#include "engine/setup/groups.h"
 #include "engine/setup/specimen.h"
 #include "engine/setup/svg_path.h"
 #include "tests/cli_runner.h"
@@ -163,6 +164,122 @@ TEST(Shape, PolylineNotchIsItsSegments) {
   EXPECT_GT(cut, 3);
   EXPECT_NE(refusal(base + R"([{"polyline": [[0.03, 0]]}]}})").find("defects.notches[0].polyline"), std::string::npos);
   EXPECT_NE(refusal(base + R"([{"polyline": [[0.03, 0], [0.03, 0.01]], "x0": 1}]}})").find("defects.notches[0].x0"), std::string::npos);
+}
+
+// ---- groups (engine/setup/groups.cpp, engine/step/group_loads.cpp) ----
+
+std::string grouped(const std::string& groups, const std::string& loads) {
+  return R"({"specimen": {"width": 0.03, "height": 0.03}, "groups": )" + groups + R"(, "loading": {"max_displacement": 2e-5, "groups": )" +
+         loads + "}}";
+}
+
+TEST(Groups, RefusedWithTheKey) {
+  auto build_refusal = [](const std::string& text) -> std::string {
+    try {
+      (void)build_specimen(spec_from(text));
+    } catch (const CaseError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // a group that selects nothing; two loaded groups on one particle
+  EXPECT_NE(build_refusal(grouped(R"({"a": {"box": [1, 1, 2, 2]}})", R"({"a": {"velocity": [0, 0]}})")).find("groups.a: selects no particle"),
+            std::string::npos);
+  EXPECT_NE(build_refusal(grouped(R"({"a": {"edge": "bottom"}, "b": {"edge": "left"}})",
+                                  R"({"a": {"velocity": [0, 0.01]}, "b": {"velocity": [0, 0]}})"))
+                .find("is also loaded by group"),
+            std::string::npos);
+  // a load on an unknown group, nothing prescribed, a component both moved and pushed, another test
+  EXPECT_NE(refusal(grouped(R"({"a": {"edge": "top"}})", R"({"b": {"velocity": [0, 0]}})")).find("loading.groups.b"), std::string::npos);
+  EXPECT_NE(refusal(grouped(R"({"a": {"edge": "top"}})", R"({"a": {"rotation": "free"}})")).find("prescribes nothing"), std::string::npos);
+  EXPECT_NE(refusal(grouped(R"({"a": {"edge": "top"}})", R"({"a": {"velocity": [0, null], "force": [5, 0]}})")).find("force[0]"),
+            std::string::npos);
+  EXPECT_NE(refusal(R"({"groups": {"a": {"edge": "top"}}, "loading": {"test": "tension", "groups": {"a": {"velocity": [0, 0]}}}})")
+                .find("loading.test"),
+            std::string::npos);
+  EXPECT_NE(refusal(R"({"groups": {"a": {"edge": "middle"}}})").find("groups.a.edge"), std::string::npos);
+  EXPECT_NE(refusal(R"({"groups": {"a": {"box": [0, 0, 1, 1], "circle": [0, 0, 1]}}})").find("exactly one"), std::string::npos);
+  EXPECT_NE(refusal(grouped(R"({"a": {"edge": "top"}})", R"({"a": {"velocity": [0, [[0, 0], [0, 1]]]}})")).find("not later"),
+            std::string::npos);
+  EXPECT_NE(refusal(R"({"loading": {"test": "groups"}})").find("loading.groups: is missing"), std::string::npos);
+}
+
+TEST(Groups, TimeSeriesIsPiecewiseLinearHeldAtItsEnds) {
+  TimeSeries s{{0.0, 1.0, 3.0}, {0.0, 2.0, -2.0}};
+  EXPECT_EQ(s.at(-1), 0.0);
+  EXPECT_EQ(s.at(0.5), 1.0);
+  EXPECT_EQ(s.at(2.0), 0.0);
+  EXPECT_EQ(s.at(9.0), -2.0);
+  // the platen's ramp, bit for bit (velocity x t / ramp_time)
+  TimeSeries ramp{{0.0, 1e-4}, {0.0, 0.05}};
+  for (double t : {1.5e-7, 3.3e-5, 9.99995e-5}) EXPECT_EQ(ramp.at(t), 0.05 * t / 1e-4);
+}
+
+// The tension test's grips (the bottom row held, the top row moved at the test's speed and ramp,
+// both with their rotation held) as groups: the same particles, the same motion in the same
+// order of operations, so curve.csv's columns, energy.csv, cracks.csv and events.csv are the
+// tension run's byte for byte (only the group columns are added).
+TEST(Groups, TensionGripsAsGroupsReproduceTheTensionTest) {
+  test::TempDir dir("groups_tension");
+  nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/tension.json");
+  j["output"]["frames"] = 0;
+  test::write_file(dir.str("tension.json"), j.dump());
+  j["name"] = "tension_groups";
+  j["groups"] = {{"bottom", {{"edge", "bottom"}}}, {"top", {{"edge", "top"}}}};
+  j["loading"].erase("test");
+  j["loading"]["groups"] = nlohmann::json::parse(
+      R"({"bottom": {"velocity": [0, 0], "rotation": "held"}, "top": {"velocity": [0, [[0, 0], [1e-4, 0.05]]], "rotation": "held"}})");
+  test::write_file(dir.str("groups.json"), j.dump());
+  ASSERT_EQ(test::cli({dir.str("tension.json"), "--out", dir.str("t"), "--quiet"}).code, 0);
+  ASSERT_EQ(test::cli({dir.str("groups.json"), "--out", dir.str("g"), "--quiet"}).code, 0);
+  std::istringstream a(test::read_file(dir.str("t/curve.csv"))), b(test::read_file(dir.str("g/curve.csv")));
+  std::string la, lb;
+  int rows = 0;
+  while (std::getline(a, la)) {
+    ASSERT_TRUE(std::getline(b, lb));
+    // the tension run's columns first, then the groups'
+    ASSERT_EQ(lb.substr(0, la.size()), la) << "row " << rows;
+    ASSERT_EQ(lb[la.size()], ',');
+    ++rows;
+  }
+  EXPECT_FALSE(std::getline(b, lb));
+  EXPECT_GT(rows, 100);
+  for (const char* f : {"energy.csv", "cracks.csv", "events.csv"})
+    EXPECT_EQ(test::read_file(dir.str(std::string("t/") + f)), test::read_file(dir.str(std::string("g/") + f))) << f;
+  const auto peak = [&](const char* run) { return read_json_file(dir.str(std::string(run) + "/summary.json"))["peak_load_N"].get<double>(); };
+  EXPECT_EQ(peak("t"), peak("g"));
+  EXPECT_GT(peak("t"), 1000);
+}
+
+// A force on a group: the column reports it, the particles carry it, the energy budget closes,
+// and the run resumes from a checkpoint to the same bytes.
+TEST(Groups, ForceHistoryAndResume) {
+  test::TempDir dir("groups_force");
+  const std::string text = R"({"name": "pull", "specimen": {"width": 0.03, "height": 0.03},
+    "groups": {"base": {"edge": "bottom"}, "tip": {"box": [0, 0.02, 0.03, 0.03]}},
+    "loading": {"velocity": 0.05, "max_displacement": 4e-5, "control": "tip",
+                "groups": {"base": {"velocity": [0, 0], "rotation": "held"}, "tip": {"force": [null, [[0, 0], [4e-4, 2000]]]}}},
+    "output": {"snapshots": 4, "checkpoint_every_steps": 300}})";
+  test::write_file(dir.str("pull.json"), text);
+  ASSERT_EQ(test::cli({dir.str("pull.json"), "--out", dir.str("a"), "--quiet"}).code, 0);
+  const std::string curve = test::read_file(dir.str("a/curve.csv"));
+  ASSERT_NE(curve.find("tip_fy_N"), std::string::npos);
+  std::istringstream rows(curve);
+  std::string line, last;
+  std::getline(rows, line);
+  while (std::getline(rows, line)) last = line;
+  std::vector<double> v;
+  std::istringstream cells(last);
+  for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+  ASSERT_EQ(v.size(), 15u);
+  const double t = v[1];
+  EXPECT_NEAR(v[3], 2000 * std::min(1.0, t / 4e-4), 2000 * 1e-6 + 2000 * 1e-5 / 4e-4);  // load_N: the tip's force
+  EXPECT_GT(v[14], 0);  // the tip moved up
+  EXPECT_LT(v[8], 0);   // the base holds it back
+  // stopped half way (a SIGTERM at step 500) and resumed: the same curve
+  ASSERT_EQ(test::cli({dir.str("pull.json"), "--out", dir.str("b"), "--quiet", "--test-signal", "15@500"}).code, 3);
+  ASSERT_EQ(test::cli({"--resume", dir.str("b"), "--quiet"}).code, 0);
+  EXPECT_EQ(test::read_file(dir.str("b/curve.csv")), curve);
 }
 
 }  // namespace

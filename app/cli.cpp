@@ -74,9 +74,10 @@ int bad_input(const std::string& msg) {
 }  // namespace
 
 // the case as the command line runs it (app/cli.h)
-CaseSpec case_to_run(nlohmann::json j, const std::vector<std::string>& sets, bool force, bool resume, int threads) {
+CaseSpec case_to_run(nlohmann::json j, const std::vector<std::string>& sets, const std::string& base_dir, bool force,
+                     bool resume, int threads) {
   for (const std::string& s : sets) apply_override(j, s);
-  CaseSpec spec = parse_case(j);
+  CaseSpec spec = parse_case(j, base_dir);
   // a unit slip runs into a blow-up or a run where nothing breaks; a resumed run already started
   if (!force && !resume)
     if (const std::string slip = unit_slip(spec); !slip.empty()) throw CaseError(slip);
@@ -221,7 +222,8 @@ int cli_main(int argc, const char* const* argv) {
   if (opts.test_signal != 0 && opts.test_signal_at == -4) std::raise(opts.test_signal);  // tests only
   try {
     if (opts.resume) check_resume_folder(resume_dir);  // before its case.json is read
-    const CaseSpec spec = case_to_run(read_json_file(case_path), sets, opts.force, opts.resume, threads);
+    const CaseSpec spec = case_to_run(read_json_file(case_path), sets, std::filesystem::path(case_path).parent_path().string(),
+                                      opts.force, opts.resume, threads);
     opts.draw_images = image_stage(spec, opts.quiet);
     const RunResult r = run_case(spec, opts);
     const int code = exit_code(r.status);

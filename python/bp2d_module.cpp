@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -21,6 +22,7 @@
 #include "bp2d/bp2d.h"                 // the public set: the case, the specimen, a run, stepping
 #include "engine/io/outputs.h"         // OutputError
 #include "engine/run/run_control.h"    // check_platen_travel, as the run checks it
+#include "engine/setup/groups.h"       // resolve_groups, GroupLoadSpec
 
 namespace py = pybind11;
 
@@ -61,7 +63,9 @@ class PySimulation {
     } else if (!overrides.is_none()) {
       for (py::handle s : overrides) sets.push_back(py::cast<std::string>(s));  // "key=value" as --set takes them
     }
-    spec_ = case_to_run(std::move(j), sets, force, /*resume=*/false, threads);
+    // files the case names (an SVG, a disc list) are relative to its file's folder, a dict's to the working one
+    const std::string base = source_.empty() ? std::string() : py::cast<std::string>(py::module_::import("os.path").attr("dirname")(source_));
+    spec_ = case_to_run(std::move(j), sets, base, force, /*resume=*/false, threads);
   }
 
   // ---- stepping ----
@@ -196,6 +200,71 @@ class PySimulation {
     ensure_engine();
     engine_->set_platen_speed(v);
   }
+  // ---- loading.groups between steps ----
+
+  Simulation& engine() {
+    if (running_) throw std::runtime_error("group(): a run() keeps the case's loading; change a group's load between step() calls");
+    ensure_engine();
+    return *engine_;
+  }
+  std::vector<int> group_particles(const std::string& name) {
+    const auto it = std::find_if(spec_.groups.begin(), spec_.groups.end(), [&](const GroupSpec& g) { return g.name == name; });
+    if (it == spec_.groups.end()) throw CaseError("group(\"" + name + "\"): the case has no such group; `groups` names " + group_names());
+    return resolve_groups(model(), spec_)[static_cast<size_t>(it - spec_.groups.begin())];
+  }
+  std::string group_names() const {
+    std::string out;
+    for (const GroupSpec& g : spec_.groups) out += (out.empty() ? "" : ", ") + g.name;
+    return out.empty() ? "none" : out;
+  }
+  GroupLoadSpec& group_load(const std::string& name, int* index = nullptr) {
+    group_particles(name);  // a group of the case
+    GroupLoadSpec* l = engine().group_load(name, index);
+    if (!l) throw CaseError("group(\"" + name + "\"): loading.groups has no load on it; give it one in the case (which components are "
+                            "prescribed is fixed when the specimen is built)");
+    return *l;
+  }
+  // velocity or force: (x, y), None for a component the case leaves free; a prescribed one takes a
+  // new constant value from the next step
+  py::tuple group_value(const std::string& name, bool force) {
+    const GroupLoadSpec& l = group_load(name);
+    const double t = state().time;
+    py::list out;
+    for (int a = 0; a < 2; ++a) {
+      const bool given = force ? l.force_given[a] : l.velocity_given[a];
+      out.append(given ? py::object(py::float_((force ? l.force[a] : l.velocity[a]).at(t))) : py::object(py::none()));
+    }
+    return py::tuple(out);
+  }
+  void set_group_value(const std::string& name, bool force, py::sequence v) {
+    const char* what = force ? "force" : "velocity";
+    const std::string key = "group(\"" + name + "\")." + what;
+    if (py::len(v) != 2) throw CaseError(key + " takes (x, y), None for a free component, e.g. (0, -0.05)");
+    GroupLoadSpec& l = group_load(name);
+    for (int a = 0; a < 2; ++a) {
+      const bool given = force ? l.force_given[a] : l.velocity_given[a];
+      const char* axis = a == 0 ? "x" : "y";
+      if (v[a].is_none()) {
+        if (given) throw CaseError(key + ": the " + axis + " component is prescribed by the case and stays so; give a value");
+        continue;
+      }
+      if (!given)
+        throw CaseError(key + ": the " + axis + " component is free in the case (loading.groups." + name + "." + what +
+                        "); only a component the case prescribes takes a new value (None keeps it free)");
+      const double x = py::cast<double>(v[a]);
+      if (!std::isfinite(x)) throw CaseError(key + ": the " + axis + " component must be finite");
+      TimeSeries& series = force ? l.force[a] : l.velocity[a];
+      series.t = {0.0}, series.v = {x};  // a constant from here on
+    }
+  }
+  // curve.csv's group columns of the last force pass: fx, fy [N], ux, uy [m]
+  std::vector<double> group_columns(const std::string& name) {
+    int k = 0;
+    group_load(name, &k);
+    const std::vector<double>& all = engine_->group_values();
+    return {all.begin() + 4 * k, all.begin() + 4 * k + 4};
+  }
+
   nlohmann::json case_json() const { return to_json(spec_); }
   const CaseSpec& spec() const { return spec_; }
   bool finished() const { return finished_; }
@@ -255,6 +324,29 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  struct Group {
+    py::object sim;  // keeps the simulation alive
+    std::string name;
+    PySimulation& s() const { return sim.cast<PySimulation&>(); }
+  };
+  py::class_<Group>(m, "Group", "A particle group of the case's `groups` (sim.group(name)); its load of loading.groups between steps.")
+      .def_property("velocity", [](const Group& g) { return g.s().group_value(g.name, false); },
+                    [](const Group& g, py::sequence v) { g.s().set_group_value(g.name, false, v); },
+                    "(vx, vy) [m/s] now; None for a free component. Set: a prescribed component's new constant speed from the next step.")
+      .def_property("force", [](const Group& g) { return g.s().group_value(g.name, true); },
+                    [](const Group& g, py::sequence v) { g.s().set_group_value(g.name, true, v); },
+                    "(fx, fy) [N] on the group now (shared by its particles); None for a component with no force. Set: as velocity.")
+      .def_property_readonly("particles", [](const Group& g) { return g.s().group_particles(g.name); }, "the particles' indices")
+      .def_property_readonly("reaction", [](const Group& g) {
+        const auto v = g.s().group_columns(g.name);
+        return py::make_tuple(v[0], v[1]);
+      }, "(fx, fy) [N]: the reaction of the last force pass (curve.csv's <group>_fx_N, _fy_N)")
+      .def_property_readonly("displacement", [](const Group& g) {
+        const auto v = g.s().group_columns(g.name);
+        return py::make_tuple(v[2], v[3]);
+      }, "(ux, uy) [m]: the group's mean displacement (curve.csv's <group>_ux_m, _uy_m)")
+      .def_property_readonly("name", [](const Group& g) { return g.name; });
+
   py::class_<PySimulation>(m, "Simulation", R"(A bp2d case in process.
 
 Simulation(case, seed=None, overrides=None, force=False, threads=0): case a path or a dict (the
@@ -310,6 +402,10 @@ bp2d.CaseError (a ValueError) with the command line's one-line message.)")
       .def_property("platen_speed", &PySimulation::platen_speed, &PySimulation::set_platen_speed,
                     "the top platen's speed in the loading sense for the steps to come [m/s] (loading.velocity; "
                     "0 holds it, negative unloads); set between step() calls")
+      .def("group", [](py::object self, const std::string& name) {
+        self.cast<PySimulation&>().group_particles(name);  // refuses a name the case does not have
+        return Group{self, name};
+      }, py::arg("name"), "The group `name` of the case's `groups`: .velocity, .force (settable between steps), .particles, .reaction, .displacement")
       .def_property_readonly("step_count", [](PySimulation& s) { return s.state().step; }, "steps taken")
       .def_property_readonly("time", [](PySimulation& s) { return s.state().time; }, "[s]")
       .def_property_readonly("load", [](PySimulation& s) { return s.state().load; },

@@ -4,7 +4,7 @@ include(GoogleTest)
 # one executable per engine topic, each headed with the file it tests
 foreach(topic beam_kernel failure static_solver dynamics stability case cli determinism fractal elastic_reference
               output_folder hostile_input contact_frame mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate
-              public_api)
+              public_api shapes)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
     message(FATAL_ERROR "tests/CMakeLists.txt lists the topic ${topic}, but tests/${topic}_test.cpp is missing: "
                         "restore the file or take ${topic} off the list")
@@ -47,6 +47,20 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
 endif()
+
+# the shipped shape cases (cases/shapes, docs/shapes.md), each run from the command line for a few
+# hundred steps with its images: it must complete and draw its crack history
+foreach(shape_case dogbone l_panel plate_hole notched_beam den_tension)
+  set(shape_out ${CMAKE_CURRENT_BINARY_DIR}/shape_cases/${shape_case})
+  if(TARGET bp2d_render)
+    set(shape_images "--set output.frames=2 && test -s ${shape_out}/crack_history.png")
+  else()
+    set(shape_images "--set output.frames=0")
+  endif()
+  add_test(NAME shape_case_${shape_case}
+           COMMAND sh -c "$<TARGET_FILE:bp2d> ${PROJECT_SOURCE_DIR}/cases/shapes/${shape_case}.json --out ${shape_out} --overwrite --quiet --set solver.max_steps=1500 ${shape_images} && grep -q '\"status\": \"completed\"' ${shape_out}/summary.json")
+  set_tests_properties(shape_case_${shape_case} PROPERTIES TIMEOUT 120)
+endforeach()
 
 # fuzz targets: their corpora (seeds and every crash found) replayed as regression tests
 add_subdirectory(fuzz)

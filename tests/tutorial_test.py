@@ -38,6 +38,8 @@ def main():
         os.symlink(target, os.path.join(work, name))
     env = {k: v for k, v in os.environ.items() if k not in ("BP2D_EXE", "BP2D_CORE_DIR", "PYTHONPATH")}
     env["MPLBACKEND"] = "Agg"
+    # a Debian shell's: python3 is /usr/bin/python3 (numpy and matplotlib from Debian's packages)
+    env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
     env_file = os.path.join(work, ".tutorial_env")
     with open(env_file, "w") as f:
         f.write("")

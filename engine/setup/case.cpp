@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "engine/setup/packing.h"
 #include "engine/setup/specimen.h"
+#include "engine/setup/svg_path.h"
 
 namespace bp2d {
 namespace {
@@ -304,6 +306,278 @@ class CheckedJsonBuilder {
   }
 };
 
+
+// ---- shapes (issue 28): specimen.shape and defects.notches' polylines --------------------------
+// (engine/setup/shape.h, engine/setup/svg_path.h)
+
+// [[x, y], ...] at `key` [m]
+ShapePolygon read_points(const json& v, const std::string& key) {
+  if (!v.is_array()) fail(key, "must be a list of points [[x, y], ...] [m], got " + quote_value(v));
+  if (v.size() > kMaxShapePoints)
+    fail(key, "has " + std::to_string(v.size()) + " points, at most " + std::to_string(kMaxShapePoints) + " are taken");
+  ShapePolygon out;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const json& q = v[k];
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number())
+      fail(key + "[" + std::to_string(k) + "]", "must be a point [x, y] of two numbers [m], got " + quote_value(q));
+    out.push_back({q[0].get<double>(), q[1].get<double>()});
+  }
+  return out;
+}
+
+void read_shape(Reader& specimen, SpecimenSpec& s, const std::string& base_dir) {
+  if (!specimen.has("shape")) return;
+  for (const char* k : {"width", "height"})
+    if (specimen.has(k))
+      fail(std::string("specimen.") + k, "is set by specimen.shape (the box its outline spans); remove it");
+  Reader r(specimen.sub("shape"), "specimen.shape");
+  ShapeSpec& sh = s.shape;
+  sh.given = true;
+  r.text("svg", sh.svg);
+  r.number("svg_scale", sh.svg_scale, 0, kInf, true, "m per SVG unit");
+  r.number("svg_tolerance", sh.svg_tolerance, 0, kInf, true, "m");
+  const bool svg = r.has("svg");
+  if (!svg)
+    for (const char* k : {"svg_scale", "svg_tolerance"})
+      if (r.has(k)) fail(std::string("specimen.shape.") + k, "applies to specimen.shape.svg only; give svg or drop it");
+  if (svg) {
+    if (r.has("outline") || r.has("holes"))
+      fail("specimen.shape.svg", "is given with outline/holes; give the drawing or the polygons, not both");
+    const double tolerance = sh.svg_tolerance > 0 ? sh.svg_tolerance : 0.1 * s.particle_diameter;
+    namespace fs = std::filesystem;
+    const fs::path file = fs::path(sh.svg).is_absolute() || base_dir.empty() ? fs::path(sh.svg) : fs::path(base_dir) / sh.svg;
+    read_svg_shape(file.string(), sh.svg_scale, tolerance, "specimen.shape.svg", sh);
+  } else {
+    if (!r.has("outline")) fail("specimen.shape.outline", "is missing: a shape is {\"outline\": [[x, y], ...], \"holes\": [...]} [m] or {\"svg\": \"file.svg\"}");
+    sh.outline = read_points(r.sub("outline"), "specimen.shape.outline");
+    if (r.has("holes")) {
+      const json& holes = r.sub("holes");
+      if (!holes.is_array()) fail("specimen.shape.holes", "must be a list of polygons [[x, y], ...] or {\"circle\": [x, y, r]}");
+      if (holes.size() > kMaxShapeHoles) fail("specimen.shape.holes", "has more than " + std::to_string(kMaxShapeHoles) + " holes");
+      for (size_t k = 0; k < holes.size(); ++k) {
+        const std::string at = "specimen.shape.holes[" + std::to_string(k) + "]";
+        ShapeHole h;
+        if (holes[k].is_object()) {
+          Reader c(holes[k], at);
+          if (!c.has("circle")) fail(at + ".circle", "is missing: a round hole is {\"circle\": [x, y, r]} [m]");
+          const json& v = c.sub("circle");
+          if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+            fail(at + ".circle", "must be [x, y, r], three numbers [m], got " + quote_value(v));
+          h.circle = true;
+          h.cx = v[0].get<double>(), h.cy = v[1].get<double>(), h.r = v[2].get<double>();
+        } else {
+          h.polygon = read_points(holes[k], at);
+        }
+        sh.holes.push_back(std::move(h));
+      }
+    }
+  }
+  check_shape(sh, "specimen.shape");
+  shape_extent(sh, s.width, s.height);
+}
+
+// {"polyline": [[x, y], ...]}: its consecutive segments, each a notch
+void read_notch_polyline(Reader& n, const std::string& path, std::vector<NotchSpec>& out) {
+  for (const char* k : {"x0", "y0", "x1", "y1"})
+    if (n.has(k)) fail(path + "." + k, "is given with polyline; a notch is a segment (x0, y0, x1, y1) or a polyline, not both");
+  const ShapePolygon p = read_points(n.sub("polyline"), path + ".polyline");
+  if (p.size() < 2) fail(path + ".polyline", "needs at least two points [[x, y], ...] [m]");
+  for (size_t k = 0; k < p.size(); ++k)
+    if (!std::isfinite(p[k].x) || !std::isfinite(p[k].y) || std::abs(p[k].x) > kMaxOrigin || std::abs(p[k].y) > kMaxOrigin)
+      fail(path + ".polyline[" + std::to_string(k) + "]", "must be finite and within 1e6 m");
+  for (size_t k = 0; k + 1 < p.size(); ++k) {
+    if (p[k].x == p[k + 1].x && p[k].y == p[k + 1].y)
+      fail(path + ".polyline[" + std::to_string(k + 1) + "]", "repeats the point before it; leave it out");
+    out.push_back({p[k].x, p[k].y, p[k + 1].x, p[k + 1].y});
+  }
+}
+
+json shape_json(const ShapeSpec& sh) {
+  auto points = [](const ShapePolygon& p) {
+    json a = json::array();
+    for (const ShapePoint& q : p) a.push_back({q.x, q.y});
+    return a;
+  };
+  json holes = json::array();
+  for (const ShapeHole& h : sh.holes) holes.push_back(h.circle ? json{{"circle", {h.cx, h.cy, h.r}}} : points(h.polygon));
+  // the polygons as read (an SVG's flattened): case.json stands alone
+  return {{"outline", points(sh.outline)}, {"holes", holes}};
+}
+// ---- end of shapes ------------------------------------------------------------------------------
+
+// ---- boundary groups (issue 28): `groups` and loading.groups (engine/setup/groups.h) -----------
+
+constexpr size_t kMaxGroups = 100;
+
+void check_group_name(const std::string& name, const std::string& at) {
+  const bool ok = !name.empty() && name.size() <= 40 &&
+                  std::all_of(name.begin(), name.end(), [](unsigned char ch) { return std::isalnum(ch) || ch == '_' || ch == '-'; });
+  if (!ok) fail(at, "a group name is 1 to 40 letters, digits, _ or - (it names curve.csv's columns), got " + quote_value(name));
+}
+
+std::vector<GroupSpec> read_groups(const json& j) {
+  std::vector<GroupSpec> out;
+  if (!j.is_object()) fail("groups", "must be an object of named groups, e.g. {\"top\": {\"edge\": \"top\"}}, got " + quote_value(j));
+  if (j.size() > kMaxGroups) fail("groups", "has more than " + std::to_string(kMaxGroups) + " groups");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string at = "groups." + clip(it.key(), 40);
+    check_group_name(it.key(), at);
+    Reader r(it.value(), at);
+    GroupSpec g;
+    g.name = it.key();
+    int selectors = 0;
+    for (const char* k : {"box", "polygon", "circle", "edge"}) selectors += r.has(k);
+    if (selectors != 1)
+      fail(at, "needs exactly one of box [x0, y0, x1, y1], polygon [[x, y], ...], circle [x, y, r] or edge "
+               "(\"top\", \"bottom\", \"left\", \"right\") [m]");
+    auto numbers = [&](const char* k, size_t n) {
+      const json& v = r.sub(k);
+      if (!v.is_array() || v.size() != n || !std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); }))
+        fail(at + "." + k, "must be " + std::to_string(n) + " numbers [m], got " + quote_value(v));
+      std::vector<double> out;
+      for (const json& x : v) {
+        if (!std::isfinite(x.get<double>())) fail(at + "." + k, "must be finite numbers [m]");
+        out.push_back(x.get<double>());
+      }
+      return out;
+    };
+    if (r.has("box")) {
+      const std::vector<double> b = numbers("box", 4);
+      g.select = GroupSelect::box, g.x0 = b[0], g.y0 = b[1], g.x1 = b[2], g.y1 = b[3];
+      if (!(g.x0 <= g.x1 && g.y0 <= g.y1)) fail(at + ".box", "must be [x0, y0, x1, y1] with x0 <= x1 and y0 <= y1 [m]");
+    } else if (r.has("circle")) {
+      const std::vector<double> b = numbers("circle", 3);
+      g.select = GroupSelect::circle, g.cx = b[0], g.cy = b[1], g.r = b[2];
+      if (!(g.r > 0)) fail(at + ".circle", "must be [x, y, r] with r > 0 [m]");
+    } else if (r.has("polygon")) {
+      g.select = GroupSelect::polygon;
+      g.polygon = read_points(r.sub("polygon"), at + ".polygon");
+      if (g.polygon.size() < 3) fail(at + ".polygon", "needs at least 3 points [[x, y], ...] [m]");
+    } else {
+      g.select = GroupSelect::edge;
+      r.choice("edge", g.edge, {{"top", GroupEdge::top}, {"bottom", GroupEdge::bottom}, {"left", GroupEdge::left}, {"right", GroupEdge::right}});
+    }
+    if (r.has("within")) {
+      if (g.select != GroupSelect::edge) fail(at + ".within", "applies to an edge group only; drop it");
+      r.number("within", g.within, 0, kInf, false, "m");
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+// a number, or [[t, v], ...] with t increasing [s]
+TimeSeries read_series(const json& v, const std::string& at, const char* unit) {
+  TimeSeries s;
+  if (v.is_number()) {
+    if (!std::isfinite(v.get<double>())) fail(at, std::string("must be finite [") + unit + "]");
+    s.t = {0.0}, s.v = {v.get<double>()};
+    return s;
+  }
+  if (!v.is_array() || v.empty() || v.size() > 100000)
+    fail(at, std::string("must be a number [") + unit + "] or a time history [[t, value], ...] [s, " + unit + "], got " + quote_value(v));
+  for (size_t k = 0; k < v.size(); ++k) {
+    const json& q = v[k];
+    const std::string here = at + "[" + std::to_string(k) + "]";
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number() || !std::isfinite(q[0].get<double>()) ||
+        !std::isfinite(q[1].get<double>()))
+      fail(here, std::string("must be a point [t, value] of two finite numbers [s, ") + unit + "], got " + quote_value(q));
+    const double t = q[0].get<double>();
+    if (t < 0) fail(here, "has a negative time; a history starts at t >= 0 [s]");
+    if (!s.t.empty() && !(t > s.t.back())) fail(here, "is not later than the point before it; give the times in increasing order");
+    s.t.push_back(t), s.v.push_back(q[1].get<double>());
+  }
+  return s;
+}
+
+std::vector<GroupLoadSpec> read_group_loads(const json& j, const std::vector<GroupSpec>& groups) {
+  std::vector<GroupLoadSpec> out;
+  if (!j.is_object() || j.empty())
+    fail("loading.groups", "must be an object of loads by group name, e.g. {\"top\": {\"velocity\": [0, 0.05]}}, got " + quote_value(j));
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string at = "loading.groups." + clip(it.key(), 40);
+    if (std::none_of(groups.begin(), groups.end(), [&](const GroupSpec& g) { return g.name == it.key(); })) {
+      std::string names;
+      for (const GroupSpec& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+      fail(at, "names no group of `groups` (" + (names.empty() ? std::string("none defined") : names) + "); define it there");
+    }
+    Reader r(it.value(), at);
+    GroupLoadSpec l;
+    l.group = it.key();
+    for (auto [k, given, series, unit] : {std::tuple{"velocity", l.velocity_given, l.velocity, "m/s"},
+                                          std::tuple{"force", l.force_given, l.force, "N"}}) {
+      if (!r.has(k)) continue;
+      const json& v = r.sub(k);
+      if (!v.is_array() || v.size() != 2)
+        fail(at + "." + k, std::string("must be [x, y]: each a number [") + unit + "], a time history [[t, value], ...] or null (free), got " +
+                               quote_value(v));
+      for (int a = 0; a < 2; ++a) {
+        if (v[a].is_null()) continue;
+        given[a] = true;
+        series[a] = read_series(v[a], at + "." + k + "[" + std::to_string(a) + "]", unit);
+      }
+    }
+    for (int a = 0; a < 2; ++a)
+      if (l.velocity_given[a] && l.force_given[a])
+        fail(at + ".force[" + std::to_string(a) + "]", "is given where the velocity is prescribed; a component is either moved or pushed (set one to null)");
+    if (r.has("rotation")) {
+      bool held = false;
+      r.choice("rotation", held, {{"held", true}, {"free", false}});
+      l.hold_rotation = held;
+    }
+    if (!l.velocity_given[0] && !l.velocity_given[1] && !l.force_given[0] && !l.force_given[1] && !l.hold_rotation)
+      fail(at, "prescribes nothing; give a velocity [vx, vy], a force [fx, fy] or \"rotation\": \"held\"");
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+json series_json(const TimeSeries& s) {
+  if (s.t.size() == 1 && s.t[0] == 0) return s.v[0];
+  json a = json::array();
+  for (size_t k = 0; k < s.t.size(); ++k) a.push_back({s.t[k], s.v[k]});
+  return a;
+}
+
+void groups_json(const CaseSpec& c, json& out) {
+  if (c.groups.empty()) return;
+  const char* edges[] = {"top", "bottom", "left", "right"};
+  json g = json::object();
+  for (const GroupSpec& s : c.groups) {
+    json e;
+    switch (s.select) {
+      case GroupSelect::box: e["box"] = {s.x0, s.y0, s.x1, s.y1}; break;
+      case GroupSelect::circle: e["circle"] = {s.cx, s.cy, s.r}; break;
+      case GroupSelect::polygon: {
+        json a = json::array();
+        for (const ShapePoint& q : s.polygon) a.push_back({q.x, q.y});
+        e["polygon"] = a;
+        break;
+      }
+      case GroupSelect::edge:
+        e["edge"] = edges[static_cast<int>(s.edge)];
+        if (s.within >= 0) e["within"] = s.within;
+        break;
+    }
+    g[s.name] = e;
+  }
+  out["groups"] = g;
+  if (c.loading.groups.empty()) return;
+  json l = json::object();
+  for (const GroupLoadSpec& s : c.loading.groups) {
+    json e;
+    if (s.velocity_given[0] || s.velocity_given[1])
+      e["velocity"] = {s.velocity_given[0] ? series_json(s.velocity[0]) : json(nullptr), s.velocity_given[1] ? series_json(s.velocity[1]) : json(nullptr)};
+    if (s.force_given[0] || s.force_given[1])
+      e["force"] = {s.force_given[0] ? series_json(s.force[0]) : json(nullptr), s.force_given[1] ? series_json(s.force[1]) : json(nullptr)};
+    e["rotation"] = s.hold_rotation ? "held" : "free";
+    l[s.group] = e;
+  }
+  out["loading"]["groups"] = l;
+  if (!c.loading.control.empty()) out["loading"]["control"] = c.loading.control;
+}
+// ---- end of boundary groups ---------------------------------------------------------------------
+
 }  // namespace
 
 CaseError::CaseError(const std::string& what) : std::runtime_error(clip(escape_controls(what), kMaxMessageChars)) {}
@@ -323,7 +597,7 @@ std::string quote_value(const json& v) {
   return clip(v.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
-CaseSpec parse_case(const json& j) {
+CaseSpec parse_case(const json& j, const std::string& base_dir) {
   CaseSpec c;
   Reader root(j, "");
   root.text("name", c.name);
@@ -358,6 +632,7 @@ CaseSpec parse_case(const json& j) {
       if (std::abs(x) > kMaxOrigin)
         fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
                                            "motion to well below a micrometre in world coordinates), got " + quote_value(x));
+    read_shape(r, s, base_dir);  // shapes: width and height from the outline
     if (s.width < s.particle_diameter)
       fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
     if (s.height < s.particle_diameter)
@@ -400,9 +675,10 @@ CaseSpec parse_case(const json& j) {
       if (lo && vs.radius_min > vs.radius_max) fail("defects.voids.radius_min", "is larger than defects.voids.radius_max");
     }
     read_list(r, "notches", 10000, [&](Reader& n, const std::string& path) {
+      if (n.has("polyline")) return read_notch_polyline(n, path, c.defects.notches);
       NotchSpec s;
       for (auto [k, x] : {std::pair{"x0", &s.x0}, std::pair{"y0", &s.y0}, std::pair{"x1", &s.x1}, std::pair{"y1", &s.y1}}) {
-        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m]");
+        if (!n.has(k)) fail(path + "." + k, "is missing: a notch is a segment x0, y0 to x1, y1 in the specimen frame [m], or {\"polyline\": [[x, y], ...]}");
         n.number(k, *x, -kMaxOrigin, kMaxOrigin, false, "m");
       }
       if (s.x0 == s.x1 && s.y0 == s.y1) fail(path, "has both ends at one point; give a segment");
@@ -451,12 +727,29 @@ CaseSpec parse_case(const json& j) {
       }
     }
   }
+  if (root.has("groups")) c.groups = read_groups(root.sub("groups"));  // before loading.groups names them
   {
     Reader r(root.sub("loading"), "loading");
     LoadingSpec& s = c.loading;
+    // groups: loading.groups makes the test "groups" (and only that test takes it)
+    if (r.has("groups")) {
+      s.groups = read_group_loads(r.sub("groups"), c.groups);
+      s.test = TestType::groups;
+      const json& t = r.sub("test");
+      if (r.has("test") && !(t.is_string() && t.get<std::string>() == "groups"))
+        fail("loading.test", "is " + quote_value(t) + ", but loading.groups loads the groups instead of a shipped test; set it to \"groups\" or drop it");
+    }
+    r.text("control", s.control);
+    if (r.has("control") && std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupLoadSpec& l) { return l.group == s.control; }))
+      fail("loading.control", "names no group of loading.groups, got " + quote_value(s.control));
     r.choice("test", s.test, {{"compression", TestType::compression}, {"tension", TestType::tension},
                               {"brazilian", TestType::brazilian}, {"bending", TestType::bending},
-                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial}});
+                              {"biaxial", TestType::biaxial}, {"confined", TestType::biaxial},
+                              {"groups", TestType::groups}});
+    if (s.test == TestType::groups && s.groups.empty())
+      fail("loading.groups", "is missing: loading.test \"groups\" loads the groups given there, e.g. {\"top\": {\"velocity\": [0, 0.05]}}");
+    if (s.test == TestType::brazilian && c.specimen.shape.given)
+      fail("loading.test", "\"brazilian\" cuts its own disc from the rectangle; drop specimen.shape (or draw the disc as the shape with another test)");
     r.number("span", s.span, 0, kInf, false, "m");
     if (s.span > c.specimen.width)
       fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");
@@ -727,6 +1020,7 @@ json to_json(const CaseSpec& c) {
                    {"thickness", c.specimen.thickness}, {"particle_diameter", c.specimen.particle_diameter},
                    {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
                    {"origin_y", c.specimen.origin_y}};
+  if (c.specimen.shape.given) specimen["shape"] = shape_json(c.specimen.shape), specimen.erase("width"), specimen.erase("height");
   if (c.specimen.packing == PackingType::random) {  // a hexagonal case echoes as it always has
     specimen["packing"] = "random";
     specimen["diameter_spread"] = c.specimen.diameter_spread;
@@ -768,6 +1062,7 @@ json to_json(const CaseSpec& c) {
                   {"checkpoint_every", c.output.checkpoint_every},
                   {"checkpoint_every_steps", c.output.checkpoint_every_steps}, {"vtk", c.output.vtk}}},
   };
+  groups_json(c, out);
   // a monotonic run has no history (an empty one is refused on reading)
   if (!c.loading.history.empty()) out["loading"]["history"] = c.loading.history;
   // the servo's target, the one given (other tests echo as they always have)

@@ -13,6 +13,8 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/core/model.h"
+#include "engine/setup/groups.h"
+#include "engine/setup/shape.h"
 
 namespace bp2d {
 
@@ -52,6 +54,8 @@ struct SpecimenSpec {
   double bond_gap = 0.5;             // random: a triangulation edge is a beam if its gap <= bond_gap (r_i + r_j) [-]
   double density = 7845;             // [kg/m^3]
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
+  // --- shapes (issue 28): the outline and holes; not given: the width x height rectangle ---
+  ShapeSpec shape;                   // engine/setup/shape.h; width and height become its extent
 };
 
 struct ContactSpec {
@@ -115,7 +119,9 @@ struct MesostructureSpec {
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
 // apart; brazilian: the packing cut to a disc, split between flat platens; bending: three-point
 // bending on two supports (engine/setup/lab_tests.h)
-enum class TestType { compression, tension, brazilian, bending, biaxial };
+// groups: no platens, the loads of loading.groups on the particle groups of `groups`
+// (engine/setup/groups.h)
+enum class TestType { compression, tension, brazilian, bending, biaxial, groups };
 const char* to_string(TestType t);
 
 struct LoadingSpec {
@@ -138,6 +144,9 @@ struct LoadingSpec {
   // pressure [Pa], or k x the current axial stress (proportional loading sigma2 = k sigma1)
   double lateral_pressure = 0;       // [Pa]; 0: not given
   double lateral_ratio = -1;         // k [-]; negative: not given
+  // --- boundary groups (issue 28): the loads of test "groups", in the order of their names ---
+  std::vector<GroupLoadSpec> groups;
+  std::string control;               // the group whose reaction is curve.csv's load_N; empty: group_control's pick
 };
 
 inline constexpr int kMaxThreads = 64;  // solver.threads' upper bound
@@ -196,11 +205,14 @@ struct CaseSpec {
   SolverSpec solver;
   FailureSpec failure;
   OutputSpec output;
+  std::vector<GroupSpec> groups;     // named particle sets (engine/setup/groups.h), in the order of their names
 };
 
 // Parses and validates; throws CaseError. Also refuses a specimen too big for this machine
 // (check_specimen_size in engine/setup/specimen.h).
-CaseSpec parse_case(const nlohmann::json& j);
+// `base_dir`: the folder files named in the case (specimen.shape.svg) are relative to; empty: the
+// working directory.
+CaseSpec parse_case(const nlohmann::json& j, const std::string& base_dir = "");
 // A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
 // a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
 // under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable

@@ -254,6 +254,55 @@ class BadInput(Base):
             static.step(1)
 
 
+# the tension test's grips as groups (tests/shapes_test.cpp): the top pulled up, x free
+GROUPS = {"name": "pull", "specimen": {"width": 0.03, "height": 0.03},
+          "groups": {"bottom": {"edge": "bottom"}, "top": {"edge": "top"}},
+          "loading": {"max_displacement": 2e-5,
+                      "groups": {"bottom": {"velocity": [0, 0], "rotation": "held"},
+                                 "top": {"velocity": [None, 0.05], "rotation": "held"}}},
+          "solver": {"dt": 1e-6}, "output": {"snapshots": 3}}
+
+
+class Groups(Base):
+    def test_a_group_s_velocity_changed_between_steps(self):
+        sim = bp2d.Simulation(GROUPS)
+        top = sim.group("top")
+        self.assertEqual(top.velocity, (None, 0.05))
+        y = sim.positions[top.particles, 1]
+        self.assertGreater(len(y), 3)
+        np.testing.assert_allclose(y, y.max(), atol=sim.radii.max())  # the top row
+        sim.step(100)
+        # the displacement of the last force pass: one step behind the motion
+        d1 = top.displacement[1]
+        self.assertAlmostEqual(d1, 99 * sim.dt * 0.05, delta=1e-9 * d1)
+        self.assertGreater(top.reaction[1], 0)  # the lattice's pull on the grip (curve.csv's top_fy_N)
+        self.assertEqual(top.reaction[1], sim.load)  # the control group's reaction is the load
+        top.velocity = (None, 0.1)
+        self.assertEqual(top.velocity, (None, 0.1))
+        sim.step(100)
+        self.assertAlmostEqual(top.displacement[1] - d1, sim.dt * (0.05 + 99 * 0.1), delta=1e-9 * d1)
+        self.assertEqual(sim.group("bottom").velocity, (0.0, 0.0))
+        with self.assertRaisesRegex(bp2d.CaseError, "free in the case"):
+            top.velocity = (0, 0.1)
+        with self.assertRaisesRegex(bp2d.CaseError, "prescribed by the case"):
+            top.velocity = (None, None)
+        with self.assertRaisesRegex(bp2d.CaseError, "no such group"):
+            sim.group("left")
+        with self.assertRaisesRegex(bp2d.CaseError, r"\.force: the y component is free"):
+            top.force = (None, 1.0)
+
+    def test_unchanged_groups_step_as_the_cli_runs(self):
+        case = self.case(GROUPS)
+        out = os.path.join(self.tmp, "cli")
+        self.assertEqual(cli(case, "--out", out, "--quiet").returncode, 0)
+        run = bp2d.read_run(out)
+        snap = run.snapshot(-1)
+        sim = bp2d.Simulation(case)
+        sim.step(snap["step"])
+        np.testing.assert_array_equal(sim.uy, snap["uy"])
+        self.assertEqual(sim.load, snap["load"])
+
+
 class Arrays(Base):
     def test_views_on_the_engine_state_kept_alive(self):
         sim = bp2d.Simulation(self.case(SMALL))

@@ -12,6 +12,7 @@ endif()
 
 option(BP2D_TESTS "Build the GoogleTest suites" ON)
 option(BP2D_RENDER "Build the OSMesa renderer (images and video)" ON)
+option(BP2D_PYTHON "Build bp2d._core, the engine in process for Python (pybind11-dev)" ON)
 option(BP2D_WERROR "Make bp2d's warnings errors (CI turns it on: .ci/run, tools/bootstrap.sh test)" OFF)
 
 include(GNUInstallDirs)
@@ -47,6 +48,9 @@ if(BP2D_RENDER)
 endif()
 add_subdirectory(app)
 add_subdirectory(tools)
+if(BP2D_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(BP2D_TESTS)
   enable_testing()

@@ -11,6 +11,9 @@ add_library(bp2d_engine STATIC
   setup/lab_tests.cpp
   setup/mesostructure.cpp
   setup/packing.cpp
+  setup/groups.cpp
+  setup/shape.cpp
+  setup/svg_path.cpp
   setup/specimen.cpp
   setup/strength_law.cpp
   step/beams.cpp
@@ -22,6 +25,7 @@ add_library(bp2d_engine STATIC
   step/health.cpp
   step/integrator.cpp
   step/loading.cpp
+  step/group_loads.cpp
   step/neighbour_list.cpp
   step/simulation.cpp
   step/stability.cpp

@@ -4,7 +4,7 @@ include(GoogleTest)
 # one executable per engine topic, each headed with the file it tests
 foreach(topic beam_kernel failure static_solver dynamics stability case case_schema cli determinism fractal elastic_reference
               output_folder hostile_input contact_frame contact_pair mesostructure calibrate packing checkpoint lab_tests energy events threads sweep run_safety rate_estimate cohesive_law run_format
-              public_api)
+              public_api shapes)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}_test.cpp)
     message(FATAL_ERROR "tests/CMakeLists.txt lists the topic ${topic}, but tests/${topic}_test.cpp is missing: "
                         "restore the file or take ${topic} off the list")
@@ -48,6 +48,20 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake AND TARGET bp2d_render)
   include(${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
 endif()
 
+# the shipped shape cases (cases/shapes, docs/shapes.md), each run from the command line for a few
+# hundred steps with its images: it must complete and draw its crack history
+foreach(shape_case dogbone l_panel plate_hole notched_beam den_tension)
+  set(shape_out ${CMAKE_CURRENT_BINARY_DIR}/shape_cases/${shape_case})
+  if(TARGET bp2d_render)
+    set(shape_images "--set output.frames=2 && test -s ${shape_out}/crack_history.png")
+  else()
+    set(shape_images "--set output.frames=0")
+  endif()
+  add_test(NAME shape_case_${shape_case}
+           COMMAND sh -c "$<TARGET_FILE:bp2d> ${PROJECT_SOURCE_DIR}/cases/shapes/${shape_case}.json --out ${shape_out} --overwrite --quiet --set solver.max_steps=1500 ${shape_images} && grep -q '\"status\": \"completed\"' ${shape_out}/summary.json")
+  set_tests_properties(shape_case_${shape_case} PROPERTIES TIMEOUT 120)
+endforeach()
+
 # fuzz targets: their corpora (seeds and every crash found) replayed as regression tests
 add_subdirectory(fuzz)
 
@@ -62,9 +76,17 @@ foreach(bp2d_python /usr/bin/python3 python3)
     add_test(NAME validate_lab_self_test COMMAND ${bp2d_python} ${PROJECT_SOURCE_DIR}/tools/validate.py --lab --self-test)
     set_tests_properties(validate_lab_self_test PROPERTIES TIMEOUT 60)
     # the Python package (tools/python/bp2d) against runs of this build's bp2d
-    add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -v)
+    add_test(NAME python_package COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -p test_bp2d.py -v)
     set_tests_properties(python_package PROPERTIES TIMEOUT 300 ENVIRONMENT
       "BP2D_EXE=$<TARGET_FILE:bp2d>;PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;MPLBACKEND=Agg")
+    if(TARGET bp2d_core)
+      # bp2d.Simulation (python/bp2d_module.cpp) against this build's bp2d; the tutorial's every command
+      set(bp2d_python_env "BP2D_EXE=$<TARGET_FILE:bp2d>;BP2D_CORE_DIR=$<TARGET_FILE_DIR:bp2d_core>;BP2D_REQUIRE_CORE=1;PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/python;MPLBACKEND=Agg")
+      add_test(NAME python_simulation COMMAND ${bp2d_python} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tools/python/tests -p test_simulation.py -v)
+      set_tests_properties(python_simulation PROPERTIES TIMEOUT 300 ENVIRONMENT "${bp2d_python_env}")
+      add_test(NAME tutorial_test COMMAND ${bp2d_python} ${CMAKE_CURRENT_SOURCE_DIR}/tutorial_test.py ${PROJECT_SOURCE_DIR}/docs/tutorial.md)
+      set_tests_properties(tutorial_test PROPERTIES TIMEOUT 300 ENVIRONMENT "${bp2d_python_env}")
+    endif()
     break()
   endif()
 endforeach()

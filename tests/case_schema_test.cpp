@@ -67,11 +67,13 @@ TEST(CaseSchema, KeysPrintsTheReferenceInDocs) {
   EXPECT_EQ(run(std::string(BP2D_EXE) + " keys extra 2>/dev/null").code, 2);
 }
 
-// The shipped cases: cases/*.json and the base cases of the sweeps in cases/sweeps/.
+// The shipped cases: cases/*.json, cases/concrete/, cases/shapes/ and the base cases of the sweeps
+// in cases/sweeps/.
 std::vector<fs::path> shipped_cases() {
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(kSource / "cases"))
-    if (e.path().extension() == ".json") files.push_back(e.path());
+  for (const char* dir : {"", "concrete", "shapes"})
+    for (const auto& e : fs::directory_iterator(kSource / "cases" / dir))
+      if (e.path().extension() == ".json") files.push_back(e.path());
   for (const auto& e : fs::directory_iterator(kSource / "cases" / "sweeps")) {
     if (e.path().extension() != ".json") continue;
     const nlohmann::json sweep = read_json_file(e.path().string());

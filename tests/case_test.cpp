@@ -89,6 +89,12 @@ const char* const kEveryKey[] = {
     R"({"name": "every_g", "failure": {"law": "cohesive"},
         "materials": {"matrix": {"cohesion": 8e6, "friction_coefficient": 0.3, "fracture_energy": 90,
                                  "fracture_energy_shear": 900, "softening": "linear"}}})",
+    R"({"name": "every_h", "specimen": {"shape": {"outline": [[0, 0], [0.06, 0], [0.06, 0.03], [0.03, 0.03], [0.03, 0.06], [0, 0.06]],
+                                                  "holes": [{"circle": [0.015, 0.015, 0.006]}]}},
+        "defects": {"notches": [{"polyline": [[0.01, 0.0], [0.01, 0.005], [0.012, 0.008]]}]},
+        "groups": {"bottom": {"edge": "bottom"}, "top": {"edge": "top", "within": 0.001}, "corner": {"box": [0, 0, 0.01, 0.01]}},
+        "loading": {"groups": {"bottom": {"velocity": [0, 0], "rotation": "held"},
+                               "top": {"velocity": [null, [[0, 0], [1e-4, 0.05]]]}}, "control": "top"}})",
 };
 
 void expect_same_material(const Material& a, const Material& b, const std::string& what) {
@@ -133,6 +139,7 @@ TEST(Case, RoundTripsThroughItsEffectiveJson) {
     EXPECT_TRUE(c.solver == d.solver);
     EXPECT_TRUE(c.failure == d.failure);
     EXPECT_TRUE(c.output == d.output);
+    EXPECT_TRUE(c.groups == d.groups);
     EXPECT_EQ(to_json(c).dump(), to_json(d).dump());
   }
 }

@@ -39,6 +39,13 @@ r=$(cd "$work" && env -u BP2D_EXE PATH=/usr/bin:/bin PYTHONPATH="$prefix/$pydir"
     'import bp2d, os; r = bp2d.read_run("tension"); print(len(r.curve["load_N"]) > 0, os.path.realpath(bp2d.bp2d_executable()))')
 [ "$r" = "True $(realpath "$prefix/bin/bp2d")" ] || fail "the installed package: $r (a curve read, and bin/bp2d as its binary)"
 
+# bp2d.Simulation with the installed extension beside the package (when the build has it)
+if ls "$build"/python/bp2d/_core*.so >/dev/null 2>&1; then
+  s=$(cd "$work" && env -u PYTHONPATH -u BP2D_CORE_DIR PYTHONPATH="$prefix/$pydir" "$python" -c \
+      'import bp2d, os; s = bp2d.Simulation("tension/case.json"); s.step(20); print(s.step_count, os.path.realpath(bp2d.engine._core.__file__))')
+  case "$s" in "20 $(realpath "$prefix")"/*) ;; *) fail "the installed bp2d.Simulation: $s (20 steps, the installed bp2d._core)" ;; esac
+fi
+
 # bp2d sweep's plots with the installed package, found from bin/ (PYTHONPATH unset)
 cat >"$work/sweep.json" <<JSON
 {"name": "tiny", "base": "$prefix/share/bp2d/cases/tension.json",

@@ -14,6 +14,8 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "engine/core/model.h"
+#include "engine/setup/groups.h"
+#include "engine/setup/shape.h"
 
 namespace bp2d {
 
@@ -56,6 +58,8 @@ struct SpecimenSpec {
   double bond_gap = 0.5;             // random: a triangulation edge is a beam if its gap <= bond_gap (r_i + r_j) [-]
   double density = 7845;             // [kg/m^3]
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
+  // --- shapes (issue 28): the outline and holes; not given: the width x height rectangle ---
+  ShapeSpec shape;                   // engine/setup/shape.h; width and height become its extent
   bool operator==(const SpecimenSpec&) const = default;
 };
 
@@ -127,7 +131,9 @@ struct MesostructureSpec {
 // compression: between platens (the paper's); tension: the end rows glued to the platens, pulled
 // apart; brazilian: the packing cut to a disc, split between flat platens; bending: three-point
 // bending on two supports (engine/setup/lab_tests.h)
-enum class TestType { compression, tension, brazilian, bending, biaxial };
+// groups: no platens, the loads of loading.groups on the particle groups of `groups`
+// (engine/setup/groups.h)
+enum class TestType { compression, tension, brazilian, bending, biaxial, groups };
 const char* to_string(TestType t);
 
 struct LoadingSpec {
@@ -154,6 +160,9 @@ struct LoadingSpec {
   // brazilian: bearing strips (ASTM C496, EN 12390-6: about D/12) [m]; 0: flat platens
   double bearing_strip_width = 0;
   // ---- end issue 27 ----
+  // --- boundary groups (issue 28): the loads of test "groups", in the order of their names ---
+  std::vector<GroupLoadSpec> groups;
+  std::string control;               // the group whose reaction is curve.csv's load_N; empty: group_control's pick
   bool operator==(const LoadingSpec&) const = default;
 };
 
@@ -218,13 +227,16 @@ struct CaseSpec {
   SolverSpec solver;
   FailureSpec failure;
   OutputSpec output;
+  std::vector<GroupSpec> groups;     // named particle sets (engine/setup/groups.h), in the order of their names
 };
 
 // Parses and validates; throws CaseError. Every key is read through its row in the case table
 // (engine/setup/case_keys.h), which is also what to_json writes and what `bp2d keys` and `bp2d
 // schema` print. Also refuses a specimen too big for this machine
 // (check_specimen_size in engine/setup/specimen.h).
-CaseSpec parse_case(const nlohmann::json& j);
+// `base_dir`: the folder files named in the case (specimen.shape.svg) are relative to; empty: the
+// working directory.
+CaseSpec parse_case(const nlohmann::json& j, const std::string& base_dir = "");
 // A value almost surely typed in the wrong unit (a modulus under 1 MPa: GPa or MPa typed as Pa;
 // a strength at or above its modulus; a density outside 1 to 30,000 kg/m^3; a contact stiffness
 // under 1 kN/m: kN/mm typed as N/m): one line naming the key, the value and the probable

@@ -118,6 +118,7 @@ ojson leaf_schema(const CaseKey& k) {
       s["maxItems"] = k.most;
       s["items"] = {{"type", "object"}};
       break;
+    case KeyType::free: break;  // checked by its own reader (the meaning says what it holds)
     case KeyType::number_list: {
       s["type"] = "array";
       s["minItems"] = 1;
@@ -222,6 +223,9 @@ nlohmann::ordered_json case_json_schema() {
     parent["properties"][name] = leaf;
     if (k.required) parent["required"].push_back(name);
   }
+  // a notch is a segment or a polyline: one of the two sets of keys (the one alternative of the table)
+  ojson& notch = root["properties"]["defects"]["properties"]["notches"]["items"];
+  notch["oneOf"] = ojson::array({ojson{{"required", {"x0", "y0", "x1", "y1"}}}, ojson{{"required", {"polyline"}}}});
   return root;
 }
 

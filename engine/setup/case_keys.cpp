@@ -39,9 +39,9 @@ const CaseKey kCaseKeys[] = {
      .meaning = "The specimen: a rectangle filled with a packing of discs (the particles), neighbours joined by beams "
                 "(engine/setup/specimen.h)."},
     {.path = "specimen.width", .type = K::number, .meaning = "Width of the rectangle the packing fills; at least one particle.",
-     .unit = "m", .lo = 0, .lo_open = true, .get = GET(c.specimen.width)},
+     .unit = "m", .lo = 0, .lo_open = true, .get = GET(c.specimen.width), .echo = IF(!c.specimen.shape.given)},
     {.path = "specimen.height", .type = K::number, .meaning = "Height of the rectangle the packing fills; at least one particle.",
-     .unit = "m", .lo = 0, .lo_open = true, .get = GET(c.specimen.height)},
+     .unit = "m", .lo = 0, .lo_open = true, .get = GET(c.specimen.height), .echo = IF(!c.specimen.shape.given)},
     {.path = "specimen.thickness", .type = K::number, .meaning = "Plane thickness d of the beams' section and the discs.",
      .unit = "m", .lo = 0, .lo_open = true, .get = GET(c.specimen.thickness)},
     {.path = "specimen.particle_diameter", .type = K::number, .meaning = "Particle diameter; a random packing's mean diameter.",
@@ -69,6 +69,12 @@ const CaseKey kCaseKeys[] = {
      .unit = "m", .lo = -kMaxOrigin, .hi = kMaxOrigin, .get = GET(c.specimen.origin_x)},
     {.path = "specimen.origin_y", .type = K::number, .meaning = "Lower-left corner of the specimen in the world, y.",
      .unit = "m", .lo = -kMaxOrigin, .hi = kMaxOrigin, .get = GET(c.specimen.origin_y)},
+    {.path = "specimen.shape", .type = K::free,
+     .meaning = "An outline and holes in place of the width x height rectangle (docs/shapes.md): {\"outline\": [[x, y], "
+                "...], \"holes\": [[[x, y], ...] or {\"circle\": [x, y, r]}, ...]} [m], or {\"svg\": \"file.svg\", "
+                "\"svg_scale\": m per unit (1e-3), \"svg_tolerance\": m (a tenth of the diameter)}; width and height become "
+                "the outline's extent; case.json holds the polygons.",
+     .get = GET(shape_json(c.specimen.shape)), .echo = IF(c.specimen.shape.given)},
 
     // ---- materials ----
     {.path = "materials", .type = K::object,
@@ -168,13 +174,16 @@ const CaseKey kCaseKeys[] = {
                 "segment (centre to centre) meets one is broken before the run.",
      .most = 10000, .get = GET(json::array()), .count = COUNT(c.defects.notches.size())},
     {.path = "defects.notches[].x0", .type = K::number, .meaning = "A notch's first end, x.", .unit = "m",
-     .lo = -kMaxOrigin, .hi = kMaxOrigin, .required = true, .get = GET(c.defects.notches[i].x0)},
+     .lo = -kMaxOrigin, .hi = kMaxOrigin, .no_default = true, .get = GET(c.defects.notches[i].x0)},
     {.path = "defects.notches[].y0", .type = K::number, .meaning = "A notch's first end, y.", .unit = "m",
-     .lo = -kMaxOrigin, .hi = kMaxOrigin, .required = true, .get = GET(c.defects.notches[i].y0)},
+     .lo = -kMaxOrigin, .hi = kMaxOrigin, .no_default = true, .get = GET(c.defects.notches[i].y0)},
     {.path = "defects.notches[].x1", .type = K::number, .meaning = "A notch's second end, x.", .unit = "m",
-     .lo = -kMaxOrigin, .hi = kMaxOrigin, .required = true, .get = GET(c.defects.notches[i].x1)},
+     .lo = -kMaxOrigin, .hi = kMaxOrigin, .no_default = true, .get = GET(c.defects.notches[i].x1)},
     {.path = "defects.notches[].y1", .type = K::number, .meaning = "A notch's second end, y.", .unit = "m",
-     .lo = -kMaxOrigin, .hi = kMaxOrigin, .required = true, .get = GET(c.defects.notches[i].y1)},
+     .lo = -kMaxOrigin, .hi = kMaxOrigin, .no_default = true, .get = GET(c.defects.notches[i].y1)},
+    {.path = "defects.notches[].polyline", .type = K::free,
+     .meaning = "A notch drawn as a polyline [[x, y], ...] [m] in place of x0, y0, x1, y1: each of its segments a notch "
+                "(case.json holds the segments)."},
     {.path = "defects.prebroken_bond_fraction", .type = K::number,
      .meaning = "This fraction of the bond beams, picked at random, broken before the run.", .lo = 0, .hi = 1,
      .get = GET(c.defects.prebroken_bond_fraction)},
@@ -225,14 +234,21 @@ const CaseKey kCaseKeys[] = {
      .meaning = "Random positions tried per aggregate before the case is refused.", .ilo = 1, .ihi = 1'000'000,
      .get = GET(c.mesostructure.aggregates.max_tries)},
 
+    // ---- groups ----
+    {.path = "groups", .type = K::free,
+     .meaning = "Named particle sets (docs/shapes.md), each by one selector: {\"name\": {\"box\": [x0, y0, x1, y1]} or "
+                "\"polygon\": [[x, y], ...], \"circle\": [x, y, r], \"edge\": \"top\"/\"bottom\"/\"left\"/\"right\" "
+                "(with \"within\" [m]) or \"tag\" (an imported packing's)} [m]; a group that selects no particle is refused.",
+     .get = GET(groups_json(c)), .echo = IF(!c.groups.empty())},
+
     // ---- loading ----
     {.path = "loading", .type = K::object,
      .meaning = "The laboratory test and the platens' motion, under displacement control (engine/setup/lab_tests.h)."},
     {.path = "loading.test", .type = K::choice,
      .meaning = "compression: between platens (the paper's); tension: the end rows glued to the platens, pulled apart; "
                 "brazilian: the packing cut to a disc, split between flat platens; bending: three-point, on two "
-                "supports; biaxial (alias confined): compression between servo-held side walls. Dynamic solver only "
-                "for all but compression.",
+                "supports; biaxial (alias confined): compression between servo-held side walls; groups: the loads of "
+                "loading.groups (implied by it). Dynamic solver only for all but compression.",
      .choices = kTestTypes, .get = GET(enum_name(kTestTypes, c.loading.test))},
     {.path = "loading.span", .type = K::number,
      .meaning = "bending: distance between the supports, at most specimen.width; 0: the width less a diameter at each end.",
@@ -265,6 +281,15 @@ const CaseKey kCaseKeys[] = {
      .meaning = "biaxial (this or lateral_pressure): k of sigma2 = k sigma1, the current axial stress.", .lo = 0,
      .hi = 100, .no_default = true, .get = GET(c.loading.lateral_ratio),
      .echo = IF(c.loading.test == TestType::biaxial && c.loading.lateral_ratio >= 0)},
+    {.path = "loading.groups", .type = K::free,
+     .meaning = "Loads on named groups (docs/shapes.md): {\"name\": {\"velocity\": [vx, vy], \"force\": [fx, fy], "
+                "\"rotation\": \"held\" or \"free\"}}, each component a number, a history [[t, value], ...] or null "
+                "(free) [m/s, N]; makes the test \"groups\"; curve.csv gets each loaded group's reaction and travel.",
+     .get = GET(group_loads_json(c)), .echo = IF(!c.loading.groups.empty())},
+    {.path = "loading.control", .type = K::text,
+     .meaning = "loading.groups: the group whose reaction is curve.csv's load_N (default: the first by name whose "
+                "velocity is not always zero).",
+     .get = GET(c.loading.control), .echo = IF(!c.loading.control.empty())},
     {.path = "loading.bearing_strip_width", .type = K::number,
      .meaning = "brazilian: bearing strips of this width (ASTM C496, EN 12390-6: about D/12) hold the particles under "
                 "them to the platens; 0: flat platens.", .unit = "m", .lo = 0,
@@ -411,6 +436,7 @@ const char* to_string(KeyType t) {
     case KeyType::choice: return "choice";
     case KeyType::object_list: return "list of objects";
     case KeyType::number_list: return "list of numbers";
+    case KeyType::free: return "free";
   }
   return "?";
 }

@@ -38,7 +38,8 @@ inline constexpr EnumName kGradingTypes[] = {{"fuller", int(GradingType::fuller)
 inline constexpr EnumName kTestTypes[] = {
     {"compression", int(TestType::compression)}, {"tension", int(TestType::tension)},
     {"brazilian", int(TestType::brazilian)},     {"bending", int(TestType::bending)},
-    {"biaxial", int(TestType::biaxial)},         {"confined", int(TestType::biaxial), true}};
+    {"biaxial", int(TestType::biaxial)},         {"confined", int(TestType::biaxial), true},
+    {"groups", int(TestType::groups)}};
 inline constexpr EnumName kSolverTypes[] = {{"dynamic", int(SolverType::dynamic)}, {"static", int(SolverType::static_lattice)}};
 inline constexpr EnumName kDampingKinds[] = {
     {"local", int(DampingKind::local)}, {"viscous", int(DampingKind::viscous)}, {"none", int(DampingKind::none)}};
@@ -59,7 +60,9 @@ std::string enum_list(EnumTable t, bool with_or);
 
 // ---- keys ----
 
-enum class KeyType { object, number, integer, boolean, text, choice, object_list, number_list };
+// free: an object (or list) whose own reader checks its contents (specimen.shape, groups, ...):
+// the table names it, the schema leaves its inside open
+enum class KeyType { object, number, integer, boolean, text, choice, object_list, number_list, free };
 const char* to_string(KeyType t);
 
 // A key's value in a case, for to_json, the defaults and the tests: `i` is the beam type for
@@ -90,6 +93,10 @@ struct CaseKey {
 };
 
 std::span<const CaseKey> case_keys();
+// the free keys' effective values (case.cpp, where their readers are)
+nlohmann::json shape_json(const ShapeSpec& sh);
+nlohmann::json groups_json(const CaseSpec& c);
+nlohmann::json group_loads_json(const CaseSpec& c);
 // the row of a key path as the parser meets it ("materials.bond.E", "defects.notches[2].x0"),
 // or nullptr
 const CaseKey* find_case_key(const std::string& path);

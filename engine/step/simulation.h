@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/step/beams.h"
@@ -10,6 +11,7 @@
 #include "engine/step/contact.h"
 #include "engine/step/energy.h"
 #include "engine/step/failure.h"
+#include "engine/step/group_loads.h"
 #include "engine/step/integrator.h"
 #include "engine/core/model.h"
 #include "engine/step/stability.h"
@@ -51,6 +53,20 @@ class Simulation {
   void step_motion();
   // Stops the top platen where it is (tests, relaxation studies).
   void hold_platen() { spec_.loading.velocity = 0; }
+  // The top platen's speed for the steps to come, in the loading sense (bp2d's Python module,
+  // between steps) [m/s]; loading.ramp_time still scales it at the start.
+  void set_platen_speed(double v) { spec_.loading.velocity = v; }
+  // loading.groups' load on the group `name` for the steps to come (bp2d's Python module changes
+  // its values between steps; which components are prescribed is the model's, Model::p_fixed);
+  // nullptr when the case loads no such group. Its index among the loads: group_values()'s.
+  GroupLoadSpec* group_load(const std::string& name, int* index = nullptr) {
+    for (size_t k = 0; k < spec_.loading.groups.size(); ++k)
+      if (spec_.loading.groups[k].group == name) {
+        if (index) *index = static_cast<int>(k);
+        return &spec_.loading.groups[k];
+      }
+    return nullptr;
+  }
 
   const Model& model() const { return model_; }
   const CaseSpec& spec() const { return spec_; }
@@ -62,6 +78,8 @@ class Simulation {
   const std::vector<BreakEvent>& breaks() const { return broken_; }  // of the last step
   const std::vector<double>& break_energies() const { return break_energy_; }  // released by each of them [J]
   const ContactStats& contact_stats() const { return contacts_->stats(); }
+  // loading.groups: per loaded group fx, fy [N], ux, uy [m] of the last force pass (empty without)
+  const std::vector<double>& group_values() const { static const std::vector<double> none; return groups_ ? groups_->values() : none; }
   const StageTimes& times() const { return times_; }
   // The integration stage's look at the particles it moved, per block of particle_block()
   // particles (engine/step/integrator.h): what check_health reads instead of another pass over them.
@@ -100,6 +118,7 @@ class Simulation {
   StabilityEstimate stability_;
   StepLimit limit_;
   std::unique_ptr<ContactWorld> contacts_;
+  std::unique_ptr<GroupLoads> groups_;  // loading.groups (engine/step/group_loads.h)
   std::vector<BreakEvent> broken_;
   std::vector<double> break_energy_;
   EnergyBudget energy_;

@@ -74,6 +74,7 @@ int bad_input(const std::string& msg) {
 int cli_main(int argc, const char* const* argv) {
   if (argc > 1 && std::string(argv[1]) == "calibrate") return calibrate_main(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "sweep") return sweep_main(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "export-packing") return export_packing_main(argc, argv);  // engine/setup/packing_file.h
   if (argc > 1 && std::string(argv[1]) == "render") {
 #ifdef BP2D_HAVE_RENDER
     return render_main(argc, argv);

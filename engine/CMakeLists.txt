@@ -7,6 +7,7 @@ add_library(bp2d_engine STATIC
   setup/lab_tests.cpp
   setup/mesostructure.cpp
   setup/packing.cpp
+  setup/packing_file.cpp
   setup/groups.cpp
   setup/shape.cpp
   setup/svg_path.cpp

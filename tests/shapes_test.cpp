@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "engine/setup/groups.h"
+#include "engine/setup/packing_file.h"
 #include "engine/setup/specimen.h"
 #include "engine/setup/svg_path.h"
 #include "tests/cli_runner.h"
@@ -280,6 +281,91 @@ TEST(Groups, ForceHistoryAndResume) {
   ASSERT_EQ(test::cli({dir.str("pull.json"), "--out", dir.str("b"), "--quiet", "--test-signal", "15@500"}).code, 3);
   ASSERT_EQ(test::cli({"--resume", dir.str("b"), "--quiet"}).code, 0);
   EXPECT_EQ(test::read_file(dir.str("b/curve.csv")), curve);
+}
+
+// ---- imported packings (engine/setup/packing_file.cpp) and bp2d export-packing ----
+
+// A random packing's run exported and read back: the same model.bin, byte for byte (the discs
+// written with every digit, the beams by the same triangulation and bond_gap, the same draws).
+TEST(PackingFile, ExportThenImportBuildsTheSameModel) {
+  test::TempDir dir("packing_roundtrip");
+  const std::string common = R"("specimen": {"width": 0.03, "height": 0.03, "particle_diameter": 0.003, %PACKING%},
+    "materials": {"matrix": {"strength_scatter": 0.1}}, "defects": {"notches": [{"polyline": [[0.015, 0], [0.015, 0.006]]}]},
+    "loading": {"max_displacement": 4e-6}, "output": {"snapshots": 0})";
+  auto with = [&](const std::string& packing) {
+    std::string t = common;
+    t.replace(t.find("%PACKING%"), 9, packing);
+    return "{\"name\": \"p\", " + t + "}";
+  };
+  test::write_file(dir.str("random.json"), with(R"("packing": "random", "diameter_spread": 0.3)"));
+  ASSERT_EQ(test::cli({dir.str("random.json"), "--out", dir.str("a"), "--quiet"}).code, 0);
+  ASSERT_EQ(test::cli({"export-packing", dir.str("a"), dir.str("discs.csv")}).code, 0);
+  test::write_file(dir.str("file.json"), with(R"("packing": {"file": "discs.csv"})"));
+  ASSERT_EQ(test::cli({dir.str("file.json"), "--out", dir.str("b"), "--quiet"}).code, 0);
+  const std::string a = test::read_file(dir.str("a/model.bin")), b = test::read_file(dir.str("b/model.bin"));
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(test::read_file(dir.str("a/curve.csv")), test::read_file(dir.str("b/curve.csv")));
+  // and exported again: the same file
+  ASSERT_EQ(test::cli({"export-packing", dir.str("b"), dir.str("again.csv")}).code, 0);
+  EXPECT_EQ(test::read_file(dir.str("discs.csv")), test::read_file(dir.str("again.csv")));
+  EXPECT_EQ(test::cli({"export-packing", dir.str("nowhere"), dir.str("x.csv")}).code, 2);
+}
+
+TEST(PackingFile, RefusedWithTheRow) {
+  ImportedPacking p;
+  auto refused = [&](const std::string& csv) -> std::string {
+    try {
+      parse_packing_csv(csv, "specimen.packing.file", p);
+      check_packing_overlaps(p, "specimen.packing.file");
+    } catch (const CaseError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused("x,y,r\n0.001,0.001,0.001\n0.003,0.001,0.001\n0.002,0.0028,0.001\n"), "");
+  EXPECT_NE(refused("x,y,r\n0.001,0.001,0.001\n0.0025,0.001,0.001\n0.002,0.003,0.001\n").find("discs 1 and 2"), std::string::npos);
+  EXPECT_NE(refused("x,y,r,phase\n0.001,0.001,0.001,matrix\n0.003,0.001,0.001,glass\n").find("row 3"), std::string::npos);
+  EXPECT_NE(refused("x,y,r\n0.001,0.001,0.001\n0.003,0.001\n").find("row 3"), std::string::npos);
+  EXPECT_NE(refused("x,y,q\n").find("unknown column"), std::string::npos);
+  // phases and tags read; a void disc makes no particle; outside the box refused with its row
+  parse_packing_csv("x,y,r,phase,tag\n0.001,0.001,0.001,matrix,1\n0.003,0.001,0.001,reinforcing,2\n0.002,0.0028,0.001,void,3\n", "k", p);
+  EXPECT_EQ(p.phase[1], DiscPhase::reinforcing);
+  EXPECT_EQ(p.tag[2], 3);
+  test::TempDir dir("packing_outside");
+  test::write_file(dir.str("d.csv"), "0.001,0.001,0.001\n0.003,0.001,0.001\n0.002,0.0028,0.001\n0.05,0.001,0.001\n");
+  const nlohmann::json j = nlohmann::json::parse(R"({"specimen": {"width": 0.01, "height": 0.01, "packing": {"file": "d.csv"}}})");
+  try {
+    (void)parse_case(j, dir.str());
+    ADD_FAILURE() << "not refused";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("disc 4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PackingFile, PhasesAndTagsReachTheModelAndTheGroups) {
+  test::TempDir dir("packing_tags");
+  std::string csv = "x,y,r,phase,tag\n";
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      const double x = 0.001 + 0.002 * i + (j % 2 ? 0.001 : 0.0), y = 0.001 + 0.002 * 0.8660254037844386 * j;
+      csv += std::to_string(x) + "," + std::to_string(y) + ",0.000999," + (i == 2 && j == 2 ? "void" : i < 3 ? "matrix" : "reinforcing") +
+             "," + std::to_string(j == 0 ? 7 : 0) + "\n";
+    }
+  test::write_file(dir.str("d.csv"), csv);
+  const nlohmann::json j = nlohmann::json::parse(R"({"specimen": {"packing": {"file": "d.csv"}}, "groups": {"base": {"tag": 7}},
+      "loading": {"groups": {"base": {"velocity": [0, 0]}}}})");
+  const CaseSpec c = parse_case(j, dir.str());
+  const Model m = build_specimen(c);
+  EXPECT_EQ(m.np(), 35);  // the void disc makes no particle
+  int reinforcing = 0;
+  for (ParticleType t : m.p_type) reinforcing += t == ParticleType::reinforcing;
+  EXPECT_EQ(reinforcing, 18);
+  const std::vector<std::vector<int>> g = resolve_groups(m, c);
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].size(), 6u);  // the first row, tag 7
+  for (int p : g[0]) EXPECT_EQ(m.p_fixed[p] & (kFixX | kFixY), kFixX | kFixY);
+  EXPECT_GT(m.nb(), 60);
 }
 
 }  // namespace

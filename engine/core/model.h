@@ -63,6 +63,7 @@ struct Model {
   std::vector<double> p_mass;          // [kg]
   std::vector<double> p_inertia;       // polar moment of inertia [kg m^2]
   std::vector<ParticleType> p_type;
+  std::vector<int32_t> p_tag;          // an imported packing's tag column (engine/setup/packing_file.h); empty: none
   std::vector<uint8_t> p_fixed;        // FixedDof mask (tests, static solves, grips)
   // loading.test tension: the end rows glued to the platens (fixed; the top one moves with its
   // platen); bending: the two supports (bottom) and the loading point (top), engine/setup/lab_tests.h

@@ -426,10 +426,10 @@ std::vector<GroupSpec> read_groups(const json& j) {
     GroupSpec g;
     g.name = it.key();
     int selectors = 0;
-    for (const char* k : {"box", "polygon", "circle", "edge"}) selectors += r.has(k);
+    for (const char* k : {"box", "polygon", "circle", "edge", "tag"}) selectors += r.has(k);
     if (selectors != 1)
-      fail(at, "needs exactly one of box [x0, y0, x1, y1], polygon [[x, y], ...], circle [x, y, r] or edge "
-               "(\"top\", \"bottom\", \"left\", \"right\") [m]");
+      fail(at, "needs exactly one of box [x0, y0, x1, y1], polygon [[x, y], ...], circle [x, y, r], edge "
+               "(\"top\", \"bottom\", \"left\", \"right\") [m] or tag (an imported packing's tag column)");
     auto numbers = [&](const char* k, size_t n) {
       const json& v = r.sub(k);
       if (!v.is_array() || v.size() != n || !std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); }))
@@ -449,6 +449,9 @@ std::vector<GroupSpec> read_groups(const json& j) {
       const std::vector<double> b = numbers("circle", 3);
       g.select = GroupSelect::circle, g.cx = b[0], g.cy = b[1], g.r = b[2];
       if (!(g.r > 0)) fail(at + ".circle", "must be [x, y, r] with r > 0 [m]");
+    } else if (r.has("tag")) {
+      g.select = GroupSelect::tag;
+      r.integer("tag", g.tag, INT32_MIN, INT32_MAX);
     } else if (r.has("polygon")) {
       g.select = GroupSelect::polygon;
       g.polygon = read_points(r.sub("polygon"), at + ".polygon");
@@ -554,6 +557,7 @@ void groups_json(const CaseSpec& c, json& out) {
         e["polygon"] = a;
         break;
       }
+      case GroupSelect::tag: e["tag"] = s.tag; break;
       case GroupSelect::edge:
         e["edge"] = edges[static_cast<int>(s.edge)];
         if (s.within >= 0) e["within"] = s.within;
@@ -577,6 +581,41 @@ void groups_json(const CaseSpec& c, json& out) {
   if (!c.loading.control.empty()) out["loading"]["control"] = c.loading.control;
 }
 // ---- end of boundary groups ---------------------------------------------------------------------
+
+// ---- imported packings (issue 28): specimen.packing {"file": ...} (engine/setup/packing_file.h) -----
+void read_imported_packing(Reader& specimen, SpecimenSpec& s, const std::string& base_dir) {
+  Reader r(specimen.sub("packing"), "specimen.packing");
+  ImportedPacking& p = s.imported;
+  r.text("file", p.file);
+  if (!r.has("file")) fail("specimen.packing.file", "is missing: {\"file\": \"discs.csv\"} (columns x, y, r [m], optional phase, tag)");
+  r.number("overlap_tolerance", p.overlap_tolerance, 0, 1, false, "");
+  namespace fs = std::filesystem;
+  const fs::path file = fs::path(p.file).is_absolute() || base_dir.empty() ? fs::path(p.file) : fs::path(base_dir) / p.file;
+  read_packing_file(file.string(), "specimen.packing.file " + clip(p.file, 80), p);
+  p.file = fs::absolute(file).lexically_normal().string();  // case.json: found again from anywhere
+  check_packing_overlaps(p, "specimen.packing.file");
+  s.packing = PackingType::file;
+}
+
+// After width, height and the shape: the box defaults to the discs' extent, the diameter to their
+// mean; every disc's centre lies in the box (and the shape)
+void finish_imported_packing(Reader& specimen, SpecimenSpec& s) {
+  const ImportedPacking& p = s.imported;
+  double right = 0, top = 0, sum = 0;
+  for (size_t k = 0; k < p.x.size(); ++k) right = std::max(right, p.x[k] + p.r[k]), top = std::max(top, p.y[k] + p.r[k]), sum += 2 * p.r[k];
+  if (!s.shape.given && !specimen.has("width")) s.width = right;
+  if (!s.shape.given && !specimen.has("height")) s.height = top;
+  if (!specimen.has("particle_diameter")) s.particle_diameter = sum / static_cast<double>(p.x.size());
+  for (size_t k = 0; k < p.x.size(); ++k) {
+    const bool inside = s.shape.given ? shape_contains(s.shape, p.x[k], p.y[k])
+                                      : p.x[k] >= 0 && p.x[k] <= s.width && p.y[k] >= 0 && p.y[k] <= s.height;
+    if (!inside)
+      fail("specimen.packing.file", "disc " + std::to_string(k + 1) + " (in file order) at (" + quote_value(p.x[k]) + ", " + quote_value(p.y[k]) +
+                                        ") m lies outside the " + (s.shape.given ? "shape" : "specimen (0 to width, 0 to height)") +
+                                        "; move it or drop it");
+  }
+}
+// ---- end of imported packings -------------------------------------------------------------------
 
 }  // namespace
 
@@ -618,11 +657,13 @@ CaseSpec parse_case(const json& j, const std::string& base_dir) {
     r.number("thickness", s.thickness, 0, kInf, true, "m");
     r.number("particle_diameter", s.particle_diameter, 0, kInf, true, "m");
     r.number("density", s.density, 0, kInf, true, "kg/m^3");
-    r.choice("packing", s.packing, {{"hexagonal", PackingType::hexagonal}, {"random", PackingType::random}});
+    if (r.has("packing") && r.sub("packing").is_object()) read_imported_packing(r, s, base_dir);  // a file's discs
+    else r.choice("packing", s.packing, {{"hexagonal", PackingType::hexagonal}, {"random", PackingType::random}});
     // the random packing's own keys mean nothing to the hexagonal one: refused there, not ignored
     for (const char* k : {"diameter_spread", "packing_fraction", "bond_gap"})
-      if (s.packing == PackingType::hexagonal && r.has(k))
-        fail(std::string("specimen.") + k, "applies to a random packing only; set specimen.packing to \"random\" or drop it");
+      if ((s.packing == PackingType::hexagonal || (s.packing == PackingType::file && std::string(k) != "bond_gap")) && r.has(k))
+        fail(std::string("specimen.") + k, s.packing == PackingType::file ? "does not apply to a packing read from a file; drop it"
+                                                                          : "applies to a random packing only; set specimen.packing to \"random\" or drop it");
     r.number("diameter_spread", s.diameter_spread, 0, 0.9, false, "");
     r.number("packing_fraction", s.packing_fraction, 0.3, kMaxPackingFraction, false, "");
     r.number("bond_gap", s.bond_gap, 0, 2, false, "");
@@ -633,6 +674,7 @@ CaseSpec parse_case(const json& j, const std::string& base_dir) {
         fail(std::string("specimen.") + k, "must be within +-1e6 m (further out a double no longer resolves the particles' "
                                            "motion to well below a micrometre in world coordinates), got " + quote_value(x));
     read_shape(r, s, base_dir);  // shapes: width and height from the outline
+    if (s.packing == PackingType::file) finish_imported_packing(r, s);
     if (s.width < s.particle_diameter)
       fail("specimen.width", "is smaller than one particle (specimen.particle_diameter); make it at least that");
     if (s.height < s.particle_diameter)
@@ -1021,6 +1063,9 @@ json to_json(const CaseSpec& c) {
                    {"density", c.specimen.density}, {"origin_x", c.specimen.origin_x},
                    {"origin_y", c.specimen.origin_y}};
   if (c.specimen.shape.given) specimen["shape"] = shape_json(c.specimen.shape), specimen.erase("width"), specimen.erase("height");
+  if (c.specimen.packing == PackingType::file)
+    specimen["packing"] = {{"file", c.specimen.imported.file}, {"overlap_tolerance", c.specimen.imported.overlap_tolerance}},
+    specimen["bond_gap"] = c.specimen.bond_gap;
   if (c.specimen.packing == PackingType::random) {  // a hexagonal case echoes as it always has
     specimen["packing"] = "random";
     specimen["diameter_spread"] = c.specimen.diameter_spread;

@@ -14,6 +14,7 @@
 
 #include "engine/core/model.h"
 #include "engine/setup/groups.h"
+#include "engine/setup/packing_file.h"
 #include "engine/setup/shape.h"
 
 namespace bp2d {
@@ -41,7 +42,9 @@ enum class SolverType { dynamic, static_lattice };
 
 // hexagonal: the paper's close packing of equal discs; random: a seeded random packing of
 // polydisperse discs, neighbours by the regular triangulation (engine/setup/packing.h)
-enum class PackingType { hexagonal, random };
+// file: the discs of a CSV file (specimen.packing {"file": ...}, engine/setup/packing_file.h),
+// neighbours as for random
+enum class PackingType { hexagonal, random, file };
 
 struct SpecimenSpec {
   double width = 0.06;               // [m]
@@ -56,6 +59,7 @@ struct SpecimenSpec {
   double origin_x = 0, origin_y = 0; // lower-left corner of the specimen [m]
   // --- shapes (issue 28): the outline and holes; not given: the width x height rectangle ---
   ShapeSpec shape;                   // engine/setup/shape.h; width and height become its extent
+  ImportedPacking imported;          // packing "file": its discs (engine/setup/packing_file.h)
 };
 
 struct ContactSpec {

@@ -43,6 +43,7 @@ std::vector<std::vector<int>> resolve_groups(const Model& m, const CaseSpec& c) 
         case GroupSelect::box: in = x >= g.x0 && x <= g.x1 && y >= g.y0 && y <= g.y1; break;
         case GroupSelect::circle: in = std::hypot(x - g.cx, y - g.cy) <= g.r; break;
         case GroupSelect::polygon: in = polygon_contains(g.polygon, x, y); break;
+        case GroupSelect::tag: in = !m.p_tag.empty() && m.p_tag[p] == g.tag; break;
         case GroupSelect::edge:
           switch (g.edge) {
             case GroupEdge::bottom: in = y - r <= m.bottom + within; break;

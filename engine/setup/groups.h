@@ -18,7 +18,7 @@ namespace bp2d {
 
 struct CaseSpec;
 
-enum class GroupSelect { box, polygon, circle, edge };
+enum class GroupSelect { box, polygon, circle, edge, tag };
 enum class GroupEdge { top, bottom, left, right };
 
 struct GroupSpec {
@@ -28,6 +28,7 @@ struct GroupSpec {
   double cx = 0, cy = 0, r = 0;           // circle [m]
   ShapePolygon polygon;                   // [m]
   GroupEdge edge = GroupEdge::top;
+  int32_t tag = 0;                        // tag: an imported packing's tag column
   double within = -1;                     // edge: distance from the side [m]; < 0: a quarter of the smallest radius
 };
 

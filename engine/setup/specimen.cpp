@@ -91,7 +91,10 @@ double usable_memory_bytes(bool* by_limit) {
 
 SpecimenEstimate estimate_specimen(const CaseSpec& c) {
   SpecimenEstimate e;
-  if (c.specimen.packing == PackingType::random) {
+  if (c.specimen.packing == PackingType::file) {
+    e.particles = static_cast<double>(c.specimen.imported.x.size());
+    e.beams = 3 * e.particles;
+  } else if (c.specimen.packing == PackingType::random) {
     e.particles = estimate_packing_count(random_packing_spec(c));
     e.beams = 3 * e.particles;  // a triangulation: three edges per vertex, fewer on the hull
   } else {
@@ -121,8 +124,13 @@ void check_specimen(const CaseSpec& c) {
     if (!(std::isfinite(x) && x > 0)) throw CaseError(std::string(key) + ": must be > 0 and finite, got " + fmt(x));
   const bool random = s.packing == PackingType::random;
   // the smallest disc: the lightest mass and the slenderest beams the checks below must pass
-  const double d_small = random ? d * (1 - s.diameter_spread) : d, r_small = 0.5 * d_small;
-  if (random) {
+  double d_small = random ? d * (1 - s.diameter_spread) : d;
+  if (s.packing == PackingType::file)
+    for (double r : s.imported.r) d_small = std::min(d_small, 2 * r);
+  const double r_small = 0.5 * d_small;
+  if (s.packing == PackingType::file) {
+    // the file's discs are the packing: nothing to fit
+  } else if (random) {
     // a random packing needs room for a few discs across: less and it is a chain, not a lattice
     const double d_large = d * (1 + s.diameter_spread);
     for (auto [key, x] : {std::pair{"specimen.width", s.width}, std::pair{"specimen.height", s.height}})
@@ -398,11 +406,22 @@ Model build_specimen(const CaseSpec& c) {
   check_specimen(c);  // before anything is allocated
   const SpecimenSpec& s = c.specimen;
   const double d = s.particle_diameter;
-  const bool random = s.packing == PackingType::random;
+  const bool random = s.packing != PackingType::hexagonal;  // random or a file's: triangulated
+  const bool from_file = s.packing == PackingType::file;
 
-  // candidate sites: the hexagonal rows, or a random packing
+  // candidate sites: the hexagonal rows, a random packing, or a file's discs
   DiscPacking sites;
-  if (random) {
+  std::vector<uint8_t> site_reinforcing;  // a file's phase column
+  std::vector<int32_t> site_tag;          // and its tag column
+  if (from_file) {
+    const ImportedPacking& f = s.imported;
+    for (size_t k = 0; k < f.x.size(); ++k) {
+      if (f.phase[k] == DiscPhase::void_) continue;  // a void: no particle
+      sites.x.push_back(f.x[k]), sites.y.push_back(f.y[k]), sites.r.push_back(f.r[k]);
+      site_reinforcing.push_back(f.phase[k] == DiscPhase::reinforcing);
+      if (!f.tag.empty()) site_tag.push_back(f.tag[k]);
+    }
+  } else if (random) {
     sites = random_packing(random_packing_spec(c));
   } else {
     const double r = 0.5 * d, row_pitch = 0.5 * std::sqrt(3.0) * d, eps = 1e-9 * d;
@@ -473,7 +492,9 @@ Model build_specimen(const CaseSpec& c) {
   for (size_t k = 0; k < n_sites; ++k) {
     if (!keep[k]) continue;
     const double x = sites.x[k], y = sites.y[k];
-    m.add_particle(x, y, sites.r[k], s.density, in_aggregate.inside(x, y) ? ParticleType::reinforcing : ParticleType::matrix);
+    const bool reinforcing = in_aggregate.inside(x, y) || (from_file && site_reinforcing[k]);
+    m.add_particle(x, y, sites.r[k], s.density, reinforcing ? ParticleType::reinforcing : ParticleType::matrix);
+    if (!site_tag.empty()) m.p_tag.push_back(site_tag[k]);
     if (!carve) in_void.push_back(site_in_void[k]);
   }
   for (const Aggregate& g : aggregates.list) {

@@ -226,6 +226,12 @@ nlohmann::ordered_json case_json_schema() {
   // a notch is a segment or a polyline: one of the two sets of keys (the one alternative of the table)
   ojson& notch = root["properties"]["defects"]["properties"]["notches"]["items"];
   notch["oneOf"] = ojson::array({ojson{{"required", {"x0", "y0", "x1", "y1"}}}, ojson{{"required", {"polyline"}}}});
+  // specimen.packing is a name or a file's discs
+  ojson& packing = root["properties"]["specimen"]["properties"]["packing"];
+  const ojson names = packing["enum"];
+  packing.erase("enum"), packing.erase("type");
+  packing["oneOf"] = ojson::array({ojson{{"type", "string"}, {"enum", names}},
+                                   ojson{{"type", "object"}, {"required", {"file"}}}});
   return root;
 }
 

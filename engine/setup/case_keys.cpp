@@ -15,6 +15,12 @@ namespace {
 using json = nlohmann::json;
 
 // a row's value and its condition of being written, as function pointers
+// specimen.packing: its name, or the file's (as resolved) with the tolerance
+json packing_json(const SpecimenSpec& s) {
+  if (s.packing != PackingType::file) return enum_name(kPackingTypes, s.packing);
+  return {{"file", s.imported.file}, {"overlap_tolerance", s.imported.overlap_tolerance}};
+}
+
 #define GET(expr) [](const CaseSpec& c, size_t i) -> json { (void)c, (void)i; return expr; }
 #define IF(cond) [](const CaseSpec& c, size_t i) -> bool { (void)c, (void)i; return cond; }
 #define COUNT(expr) [](const CaseSpec& c) -> size_t { return expr; }
@@ -51,9 +57,12 @@ const CaseKey kCaseKeys[] = {
      .lo = 0, .lo_open = true, .get = GET(c.specimen.density)},
     {.path = "specimen.packing", .type = K::choice,
      .meaning = "hexagonal: the paper's close packing of equal discs; random: a seeded random packing of polydisperse "
-                "discs, neighbours by the regular triangulation (engine/setup/packing.h).",
-     .choices = kPackingTypes, .get = GET(enum_name(kPackingTypes, c.specimen.packing)),
-     .echo = IF(c.specimen.packing == PackingType::random)},
+                "discs, neighbours by the regular triangulation (engine/setup/packing.h); or {\"file\": \"discs.csv\", "
+                "\"overlap_tolerance\": 1e-6}: the discs of a file, x, y, r [m] and optional phase, tag, beams by the "
+                "random packing's rule (docs/shapes.md).",
+     .choices = kPackingTypes,
+     .get = GET(packing_json(c.specimen)),
+     .echo = IF(c.specimen.packing != PackingType::hexagonal)},
     {.path = "specimen.diameter_spread", .type = K::number,
      .meaning = "Random packing only: diameters uniform in particle_diameter x (1 -+ spread).", .lo = 0, .hi = 0.9,
      .get = GET(c.specimen.diameter_spread), .echo = IF(c.specimen.packing == PackingType::random)},
@@ -64,7 +73,7 @@ const CaseKey kCaseKeys[] = {
      .echo = IF(c.specimen.packing == PackingType::random)},
     {.path = "specimen.bond_gap", .type = K::number,
      .meaning = "Random packing only: a triangulation edge is a beam if its gap is at most bond_gap x (r_i + r_j).",
-     .lo = 0, .hi = 2, .get = GET(c.specimen.bond_gap), .echo = IF(c.specimen.packing == PackingType::random)},
+     .lo = 0, .hi = 2, .get = GET(c.specimen.bond_gap), .echo = IF(c.specimen.packing != PackingType::hexagonal)},
     {.path = "specimen.origin_x", .type = K::number, .meaning = "Lower-left corner of the specimen in the world, x.",
      .unit = "m", .lo = -kMaxOrigin, .hi = kMaxOrigin, .get = GET(c.specimen.origin_x)},
     {.path = "specimen.origin_y", .type = K::number, .meaning = "Lower-left corner of the specimen in the world, y.",

@@ -7,6 +7,7 @@ add_library(bp2d_engine STATIC
   setup/case.cpp
   setup/case_docs.cpp
   setup/case_keys.cpp
+  setup/case_shapes.cpp
   setup/case_reader.cpp
   setup/lab_tests.cpp
   setup/mesostructure.cpp

@@ -16,18 +16,6 @@ double TimeSeries::at(double time) const {
   return v[k - 1] + (v[k] - v[k - 1]) * (time - t[k - 1]) / (t[k] - t[k - 1]);
 }
 
-namespace {
-
-bool polygon_contains(const ShapePolygon& p, double x, double y) {
-  bool in = false;
-  for (size_t k = 0, n = p.size(), l = n - 1; k < n; l = k++) {
-    const ShapePoint &a = p[k], &b = p[l];
-    if ((a.y > y) != (b.y > y) && x < (b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
-
-}  // namespace
 
 std::vector<std::vector<int>> resolve_groups(const Model& m, const CaseSpec& c) {
   std::vector<std::vector<int>> out;

@@ -43,15 +43,6 @@ bool meet(const ShapePoint& p0, const ShapePoint& p1, const ShapePoint& q0, cons
          (o4 == 0 && on_box(q0, q1, p1));
 }
 
-// even-odd ray cast
-bool polygon_contains(const ShapePolygon& p, double x, double y) {
-  bool in = false;
-  for (size_t k = 0, n = p.size(), l = n - 1; k < n; l = k++) {
-    const ShapePoint &a = p[k], &b = p[l];
-    if ((a.y > y) != (b.y > y) && x < (b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
 
 // nearest point of segment a-b to (x, y): its distance, and that point
 double segment_distance(const ShapePoint& a, const ShapePoint& b, double x, double y, double& px, double& py) {
@@ -242,6 +233,16 @@ double shape_area(const ShapeSpec& s) {
 void shape_extent(const ShapeSpec& s, double& width, double& height) {
   width = height = 0;
   for (const ShapePoint& p : s.outline) width = std::max(width, p.x), height = std::max(height, p.y);
+}
+
+// even-odd ray cast
+bool polygon_contains(const ShapePolygon& p, double x, double y) {
+  bool in = false;
+  for (size_t k = 0, n = p.size(), l = n - 1; k < n; l = k++) {
+    const ShapePoint &a = p[k], &b = p[l];
+    if ((a.y > y) != (b.y > y) && x < (b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x) in = !in;
+  }
+  return in;
 }
 
 }  // namespace bp2d

@@ -48,6 +48,8 @@ void check_shape(ShapeSpec& s, const std::string& key);
 
 // Is (x, y) inside the outline and outside every hole? (Boundary points: either way.)
 bool shape_contains(const ShapeSpec& s, double x, double y);
+// (x, y) inside the polygon (even-odd)
+bool polygon_contains(const ShapePolygon& p, double x, double y);
 // Distance from (x, y) to the nearest boundary (outline or hole edge, or circle) and the unit
 // vector from (x, y) toward that nearest boundary point [m].
 double shape_boundary_distance(const ShapeSpec& s, double x, double y, double* tx = nullptr, double* ty = nullptr);

@@ -31,7 +31,7 @@ constexpr EnumName kRotations[] = {{"held", 1}, {"free", 0}};
 // (engine/setup/shape.h, engine/setup/svg_path.h)
 
 // [[x, y], ...] at `key` [m]
-ShapePolygon read_points(const json& v, const std::string& key) {
+static ShapePolygon read_points(const json& v, const std::string& key) {
   if (!v.is_array()) fail(key, "must be a list of points [[x, y], ...] [m], got " + quote_value(v));
   if (v.size() > kMaxShapePoints)
     fail(key, "has " + std::to_string(v.size()) + " points, at most " + std::to_string(kMaxShapePoints) + " are taken");
@@ -129,7 +129,7 @@ json shape_json(const ShapeSpec& sh) {
 
 constexpr size_t kMaxGroups = 100;
 
-void check_group_name(const std::string& name, const std::string& at) {
+static void check_group_name(const std::string& name, const std::string& at) {
   const bool ok = !name.empty() && name.size() <= 40 &&
                   std::all_of(name.begin(), name.end(), [](unsigned char ch) { return std::isalnum(ch) || ch == '_' || ch == '-'; });
   if (!ok) fail(at, "a group name is 1 to 40 letters, digits, _ or - (it names curve.csv's columns), got " + quote_value(name));
@@ -190,7 +190,7 @@ std::vector<GroupSpec> read_groups(const json& j) {
 }
 
 // a number, or [[t, v], ...] with t increasing [s]
-TimeSeries read_series(const json& v, const std::string& at, const char* unit) {
+static TimeSeries read_series(const json& v, const std::string& at, const char* unit) {
   TimeSeries s;
   if (v.is_number()) {
     if (!std::isfinite(v.get<double>())) fail(at, std::string("must be finite [") + unit + "]");
@@ -255,7 +255,7 @@ std::vector<GroupLoadSpec> read_group_loads(const json& j, const std::vector<Gro
   return out;
 }
 
-json series_json(const TimeSeries& s) {
+static json series_json(const TimeSeries& s) {
   if (s.t.size() == 1 && s.t[0] == 0) return s.v[0];
   json a = json::array();
   for (size_t k = 0; k < s.t.size(); ++k) a.push_back({s.t[k], s.v[k]});

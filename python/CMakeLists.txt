@@ -1,6 +1,12 @@
 # SPDX-License-Identifier: MIT
 # bp2d._core, the engine in process for the Python package tools/python/bp2d (Debian's
 # pybind11-dev and python3-dev; tools/bootstrap.sh installs them). Left out, with a note, without.
+# a sanitized module cannot load into Debian's unsanitized python3 (the ASan runtime must come
+# first in the process): the sanitizer build leaves it out, and with it its tests
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "sanitizer build: bp2d's Python module (bp2d.Simulation) left out: it cannot load into an unsanitized python3")
+  return()
+endif()
 set(PYBIND11_FINDPYTHON ON)
 if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)  # the Python the tools and tests use (numpy from Debian)

@@ -83,7 +83,7 @@ const CaseKey kCaseKeys[] = {
                 "...], \"holes\": [[[x, y], ...] or {\"circle\": [x, y, r]}, ...]} [m], or {\"svg\": \"file.svg\", "
                 "\"svg_scale\": m per unit (1e-3), \"svg_tolerance\": m (a tenth of the diameter)}; width and height become "
                 "the outline's extent; case.json holds the polygons.",
-     .get = GET(shape_json(c.specimen.shape)), .echo = IF(c.specimen.shape.given)},
+     .no_default = true, .get = GET(shape_json(c.specimen.shape)), .echo = IF(c.specimen.shape.given)},
 
     // ---- materials ----
     {.path = "materials", .type = K::object,
@@ -248,7 +248,7 @@ const CaseKey kCaseKeys[] = {
      .meaning = "Named particle sets (docs/shapes.md), each by one selector: {\"name\": {\"box\": [x0, y0, x1, y1]} or "
                 "\"polygon\": [[x, y], ...], \"circle\": [x, y, r], \"edge\": \"top\"/\"bottom\"/\"left\"/\"right\" "
                 "(with \"within\" [m]) or \"tag\" (an imported packing's)} [m]; a group that selects no particle is refused.",
-     .get = GET(groups_json(c)), .echo = IF(!c.groups.empty())},
+     .no_default = true, .get = GET(groups_json(c)), .echo = IF(!c.groups.empty())},
 
     // ---- loading ----
     {.path = "loading", .type = K::object,
@@ -294,11 +294,11 @@ const CaseKey kCaseKeys[] = {
      .meaning = "Loads on named groups (docs/shapes.md): {\"name\": {\"velocity\": [vx, vy], \"force\": [fx, fy], "
                 "\"rotation\": \"held\" or \"free\"}}, each component a number, a history [[t, value], ...] or null "
                 "(free) [m/s, N]; makes the test \"groups\"; curve.csv gets each loaded group's reaction and travel.",
-     .get = GET(group_loads_json(c)), .echo = IF(!c.loading.groups.empty())},
+     .no_default = true, .get = GET(group_loads_json(c)), .echo = IF(!c.loading.groups.empty())},
     {.path = "loading.control", .type = K::text,
      .meaning = "loading.groups: the group whose reaction is curve.csv's load_N (default: the first by name whose "
                 "velocity is not always zero).",
-     .get = GET(c.loading.control), .echo = IF(!c.loading.control.empty())},
+     .no_default = true, .get = GET(c.loading.control), .echo = IF(!c.loading.control.empty())},
     {.path = "loading.bearing_strip_width", .type = K::number,
      .meaning = "brazilian: bearing strips of this width (ASTM C496, EN 12390-6: about D/12) hold the particles under "
                 "them to the platens; 0: flat platens.", .unit = "m", .lo = 0,

@@ -14,6 +14,8 @@ import numpy as np
 
 import bp2d
 
+from common import TempCase  # the tests folder is on the path (unittest discover -s)
+
 SMALL = {"name": "small", "specimen": {"width": 0.02, "height": 0.02},
          "loading": {"max_displacement": 2e-5}, "solver": {"dt": 1e-6}, "output": {"snapshots": 3}}
 # a specimen that breaks: the cube's material, smaller
@@ -21,19 +23,8 @@ BREAKS = {"name": "breaks", "specimen": {"width": 0.03, "height": 0.03},
           "loading": {"max_displacement": 4e-4}, "output": {"snapshots": 4}}
 
 
-class Base(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="bp2d_python_")
-
-    def tearDown(self):
-        if not os.environ.get("BP2D_KEEP_TEST_DIRS"):
-            shutil.rmtree(self.tmp, ignore_errors=True)
-
-    def case(self, body, name="case.json"):
-        path = os.path.join(self.tmp, name)
-        with open(path, "w") as f:
-            json.dump(body, f)
-        return path
+class Base(TempCase):
+    prefix = "bp2d_python_"
 
 
 class ReadRun(Base):

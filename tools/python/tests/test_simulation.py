@@ -20,6 +20,8 @@ import numpy as np
 
 import bp2d
 
+from common import TempCase  # the tests folder is on the path (unittest discover -s)
+
 # the fields of summary.json that cannot repeat (tools/same_outputs.py)
 VOLATILE = {"wall_s", "estimated_wall_s", "stage_wall_s", "provenance"}
 # a specimen that breaks, small: the cube's material
@@ -56,19 +58,8 @@ def cli(*args):
 
 
 @unittest.skipUnless(bp2d.core_available() or REQUIRED, "bp2d._core not built")
-class Base(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="bp2d_sim_")
-
-    def tearDown(self):
-        if not os.environ.get("BP2D_KEEP_TEST_DIRS"):
-            shutil.rmtree(self.tmp, ignore_errors=True)
-
-    def case(self, body, name="case.json"):
-        path = os.path.join(self.tmp, name)
-        with open(path, "w") as f:
-            json.dump(body, f)
-        return path
+class Base(TempCase):
+    prefix = "bp2d_sim_"
 
     def assertSameFolders(self, a, b):
         da, db = digests(a), digests(b)

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/events.h"
+#include "engine/io/outputs.h"
 #include "engine/run/checkpoint.h"
 #include "engine/setup/case.h"
 #include "engine/step/beams.h"
@@ -450,13 +451,16 @@ TEST(CohesiveRun, ShearRemovalsAreLabelledAndTheCurveCountsTheDamage) {
   EXPECT_EQ(kinds.size(), 3u);
   EXPECT_GT(event_kinds["shear"], 0);
   for (const auto& [kind, n] : event_kinds) EXPECT_TRUE(kind == "tension" || kind == "shear" || kind == "compression") << kind;
-  const std::vector<std::string> head(curve[0].end() - 4, curve[0].end());
-  EXPECT_EQ(head, (std::vector<std::string>{"beams_damaged", "beams_softened", "damage_I_J", "damage_II_J"}));
+  const std::vector<std::string> head(curve[0].end() - 5, curve[0].end());
+  EXPECT_EQ(head, (std::vector<std::string>{"beams_damaged", "beams_softened", "damage_I_J", "damage_II_J",
+                                            "beams_damaged_shear"}));
   const auto& last = curve.back();
-  const size_t n = last.size();
+  const size_t n = last.size() - 1;  // the damage energies' columns end at n - 1
   EXPECT_GT(std::stoi(last[n - 4]), 0);
   EXPECT_GE(std::stoi(last[n - 4]), std::stoi(last[n - 3]));
   EXPECT_GT(std::stod(last[n - 1]), 0.0);  // some mode II dissipation
+  EXPECT_GT(std::stoi(last[n]), 0);        // and beams damaged mostly by it
+  EXPECT_LE(std::stoi(last[n]), std::stoi(last[n - 4]));
   // the last energy row is the last regular curve row's: mode I + mode II = damage_J
   ASSERT_EQ(energy[0][11], "damage_J");
   const auto& e = energy.back();
@@ -465,6 +469,26 @@ TEST(CohesiveRun, ShearRemovalsAreLabelledAndTheCurveCountsTheDamage) {
       EXPECT_NEAR(std::stod((*it)[n - 2]) + std::stod((*it)[n - 1]), std::stod(e[11]), 1e-9 * std::stod(e[11]));
       break;
     }
+}
+
+// curve.csv's counts from the state: an intact beam with D > 0 is damaged, with D >= 0.5 softened,
+// and damaged in shear where more than half its dissipation is mode II; a removed beam is in none
+// of them, but its energy is in the two sums.
+TEST(CohesiveCurve, TheDamageCountsFollowTheBeamsStates) {
+  State s;
+  s.beam_status = {BeamStatus::intact, BeamStatus::intact, BeamStatus::intact, BeamStatus::intact,
+                   BeamStatus::broken_tension};
+  s.beam_damage = {0.0, 0.2, 0.7, 0.4, 1.0};
+  s.beam_dissipated = {0.0, 1.0, 4.0, 2.0, 8.0};
+  s.beam_dissipated_II = {0.0, 0.6, 1.0, 1.0, 8.0};  // beam 1 mostly mode II, beam 3 exactly half: not
+  CurveRow row;
+  with_damage(s, row);
+  EXPECT_TRUE(row.damage);
+  EXPECT_EQ(row.beams_damaged, 3);
+  EXPECT_EQ(row.beams_softened, 1);
+  EXPECT_EQ(row.beams_damaged_shear, 1);
+  EXPECT_DOUBLE_EQ(row.damage_I_J, 0.4 + 3.0 + 1.0);
+  EXPECT_DOUBLE_EQ(row.damage_II_J, 0.6 + 1.0 + 1.0 + 8.0);
 }
 
 // events.csv's kind: the most of its breaks, a tie to tension then compression; an open event's

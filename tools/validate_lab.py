@@ -163,11 +163,13 @@ def size_slope(D, sigma):
 def damage_columns(header):
     """The cohesive law's damage columns, by name (another part of the tree adds them: read
     from the header, None where absent): beams damaged (D > 0), softened (D >= 0.5), and the
-    damage energy of mode I and of mode II."""
-    cols = {"damaged": None, "softened": None, "mode_I": None, "mode_II": None}
+    damage energy of mode I and of mode II, and the damaged beams whose damage is mostly mode II."""
+    cols = {"damaged": None, "softened": None, "mode_I": None, "mode_II": None, "damaged_shear": None}
     for h in header:
         low = h.lower()
-        if "damaged" in low and cols["damaged"] is None:
+        if "damaged" in low and "shear" in low:
+            cols["damaged_shear"] = cols["damaged_shear"] or h
+        elif "damaged" in low and cols["damaged"] is None:
             cols["damaged"] = h
         elif "softened" in low and cols["softened"] is None:
             cols["softened"] = h
@@ -196,6 +198,9 @@ def damage_measures(curve, peak_step, beams):
     if cols["mode_I"] and cols["mode_II"]:
         e1, e2 = float(curve[cols["mode_I"]][k]), float(curve[cols["mode_II"]][k])
         m["mode_II_share"] = e2 / (e1 + e2) if e1 + e2 > 0 else 0.0
+    if cols["damaged"] and cols["damaged_shear"]:
+        n = float(curve[cols["damaged"]][k])
+        m["shear_damaged_share"] = float(curve[cols["damaged_shear"]][k]) / n if n > 0 else 0.0
     return m
 
 
@@ -285,11 +290,13 @@ def self_test():
     # step, mode-II energy a quarter of the total before step 500 (the peak), all of it after
     st = np.arange(0, 1001, 10.0)
     curve = {"step": st, "load_N": st, "beams_damaged": np.minimum(st, 1000), "beams_softened": st / 4,
-             "damage_I_J": np.where(st <= 500, 0.75 * st, 375.0), "damage_II_J": np.where(st <= 500, 0.25 * st, st - 375)}
+             "damage_I_J": np.where(st <= 500, 0.75 * st, 375.0), "damage_II_J": np.where(st <= 500, 0.25 * st, st - 375),
+             "beams_damaged_shear": np.minimum(st, 1000) / 10}
     dm = damage_measures(curve, 500, 1000)
     check("damage: share of the beams damaged at the peak", dm["damaged_at_peak"], 0.5, 1e-12)
     check("  softened (D >= 0.5)", dm["softened_at_peak"], 0.125, 1e-12)
     check("  mode-II share of the damage energy up to the peak", dm["mode_II_share"], 0.25, 1e-12)
+    check("  the damaged beams' share damaged mostly in mode II", dm["shear_damaged_share"], 0.1, 1e-12)
     check("  the peak between two rows reads the row before it", damage_measures(curve, 505, 1000)["damaged_at_peak"], 0.5, 1e-12)
     renamed = {"step": st, "beams_damaged_count": st, "damage_mode_II_J": st, "damage_mode_I_J": 3 * st}
     check("  the columns found by name (renamed: mode II share)", damage_measures(renamed, 500, 1000)["mode_II_share"], 0.25, 1e-12)
@@ -542,8 +549,10 @@ def suite_rows(M, seeds, cohesive=False):
     for key, label, ref, hi in [
             ("damaged_at_peak", "compression (cohesive law): beams damaged (D > 0) at the peak", "≤ 40 % (the issue's broken beams, strictly)", 0.40),
             ("softened_at_peak", "compression (cohesive law): beams softened (D ≥ 0.5) at the peak", "≤ 40 % (the issue's broken beams)", 0.40),
+            ("shear_damaged_share", "compression (cohesive law): share of the beams damaged before the peak whose damage is mostly mode II (shear)",
+             "≤ 20 % (the issue's compressive breaks, counted as beams)", 0.20),
             ("mode_II_share", "compression (cohesive law): mode-II (shear) share of the damage energy before the peak",
-             "≤ 20 % (the issue's compressive/shear breaks)", 0.20)]:
+             "≤ 20 % (the same, weighed in joules: a mode-II beam costs up to G_II / G_F = 10x)", 0.20)]:
         vals = get("compression", key)
         st = med(vals)
         if st is None:

@@ -46,7 +46,7 @@ OutputWriter::OutputWriter(RunFolder& folder, const Model& m) : folder_(folder),
   curve_ << "step,time_s,displacement_m,load_N,stress_Pa,broken_beams,kinetic_energy_J" << (m.cmod_left >= 0 ? ",cmod_m" : "")
          << (m.lateral_columns ? ",lateral_stress_Pa,lateral_strain" : "");
   for (const std::string& g : m.curve_groups) curve_ << ',' << g << "_fx_N," << g << "_fy_N," << g << "_ux_m," << g << "_uy_m";
-  if (m.damage_law()) curve_ << ",beams_damaged,beams_softened,damage_I_J,damage_II_J";
+  if (m.damage_law()) curve_ << ",beams_damaged,beams_softened,damage_I_J,damage_II_J,beams_damaged_shear";
   curve_ << '\n';
   curve_.flush_checked();
   open(energy_, "energy.csv");
@@ -169,7 +169,8 @@ void OutputWriter::curve(const CurveRow& r) {
   if (!std::isnan(r.lateral_stress_Pa)) curve_ << ',' << r.lateral_stress_Pa << ',' << r.lateral_strain;
   for (double v : r.groups) curve_ << ',' << v;
   if (r.damage)
-    curve_ << ',' << r.beams_damaged << ',' << r.beams_softened << ',' << r.damage_I_J << ',' << r.damage_II_J;
+    curve_ << ',' << r.beams_damaged << ',' << r.beams_softened << ',' << r.damage_I_J << ',' << r.damage_II_J << ','
+           << r.beams_damaged_shear;
   curve_ << '\n';
   curve_.flush_checked();
   if (!r.energy.valid) return;
@@ -185,12 +186,13 @@ void OutputWriter::curve(const CurveRow& r) {
 void with_damage(const State& s, CurveRow& row) {
   if (s.beam_damage.empty()) return;
   row.damage = true;
-  row.beams_damaged = row.beams_softened = 0;
+  row.beams_damaged = row.beams_softened = row.beams_damaged_shear = 0;
   row.damage_I_J = row.damage_II_J = 0;
   for (size_t b = 0; b < s.beam_damage.size(); ++b) {  // in beam order: the same sums on any thread count
     if (s.beam_status[b] == BeamStatus::intact) {
       row.beams_damaged += s.beam_damage[b] > 0;
       row.beams_softened += s.beam_damage[b] >= 0.5;
+      row.beams_damaged_shear += s.beam_damage[b] > 0 && broken_in_shear(s, int(b));
     }
     row.damage_I_J += s.beam_dissipated[b] - s.beam_dissipated_II[b];
     row.damage_II_J += s.beam_dissipated_II[b];

@@ -38,6 +38,7 @@ struct CurveRow {
   // failure.law "cohesive": curve.csv's last columns (with_damage)
   bool damage = false;
   int beams_damaged = 0, beams_softened = 0;  // intact beams with D > 0, with D >= 0.5
+  int beams_damaged_shear = 0;  // of the damaged, those whose damage is mostly mode II (removed_in_shear's rule)
   double damage_I_J = 0, damage_II_J = 0;     // the damage's dissipation so far in mode I, mode II [J]
 };
 

@@ -19,7 +19,9 @@ speed, steps x D) costs most; it runs with --size-effect only (its seeds: --size
 again at half the speed, the larger ones at a quarter and an eighth) and the resolution check
 (RESOLUTION: small depths on 2.5 mm rods). --ablation runs ABLATIONS (one row a line: a label
 and --set style overrides; a row whose key bp2d does not know is skipped with a message);
---flexural runs FLEXURAL (what sets flexural over direct tension). --reuse keeps a completed run
+--flexural runs FLEXURAL (what sets flexural over direct tension), the direct tension pulled in x
+(the bending stress's direction) and the notched beam run on to 3 mm (RILEM TC-50's work of
+fracture). --reuse keeps a completed run
 of the same input; a run another instance has going (its pid file) is left to it. Needs a built
 build/bp2d, python3-numpy and python3-matplotlib."""
 
@@ -727,7 +729,109 @@ FLEXURAL = [
                                        "materials.matrix.fracture_energy_shear": times(0.1), "loading.stop_load_fraction": 0.5}, True),
     ("linear softening (the same G_F; the initial slope 2.7x shallower)", {"materials.matrix.softening": "linear",
                                                                           "loading.stop_load_fraction": 0.5}, True),
+    # the lattice's direction: the suite pulls its direct tension in y (a horizontal crack, cut by
+    # the +-60 deg beams) but bends in x (a vertical crack, cut by the 0 deg beams). Turned 90 deg
+    # (rows vertical) the beam's bending stress meets the beams as the suite's direct tension's
+    # does, so its ratio is over that tension (tools/studies/flexural_lattice.py: the turned
+    # lattice pulled in x gives the same ft and G_F)
+    ("hexagonal lattice turned 90 deg (rows vertical; over the suite's direct tension, the same beams to the load)",
+     {"specimen.packing": "hex_turned", "loading.stop_load_fraction": 0.5}, False),
+    ("random packing (the ablation's: diameter spread 0.3, dt 0.5 us; over its own direct tension)",
+     {"specimen.packing": "random", "specimen.diameter_spread": 0.3, "solver.dt": 5e-7, "loading.stop_load_fraction": 0.5}, True),
 ]
+
+
+def hex_turned(path, width, height, d):
+    """The hexagonal close packing of discs of diameter d turned 90 deg (rows vertical: columns
+    d sqrt(3)/2 apart, every other one shifted d/2) inside width x height, as an imported packing
+    (specimen.packing {"file": ...}: x, y, r per line); the beams are the touching pairs, as the
+    shipped lattice's."""
+    r, dx = d / 2, d * math.sqrt(3) / 2
+    rows, i, x = [], 0, r
+    while x <= width - r + 1e-12:
+        y = r + (0 if i % 2 == 0 else r)
+        while y <= height - r + 1e-12:
+            rows.append((x, y))
+            y += d
+        i, x = i + 1, x + dx
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        f.write("x,y,r\n" + "".join("%.9f,%.9f,%.9f\n" % (x, y, r) for x, y in rows))
+
+
+def flexural_case(case, overrides, folder):
+    """A FLEXURAL row's case: the overrides, "specimen.packing": "hex_turned" written as the turned
+    lattice's file in folder."""
+    c = apply_overrides(case, overrides)
+    if c["specimen"].get("packing") == "hex_turned":
+        f = os.path.abspath(os.path.join(folder, "hex_turned.csv"))
+        hex_turned(f, c["specimen"]["width"], c["specimen"]["height"], c["specimen"]["particle_diameter"])
+        c["specimen"]["packing"] = {"file": f, "overlap_tolerance": 1e-6}
+    return c
+
+
+def pulled_in_x(tension):
+    """The direct tension's specimen pulled in x (the bending stress's direction) instead of y: its
+    left and right 3 mm glued to grips (loading.groups, turning held, as the tension test's rows),
+    the right one moved at the tension test's speed."""
+    c = copy.deepcopy(tension)
+    v = c["loading"].get("velocity", 0.05)
+    c["groups"] = {"left": {"edge": "left", "within": 0.003}, "right": {"edge": "right", "within": 0.003}}
+    c["loading"] = {"test": "groups", "ramp_time": c["loading"].get("ramp_time", 0),
+                    "max_displacement": c["loading"]["max_displacement"],
+                    "groups": {"left": {"velocity": [0, 0], "rotation": "held"},
+                               "right": {"velocity": [v, 0], "rotation": "held"}}}
+    c["name"] = c.get("name", "tension") + "_x"
+    return c
+
+
+def tension_x_measures(r):
+    """ft and G_F of a pulled_in_x run: the right grip's x reaction over height x thickness, against
+    the grips' relative x travel."""
+    if r is None:
+        return {}
+    c, sp = r["curve"], r["case"]["specimen"]
+    F = np.abs(np.asarray(c["right_fx_N"], float))
+    u = np.asarray(c["right_ux_m"], float) - np.asarray(c["left_ux_m"], float)
+    A = sp["height"] * sp["thickness"]
+    k = int(F.argmax())
+    return {"ft": F[k] / A, "G_F": fracture_energy(u, F, A), "u_peak": float(u[k])}
+
+
+def tension_y_opening(r):
+    """The suite's direct tension's platen travel at its failure peak [m]."""
+    if r is None:
+        return None
+    k, _ = stress_peak(r)
+    return float(r["curve"]["displacement_m"][k]) if k >= 0 else None
+
+
+def rilem_case(notched, travel=0.003):
+    """The suite's notched beam run on to `travel` of deflection (the load's tail: RILEM TC-50's work
+    of fracture needs the load-deflection curve to its end)."""
+    c = copy.deepcopy(notched)
+    c["loading"]["max_displacement"] = travel
+    c["output"]["snapshots"] = 2
+    return c
+
+
+def rilem_measures(r):
+    """RILEM TC-50 (1985) work of fracture W / (t (D - a)) at 0.5, 1 and 3 mm of deflection (W the
+    area under the load-deflection curve), the load left at the end over the peak, and the damage's
+    own dissipation (energy.csv's damage_J) and the damping's over the same ligament."""
+    if r is None:
+        return {}
+    c, sp = r["curve"], r["case"]["specimen"]
+    a = max(n["y1"] for n in r["case"]["defects"]["notches"])
+    lig = sp["thickness"] * (sp["height"] - a)
+    d, F = np.asarray(c["displacement_m"], float), np.clip(np.asarray(c["load_N"], float), 0, None)
+    W = np.concatenate([[0.0], np.cumsum(0.5 * (F[1:] + F[:-1]) * np.diff(d))])
+    m = {"wof_%g" % x: W[min(int(np.searchsorted(d, x)), len(d) - 1)] / lig for x in (0.5e-3, 1e-3, 3e-3)}
+    m["end_over_peak"] = F[-1] / F.max()
+    if r["energy"] and len(r["energy"].get("step", [])):
+        m["damage"] = float(r["energy"]["damage_J"][-1]) / lig
+        m["damping"] = float(r["energy"]["damping_J"][-1]) / lig
+    return m
 
 
 # The lattice's resolution at the series' small depths: the same beams and squares on 2.5 mm rods
@@ -957,14 +1061,19 @@ def main():
                 flex.append((label, os.path.join(a.out, "concrete"), False, 0.06))
                 continue
             d = os.path.join(a.out, "flexural_" + "".join(ch if ch.isalnum() else "_" for ch in label[:30]).strip("_"))
-            c = apply_overrides(base_v["bending_unnotched"], overrides)
+            c = flexural_case(base_v["bending_unnotched"], overrides, d)
             for s in range(1, a.flexural_seeds + 1):
                 pool.run(c, os.path.join(d, "bending_unnotched", "seed%d" % s), s, a.reuse)
                 if material:
+                    lattice = ("specimen.particle_diameter", "specimen.packing", "specimen.diameter_spread")
                     t = apply_overrides(base_v["tension"], {k: v for k, v in overrides.items()
-                                                            if k.split(".")[0] in ("materials", "solver") or k == "specimen.particle_diameter"})
+                                                            if k.split(".")[0] in ("materials", "solver") or k in lattice})
                     pool.run(t, os.path.join(d, "tension", "seed%d" % s), s, a.reuse)
             flex.append((label, d, material, c["specimen"]["height"]))
+        # the direct tension across the bending's direction, and the notched beam's work of fracture
+        for s in range(1, a.flexural_seeds + 1):
+            pool.run(pulled_in_x(base_v["tension"]), os.path.join(a.out, "flexural_tension_x", "seed%d" % s), s, a.reuse)
+            pool.run(rilem_case(base_v["bending_notched"]), os.path.join(a.out, "flexural_rilem", "seed%d" % s), s, a.reuse)
     pool.finish()
     wall = time.time() - t0
 
@@ -1259,6 +1368,31 @@ def main():
             lch = E[0] * gf_m[0] / ft_m[0] ** 2 if E and ft_m and gf_m else math.nan
             ref = mc2010_flexural(D / lch * lch0 * 1e3) if lch == lch else math.nan
             w("| %s | %.0f | %.0f | %.3f | %s | %.2f |" % (label, D * 1e3, lch * 1e3, D / lch, fmt(st, 1, 2), ref))
+        w("")
+        S = range(1, a.flexural_seeds + 1)
+        tx = [tension_x_measures(read_run(os.path.join(a.out, "flexural_tension_x", "seed%d" % s))) for s in S]
+        ty = Mc["tension"][:a.flexural_seeds]
+        w("The lattice's two directions: the suite's direct tension is pulled in y, the beam bends in x. The same "
+          "60 × 60 mm specimen pulled in x (its left and right 3 mm glued to grips, `loading.groups`), seeds 1–%d:\n"
+          % a.flexural_seeds)
+        w("| direct tension | ft [MPa] | G_F [N/m] | opening at the peak [µm] |")
+        w("|---|---|---|---|")
+        w("| pulled in y (the suite's) | %s | %s | %s |" % (
+            fmt(med([m.get("peak") for m in ty]), 1e-6, 2), fmt(med([m.get("G_F") for m in ty]), 1, 0),
+            fmt(med([tension_y_opening(read_run(os.path.join(a.out, "concrete", "tension", "seed%d" % s))) for s in S]), 1e6, 1)))
+        w("| pulled in x (the bending stress's direction) | %s | %s | %s |" % (
+            fmt(med([m.get("ft") for m in tx]), 1e-6, 2), fmt(med([m.get("G_F") for m in tx]), 1, 0),
+            fmt(med([m.get("u_peak") for m in tx]), 1e6, 1)))
+        bend = [m.get("peak") for m in Mc["bending_unnotched"][:a.flexural_seeds]]
+        w("\nFlexural (unnotched) over the x direction's ft: %s.\n" % fmt(med(ratios(bend, [m.get("ft") for m in tx])), 1, 2))
+        rl = [rilem_measures(read_run(os.path.join(a.out, "flexural_rilem", "seed%d" % s))) for s in S]
+        w("RILEM TC-50 work of fracture of the suite's notched beam (a/D 0.2) run on to 3 mm, W / (t (D − a)), "
+          "against the direct tension's G_F %s N/m (seeds 1–%d):\n" % (fmt(med([m.get("G_F") for m in ty]), 1, 0), a.flexural_seeds))
+        w("| to 0.5 mm | to 1 mm | to 3 mm | load at 3 mm / peak | the damage's dissipation / (t (D − a)) | the damping's |")
+        w("|---|---|---|---|---|---|")
+        w("| %s |" % " | ".join([fmt(med([m.get(k) for m in rl]), 1, 0, " N/m") for k in ("wof_0.0005", "wof_0.001", "wof_0.003")] +
+                                [fmt(med([m.get("end_over_peak") for m in rl]), 1, 3)] +
+                                [fmt(med([m.get(k) for m in rl]), 1, 0, " N/m") for k in ("damage", "damping")]))
         w("")
     w("Rows: strengths are failure peaks (the largest load before the load first falls 10 % with beams "
       "broken: a jammed broken specimen can climb past it later). ft/fc, Brazilian/direct, flexural/direct "

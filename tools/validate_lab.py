@@ -358,6 +358,10 @@ def variants(base):
         c["loading"]["lateral_ratio"] = k
         v[name] = c
     v["cyclic"] = base["cyclic"]
+    # the same case loaded once (its history dropped, to the same max_displacement): the monotonic
+    # curve the cycled one's envelope is held against (Karsan & Jirsa 1969)
+    v["cyclic_monotonic"] = copy.deepcopy(base["cyclic"])
+    v["cyclic_monotonic"]["loading"].pop("history", None)
     return v
 
 
@@ -600,6 +604,10 @@ def suite_rows(M, seeds, cohesive=False):
     st = med(first_permanent_share(cyc))
     R(("cyclic: permanent share at the first unloading past 20 % stiffness loss", "≥ 10 % (concrete: 30–50 %)",
        fmt(st, 100, 0, " %"), verdict(st, 0.10, None)))
+    st = med(envelope_over_monotonic(M, seeds))
+    R(("cyclic: envelope peak / the same case's monotonic peak (same seed)",
+       "≈ 1: the envelope is the monotonic curve (Sinha et al. 1964, Karsan & Jirsa 1969); goal 0.95–1.05",
+       fmt(st, 1, 3), verdict(st, 0.95, 1.05)))
     return rows
 
 
@@ -639,10 +647,10 @@ ABLATIONS = [
     ("rolling resistance on the contacts (contact.rolling_coefficient 0.1)", {"contact.rolling_coefficient": 0.1}),
     ("plastic part of the unloading, plastic_fraction 0.3 (Karsan & Jirsa: 0.275 of the strain kept at the peak strain)",
      {"materials.%s.plastic_fraction" % t: 0.3 for t in ("matrix", "reinforcing", "bond")},
-     ["compression", "tension", "cyclic"]),
+     ["compression", "tension", "cyclic", "cyclic_monotonic"]),
 ]
 ABLATION_RUNS = ["compression", "tension", "brazilian_strips", "biaxial_0.5"]
-ABLATION_TABLE_RUNS = ABLATION_RUNS + ["cyclic"]  # cyclic only in the rows that ask for it
+ABLATION_TABLE_RUNS = ABLATION_RUNS + ["cyclic", "cyclic_monotonic"]  # cyclic only in the rows that ask for it
 
 
 def apply_overrides(case, overrides):
@@ -678,6 +686,14 @@ def key_known(path, keys):
     return path in keys or re.sub(r"^materials\.(matrix|reinforcing|bond)\.", "materials.<type>.", path) in keys
 
 
+def envelope_over_monotonic(M, seeds):
+    """Per seed: the cycled run's failure peak (the envelope's largest stress; an unloading is no
+    failure) over the same case's monotonic run's (run cyclic_monotonic, same seed)."""
+    cyc, mono = M.get("cyclic", []), M.get("cyclic_monotonic", [])
+    return [c.get("peak", math.nan) / m["peak"] if c and m and m.get("peak") else None
+            for c, m in zip(cyc[:seeds], mono[:seeds])]
+
+
 def first_permanent_share(cyc):
     """Per seed's unloadings (stiffness loss, permanent share): the share at the first unloading
     that lost at least 20 % of the stiffness (nan where none did)."""
@@ -695,7 +711,9 @@ def ablation_rows(M, seeds):
     return [fmt(med(fc), 1e-6, 1), fmt(med(ft), 1e-6, 2), fmt(med(get("tension", "G_F")), 1, 0),
             fmt(med(get("compression", "strain_at_peak")), 100, 2), fmt(med(ratios(get("brazilian_strips", "peak"), ft)), 1, 2),
             fmt(kupfer, 1, 2) if kupfer else "—" if all(m is None for m in M["biaxial_0.5"]) else "no failure peak",
-            fmt(med(first_permanent_share([m["cycles"] for m in M.get("cyclic", []) if m])), 100, 0, " %")
+            (fmt(med(first_permanent_share([m["cycles"] for m in M.get("cyclic", []) if m])), 100, 0, " %") +
+             ("; " + fmt(med(envelope_over_monotonic(M, seeds)), 1, 2)
+              if any(M.get("cyclic_monotonic", [])) else ""))
             if any(M.get("cyclic", [])) else "—"]
 
 
@@ -1216,7 +1234,7 @@ def main():
     if abl:
         w("## Ablation: which ingredient moves which row (concrete, seeds 1–%d, no refit)\n" % a.ablation_seeds)
         w("| variant | fc [MPa] | ft [MPa] | G_F [N/m] | strain at peak [%] | Brazilian (strips) / direct | Kupfer 0.5 / fc "
-          "| cyclic: permanent share past 20 % stiffness loss |")
+          "| cyclic: permanent share past 20 % stiffness loss; envelope / monotonic peak |")
         w("|---|---|---|---|---|---|---|---|")
         Mc = {r: tables["concrete"][0][r][:a.ablation_seeds] for r in ABLATION_TABLE_RUNS}
         w("| as calibrated | " + " | ".join(ablation_rows(Mc, a.ablation_seeds)) + " |")

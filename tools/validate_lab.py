@@ -294,6 +294,11 @@ def self_test():
     renamed = {"step": st, "beams_damaged_count": st, "damage_mode_II_J": st, "damage_mode_I_J": 3 * st}
     check("  the columns found by name (renamed: mode II share)", damage_measures(renamed, 500, 1000)["mode_II_share"], 0.25, 1e-12)
     check("  absent columns: no measure", float(damage_measures({"step": st, "load_N": st}, 500, 1000) == {}), 1.0, 0)
+    # the cycled envelope over the monotonic peak, seed by seed; a missing run is no ratio
+    Mr = {"cyclic": [{"peak": 27.0}, {"peak": 33.0}, None], "cyclic_monotonic": [{"peak": 30.0}, {"peak": 30.0}, {"peak": 30.0}]}
+    ratio = envelope_over_monotonic(Mr, 3)
+    check("cyclic envelope / monotonic peak, per seed", ratio[0] + 10 * ratio[1], 0.9 + 11.0, 1e-12)
+    check("  a missing cycled run gives none", float(ratio[2] is None), 1.0, 0)
     print("validate_lab self-test:", "passed" if ok else "FAILED")
     return ok
 

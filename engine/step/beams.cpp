@@ -27,10 +27,13 @@ struct BeamRun {
   double dx0[kSize], dy0[kSize], dux[kSize], duy[kSize], theta_i[kSize], theta_j[kSize];
   double length[kSize], alpha[kSize], s[kSize], beta[kSize];  // Model::beam_section
   double depth[kSize], eta[kSize], xi[kSize], ft[kSize], fc[kSize];  // Model::beam_depth, ..., Eq7Source::gathered
-  bool redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
+  // The lanes' flags are as wide as their doubles: a bool array makes GCC's vectoriser take 32
+  // beams a vector iteration (one byte each in a ymm), every double value then 8 registers, and
+  // the loop spills about one instruction in two; 8-byte flags keep it at 4 beams an iteration.
+  uint64_t redo[kSize];  // chord_rotation_series declined, or an end's rotation from the chord is past +-pi
   double fx[kSize], fy[kSize], tau_i[kSize], tau_j[kSize];
   double N[kSize], M_i[kSize], M_j[kSize];   // with failure on
-  bool suspect[kSize];                        // Eq. 7 may break it by the one bound
+  uint64_t suspect[kSize];                    // Eq. 7 may break it by the one bound
   bool fibre_suspect[kSize];                  // and by each fibre's own: beam_breaks decides
   bool holds[kSize];                          // intact, and does not break now
   // failure.law "cohesive": the effective shear force, the law's values (gathered) and damage
@@ -146,7 +149,9 @@ template <bool failure, Eq7Source source>
 [[gnu::always_inline]] inline void beam_run_beam_fast(const BeamArrays& a, int b0, int k, BeamRun& R) {
   const BeamConstants bc{R.alpha[k], R.s[k], R.beta[k], R.length[k], R.dx0[k], R.dy0[k]};
   BeamForces f;
-  beam_forces_fast(bc, R.dux[k], R.duy[k], R.theta_i[k], R.theta_j[k], f, R.redo[k]);
+  bool redo;
+  beam_forces_fast(bc, R.dux[k], R.duy[k], R.theta_i[k], R.theta_j[k], f, redo);
+  R.redo[k] = redo;
   R.fx[k] = f.fx, R.fy[k] = f.fy, R.tau_i[k] = f.tau_i, R.tau_j[k] = f.tau_j;
   if constexpr (failure) eq7_screen<source>(a, b0, k, f, R);
 }
@@ -181,7 +186,7 @@ template <bool failure, Eq7Source source, bool fast = false>
   for (int k = 0; k < n; ++k)
     if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
   if constexpr (failure) {
-    bool any = false;
+    uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
     for (int k = 0; k < n; ++k) any |= R.suspect[k];
     if (!any) return false;
     for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
@@ -199,7 +204,7 @@ template <Eq7Source source>
   for (int k = 0; k < n; ++k) beam_run_beam<false, source, true, true>(a, b0, k, R);
   for (int k = 0; k < n; ++k)
     if (R.redo[k]) beam_run_beam<false, source, false, true>(a, b0, k, R);
-  bool any = false;
+  uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
   for (int k = 0; k < n; ++k) any |= R.suspect[k];
   return any;
 }

@@ -32,6 +32,7 @@ struct ParticleRun {
   double work_x[kSize], work_y[kSize], work_theta[kSize];
   double kinetic[kSize];  // each particle's kinetic energy after the update (MotionScan)
   uint64_t suspect;       // non-zero if one is non-finite or over the speed (MotionScan)
+  uint64_t fixed[kSize];  // Model::p_fixed widened: a byte in the lanes' loop makes GCC take 32 a vector iteration (spills)
 };
 
 // solver.tier "fast" (`fast`): each particle's 1/m and 1/I once, its seven divisions products of
@@ -46,6 +47,7 @@ template <DampingKind kind, bool fast = false>
   double *__restrict fx_ = s.fx.data() + first, *__restrict fy_ = s.fy.data() + first, *__restrict tau_ = s.tau.data() + first;
   double *__restrict vx = s.vx.data() + first, *__restrict vy = s.vy.data() + first, *__restrict omega = s.omega.data() + first;
   double *__restrict ux = s.ux.data() + first, *__restrict uy = s.uy.data() + first, *__restrict theta = s.theta.data() + first;
+  for (int p = 0; p < n; ++p) R.fixed[p] = fixed_dof[p];
 #pragma GCC ivdep  // the state's arrays are distinct
   for (int p = 0; p < n; ++p) {
     const double fx = fx_[p], fy = fy_[p], tau = tau_[p];  // undamped
@@ -62,7 +64,7 @@ template <DampingKind kind, bool fast = false>
       dtau -= damping * inertia[p] * omega[p];
     }
     fx_[p] = dfx, fy_[p] = dfy, tau_[p] = dtau;
-    const uint8_t fixed = fixed_dof[p];
+    const uint64_t fixed = R.fixed[p];
     const uint64_t fixed_x = 0 - uint64_t((fixed & kFixX) != 0), fixed_y = 0 - uint64_t((fixed & kFixY) != 0);
     const uint64_t fixed_theta = 0 - uint64_t((fixed & kFixTheta) != 0);
     // every value computed, then selected: no branch in the lanes

@@ -183,8 +183,11 @@ template <bool failure, Eq7Source source, bool fast = false>
     for (int k = 0; k < n; ++k) beam_run_beam_fast<failure, source>(a, b0, k, R);
   else
     for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
-  for (int k = 0; k < n; ++k)
-    if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
+  uint64_t redo = 0;  // most runs have none: one vectorised OR instead of a branch a beam
+  for (int k = 0; k < n; ++k) redo |= R.redo[k];
+  if (redo)
+    for (int k = 0; k < n; ++k)
+      if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
   if constexpr (failure) {
     uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
     for (int k = 0; k < n; ++k) any |= R.suspect[k];
@@ -202,8 +205,11 @@ template <bool failure, Eq7Source source, bool fast = false>
 template <Eq7Source source>
 [[gnu::always_inline]] inline bool beam_run_cohesive_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
   for (int k = 0; k < n; ++k) beam_run_beam<false, source, true, true>(a, b0, k, R);
-  for (int k = 0; k < n; ++k)
-    if (R.redo[k]) beam_run_beam<false, source, false, true>(a, b0, k, R);
+  uint64_t redo = 0;  // as beam_run_forces_with
+  for (int k = 0; k < n; ++k) redo |= R.redo[k];
+  if (redo)
+    for (int k = 0; k < n; ++k)
+      if (R.redo[k]) beam_run_beam<false, source, false, true>(a, b0, k, R);
   uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
   for (int k = 0; k < n; ++k) any |= R.suspect[k];
   return any;

@@ -154,14 +154,9 @@ TEST(LabTests, BrazilianDiscCentreStressIsTwoPOverPiDt) {
 // P L^3 / (48 E I) + P L / (4 kappa G A), with the lattice's E and nu (G = E / (2 (1 + nu)),
 // kappa = 5/6) and the depth of 13 rows of pitch sqrt3/2 d (measured +3.6 %). Tolerance 10 %: point supports and
 // load on single particles, and a beam only 4.8 depths long.
-TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
-  CaseSpec c = elastic(TestType::bending, 0.3, 0.06);
-  c.loading.span = 0.29;
-  Simulation sim(build_specimen(c), c);
+// The mid-span deflection at the neutral axis over Timoshenko's at the beam's load and span.
+double deflection_over_timoshenko(const Simulation& sim, const CaseSpec& c) {
   const Model& m = sim.model();
-  ASSERT_EQ(m.grip_bottom.size(), 2u);
-  ASSERT_EQ(m.grip_top.size(), 1u);
-  load_and_settle(sim, 2e-5);
   const State& s = sim.state();
   // the particle nearest the centre of the beam
   const double cx = 0.5 * (m.left + m.right), cy = 0.5 * (m.bottom + m.top);
@@ -171,16 +166,54 @@ TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
   const double w = -s.uy[centre];
   const double kn = m.beam_alpha(0), kt = 12 * m.beam_s(0) / ((1 + m.beam_beta(0)) * m.beam_length(0) * m.beam_length(0));
   const double E = 2 * std::sqrt(3.0) * kn * (kn + kt) / ((3 * kn + kt) * m.thickness), nu = (kn - kt) / (3 * kn + kt);
-  const double L = m.p_x0[m.grip_bottom[1]] - m.p_x0[m.grip_bottom[0]];
+  const double L = m.span_used;
   const double rows = std::round((m.top - m.bottom - c.specimen.particle_diameter) / (0.5 * std::sqrt(3.0) * c.specimen.particle_diameter)) + 1;
   const double h = rows * 0.5 * std::sqrt(3.0) * c.specimen.particle_diameter;
   const double I = m.thickness * h * h * h / 12, A = m.thickness * h, G = E / (2 * (1 + nu));
   const double closed = s.load * L * L * L / (48 * E * I) + s.load * L / (4 * (5.0 / 6.0) * G * A);
   std::printf("  bending: mid-span deflection %.4g m, Timoshenko %.4g m (%+.2f %%) at P = %.1f N, L = %.3f m, h = %.4f m\n",
               w, closed, 100 * (w / closed - 1), s.load, L, h);
-  EXPECT_NEAR(w / closed, 1.0, 0.10);
+  return w / closed;
+}
+
+TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
+  CaseSpec c = elastic(TestType::bending, 0.3, 0.06);
+  c.loading.span = 0.29;
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  ASSERT_EQ(m.grip_bottom.size(), 2u);
+  ASSERT_EQ(m.grip_top.size(), 1u);
+  EXPECT_NEAR(m.span_used, m.p_x0[m.grip_bottom[1]] - m.p_x0[m.grip_bottom[0]], 1e-15);
+  load_and_settle(sim, 2e-5);
+  EXPECT_NEAR(deflection_over_timoshenko(sim, c), 1.0, 0.10);
+  const State& s = sim.state();
   EXPECT_NEAR(s.load_bottom / s.load, 1.0, 1e-3);  // the supports carry the load
   EXPECT_GT(cmod(m, s), 0);  // the bottom fibre stretches: the mouth opens
+}
+
+// A loading plate (loading.bearing_strip_width): the top row's particles within half the width
+// of the mid-span, every one held in y and pushed down with the platen, the supports still one
+// particle each; the beam's deflection stays Timoshenko's within the point-loaded test's 10 % and
+// the supports carry the load.
+TEST(LabTests, BendingUnderALoadingPlateSpreadsTheLoadOverThePlate) {
+  CaseSpec c = elastic(TestType::bending, 0.3, 0.06);
+  c.loading.span = 0.29;
+  c.loading.bearing_strip_width = 0.015;
+  Simulation sim(build_specimen(c), c);
+  const Model& m = sim.model();
+  const double mid = 0.5 * c.specimen.width;
+  ASSERT_EQ(m.grip_bottom.size(), 2u);
+  EXPECT_GE(m.grip_top.size(), 3u);
+  for (int p : m.grip_top) {
+    EXPECT_LE(std::abs(m.p_x0[p] - mid), 0.0075 + 1e-12);
+    EXPECT_TRUE(m.p_fixed[p] & kFixY);
+    EXPECT_FALSE(m.p_fixed[p] & kFixX);
+  }
+  load_and_settle(sim, 2e-5);
+  EXPECT_NEAR(deflection_over_timoshenko(sim, c), 1.0, 0.10);
+  EXPECT_NEAR(sim.state().load_bottom / sim.state().load, 1.0, 1e-3);
+  // the plate's particles move as one: each carries part of the load
+  for (int p : m.grip_top) EXPECT_NEAR(sim.state().uy[p], sim.state().uy[m.grip_top[0]], 1e-15);
 }
 
 // A history of targets is visited in turn: the platen lands on each exactly, turns, and the run
@@ -465,7 +498,7 @@ TEST(LabTests, BadTestKeysAreRefusedNamingTheKey) {
   // 0 is accepted: walls that hold nothing (BiaxialAtLateralRatioZeroIsTheUniaxialCube)
   EXPECT_NE(refused(R"({"test": "biaxial", "lateral_pressure": -1})").find("loading.lateral_pressure: must be >= 0"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"bearing_strip_width": 0.008})").find("loading.bearing_strip_width: applies to loading.test \"brazilian\" only"),
+  EXPECT_NE(refused(R"({"bearing_strip_width": 0.008})").find("loading.bearing_strip_width: applies to loading.test \"brazilian\""),
             std::string::npos);
   EXPECT_NE(refused(R"({"test": "brazilian", "bearing_strip_width": 1})").find("loading.bearing_strip_width: is not narrower than the disc"),
             std::string::npos);

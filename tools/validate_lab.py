@@ -5,7 +5,7 @@ each row's median (min-max) over the seeds against concrete's reference, with a 
 
   tools/validate --lab [--seeds N] [--materials paper,concrete] [--size-effect [--size-seeds N]
                        [--size-seeds-largest N]] [--ablation [--ablation-seeds N]]
-                       [--flexural [--flexural-seeds N]] [--jobs 2] [--out DIR] [--doc FILE]
+                       [--flexural [--flexural-seeds N]] [--supports] [--jobs 2] [--out DIR] [--doc FILE]
                        [--reuse] [--report]
   tools/validate --lab --self-test     the measuring code on exact synthetic curves (no run, < 5 s)
 
@@ -636,7 +636,7 @@ def times(f):
 
 
 MESO = {  # aggregates + ITZ on a lattice that resolves them (2.5 mm rods: an aggregate 2-5 rods across)
-    "specimen.particle_diameter": 0.0025, "solver.dt": 4e-7,  # the stiffer aggregates' bound is 4.9e-7 s
+    "specimen.particle_diameter": 0.0025, "solver.dt": 2e-7,  # the stiffer aggregates' bound on 2.5 mm random discs: about 2.7e-7 s
     "mesostructure.aggregates.area_fraction": 0.4,
     "mesostructure.aggregates.grading": {"type": "fuller", "d_min": 0.005, "d_max": 0.012, "exponent": 0.5},
     "mesostructure.aggregates.min_spacing": 0.001,
@@ -649,15 +649,17 @@ MESO = {  # aggregates + ITZ on a lattice that resolves them (2.5 mm rods: an ag
                                     "fracture_energy_shear": 0.5 * m["fracture_energy_shear"]},
 }
 MESO_RUNS = ["compression", "tension", "brazilian_strips"]
+DROP = object()  # an override's value that removes the key (e.g. a random packing's diameter_spread)
+# the paper's hexagonal lattice of equal discs, in place of the shipped random packing
+_HEX = {"specimen.packing": "hexagonal", "specimen.diameter_spread": DROP, "solver.dt": 1e-6}
 ABLATIONS = [
     ("no friction on the section (envelope: mu = 0)", {"materials.matrix.friction_coefficient": 0}),
     ("softening 10x shorter (G_F, G_II / 10)", {"materials.matrix.fracture_energy": times(0.1),
                                                 "materials.matrix.fracture_energy_shear": times(0.1)}),
     ("linear softening in place of Hordijk's", {"materials.matrix.softening": "linear"}),
-    ("random packing (irregular lattice, cube_random's diameter spread 0.3; dt 0.5 us)",
-     {"specimen.packing": "random", "specimen.diameter_spread": 0.3, "solver.dt": 5e-7}),
-    ("hexagonal 2.5 mm rods, no aggregates (the meso row's lattice alone; dt 0.4 us)",
-     {"specimen.particle_diameter": 0.0025, "solver.dt": 4e-7}, MESO_RUNS),
+    ("hexagonal lattice of equal 5 mm rods (the paper's; dt 1 us), the material as calibrated on the random packing", _HEX),
+    ("2.5 mm discs, no aggregates (the meso row's lattice alone; dt 0.25 us)",
+     {"specimen.particle_diameter": 0.0025, "solver.dt": 2.5e-7}, MESO_RUNS),
     ("meso-structure: 2.5 mm rods, aggregates 5-12 mm (Fuller) over 40 %, aggregate 2x stiff 3x strong, ITZ 0.6x strong",
      MESO, MESO_RUNS),
     ("rolling resistance on the contacts (contact.rolling_coefficient 0.1)", {"contact.rolling_coefficient": 0.1}),
@@ -669,15 +671,19 @@ ABLATION_RUNS = ["compression", "tension", "brazilian_strips", "biaxial_0.5"]
 ABLATION_TABLE_RUNS = ABLATION_RUNS + ["cyclic", "cyclic_monotonic"]  # cyclic only in the rows that ask for it
 
 
+
 def apply_overrides(case, overrides):
     """The case with each dotted path set (a function value gets the calibrated value and the
-    matrix's material block)."""
+    matrix's material block; DROP removes the key)."""
     c = copy.deepcopy(case)
     matrix = case.get("materials", {}).get("matrix", {})
     for path, v in overrides.items():
         node, keys = c, path.split(".")
         for k in keys[:-1]:
             node = node.setdefault(k, {})
+        if v is DROP:
+            node.pop(keys[-1], None)
+            continue
         if callable(v):
             try:
                 v = v(node.get(keys[-1]), matrix)
@@ -741,7 +747,7 @@ def ablation_rows(M, seeds):
 def _depth(D):
     return {"specimen.width": 5 * D, "specimen.height": D, "loading.span": 5 * D - 0.005,
             "loading.ramp_time": 0.002 * D / 0.06, "loading.max_displacement": 0.0004 * D / 0.06,
-            "loading.stop_load_fraction": 0.5}
+            "loading.bearing_strip_width": D / 6, "loading.stop_load_fraction": 0.5}
 
 
 FLEXURAL = [
@@ -751,8 +757,8 @@ FLEXURAL = [
     ("D 90 mm", _depth(0.09), False),
     ("D 120 mm", _depth(0.12), False),
     ("D 120 mm at half the platen speed", {**_depth(0.12), "loading.velocity": 0.005}, False),
-    ("D 60 mm on 2.5 mm rods (over the same lattice's direct tension)",
-     {"specimen.particle_diameter": 0.0025, "solver.dt": 5e-7, "loading.stop_load_fraction": 0.5}, True),
+    ("D 60 mm on 2.5 mm discs (over the same lattice's direct tension)",
+     {"specimen.particle_diameter": 0.0025, "solver.dt": 2.5e-7, "loading.stop_load_fraction": 0.5}, True),
     ("span 3 D (0.18 m; the suite's 4.83 D)", {"loading.span": 0.18, "loading.stop_load_fraction": 0.5}, False),
     ("span 8 D (0.48 m on a 0.49 m beam)", {"specimen.width": 0.49, "loading.span": 0.48, "loading.max_displacement": 0.0008,
                                             "loading.stop_load_fraction": 0.5}, False),
@@ -761,15 +767,15 @@ FLEXURAL = [
                                        "materials.matrix.fracture_energy_shear": times(0.1), "loading.stop_load_fraction": 0.5}, True),
     ("linear softening (the same G_F; the initial slope 2.7x shallower)", {"materials.matrix.softening": "linear",
                                                                           "loading.stop_load_fraction": 0.5}, True),
-    # the lattice's direction: the suite pulls its direct tension in y (a horizontal crack, cut by
-    # the +-60 deg beams) but bends in x (a vertical crack, cut by the 0 deg beams). Turned 90 deg
-    # (rows vertical) the beam's bending stress meets the beams as the suite's direct tension's
-    # does, so its ratio is over that tension (tools/studies/flexural_lattice.py: the turned
-    # lattice pulled in x gives the same ft and G_F)
-    ("hexagonal lattice turned 90 deg (rows vertical; over the suite's direct tension, the same beams to the load)",
-     {"specimen.packing": "hex_turned", "loading.stop_load_fraction": 0.5}, False),
-    ("random packing (the ablation's: diameter spread 0.3, dt 0.5 us; over its own direct tension)",
-     {"specimen.packing": "random", "specimen.diameter_spread": 0.3, "solver.dt": 5e-7, "loading.stop_load_fraction": 0.5}, True),
+    # the lattice's direction (tools/studies/flexural_lattice.py): on the hexagonal lattice (rows
+    # horizontal) the suite's direct tension, pulled in y, is cut by the +-60 deg beams, the bending
+    # in x by the 0 deg beams, which soften over some 30 diameters before the peak; the shipped
+    # random packing has no such direction. The hexagonal rows keep the material (not recalibrated
+    # for that lattice) and divide by their own lattice's direct tension (in y)
+    ("hexagonal lattice (rows horizontal; the material as calibrated on the random packing; over the same lattice's direct tension in y)",
+     {**_HEX, "loading.stop_load_fraction": 0.5}, True),
+    ("hexagonal lattice turned 90 deg (rows vertical; over the same lattice's direct tension in y)",
+     {**_HEX, "specimen.packing": "hex_turned", "loading.stop_load_fraction": 0.5}, True),
 ]
 
 
@@ -869,7 +875,7 @@ def rilem_measures(r):
 # The lattice's resolution at the series' small depths: the same beams and squares on 2.5 mm rods
 # (half the 5 mm of the series: twice the particles across the depth), 3 seeds; (label, base run
 # of the suite, overrides, the series' 5 mm depth it is set beside, kind).
-_FINE = {"specimen.particle_diameter": 0.0025, "solver.dt": 5e-7, "loading.stop_load_fraction": 0.5}
+_FINE = {"specimen.particle_diameter": 0.0025, "solver.dt": 2.5e-7, "loading.stop_load_fraction": 0.5}
 RESOLUTION = [
     ("notched bending, D 30 mm", "bending_notched",
      {**_depth(0.03), **_FINE, "defects.notches": [{"x0": 0.075, "y0": 0, "x1": 0.075, "y1": 0.006}]}, 0.03, "bending"),
@@ -995,6 +1001,7 @@ def main():
     ap.add_argument("--ablation", action="store_true", help="also the concrete's ablations (--ablation-seeds each)")
     ap.add_argument("--ablation-seeds", type=int, default=3)
     ap.add_argument("--flexural", action="store_true", help="also what sets flexural / direct tension (FLEXURAL, --flexural-seeds each)")
+    ap.add_argument("--supports", action="store_true", help="with --size-effect: the larger beams again on 20 mm bearing plates under the loading point and both supports (loading.groups; seed 1)")
     ap.add_argument("--flexural-seeds", type=int, default=3)
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "validation", "concrete.md"))
     ap.add_argument("--reuse", action="store_true", help="keep a completed run of the same input and seed")
@@ -1063,7 +1070,7 @@ def main():
                 pool.run(c, os.path.join(d, "seed%d" % s), s, a.reuse)
             resolution.append((label, d, D, kind))
     plates = []
-    if a.size_effect and a.flexural and "concrete" in mats:
+    if a.size_effect and a.supports and "concrete" in mats:
         # the supports' check: the largest beams' peaks with bearing plates in place of the one
         # particle each of the bending test (seed 1)
         members = {}
@@ -1098,8 +1105,9 @@ def main():
                 pool.run(c, os.path.join(d, "bending_unnotched", "seed%d" % s), s, a.reuse)
                 if material:
                     lattice = ("specimen.particle_diameter", "specimen.packing", "specimen.diameter_spread")
-                    t = apply_overrides(base_v["tension"], {k: v for k, v in overrides.items()
-                                                            if k.split(".")[0] in ("materials", "solver") or k in lattice})
+                    t = flexural_case(base_v["tension"], {k: v for k, v in overrides.items()
+                                                          if k.split(".")[0] in ("materials", "solver") or k in lattice},
+                                      os.path.join(d, "tension"))
                     pool.run(t, os.path.join(d, "tension", "seed%d" % s), s, a.reuse)
             flex.append((label, d, material, c["specimen"]["height"]))
         # the direct tension across the bending's direction, and the notched beam's work of fracture

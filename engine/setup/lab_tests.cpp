@@ -125,6 +125,15 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.grip_bottom = {pin, roller};
   m.grip_top = {load};
   m.grip_sense = -1;
+  // a loading plate (loading.bearing_strip_width): the top row's particles within half the width
+  // of the mid-span pushed down with the one above, so that no single disc (on a random packing
+  // perhaps a small one with few beams) carries the whole load. The supports stay one particle
+  // each: plates held in y would clamp the beam's ends (measured: the mid-span deflection 14 %
+  // under Timoshenko's on 15 mm plates, +3.3 % with the loading plate alone)
+  if (c.loading.bearing_strip_width > 0)
+    for (int p : top)
+      if (p != load && std::abs(m.p_x0[p] - mid) <= 0.5 * c.loading.bearing_strip_width)
+        m.p_fixed[p] |= kFixY, m.grip_top.push_back(p);
   // CMOD: the bottom particles a diameter either side of the mid-span (across a notch there)
   m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
   m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);

@@ -191,29 +191,54 @@ TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
   EXPECT_GT(cmod(m, s), 0);  // the bottom fibre stretches: the mouth opens
 }
 
-// A loading plate (loading.bearing_strip_width): the top row's particles within half the width
-// of the mid-span, every one held in y and pushed down with the platen, the supports still one
-// particle each; the beam's deflection stays Timoshenko's within the point-loaded test's 10 % and
-// the supports carry the load.
-TEST(LabTests, BendingUnderALoadingPlateSpreadsTheLoadOverThePlate) {
+// Bearing plates (loading.bearing_strip_width): the loading point the top row's particles within
+// half the width of the mid-span, held in y and pushed down together; each support the bottom
+// row's within half the width of its place, held in y as a plate that turns (the pin's nearest
+// particle held in x too); the span between the plates' centres. The beam's deflection stays
+// Timoshenko's within the point-loaded test's 10 % (plates held flat: 14 % under it), the
+// supports carry the load, and the plates tilt with the beam's ends (down toward the mid-span).
+TEST(LabTests, BendingOnBearingPlatesSpreadsTheLoadAndTheSupportsTurn) {
   CaseSpec c = elastic(TestType::bending, 0.3, 0.06);
   c.loading.span = 0.29;
   c.loading.bearing_strip_width = 0.015;
   Simulation sim(build_specimen(c), c);
   const Model& m = sim.model();
   const double mid = 0.5 * c.specimen.width;
-  ASSERT_EQ(m.grip_bottom.size(), 2u);
+  ASSERT_EQ(m.support_plates.size(), 2u);
+  EXPECT_EQ(m.support_plates[0].size(), 3u);
+  EXPECT_EQ(m.support_plates[1].size(), 3u);
+  EXPECT_EQ(m.grip_bottom.size(), 6u);
+  int pinned_x = 0;
+  for (int p : m.grip_bottom) {
+    EXPECT_TRUE(m.p_fixed[p] & kFixY);
+    pinned_x += (m.p_fixed[p] & kFixX) != 0;
+  }
+  EXPECT_EQ(pinned_x, 1);  // one particle holds the beam in x: no arch
   EXPECT_GE(m.grip_top.size(), 3u);
   for (int p : m.grip_top) {
     EXPECT_LE(std::abs(m.p_x0[p] - mid), 0.0075 + 1e-12);
     EXPECT_TRUE(m.p_fixed[p] & kFixY);
     EXPECT_FALSE(m.p_fixed[p] & kFixX);
   }
+  double x[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    for (int p : m.support_plates[k]) x[k] += m.p_x0[p];
+    x[k] /= double(m.support_plates[k].size());
+  }
+  EXPECT_NEAR(m.span_used, x[1] - x[0], 1e-12);
   load_and_settle(sim, 2e-5);
+  const State& s = sim.state();
   EXPECT_NEAR(deflection_over_timoshenko(sim, c), 1.0, 0.10);
-  EXPECT_NEAR(sim.state().load_bottom / sim.state().load, 1.0, 1e-3);
-  // the plate's particles move as one: each carries part of the load
-  for (int p : m.grip_top) EXPECT_NEAR(sim.state().uy[p], sim.state().uy[m.grip_top[0]], 1e-15);
+  EXPECT_NEAR(s.load_bottom / s.load, 1.0, 1e-3);
+  for (int p : m.grip_top) EXPECT_NEAR(s.uy[p], s.uy[m.grip_top[0]], 1e-15);  // the loading plate moves as one
+  for (int k = 0; k < 2; ++k) {
+    // each plate's particles on a line through its centre, falling toward the mid-span
+    const auto& plate = m.support_plates[k];
+    double sum = 0, inner = 0;
+    for (int p : plate) sum += s.uy[p], inner += (m.p_x0[p] - x[k]) * s.uy[p];
+    EXPECT_NEAR(sum, 0.0, 1e-12 * std::abs(s.uy[m.grip_top[0]]) + 1e-18);
+    EXPECT_LT(k == 0 ? inner : -inner, 0.0) << "plate " << k;
+  }
 }
 
 // A history of targets is visited in turn: the platen lands on each exactly, turns, and the run

@@ -651,13 +651,13 @@ MESO = {  # aggregates + ITZ on a lattice that resolves them (2.5 mm rods: an ag
 MESO_RUNS = ["compression", "tension", "brazilian_strips"]
 DROP = object()  # an override's value that removes the key (e.g. a random packing's diameter_spread)
 # the paper's hexagonal lattice of equal discs, in place of the shipped random packing
-_HEX = {"specimen.packing": "hexagonal", "specimen.diameter_spread": DROP, "solver.dt": 1e-6}
+_HEX = {"specimen.packing": "hexagonal", "specimen.diameter_spread": DROP}
 ABLATIONS = [
     ("no friction on the section (envelope: mu = 0)", {"materials.matrix.friction_coefficient": 0}),
     ("softening 10x shorter (G_F, G_II / 10)", {"materials.matrix.fracture_energy": times(0.1),
                                                 "materials.matrix.fracture_energy_shear": times(0.1)}),
     ("linear softening in place of Hordijk's", {"materials.matrix.softening": "linear"}),
-    ("hexagonal lattice of equal 5 mm rods (the paper's; dt 1 us), the material as calibrated on the random packing", _HEX),
+    ("hexagonal lattice of equal 5 mm rods (the paper's), the material as calibrated on the random packing", _HEX),
     ("2.5 mm discs, no aggregates (the meso row's lattice alone; dt 0.25 us)",
      {"specimen.particle_diameter": 0.0025, "solver.dt": 2.5e-7}, MESO_RUNS),
     ("meso-structure: 2.5 mm rods, aggregates 5-12 mm (Fuller) over 40 %, aggregate 2x stiff 3x strong, ITZ 0.6x strong",

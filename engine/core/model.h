@@ -92,6 +92,9 @@ struct Model {
   std::vector<std::string> curve_groups;  // loading.groups: the loaded groups' names, curve.csv's group columns
   int32_t cmod_left = -1, cmod_right = -1;  // bending: the bottom particles across the mid-span (CMOD)
   double span_used = 0;                // bending: between the pin and the roller at rest [m]
+  // bending on bearing plates (loading.bearing_strip_width): the pin's and the roller's particles,
+  // each a plate that turns (rock_support_plates); empty: one particle each
+  std::vector<std::vector<int32_t>> support_plates;
 
   // beams (nb); i < j, in build order. Only what differs from beam to beam is stored per beam:
   // the rest vector, the section and the Eq. 7 values are read through the accessors below,

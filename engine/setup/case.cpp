@@ -246,7 +246,7 @@ void read_loading(Reader& r, LoadingSpec& s, double specimen_height) {
   }
   r.read("bearing_strip_width", s.bearing_strip_width);
   if (s.bearing_strip_width > 0 && s.test != TestType::brazilian && s.test != TestType::bending)
-    fail("loading.bearing_strip_width", "applies to loading.test \"brazilian\" (the strips between platen and disc) and \"bending\" (a plate under the loading point) only; remove it or set the test");
+    fail("loading.bearing_strip_width", "applies to loading.test \"brazilian\" (the strips between platen and disc) and \"bending\" (the plates under the loading point and the supports) only; remove it or set the test");
   // before the history, whose displacements it bounds
   if (s.max_displacement >= specimen_height)
     fail("loading.max_displacement", "is not smaller than specimen.height; make it a fraction of the height");
@@ -360,7 +360,7 @@ void read_output(Reader& r, OutputSpec& s) {
 void check_case(const CaseSpec& c) {
   if (c.loading.bearing_strip_width >= std::min(c.specimen.width, c.specimen.height))
     fail("loading.bearing_strip_width", c.loading.test == TestType::bending
-                                            ? "is not narrower than the beam; a loading plate is a few particles wide"
+                                            ? "is not narrower than the beam; a bearing plate is a few particles wide"
                                             : "is not narrower than the disc; ASTM C496 and EN 12390-6 use about D/12");
   if (c.loading.span > c.specimen.width)
     fail("loading.span", "is wider than specimen.width; the supports stand under the specimen");

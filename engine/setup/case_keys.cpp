@@ -324,9 +324,9 @@ const CaseKey kCaseKeys[] = {
      .no_default = true, .get = GET(c.loading.control), .echo = IF(!c.loading.control.empty())},
     {.path = "loading.bearing_strip_width", .type = K::number,
      .meaning = "brazilian: bearing strips of this width (ASTM C496, EN 12390-6: about D/12) hold the particles under "
-                "them to the platens; 0: flat platens. bending: the loading point is a plate of this width (the top row's "
-                "particles within half of it pushed down together; the supports stay one particle each); 0: one "
-                "particle.", .unit = "m", .lo = 0,
+                "them to the platens; 0: flat platens. bending: the loading point and the two supports are plates of this "
+                "width (the end row's particles within half of it: the loading plate pushed down as one, each "
+                "support a plate that turns about its centre); 0: one particle each.", .unit = "m", .lo = 0,
      .get = GET(c.loading.bearing_strip_width), .echo = IF(c.loading.bearing_strip_width > 0)},
     {.path = "loading.history", .type = K::number_list,
      .meaning = "Cyclic loading: platen displacements visited in turn at velocity (load, unload, reload), each in "

@@ -125,20 +125,37 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.grip_bottom = {pin, roller};
   m.grip_top = {load};
   m.grip_sense = -1;
-  // a loading plate (loading.bearing_strip_width): the top row's particles within half the width
-  // of the mid-span pushed down with the one above, so that no single disc (on a random packing
-  // perhaps a small one with few beams) carries the whole load. The supports stay one particle
-  // each: plates held in y would clamp the beam's ends (measured: the mid-span deflection 14 %
-  // under Timoshenko's on 15 mm plates, +3.3 % with the loading plate alone)
-  if (c.loading.bearing_strip_width > 0)
-    for (int p : top)
-      if (p != load && std::abs(m.p_x0[p] - mid) <= 0.5 * c.loading.bearing_strip_width)
-        m.p_fixed[p] |= kFixY, m.grip_top.push_back(p);
+  // bearing plates (loading.bearing_strip_width), so that no single disc (on a random packing
+  // perhaps a small one with few beams) carries a whole reaction: the loading point the top row's
+  // particles within half the width of the mid-span, pushed down together; each support the
+  // bottom row's within half the width of its place, a rigid plate that turns about its centre
+  // (rock_support_plates; plates held flat clamp the beam's ends: the mid-span deflection 14 %
+  // under Timoshenko's on 15 mm plates), the pin's nearest particle held in x too
+  if (c.loading.bearing_strip_width > 0) {
+    const double hw = 0.5 * c.loading.bearing_strip_width;
+    auto gather = [&](const std::vector<int>& row, double x, int one, std::vector<int32_t>& out) {
+      for (int p : row)
+        if (p != one && std::abs(m.p_x0[p] - x) <= hw) m.p_fixed[p] |= kFixY, out.push_back(p);
+    };
+    gather(top, mid, load, m.grip_top);
+    std::vector<int32_t> pins{pin}, rollers{roller};
+    gather(bottom, mid - half_span, pin, pins);
+    gather(bottom, mid + half_span, roller, rollers);
+    m.support_plates = {pins, rollers};
+    m.grip_bottom = pins;
+    m.grip_bottom.insert(m.grip_bottom.end(), rollers.begin(), rollers.end());
+  }
   // CMOD: the bottom particles a diameter either side of the mid-span (across a notch there)
   m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
   m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);
   // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
-  const double L = m.p_x0[roller] - m.p_x0[pin], h = m.top - m.bottom;
+  auto centre = [&](int one, size_t k) {
+    if (m.support_plates.empty()) return m.p_x0[one];
+    double x = 0;
+    for (int p : m.support_plates[k]) x += m.p_x0[p];
+    return x / double(m.support_plates[k].size());
+  };
+  const double L = centre(roller, 1) - centre(pin, 0), h = m.top - m.bottom;
   m.span_used = L;
   m.nominal_width = 2 * h * h / (3 * L);
 }
@@ -149,6 +166,28 @@ void move_grips(const Model& m, State& s) {
     s.uy[p] = sense * s.platen_displacement, s.vy[p] = sense * s.platen_velocity;
     if (m.p_fixed[p] & kFixX) s.ux[p] = 0, s.vx[p] = 0;
     if (m.p_fixed[p] & kFixTheta) s.theta[p] = 0, s.omega[p] = 0;
+  }
+}
+
+void rock_support_plates(const Model& m, State& s, double dt) {
+  for (const std::vector<int32_t>& plate : m.support_plates) {
+    // about its centre, the rest mean x: the plate's tilt and spin read back from its particles
+    // (their uy, vy are the plate's: nothing else to checkpoint), the lattice's moment on it
+    double xc = 0;
+    for (int p : plate) xc += m.p_x0[p];
+    xc /= double(plate.size());
+    double I = 0, M = 0, xx = 0, theta = 0, omega = 0;
+    for (int p : plate) {
+      const double r = m.p_x0[p] - xc;
+      I += m.p_mass[p] * r * r, M += s.fy[p] * r, xx += r * r, theta += s.uy[p] * r, omega += s.vy[p] * r;
+    }
+    if (!(I > 0)) continue;  // one particle: a knife edge, nothing to turn
+    omega = omega / xx + dt * M / I;  // the integrator's rule: the speed, then the position
+    theta = theta / xx + dt * omega;
+    for (int p : plate) {
+      const double r = m.p_x0[p] - xc;
+      s.uy[p] = theta * r, s.vy[p] = omega * r;
+    }
   }
 }
 

@@ -169,21 +169,38 @@ void move_grips(const Model& m, State& s) {
   }
 }
 
-void rock_support_plates(const Model& m, State& s, double dt) {
-  for (const std::vector<int32_t>& plate : m.support_plates) {
-    // about its centre, the rest mean x: the plate's tilt and spin read back from its particles
-    // (their uy, vy are the plate's: nothing else to checkpoint), the lattice's moment on it
-    double xc = 0;
-    for (int p : plate) xc += m.p_x0[p];
-    xc /= double(plate.size());
-    double I = 0, M = 0, xx = 0, theta = 0, omega = 0;
+namespace {
+// A support plate's centre (its particles' rest mean x) and each particle's lever arm about it.
+double plate_centre(const Model& m, const std::vector<int32_t>& plate) {
+  double xc = 0;
+  for (int p : plate) xc += m.p_x0[p];
+  return xc / double(plate.size());
+}
+}  // namespace
+
+void support_plate_moments(const Model& m, const State& s, std::vector<double>& moments) {
+  moments.assign(m.support_plates.size(), 0.0);
+  for (size_t k = 0; k < m.support_plates.size(); ++k) {
+    const double xc = plate_centre(m, m.support_plates[k]);
+    for (int p : m.support_plates[k]) moments[k] += s.fy[p] * (m.p_x0[p] - xc);
+  }
+}
+
+void rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments) {
+  for (size_t k = 0; k < m.support_plates.size(); ++k) {
+    // the plate's tilt and spin read back from its particles (their uy, vy are the plate's:
+    // nothing else to checkpoint); the integration has already moved them by dt vy
+    const std::vector<int32_t>& plate = m.support_plates[k];
+    const double xc = plate_centre(m, plate);
+    double I = 0, xx = 0, theta = 0, omega = 0;
     for (int p : plate) {
       const double r = m.p_x0[p] - xc;
-      I += m.p_mass[p] * r * r, M += s.fy[p] * r, xx += r * r, theta += s.uy[p] * r, omega += s.vy[p] * r;
+      I += m.p_mass[p] * r * r, xx += r * r, theta += s.uy[p] * r, omega += s.vy[p] * r;
     }
     if (!(I > 0)) continue;  // one particle: a knife edge, nothing to turn
-    omega = omega / xx + dt * M / I;  // the integrator's rule: the speed, then the position
-    theta = theta / xx + dt * omega;
+    const double spin = dt * moments[k] / I;  // the integrator's rule: the speed, then the position
+    omega = omega / xx + spin;
+    theta = theta / xx + dt * spin;
     for (int p : plate) {
       const double r = m.p_x0[p] - xc;
       s.uy[p] = theta * r, s.vy[p] = omega * r;

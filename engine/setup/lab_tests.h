@@ -45,9 +45,11 @@ double bending_span(const CaseSpec& c);
 // Moves the top grip with the platen (after the integration step).
 void move_grips(const Model& m, State& s);
 // Bending on bearing plates: each support plate (Model::support_plates) turns as a rigid body of
-// its particles about its centre under the lattice's moment on it, its centre held (after the
-// integration step, with the forces of this step's force pass).
-void rock_support_plates(const Model& m, State& s, double dt);
+// its particles about its centre under the lattice's moment on it, its centre held. The moments
+// are taken from the force pass (before damping touches the forces, as measure_grip_loads), the
+// turn after the integration step.
+void support_plate_moments(const Model& m, const State& s, std::vector<double>& moments);
+void rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments);
 // The grips' loads from the force pass (before damping touches the forces): s.load on the top
 // grip, s.load_bottom on the bottom one, positive in the loading sense.
 void measure_grip_loads(const Model& m, State& s);

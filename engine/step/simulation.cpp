@@ -112,6 +112,7 @@ void Simulation::step_forces() {
   contacts_->accumulate_contact_forces(s, dt_, team_.get());   // Eq. 8-9 on the neighbour list
   energy_.on_contacts(contacts_->stats());                      // friction and dashpots
   measure_grip_loads(m, s);                                     // tension: the load the grips carry
+  if (!m.support_plates.empty()) support_plate_moments(m, s, plate_moments_);
   if (groups_) groups_->measure(s);                             // loading.groups: their reactions
   s.load_displacement = s.platen_displacement;                  // the load belongs to this position
   const auto t3 = Clock::now();
@@ -154,7 +155,7 @@ void Simulation::step_motion() {
   if (groups_) groups_->move(s, dt_, energy_);                  // loading.groups: the prescribed motion, its work
   else energy_.on_platen(s.load, s.platen_displacement - platen_before);
   move_grips(m, s);                                             // tension: the top row with its platen
-  if (!m.support_plates.empty()) rock_support_plates(m, s, dt_);  // bending on bearing plates
+  if (!m.support_plates.empty()) rock_support_plates(m, s, dt_, plate_moments_);  // bending on bearing plates
   if (spec_.loading.test == TestType::biaxial) {                // the side walls' servo, and their work
     const double before[2] = {s.side_advance[0], s.side_advance[1]};
     servo_side_walls(m, spec_.loading, servo_stiffness_, servo_speed_ * dt_, dt_, s);

@@ -119,6 +119,7 @@ class Simulation {
   StepLimit limit_;
   std::unique_ptr<ContactWorld> contacts_;
   std::unique_ptr<GroupLoads> groups_;  // loading.groups (engine/step/group_loads.h)
+  std::vector<double> plate_moments_;    // bending's support plates: the lattice's moment on each, this step [N m]
   std::vector<BreakEvent> broken_;
   std::vector<double> break_energy_;
   EnergyBudget energy_;

@@ -193,8 +193,8 @@ TEST(LabTests, ThreePointBendingStiffnessIsTimoshenkos) {
 
 // Bearing plates (loading.bearing_strip_width): the loading point the top row's particles within
 // half the width of the mid-span, held in y and pushed down together; each support the bottom
-// row's within half the width of its place, held in y as a plate that turns (the pin's nearest
-// particle held in x too); the span between the plates' centres. The beam's deflection stays
+// row's within half the width of its place, held in y as a plate that turns (the pin's particles
+// held in x too); the span between the plates' centres. The beam's deflection stays
 // Timoshenko's within the point-loaded test's 10 % (plates held flat: 14 % under it), the
 // supports carry the load, and the plates tilt with the beam's ends (down toward the mid-span).
 TEST(LabTests, BendingOnBearingPlatesSpreadsTheLoadAndTheSupportsTurn) {
@@ -213,7 +213,7 @@ TEST(LabTests, BendingOnBearingPlatesSpreadsTheLoadAndTheSupportsTurn) {
     EXPECT_TRUE(m.p_fixed[p] & kFixY);
     pinned_x += (m.p_fixed[p] & kFixX) != 0;
   }
-  EXPECT_EQ(pinned_x, 1);  // one particle holds the beam in x: no arch
+  EXPECT_EQ(pinned_x, 3);  // the pin's particles hold the beam in x, the roller's do not: no arch
   EXPECT_GE(m.grip_top.size(), 3u);
   for (int p : m.grip_top) {
     EXPECT_LE(std::abs(m.p_x0[p] - mid), 0.0075 + 1e-12);

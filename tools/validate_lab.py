@@ -742,10 +742,10 @@ def ablation_rows(M, seeds):
 # What sets flexural (unnotched) over direct tension: the suite's 60 mm beam, one thing changed per
 # row, 3 seeds. A row is (label, overrides, material): overrides on the suite's unnotched beam;
 # material True when the overrides change the material, so its own direct tension is run too (the
-# ratio is over the same material's ft). The depths keep the suite's span/depth 4.83 and platen
+# ratio is over the same material's ft). The depths keep the suite's span/depth 4 and platen
 # speed 0.01 m/s, with the ramp and the travel x D (as the size series).
 def _depth(D):
-    return {"specimen.width": 5 * D, "specimen.height": D, "loading.span": 5 * D - 0.005,
+    return {"specimen.width": 5 * D, "specimen.height": D, "loading.span": 4 * D,
             "loading.ramp_time": 0.002 * D / 0.06, "loading.max_displacement": 0.0004 * D / 0.06,
             "loading.bearing_strip_width": D / 6, "loading.stop_load_fraction": 0.5}
 
@@ -759,8 +759,8 @@ FLEXURAL = [
     ("D 120 mm at half the platen speed", {**_depth(0.12), "loading.velocity": 0.005}, False),
     ("D 60 mm on 2.5 mm discs (over the same lattice's direct tension)",
      {"specimen.particle_diameter": 0.0025, "solver.dt": 2.5e-7, "loading.stop_load_fraction": 0.5}, True),
-    ("span 3 D (0.18 m; the suite's 4.83 D)", {"loading.span": 0.18, "loading.stop_load_fraction": 0.5}, False),
-    ("span 8 D (0.48 m on a 0.49 m beam)", {"specimen.width": 0.49, "loading.span": 0.48, "loading.max_displacement": 0.0008,
+    ("span 3 D (0.18 m; the suite's 4 D)", {"loading.span": 0.18, "loading.stop_load_fraction": 0.5}, False),
+    ("span 8 D (0.48 m on a 0.54 m beam)", {"specimen.width": 0.54, "loading.span": 0.48, "loading.max_displacement": 0.0008,
                                             "loading.stop_load_fraction": 0.5}, False),
     ("half the platen speed (0.005 m/s)", {"loading.velocity": 0.005, "loading.stop_load_fraction": 0.5}, False),
     ("G_F and G_II / 10 (the measured l_ch / 5)", {"materials.matrix.fracture_energy": times(0.1),

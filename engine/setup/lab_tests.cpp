@@ -130,7 +130,8 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   // particles within half the width of the mid-span, pushed down together; each support the
   // bottom row's within half the width of its place, a rigid plate that turns about its centre
   // (rock_support_plates; plates held flat clamp the beam's ends: the mid-span deflection 14 %
-  // under Timoshenko's on 15 mm plates), the pin's nearest particle held in x too
+  // under Timoshenko's on 15 mm plates), the pin's particles held in x too (all at one height:
+  // the plate still turns, and no arch)
   if (c.loading.bearing_strip_width > 0) {
     const double hw = 0.5 * c.loading.bearing_strip_width;
     auto gather = [&](const std::vector<int>& row, double x, int one, std::vector<int32_t>& out) {
@@ -141,6 +142,7 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
     std::vector<int32_t> pins{pin}, rollers{roller};
     gather(bottom, mid - half_span, pin, pins);
     gather(bottom, mid + half_span, roller, rollers);
+    for (int p : pins) m.p_fixed[p] |= kFixX;  // the whole pin: its one disc alone (perhaps on one beam) let the beam slide off
     m.support_plates = {pins, rollers};
     m.grip_bottom = pins;
     m.grip_bottom.insert(m.grip_bottom.end(), rollers.begin(), rollers.end());
@@ -186,7 +188,9 @@ void support_plate_moments(const Model& m, const State& s, std::vector<double>& 
   }
 }
 
-void rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments) {
+double rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments, DampingKind kind,
+                           double damping) {
+  double power = 0;
   for (size_t k = 0; k < m.support_plates.size(); ++k) {
     // the plate's tilt and spin read back from its particles (their uy, vy are the plate's:
     // nothing else to checkpoint); the integration has already moved them by dt vy
@@ -198,14 +202,23 @@ void rock_support_plates(const Model& m, State& s, double dt, const std::vector<
       I += m.p_mass[p] * r * r, xx += r * r, theta += s.uy[p] * r, omega += s.vy[p] * r;
     }
     if (!(I > 0)) continue;  // one particle: a knife edge, nothing to turn
-    const double spin = dt * moments[k] / I;  // the integrator's rule: the speed, then the position
-    omega = omega / xx + spin;
-    theta = theta / xx + dt * spin;
+    omega /= xx, theta /= xx;
+    // damped as the particles are (the integrator's rule on the moment): undamped, the plate
+    // rang for the whole run and wore its beams down the slower the loading
+    const double M = moments[k], h = 0.5 * dt;
+    double Md = M;
+    if (kind == DampingKind::local) Md -= damping * std::abs(M) * ((omega + h * M / I > 0) - (omega + h * M / I < 0));
+    else if (kind == DampingKind::viscous) Md -= damping * I * omega;
+    const double spin = dt * Md / I;  // the integrator's rule: the speed, then the position
+    const double omega1 = omega + spin;
+    power += (Md - M) * (omega1 - h * Md / I);  // as the integrator books its damping
+    theta += dt * spin;
     for (int p : plate) {
       const double r = m.p_x0[p] - xc;
-      s.uy[p] = theta * r, s.vy[p] = omega * r;
+      s.uy[p] = theta * r, s.vy[p] = omega1 * r;
     }
   }
+  return power;
 }
 
 void measure_grip_loads(const Model& m, State& s) {

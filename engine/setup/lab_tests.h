@@ -49,7 +49,10 @@ void move_grips(const Model& m, State& s);
 // are taken from the force pass (before damping touches the forces, as measure_grip_loads), the
 // turn after the integration step.
 void support_plate_moments(const Model& m, const State& s, std::vector<double>& moments);
-void rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments);
+// The plates are damped as the particles are (solver.damping_kind); returns the damping's power
+// (negative: what it takes) [W].
+double rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments, DampingKind kind,
+                           double damping);
 // The grips' loads from the force pass (before damping touches the forces): s.load on the top
 // grip, s.load_bottom on the bottom one, positive in the loading sense.
 void measure_grip_loads(const Model& m, State& s);

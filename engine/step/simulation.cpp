@@ -155,7 +155,8 @@ void Simulation::step_motion() {
   if (groups_) groups_->move(s, dt_, energy_);                  // loading.groups: the prescribed motion, its work
   else energy_.on_platen(s.load, s.platen_displacement - platen_before);
   move_grips(m, s);                                             // tension: the top row with its platen
-  if (!m.support_plates.empty()) rock_support_plates(m, s, dt_, plate_moments_);  // bending on bearing plates
+  if (!m.support_plates.empty())                                // bending on bearing plates
+    energy_.on_damping(rock_support_plates(m, s, dt_, plate_moments_, kind, damping), dt_);
   if (spec_.loading.test == TestType::biaxial) {                // the side walls' servo, and their work
     const double before[2] = {s.side_advance[0], s.side_advance[1]};
     servo_side_walls(m, spec_.loading, servo_stiffness_, servo_speed_ * dt_, dt_, s);

@@ -747,7 +747,7 @@ def ablation_rows(M, seeds):
 def _depth(D):
     return {"specimen.width": 5 * D, "specimen.height": D, "loading.span": 4 * D,
             "loading.ramp_time": 0.002 * D / 0.06, "loading.max_displacement": 0.0004 * D / 0.06,
-            "loading.bearing_strip_width": D / 6, "loading.stop_load_fraction": 0.5}
+            "loading.bearing_strip_width": max(D / 6, 0.015), "loading.stop_load_fraction": 0.5}
 
 
 FLEXURAL = [

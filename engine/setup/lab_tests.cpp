@@ -134,9 +134,15 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   // the plate still turns, and no arch)
   if (c.loading.bearing_strip_width > 0) {
     const double hw = 0.5 * c.loading.bearing_strip_width;
+    // the row's particles within hw of x, and at least the two nearest (a plate on one disc, on a
+    // random packing perhaps a small one of two beams, was a knife edge that broke loose)
     auto gather = [&](const std::vector<int>& row, double x, int one, std::vector<int32_t>& out) {
-      for (int p : row)
-        if (p != one && std::abs(m.p_x0[p] - x) <= hw) m.p_fixed[p] |= kFixY, out.push_back(p);
+      std::vector<int> near(row);
+      std::stable_sort(near.begin(), near.end(),
+                       [&](int a, int b) { return std::abs(m.p_x0[a] - x) < std::abs(m.p_x0[b] - x); });
+      for (size_t k = 0; k < near.size(); ++k)
+        if (near[k] != one && (std::abs(m.p_x0[near[k]] - x) <= hw || out.size() < 2))
+          m.p_fixed[near[k]] |= kFixY, out.push_back(near[k]);
     };
     gather(top, mid, load, m.grip_top);
     std::vector<int32_t> pins{pin}, rollers{roller};

@@ -973,12 +973,12 @@ def size_series(sweep_path, seeds, seeds_largest, out, pool, reuse):
             runs.append((ci["specimen"]["height"], o))
         # the quasi-static check: each depth again at half the platen speed (the same travel, so
         # twice the steps; the smallest depth at every seed, the others at their first), the
-        # larger depths at a quarter, the second largest at an eighth: one speed and the travel x D keep the loading time over the
+        # larger depths at a quarter, the two largest at an eighth: one speed and the travel x D keep the loading time over the
         # wave transit time the same at every depth only if the deflection at the peak grows as D
         H = ci["specimen"]["height"]
         for frac, tag, n in [(0.5, "half_speed", seeds if H == smallest else min(seeds, 1)),
                              (0.25, "quarter_speed", min(seeds, 1) if H in big_mid or H == largest else 0),
-                             (0.125, "eighth_speed", min(seeds, 1) if big_mid and H == big_mid[-1] else 0)]:
+                             (0.125, "eighth_speed", min(seeds, 1) if big_mid and H in (big_mid[-1], largest) else 0)]:
             c2 = copy.deepcopy(ci)
             c2["loading"]["velocity"] = frac * ci["loading"].get("velocity", 0.05)
             for s in range(1, n + 1):
@@ -1180,7 +1180,7 @@ def main():
         w("## Size effect\n")
         w("Every depth at one platen speed with its ramp and travel x D (steps x D), meant to keep the loading "
           "time over the specimen's wave transit time the same at every depth (the law has no rate; only inertia "
-          "could make one) — which holds only if the deflection at the peak grows as D. The quasi-static check runs every depth again at half the speed (the smallest at every seed, the others at seed 1), the larger depths at a quarter and the second largest at an eighth (seed 1); Δσ is against the same seed at v. σN: bending "
+          "could make one) — which holds only if the deflection at the peak grows as D. The quasi-static check runs every depth again at half the speed (the smallest at every seed, the others at seed 1), the larger depths at a quarter and the two largest at an eighth (seed 1); Δσ is against the same seed at v. σN: bending "
           "3PL/(2tD²) over the full depth; tension the load over the section. The fit is over the depths' "
           "medians; ft is the suite's direct tension (60 mm).\n")
         w("| material | series | D [mm] : σN median (min–max) [MPa] (seeds) | log-log slope (0 none, −1/2 LEFM) | Bažant B | D0 [mm] | R² | half-speed check: Δσ, D [mm]: median (range) | verdict |")

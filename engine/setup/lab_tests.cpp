@@ -125,11 +125,45 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.grip_bottom = {pin, roller};
   m.grip_top = {load};
   m.grip_sense = -1;
+  // bearing plates (loading.bearing_strip_width), so that no single disc (on a random packing
+  // perhaps a small one with few beams) carries a whole reaction: the loading point the top row's
+  // particles within half the width of the mid-span, pushed down together; each support the
+  // bottom row's within half the width of its place, a rigid plate that turns about its centre
+  // (rock_support_plates; plates held flat clamp the beam's ends: the mid-span deflection 14 %
+  // under Timoshenko's on 15 mm plates), the pin's particles held in x too (all at one height:
+  // the plate still turns, and no arch)
+  if (c.loading.bearing_strip_width > 0) {
+    const double hw = 0.5 * c.loading.bearing_strip_width;
+    // the row's particles within hw of x, and at least the two nearest (a plate on one disc, on a
+    // random packing perhaps a small one of two beams, was a knife edge that broke loose)
+    auto gather = [&](const std::vector<int>& row, double x, int one, std::vector<int32_t>& out) {
+      std::vector<int> near(row);
+      std::stable_sort(near.begin(), near.end(),
+                       [&](int a, int b) { return std::abs(m.p_x0[a] - x) < std::abs(m.p_x0[b] - x); });
+      for (size_t k = 0; k < near.size(); ++k)
+        if (near[k] != one && (std::abs(m.p_x0[near[k]] - x) <= hw || out.size() < 2))
+          m.p_fixed[near[k]] |= kFixY, out.push_back(near[k]);
+    };
+    gather(top, mid, load, m.grip_top);
+    std::vector<int32_t> pins{pin}, rollers{roller};
+    gather(bottom, mid - half_span, pin, pins);
+    gather(bottom, mid + half_span, roller, rollers);
+    for (int p : pins) m.p_fixed[p] |= kFixX;  // the whole pin: its one disc alone (perhaps on one beam) let the beam slide off
+    m.support_plates = {pins, rollers};
+    m.grip_bottom = pins;
+    m.grip_bottom.insert(m.grip_bottom.end(), rollers.begin(), rollers.end());
+  }
   // CMOD: the bottom particles a diameter either side of the mid-span (across a notch there)
   m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
   m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);
   // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
-  const double L = m.p_x0[roller] - m.p_x0[pin], h = m.top - m.bottom;
+  auto centre = [&](int one, size_t k) {
+    if (m.support_plates.empty()) return m.p_x0[one];
+    double x = 0;
+    for (int p : m.support_plates[k]) x += m.p_x0[p];
+    return x / double(m.support_plates[k].size());
+  };
+  const double L = centre(roller, 1) - centre(pin, 0), h = m.top - m.bottom;
   m.span_used = L;
   m.nominal_width = 2 * h * h / (3 * L);
 }
@@ -141,6 +175,56 @@ void move_grips(const Model& m, State& s) {
     if (m.p_fixed[p] & kFixX) s.ux[p] = 0, s.vx[p] = 0;
     if (m.p_fixed[p] & kFixTheta) s.theta[p] = 0, s.omega[p] = 0;
   }
+}
+
+namespace {
+// A support plate's centre (its particles' rest mean x) and each particle's lever arm about it.
+double plate_centre(const Model& m, const std::vector<int32_t>& plate) {
+  double xc = 0;
+  for (int p : plate) xc += m.p_x0[p];
+  return xc / double(plate.size());
+}
+}  // namespace
+
+void support_plate_moments(const Model& m, const State& s, std::vector<double>& moments) {
+  moments.assign(m.support_plates.size(), 0.0);
+  for (size_t k = 0; k < m.support_plates.size(); ++k) {
+    const double xc = plate_centre(m, m.support_plates[k]);
+    for (int p : m.support_plates[k]) moments[k] += s.fy[p] * (m.p_x0[p] - xc);
+  }
+}
+
+double rock_support_plates(const Model& m, State& s, double dt, const std::vector<double>& moments, DampingKind kind,
+                           double damping) {
+  double power = 0;
+  for (size_t k = 0; k < m.support_plates.size(); ++k) {
+    // the plate's tilt and spin read back from its particles (their uy, vy are the plate's:
+    // nothing else to checkpoint); the integration has already moved them by dt vy
+    const std::vector<int32_t>& plate = m.support_plates[k];
+    const double xc = plate_centre(m, plate);
+    double I = 0, xx = 0, theta = 0, omega = 0;
+    for (int p : plate) {
+      const double r = m.p_x0[p] - xc;
+      I += m.p_mass[p] * r * r, xx += r * r, theta += s.uy[p] * r, omega += s.vy[p] * r;
+    }
+    if (!(I > 0)) continue;  // one particle: a knife edge, nothing to turn
+    omega /= xx, theta /= xx;
+    // damped as the particles are (the integrator's rule on the moment): undamped, the plate
+    // rang for the whole run and wore its beams down the slower the loading
+    const double M = moments[k], h = 0.5 * dt;
+    double Md = M;
+    if (kind == DampingKind::local) Md -= damping * std::abs(M) * ((omega + h * M / I > 0) - (omega + h * M / I < 0));
+    else if (kind == DampingKind::viscous) Md -= damping * I * omega;
+    const double spin = dt * Md / I;  // the integrator's rule: the speed, then the position
+    const double omega1 = omega + spin;
+    power += (Md - M) * (omega1 - h * Md / I);  // as the integrator books its damping
+    theta += dt * spin;
+    for (int p : plate) {
+      const double r = m.p_x0[p] - xc;
+      s.uy[p] = theta * r, s.vy[p] = omega1 * r;
+    }
+  }
+  return power;
 }
 
 void measure_grip_loads(const Model& m, State& s) {

@@ -22,7 +22,7 @@ and --set style overrides; a row whose key bp2d does not know is skipped with a 
 --flexural runs FLEXURAL (what sets flexural over direct tension), the direct tension pulled in x
 (the bending stress's direction) and the notched beam run on to 3 mm (RILEM TC-50's work of
 fracture). --reuse keeps a completed run
-of the same input; a run another instance has going (its pid file) is left to it. Needs a built
+of the same input (its comments aside); a run another instance has going (its pid file) is left to it. Needs a built
 build/bp2d, python3-numpy and python3-matplotlib."""
 
 import argparse
@@ -400,7 +400,7 @@ class Pool:
         path = os.path.join(out, "input.json")
         text = json.dumps(case, indent=1, sort_keys=True)
         done = os.path.join(out, "run", "summary.json")
-        if reuse and os.path.exists(done) and os.path.exists(path) and open(path).read() == text:
+        if reuse and os.path.exists(done) and os.path.exists(path) and same_input(open(path).read(), case):
             try:
                 if load_json(done).get("stage") == "done":
                     return
@@ -670,6 +670,23 @@ ABLATIONS = [
 ABLATION_RUNS = ["compression", "tension", "brazilian_strips", "biaxial_0.5"]
 ABLATION_TABLE_RUNS = ABLATION_RUNS + ["cyclic", "cyclic_monotonic"]  # cyclic only in the rows that ask for it
 
+
+
+def without_comments(node):
+    """A case without its "$comment" keys (they change no run)."""
+    if isinstance(node, dict):
+        return {k: without_comments(v) for k, v in node.items() if k != "$comment"}
+    if isinstance(node, list):
+        return [without_comments(v) for v in node]
+    return node
+
+
+def same_input(text, case):
+    """--reuse: a run's input.json is this case, but for comments."""
+    try:
+        return without_comments(json.loads(text)) == without_comments(json.loads(json.dumps(case)))
+    except ValueError:
+        return False
 
 
 def apply_overrides(case, overrides):
@@ -1122,7 +1139,9 @@ def main():
     w("# Laboratory validation: one concrete, every test (issue 27)\n")
     w("Produced by `tools/validate --lab --seeds %d%s` (%s, %s; every number below from "
       "these runs, median (min–max) over seeds 1–%d; the verdict is on the median). Materials: %s.\n" %
-      (a.seeds, (" --size-effect" if a.size_effect else "") +
+      (a.seeds, (" --size-effect" + (" --size-seeds %d" % a.size_seeds if a.size_seeds != 5 else "") +
+                 (" --size-seeds-largest %d" % a.size_seeds_largest if a.size_seeds_largest != 1 else "")
+                 if a.size_effect else "") +
        (" --ablation --ablation-seeds %d" % a.ablation_seeds if a.ablation else "") +
        (" --flexural" + (" --flexural-seeds %d" % a.flexural_seeds if a.flexural_seeds != 3 else "") if a.flexural else ""),
        time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),

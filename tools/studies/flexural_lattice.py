@@ -3,8 +3,9 @@
 """What sets the concrete's flexural (unnotched) / direct tension ratio (issue 27): the hexagonal
 lattice's direction. cases/concrete/ pulls its direct tension in y (the crack horizontal, cut by the
 +-60 deg beams) but bends in x (the crack vertical, cut by the 0 deg beams). This study measures the
-same material in both directions and on two other lattices, seeds 1..N:
-  tension_y      cases/concrete/tension.json as shipped (pulled in y)
+same material in both directions and on two other lattices, seeds 1..N, with cases/concrete's
+tests put back on the hexagonal lattice and its calibration of that round (on_hexagonal_lattice):
+  tension_y      cases/concrete/tension.json on that lattice (pulled in y)
   tension_x      the same 60 x 60 mm specimen pulled in x (loading.groups on its left and right 3 mm)
   tension_x_rot  the lattice turned 90 deg (rows vertical, an imported packing), pulled in x:
                  the same beams to the load as tension_y (a check of the groups test: equal to it)
@@ -17,7 +18,7 @@ same material in both directions and on two other lattices, seeds 1..N:
                  damage's own dissipation over the ligament)
 For each bending run: the beams softened (D >= 0.5) at the peak, the damage dissipated by the peak
 over G_F t D, and from the VTK state nearest the peak the damaged beams by orientation and the
-extent of the softened band. No fit: the material is cases/concrete's.
+extent of the softened band. No fit: the material is the hexagonal lattice's calibration.
    tools/studies/flexural_lattice.py [--bp2d build/bp2d] [--out out/flexural_lattice] [--seeds 3] [--jobs 2] [--reuse]
 Debian's python3-numpy."""
 
@@ -36,24 +37,29 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools", "python"))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
 from bp2d import readers  # noqa: E402
+from validate_lab import hex_turned  # noqa: E402
+
+# The concrete as it was calibrated on the hexagonal lattice (Dec 24, third session), where this study
+# found the lattice's direction: cases/concrete/ has since moved to the random packing, so the study
+# puts that lattice, material and beam (span 0.29 m, one particle at each support) back.
+HEX_MATERIAL = {"tensile_strength": 3.051e6, "compressive_strength": 335.5e6, "cohesion": 5.592e6,
+                "fracture_energy": 85, "fracture_energy_shear": 850}
+
+
+def on_hexagonal_lattice(c):
+    c = copy.deepcopy(c)
+    c["specimen"].pop("packing", None)
+    c["specimen"].pop("diameter_spread", None)
+    c["solver"]["dt"] = 1e-6
+    c["materials"]["matrix"].update(HEX_MATERIAL)
+    if c["loading"].get("test") == "bending":
+        c["loading"]["span"] = 0.29
+        c["loading"].pop("bearing_strip_width", None)
+    return c
 
 GF_DIRECT = None  # filled from tension_y
-
-
-def hex_turned(path, width, height, d):
-    """The hexagonal close packing with its rows vertical (columns d sqrt(3)/2 apart, every other one
-    shifted d/2), discs of diameter d inside width x height: x, y, r per line."""
-    r, dx = d / 2, d * math.sqrt(3) / 2
-    rows, i, x = [], 0, r
-    while x <= width - r + 1e-12:
-        y = r + (0 if i % 2 == 0 else r)
-        while y <= height - r + 1e-12:
-            rows.append((x, y))
-            y += d
-        i, x = i + 1, x + dx
-    with open(path, "w") as f:
-        f.write("x,y,r\n" + "".join("%.9f,%.9f,%.9f\n" % (x, y, r) for x, y in rows))
 
 
 def pulled_in_x(tension):
@@ -67,8 +73,8 @@ def pulled_in_x(tension):
 
 
 def cases(out):
-    t = json.load(open(os.path.join(ROOT, "cases", "concrete", "tension.json")))
-    b = json.load(open(os.path.join(ROOT, "cases", "concrete", "bending.json")))
+    t = on_hexagonal_lattice(json.load(open(os.path.join(ROOT, "cases", "concrete", "tension.json"))))
+    b = on_hexagonal_lattice(json.load(open(os.path.join(ROOT, "cases", "concrete", "bending.json"))))
     d = b["specimen"]["particle_diameter"]
     u = copy.deepcopy(b)
     u.get("defects", {}).pop("notches", None)
@@ -250,14 +256,14 @@ def main():
     print("`tools/studies/flexural_lattice.py --seeds %d`; median (min–max).\n" % a.seeds)
     print("| direct tension | ft [MPa] | G_F [N/m] | opening at the peak [µm] | beams softened at the peak | damage by the peak [N/m] |")
     print("|---|---|---|---|---|---|")
-    for name, label in (("tension_y", "shipped lattice, pulled in y (the suite's)"), ("tension_x", "shipped lattice, pulled in x (the bending stress's direction)"),
+    for name, label in (("tension_y", "hexagonal lattice, pulled in y (the suite's)"), ("tension_x", "hexagonal lattice, pulled in x (the bending stress's direction)"),
                         ("tension_x_rot", "lattice turned 90°, pulled in x (= the suite's by symmetry)"), ("tension_rand", "random packing, pulled in y")):
         print("| %s | %s | %s | %s | %s | %s |" % (label, med(g(name, "ft", 1e-6)), med(g(name, "G_F"), "%.0f"),
                                               med(g(name, "u_peak", 1e6), "%.1f"), med(g(name, "softened"), "%.0f"), med(g(name, "pre_peak"), "%.1f")))
     print("\n| unnotched beam, D 60 mm | σ_fl [MPa] | / ft of the same beams' direction | / ft (y) | beams softened (D ≥ 0.5) at the peak: along x, the others | softened band along x [mm] (diameters) | damage by the peak / (G_F t D) | secant at P/4 over at the peak |")
     print("|---|---|---|---|---|---|---|---|")
     ft_y, ft_x, ft_r = g("tension_y", "ft"), g("tension_x", "ft"), g("tension_rand", "ft")
-    for name, label, ft_dir in (("bend", "shipped lattice (rows horizontal)", ft_x), ("bend_rot", "lattice turned 90° (rows vertical)", ft_y),
+    for name, label, ft_dir in (("bend", "hexagonal lattice (rows horizontal)", ft_x), ("bend_rot", "lattice turned 90° (rows vertical)", ft_y),
                                 ("bend_rand", "random packing", ft_r)):
         fl = g(name, "sigma_fl")
         print("| %s | %s | %s | %s | %s, %s | %s (%s) | %s | %s |" % (

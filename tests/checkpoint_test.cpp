@@ -203,6 +203,22 @@ TEST_F(Checkpoint, RandomPackingMesoCubeKilledInItsAvalancheResumesTheSame) {
   expect_same_run(path("ref"), path("kill"), "random packing");
 }
 
+// The concrete beam on bearing plates: the support plates' tilt and spin live only in their
+// particles' uy, vy (rock_support_plates), so a run killed in its softening resumes the same.
+TEST_F(Checkpoint, BendingOnTurningSupportPlatesKilledResumesTheSame) {
+  nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/concrete/bending.json");
+  ASSERT_GT(j["loading"]["bearing_strip_width"].get<double>(), 0);
+  j["output"]["frames"] = 0;
+  j["output"]["checkpoint_every_steps"] = 1000;
+  test::write_file(path("c.json"), j.dump());
+  ASSERT_EQ(run("ref"), 0);
+  const int64_t steps = summary_results(path("ref"))["steps"].get<int64_t>();
+  const int64_t at = steps / 2 + 7;  // between two checkpoints, past the peak
+  ASSERT_EQ(run("kill", {"--test-signal", std::to_string(SIGKILL) + "@" + std::to_string(at)}), 128 + SIGKILL);
+  ASSERT_EQ(resume("kill"), 0);
+  expect_same_run(path("ref"), path("kill"), "bending on plates");
+}
+
 // SIGKILL from outside at whatever point the run is at (mid-step, mid-write, mid-checkpoint)
 TEST_F(Checkpoint, KilledFromOutsideAnywhereResumesTheSame) {
   nlohmann::json j = read_json_file(std::string(BP2D_SOURCE_DIR) + "/cases/prism_restrained.json");

@@ -66,6 +66,12 @@ struct Pull {
       if (!b.intact()) return;
     }
   }
+  // the tests' loading: through the peak in fine steps (to 3 delta_0 by delta_0 / 400), then on
+  // to `target` by a 20000th of the softening's end
+  void past_peak_to(OneBeam& b, double target, double d0, double end) {
+    to(b, 3 * d0, d0 / 400);
+    to(b, target, end / 20000);
+  }
 };
 
 // The elongation where the softening ends: delta_0 + w_c', the law's kappa_f delta_0.
@@ -102,8 +108,7 @@ TEST(CohesiveLaw, PulledToFullDamageDissipatesGfTimesAreaAndPeaksAtFtTimesArea) 
       OneBeam b(mat, l);
       const double d0 = mat.tensile_strength * l / mat.E, end = full_damage_elongation(mat, l);
       Pull p;
-      p.to(b, 3 * d0, d0 / 400);
-      p.to(b, 1.5 * end, end / 20000);
+      p.past_peak_to(b, 1.5 * end, d0, end);
       ASSERT_FALSE(b.intact()) << "not removed at full damage";
       EXPECT_EQ(b.s.beam_status[0], BeamStatus::broken_tension);
       const double GA = mat.cohesive.fracture_energy * b.A();
@@ -183,8 +188,7 @@ TEST(CohesiveLaw, CycledUnloadsAlongItsSecantAndStillDissipatesGfTimesArea) {
   Pull p;
   double fx, fy;
   for (double f : {0.02, 0.08, 0.2, 0.4}) {
-    p.to(b, 3 * d0, d0 / 400);
-    p.to(b, f * end, end / 20000);
+    p.past_peak_to(b, f * end, d0, end);
     ASSERT_TRUE(b.intact());
     const double D = b.D();
     EXPECT_GT(D, 0.0);
@@ -228,8 +232,7 @@ TEST(CohesiveLaw, PlasticPartKeepsBetaOfTheInelasticElongationAndStillDissipates
     Pull p;
     double fx, fy;
     for (double f : {0.02, 0.08, 0.2, 0.4}) {
-      p.to(b, 3 * d0, d0 / 400);
-      p.to(b, f * end, end / 20000);
+      p.past_peak_to(b, f * end, d0, end);
       ASSERT_TRUE(b.intact());
       const double delta = p.at, N_top = p.last_force, kappa = delta / d0;
       const double D0 = 1 - softening_curve(Softening::hordijk, (kappa - 1) * 2 * I / (rho - 1)) / kappa;

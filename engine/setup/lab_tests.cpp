@@ -72,6 +72,13 @@ void bearing_strips(Model& m, double cx, double half_width) {
   m.grip_sense = -1;
 }
 
+// A support plate's centre: its particles' rest mean x (the lever arms are taken about it).
+double plate_centre(const Model& m, const std::vector<int32_t>& plate) {
+  double xc = 0;
+  for (int p : plate) xc += m.p_x0[p];
+  return xc / double(plate.size());
+}
+
 }  // namespace
 
 double bending_span(const CaseSpec& c) {
@@ -157,12 +164,7 @@ void finish_test_specimen(Model& m, const CaseSpec& c) {
   m.cmod_left = nearest_in(m, bottom, mid - c.specimen.particle_diameter);
   m.cmod_right = nearest_in(m, bottom, mid + c.specimen.particle_diameter);
   // the stress is the flexural one 3 P L / (2 t h^2) over the full depth h
-  auto centre = [&](int one, size_t k) {
-    if (m.support_plates.empty()) return m.p_x0[one];
-    double x = 0;
-    for (int p : m.support_plates[k]) x += m.p_x0[p];
-    return x / double(m.support_plates[k].size());
-  };
+  auto centre = [&](int one, size_t k) { return m.support_plates.empty() ? m.p_x0[one] : plate_centre(m, m.support_plates[k]); };
   const double L = centre(roller, 1) - centre(pin, 0), h = m.top - m.bottom;
   m.span_used = L;
   m.nominal_width = 2 * h * h / (3 * L);
@@ -176,15 +178,6 @@ void move_grips(const Model& m, State& s) {
     if (m.p_fixed[p] & kFixTheta) s.theta[p] = 0, s.omega[p] = 0;
   }
 }
-
-namespace {
-// A support plate's centre (its particles' rest mean x) and each particle's lever arm about it.
-double plate_centre(const Model& m, const std::vector<int32_t>& plate) {
-  double xc = 0;
-  for (int p : plate) xc += m.p_x0[p];
-  return xc / double(plate.size());
-}
-}  // namespace
 
 void support_plate_moments(const Model& m, const State& s, std::vector<double>& moments) {
   moments.assign(m.support_plates.size(), 0.0);

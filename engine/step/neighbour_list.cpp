@@ -108,8 +108,8 @@ bool NeighbourList::needs_build(const State& s, ThreadTeam* team) {
   return false;
 }
 
-void NeighbourList::note_wall_pairs() {
-  for (const ListedPair& p : pairs_)
+void NeighbourList::note_wall_pairs(const std::vector<ListedPair>& pairs) {
+  for (const ListedPair& p : pairs)
     if (p.b >= m_.np()) wall_listed_[p.a] |= uint8_t(1u << (p.b - m_.np()));
 }
 
@@ -164,27 +164,36 @@ void NeighbourList::build(const State& s, ThreadTeam* team) {
   }
   pairs_.swap(scratch_);
   std::fill(wall_listed_.begin(), wall_listed_.end(), uint8_t(0));
-  note_wall_pairs();
+  note_wall_pairs(pairs_);
   stale_ = false;
 }
 
-// new pair entries from scratch_ (sorted, unique keys) into the list, keeping listed ones
+// new pair entries from scratch_ (sorted, unique keys) into the list, keeping listed ones, in
+// place: each new pair's place found by binary search, then the pairs after each place moved up
+// by memmove, from the back. A fracturing specimen adds pairs nearly every step; a merge into a
+// second list copied every pair every step, and its reallocation page-faulted (perf: the failure
+// stage's cost at 1e4 particles breaking beams every step).
 void NeighbourList::merge_new_pairs() {
-  std::vector<ListedPair>& merged = merged_;  // the previous list's storage, reused
-  merged.clear();
-  merged.reserve(pairs_.size() + scratch_.size());
   inserted_before_.clear();
-  size_t i = 0, k = 0;
-  while (i < pairs_.size() || k < scratch_.size()) {
-    if (k == scratch_.size() || (i < pairs_.size() && !before(scratch_[k], pairs_[i]))) {
-      if (k < scratch_.size() && same(pairs_[i], scratch_[k])) ++k;
-      merged.push_back(pairs_[i++]);
-    } else {
-      inserted_before_.push_back(static_cast<int>(i));
-      merged.push_back(scratch_[k++]);
-    }
+  size_t kept = 0, from = 0;
+  for (const ListedPair& p : scratch_) {
+    from = static_cast<size_t>(std::lower_bound(pairs_.begin() + static_cast<std::ptrdiff_t>(from), pairs_.end(), p, before) -
+                               pairs_.begin());
+    if (from < pairs_.size() && same(pairs_[from], p)) continue;  // listed: its spring stays
+    inserted_before_.push_back(static_cast<int>(from));
+    scratch_[kept++] = p;
   }
-  pairs_.swap(merged);
+  scratch_.resize(kept);
+  const size_t old = pairs_.size();
+  pairs_.resize(old + kept);
+  size_t hi = old;  // pairs [pos, hi) move up by the number of new pairs at or before them
+  for (size_t j = kept; j-- > 0;) {
+    const size_t pos = static_cast<size_t>(inserted_before_[j]);
+    std::move_backward(pairs_.begin() + static_cast<std::ptrdiff_t>(pos), pairs_.begin() + static_cast<std::ptrdiff_t>(hi),
+                       pairs_.begin() + static_cast<std::ptrdiff_t>(hi + j + 1));
+    pairs_[pos + j] = scratch_[j];
+    hi = pos;
+  }
 }
 
 bool NeighbourList::add(const State& s, const std::vector<int>& newcomers, const std::vector<BreakEvent>& events) {
@@ -203,10 +212,9 @@ bool NeighbourList::add(const State& s, const std::vector<int>& newcomers, const
   }
   std::sort(scratch_.begin(), scratch_.end(), before);
   scratch_.erase(std::unique(scratch_.begin(), scratch_.end(), same), scratch_.end());
-  const bool added = !scratch_.empty();
-  if (added) merge_new_pairs();
-  note_wall_pairs();
-  return added;
+  if (!scratch_.empty()) merge_new_pairs();
+  note_wall_pairs(scratch_);  // the pairs listed before were noted when they came
+  return !scratch_.empty();
 }
 
 }  // namespace bp2d

@@ -92,7 +92,7 @@ class NeighbourList {
   bool listed_kind(int b) const;  // ContactFaults::drop_pairs
   void list_pairs(int first, int last, const State& s, std::vector<int>& candidates, std::vector<ListedPair>& out) const;
   void merge_new_pairs();
-  void note_wall_pairs();
+  void note_wall_pairs(const std::vector<ListedPair>& pairs);  // their walls into wall_listed_
 
   const Model& m_;
   const Walls& walls_;
@@ -101,7 +101,6 @@ class NeighbourList {
   int drop_pairs_;
   BroadPhase broad_;
   std::vector<ListedPair> pairs_, scratch_;
-  std::vector<ListedPair> merged_;  // merge_new_pairs' buffer, kept: a fresh one page-faulted at every break (perf)
   bool stale_ = true;                   // build before the next force evaluation
   double trigger_;                      // rebuild once a particle or a moving wall moves this far [m]
   std::vector<double> ref_ux_, ref_uy_; // displacement at the reference pose [m]

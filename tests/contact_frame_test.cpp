@@ -15,6 +15,7 @@
 
 #include "engine/step/contact.h"
 #include "engine/step/health.h"
+#include "engine/step/neighbour_list.h"
 #include "engine/core/rng.h"
 #include "engine/step/simulation.h"
 #include "engine/setup/specimen.h"
@@ -283,6 +284,78 @@ void brute_force_search(bool side_walls_moving) {
   std::printf("  %lld list builds in 400 steps, %lld side wall contacts\n", static_cast<long long>(lazy.stats().list_builds),
               static_cast<long long>(side_seen));
   EXPECT_LT(lazy.stats().list_builds, 200);
+}
+
+// Pairs added between builds (engine/step/neighbour_list.cpp, merge_new_pairs: in place, by
+// binary search and memmove) give the list a sorted merge of the old list and the new pairs
+// would: every key once, in key order; each pair listed before keeps its spring; and
+// inserted_before() says, for each new pair in order, the old index it went before. Three rounds
+// on the random cube: new bodies beside broken beams, then broken beams only, then a batch whose
+// pairs are all listed already (nothing added).
+TEST(ContactList, PairsAddedBetweenBuildsAreTheSortedMergeWithTheirSpringsKept) {
+  std::ifstream in(std::string(BP2D_SOURCE_DIR) + "/cases/cube_random.json");
+  const CaseSpec spec = parse_case(nlohmann::json::parse(in));
+  const Model m = build_specimen(spec);
+  const ContactSetup setup = contact_setup(spec);
+  const Walls walls = make_walls(m, setup);
+  NeighbourList list(m, setup, walls, ContactFaults{});
+  State s;
+  s.reset(m);
+  for (int p = 0; p < m.np() / 2; ++p) list.add_body(p, s);  // the lower half contact-capable
+  list.place_walls();
+  list.build(s, nullptr);
+  Rng rng(11);
+  for (int round = 0; round < 3; ++round) {
+    std::vector<ListedPair> old = list.pairs();
+    for (size_t k = 0; k < old.size(); ++k) list.pairs()[k].xi = old[k].xi = 1e-9 * double(k + 1) * (round + 1);
+    std::vector<BreakEvent> events;
+    for (int b = 0; b < m.nb() && round < 2; ++b) {  // round 1: only between particles with bodies
+      const bool bodies = list.has_body(m.b_i[b]) && list.has_body(m.b_j[b]);
+      if (s.beam_status[b] != BeamStatus::intact || (round == 1 && !bodies) || rng.uniform() > 0.2) continue;
+      s.beam_status[b] = BeamStatus::broken_tension;
+      --s.intact_beams[m.b_i[b]];
+      --s.intact_beams[m.b_j[b]];
+      events.push_back({b, 0.0, {}});
+    }
+    if (round == 2)  // beams broken before, whose pairs the list holds: nothing to add
+      for (const ListedPair& p : old)
+        if (p.b < m.np() && events.size() < 20)
+          for (int k = m.adj_start[p.a]; k < m.adj_start[p.a + 1]; ++k)
+            if (m.other_end(k, p.a) == p.b) events.push_back({m.adj_beam[k], 0.0, {}});
+    ASSERT_FALSE(events.empty()) << "round " << round;
+    std::vector<int> newcomers;
+    if (round == 0)
+      for (const BreakEvent& e : events)
+        for (int p : {m.b_i[e.beam], m.b_j[e.beam]})
+          if (!list.has_body(p)) list.add_body(p, s), newcomers.push_back(p);
+    const bool added = list.add(s, newcomers, events);
+    const std::vector<ListedPair>& after = list.pairs();
+    EXPECT_EQ(added, after.size() > old.size()) << "round " << round;
+    if (round == 2) {
+      EXPECT_FALSE(added);
+    }
+    if (round < 2) {
+      EXPECT_GT(after.size(), old.size() + events.size() / 2) << "round " << round;
+    }
+    for (size_t k = 1; k < after.size(); ++k) ASSERT_TRUE(before(after[k - 1], after[k])) << "round " << round << " at " << k;
+    // the old pairs, in order, with their springs; the rest are the new ones, fresh
+    size_t i = 0;
+    std::vector<int> expected_before;
+    for (size_t k = 0; k < after.size(); ++k) {
+      if (i < old.size() && same(after[k], old[i])) {
+        EXPECT_EQ(after[k].xi, old[i].xi);
+        EXPECT_EQ(after[k].seen, old[i].seen);
+        ++i;
+      } else {
+        EXPECT_EQ(after[k].xi, 0.0);
+        expected_before.push_back(static_cast<int>(i));
+      }
+    }
+    EXPECT_EQ(i, old.size()) << "round " << round << ": an old pair lost";
+    if (added) {
+      EXPECT_EQ(list.inserted_before(), expected_before) << "round " << round;
+    }
+  }
 }
 
 TEST(ContactList, FindsExactlyTheOverlapsOfABruteForceSearch) { brute_force_search(false); }

@@ -175,6 +175,14 @@ template <Eq7Source source>
   return !(tension_under & compression_under);
 }
 
+// Some flag of the run is set: an OR of 8-byte flags, vectorised (a bool would be a serial
+// chain); most runs have no redo, and this is one OR instead of a branch a beam.
+[[gnu::always_inline]] inline bool any_flag(const uint64_t* flag, int n) {
+  uint64_t any = 0;
+  for (int k = 0; k < n; ++k) any |= flag[k];
+  return any != 0;
+}
+
 // True: some beam of the run is a suspect of the one bound (only with failure on); then
 // fibre_suspect holds the second screen's verdicts.
 template <bool failure, Eq7Source source, bool fast = false>
@@ -183,15 +191,11 @@ template <bool failure, Eq7Source source, bool fast = false>
     for (int k = 0; k < n; ++k) beam_run_beam_fast<failure, source>(a, b0, k, R);
   else
     for (int k = 0; k < n; ++k) beam_run_beam<failure, source, true>(a, b0, k, R);
-  uint64_t redo = 0;  // most runs have none: one vectorised OR instead of a branch a beam
-  for (int k = 0; k < n; ++k) redo |= R.redo[k];
-  if (redo)
+  if (any_flag(R.redo, n))
     for (int k = 0; k < n; ++k)
       if (R.redo[k]) beam_run_beam<failure, source, false>(a, b0, k, R);
   if constexpr (failure) {
-    uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
-    for (int k = 0; k < n; ++k) any |= R.suspect[k];
-    if (!any) return false;
+    if (!any_flag(R.suspect, n)) return false;
     for (int k = 0; k < n; ++k) R.fibre_suspect[k] = fibre_screen<source>(a, b0, k, R);
     return true;
   }
@@ -205,14 +209,10 @@ template <bool failure, Eq7Source source, bool fast = false>
 template <Eq7Source source>
 [[gnu::always_inline]] inline bool beam_run_cohesive_with(const BeamArrays& a, int b0, int n, BeamRun& R) {
   for (int k = 0; k < n; ++k) beam_run_beam<false, source, true, true>(a, b0, k, R);
-  uint64_t redo = 0;  // as beam_run_forces_with
-  for (int k = 0; k < n; ++k) redo |= R.redo[k];
-  if (redo)
+  if (any_flag(R.redo, n))
     for (int k = 0; k < n; ++k)
       if (R.redo[k]) beam_run_beam<false, source, false, true>(a, b0, k, R);
-  uint64_t any = 0;  // an OR of 8-byte flags: vectorised (a bool would be a serial chain)
-  for (int k = 0; k < n; ++k) any |= R.suspect[k];
-  return any;
+  return any_flag(R.suspect, n);
 }
 [[gnu::always_inline]] inline bool beam_run_cohesive_any(const BeamArrays& a, int b0, int n, BeamRun& R) {
   if (a.source == Eq7Source::gathered) return beam_run_cohesive_with<Eq7Source::gathered>(a, b0, n, R);
